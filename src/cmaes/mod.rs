@@ -1,0 +1,1 @@
+//! CMA-ES on nalgebra (work in progress).

@@ -1,0 +1,23 @@
+//! Subcommand implementations. Each turns its clap arguments into a validated configuration
+//! before any work starts, then runs it.
+
+pub mod actuators;
+pub mod batch;
+pub mod bench;
+pub mod cmaes_bench;
+pub mod evaluate;
+pub mod mjcf;
+
+use crate::cli::{Cli, Command};
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Evaluate(a) => evaluate::run(a),
+        Command::Batch(a) => batch::run(a),
+        Command::Mjcf(a) => mjcf::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Actuators(a) => actuators::run(a),
+        Command::CmaesBench(a) => cmaes_bench::run(a),
+    }
+}

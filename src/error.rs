@@ -1,0 +1,60 @@
+//! Top-level error classification: which failures are the user's input (exit code 2) and which
+//! are run-time failures (exit code 1).
+
+use std::fmt;
+
+/// Marks an error as caused by bad usage or bad input: the process exits with code 2.
+///
+/// Wrap the module error (with its context) in this type, e.g.
+/// `return Err(BadInput::new(format!("{path}: {err}")).into())`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BadInput(pub String);
+
+impl BadInput {
+    /// A bad-input error with a one-line message naming the problem.
+    pub fn new(msg: impl Into<String>) -> Self {
+        BadInput(msg.into())
+    }
+}
+
+impl fmt::Display for BadInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// Shorthand: an `anyhow::Error` carrying [`BadInput`].
+pub fn bad_input(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput::new(msg))
+}
+
+/// Exit code for an error: 2 if any error in the chain is [`BadInput`], else 1.
+pub fn exit_code(err: &anyhow::Error) -> i32 {
+    if err.chain().any(|e| e.downcast_ref::<BadInput>().is_some()) {
+        2
+    } else {
+        1
+    }
+}
+
+/// The error as one line (causes joined with ": ", whitespace collapsed).
+pub fn one_line(err: &anyhow::Error) -> String {
+    let text = format!("{err:#}");
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_input_anywhere_in_the_chain_gives_exit_2() {
+        let e = bad_input("design.toml: missing key legs.l1").context("evaluate");
+        assert_eq!(exit_code(&e), 2);
+        assert_eq!(one_line(&e), "evaluate: design.toml: missing key legs.l1");
+        let e = anyhow::anyhow!("disk full");
+        assert_eq!(exit_code(&e), 1);
+    }
+}

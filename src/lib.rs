@@ -1,0 +1,14 @@
+//! fivebar: co-design of a five-bar jumping monoped (actuators, legs, jump controller).
+//!
+//! Data flows one way through the modules:
+//! actuator table (stage 1, [`actuators`]) → design (design) → MJCF (mjcf) → MuJoCo
+//! model ([`mujoco`]) → episode (episode) → cost → CMA-ES ([`cmaes`]) → report.
+
+pub mod actuators;
+pub mod cli;
+pub mod cmaes;
+pub mod commands;
+pub mod error;
+pub mod motors;
+pub mod mujoco;
+pub mod plot;

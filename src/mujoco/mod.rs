@@ -1,0 +1,697 @@
+//! Safe wrapper around Debian's MuJoCo 2.2.2 C library.
+//!
+//! This module is the only place in the crate that touches the C library. Every `unsafe` block
+//! lives here and carries a `// SAFETY:` line.
+//!
+//! * [`Model`] is immutable after loading, `Send + Sync`, and is shared with `Arc`.
+//! * [`Data`] is `Send` only and steps with `&mut self`.
+//! * MuJoCo errors (which by default print, wait on stdin and `exit(1)`) are caught by the C shim
+//!   (`vendor-headers/shim.c`) with setjmp/longjmp and come back as [`Error`] values. Warnings
+//!   are captured the same way, so no `MUJOCO_LOG.TXT` is ever written.
+//! * A simulation that goes bad (NaN/Inf, which MuJoCo silently resets) is reported as
+//!   [`Error::Diverged`] after each step by reading the `warning[]` counters.
+
+mod sys;
+
+use std::ffi::{CStr, CString};
+use std::os::raw::c_int;
+use std::path::Path;
+use std::sync::Once;
+
+/// The MuJoCo version this crate is built for (`mjVERSION_HEADER`).
+pub const REQUIRED_VERSION: i32 = 222;
+
+/// Errors reported by the MuJoCo wrapper.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The shared library at run time is not the version the crate was built against.
+    #[error("libmujoco reports version {found}, fivebar needs {REQUIRED_VERSION} (install Debian's libmujoco-dev 2.2.2)")]
+    Version { found: i32 },
+    /// The MJCF text could not be parsed or compiled.
+    #[error("MuJoCo could not load the model: {0}")]
+    Load(String),
+    /// `mju_error` fired inside a MuJoCo call.
+    #[error("MuJoCo error in {call}: {message}")]
+    Mujoco { call: &'static str, message: String },
+    /// The simulation went bad: a warning counter for bad qpos/qvel/qacc/ctrl or a non-finite state.
+    #[error("simulation diverged at time {time:.3} s: {what}")]
+    Diverged { time: f64, what: String },
+    /// A name was not found in the model.
+    #[error("no {kind} named '{name}' in the model")]
+    NotFound { kind: &'static str, name: String },
+    /// Writing a file failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+static INIT: Once = Once::new();
+
+/// Install the error/warning handlers and check the library version. Called by every loader;
+/// cheap after the first call.
+pub fn init() -> Result<()> {
+    INIT.call_once(|| {
+        // SAFETY: sets two global function pointers to functions defined in the shim; done once,
+        // before any other MuJoCo call made through this module.
+        unsafe { sys::fb_install_handlers() };
+    });
+    let found = version();
+    if found != REQUIRED_VERSION {
+        return Err(Error::Version { found });
+    }
+    Ok(())
+}
+
+/// `mj_version()` of the loaded shared library (222 for 2.2.2).
+pub fn version() -> i32 {
+    // SAFETY: mj_version takes no arguments and only returns a constant.
+    unsafe { sys::mj_version() }
+}
+
+fn last_error() -> String {
+    // SAFETY: the shim returns a pointer to a NUL-terminated thread-local buffer.
+    unsafe { CStr::from_ptr(sys::fb_last_error()) }
+        .to_string_lossy()
+        .trim()
+        .to_string()
+}
+
+fn clear_messages() {
+    // SAFETY: resets thread-local buffers of the shim.
+    unsafe { sys::fb_clear_messages() };
+}
+
+fn guard(call: &'static str, rc: c_int) -> Result<()> {
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(Error::Mujoco {
+            call,
+            message: last_error(),
+        })
+    }
+}
+
+/// Object types used for name lookups.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjType {
+    Body,
+    Joint,
+    Geom,
+    Site,
+    Actuator,
+    Equality,
+}
+
+impl ObjType {
+    fn raw(self) -> c_int {
+        (match self {
+            ObjType::Body => sys::mjtObj__mjOBJ_BODY,
+            ObjType::Joint => sys::mjtObj__mjOBJ_JOINT,
+            ObjType::Geom => sys::mjtObj__mjOBJ_GEOM,
+            ObjType::Site => sys::mjtObj__mjOBJ_SITE,
+            ObjType::Actuator => sys::mjtObj__mjOBJ_ACTUATOR,
+            ObjType::Equality => sys::mjtObj__mjOBJ_EQUALITY,
+        }) as c_int
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            ObjType::Body => "body",
+            ObjType::Joint => "joint",
+            ObjType::Geom => "geom",
+            ObjType::Site => "site",
+            ObjType::Actuator => "actuator",
+            ObjType::Equality => "equality",
+        }
+    }
+}
+
+/// A compiled MuJoCo model (`mjModel`). Immutable once built.
+pub struct Model {
+    ptr: *mut sys::mjModel,
+}
+
+// SAFETY: after construction the mjModel is never mutated through this handle (all methods take
+// &self and MuJoCo's step functions take `const mjModel*`), so sharing it between threads is sound.
+unsafe impl Send for Model {}
+// SAFETY: see above; concurrent reads of an immutable mjModel are what MuJoCo supports.
+unsafe impl Sync for Model {}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: ptr came from mj_loadXML/mj_loadModel and is freed exactly once here.
+        unsafe { sys::mj_deleteModel(self.ptr) };
+    }
+}
+
+/// Options written into a freshly loaded model before it is frozen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOverrides {
+    /// `opt.iterations`.
+    pub iterations: i32,
+    /// `opt.tolerance`.
+    pub tolerance: f64,
+}
+
+/// Edits applied to a model between loading and freezing it (the model is immutable afterwards).
+#[derive(Debug, Clone, Default)]
+pub struct ModelPatch {
+    /// Solver options to set.
+    pub solver: Option<SolverOverrides>,
+    /// `(equality id, index, value)` writes into `eq_data`.
+    pub eq_data: Vec<(usize, usize, f64)>,
+}
+
+impl Model {
+    /// Compile a model from MJCF text held in memory (through MuJoCo's VFS; no file is written).
+    pub fn from_xml_str(xml: &str) -> Result<Model> {
+        Self::from_xml_str_patched(xml, &ModelPatch::default())
+    }
+
+    /// Compile MJCF text, then apply `patch` before the model becomes immutable.
+    pub fn from_xml_str_patched(xml: &str, patch: &ModelPatch) -> Result<Model> {
+        init()?;
+        clear_messages();
+        let len = c_int::try_from(xml.len()).map_err(|_| Error::Load("MJCF text too large".into()))?;
+        let mut err = vec![0u8; 1024];
+        let mut ptr: *mut sys::mjModel = std::ptr::null_mut();
+        // SAFETY: xml points to len readable bytes; err is a writable buffer of the given size;
+        // the shim copies the text into a heap-allocated VFS and never retains our pointers.
+        let rc = unsafe {
+            sys::fb_load_xml_string(
+                xml.as_ptr().cast(),
+                len,
+                &mut ptr,
+                err.as_mut_ptr().cast(),
+                err.len() as c_int,
+            )
+        };
+        if rc != 0 || ptr.is_null() {
+            let text = CStr::from_bytes_until_nul(&err)
+                .map(|c| c.to_string_lossy().trim().to_string())
+                .unwrap_or_default();
+            let msg = if text.is_empty() { last_error() } else { text };
+            return Err(Error::Load(one_line(&msg)));
+        }
+        let mut model = Model { ptr };
+        model.apply(patch)?;
+        Ok(model)
+    }
+
+    /// Load a compiled `.mjb` model from bytes.
+    pub fn from_mjb_bytes(bytes: &[u8]) -> Result<Model> {
+        init()?;
+        clear_messages();
+        let len = c_int::try_from(bytes.len()).map_err(|_| Error::Load("MJB too large".into()))?;
+        let mut ptr: *mut sys::mjModel = std::ptr::null_mut();
+        // SAFETY: bytes points to len readable bytes, copied by the shim into its own VFS.
+        let rc = unsafe { sys::fb_load_mjb_buffer(bytes.as_ptr().cast(), len, &mut ptr) };
+        if rc != 0 || ptr.is_null() {
+            return Err(Error::Load(one_line(&last_error())));
+        }
+        Ok(Model { ptr })
+    }
+
+    fn apply(&mut self, patch: &ModelPatch) -> Result<()> {
+        // SAFETY: self.ptr is a valid, exclusively owned mjModel (we hold &mut self before it is
+        // shared); the writes below are to plain fields and to eq_data inside its allocated range.
+        unsafe {
+            let m = &mut *self.ptr;
+            if let Some(s) = patch.solver {
+                m.opt.iterations = s.iterations;
+                m.opt.tolerance = s.tolerance;
+            }
+            let neq = m.neq as usize;
+            let stride = sys::mjNEQDATA as usize;
+            for &(id, idx, value) in &patch.eq_data {
+                if id >= neq || idx >= stride {
+                    return Err(Error::NotFound {
+                        kind: "equality",
+                        name: format!("id {id} index {idx}"),
+                    });
+                }
+                *m.eq_data.add(id * stride + idx) = value;
+            }
+        }
+        Ok(())
+    }
+
+    fn raw(&self) -> &sys::mjModel {
+        // SAFETY: ptr is valid for the lifetime of self and never mutated after construction.
+        unsafe { &*self.ptr }
+    }
+
+    /// Number of generalized coordinates.
+    pub fn nq(&self) -> usize {
+        self.raw().nq as usize
+    }
+    /// Number of degrees of freedom.
+    pub fn nv(&self) -> usize {
+        self.raw().nv as usize
+    }
+    /// Number of actuators.
+    pub fn nu(&self) -> usize {
+        self.raw().nu as usize
+    }
+    /// Number of bodies (world included).
+    pub fn nbody(&self) -> usize {
+        self.raw().nbody as usize
+    }
+    /// Number of equality constraints.
+    pub fn neq(&self) -> usize {
+        self.raw().neq as usize
+    }
+    /// Simulation time step [s].
+    pub fn timestep(&self) -> f64 {
+        self.raw().opt.timestep
+    }
+    /// Solver iteration cap.
+    pub fn solver_iterations(&self) -> i32 {
+        self.raw().opt.iterations
+    }
+    /// Solver tolerance.
+    pub fn solver_tolerance(&self) -> f64 {
+        self.raw().opt.tolerance
+    }
+    /// True if the integrator is RK4 (which the step1/controller/step2 split does not support).
+    pub fn is_rk4(&self) -> bool {
+        self.raw().opt.integrator == sys::mjtIntegrator__mjINT_RK4 as c_int
+    }
+
+    /// Id of a named object.
+    pub fn id(&self, kind: ObjType, name: &str) -> Result<usize> {
+        let c = CString::new(name).map_err(|_| Error::NotFound {
+            kind: kind.label(),
+            name: name.to_string(),
+        })?;
+        // SAFETY: the model is valid and c is NUL-terminated.
+        let id = unsafe { sys::mj_name2id(self.ptr, kind.raw(), c.as_ptr()) };
+        if id < 0 {
+            return Err(Error::NotFound {
+                kind: kind.label(),
+                name: name.to_string(),
+            });
+        }
+        Ok(id as usize)
+    }
+
+    /// qpos address of a joint.
+    pub fn joint_qpos_adr(&self, joint: usize) -> usize {
+        self.slice_i32(self.raw().jnt_qposadr, self.raw().njnt as usize)[joint] as usize
+    }
+    /// dof address of a joint.
+    pub fn joint_dof_adr(&self, joint: usize) -> usize {
+        self.slice_i32(self.raw().jnt_dofadr, self.raw().njnt as usize)[joint] as usize
+    }
+
+    /// `eq_data` of equality `id` (mjNEQDATA values).
+    pub fn eq_data(&self, id: usize) -> &[f64] {
+        let stride = sys::mjNEQDATA as usize;
+        let all = self.slice_f64(self.raw().eq_data, self.neq() * stride);
+        &all[id * stride..(id + 1) * stride]
+    }
+    /// Body masses [kg].
+    pub fn body_mass(&self) -> &[f64] {
+        self.slice_f64(self.raw().body_mass, self.nbody())
+    }
+    /// Body diagonal inertias in the body's principal frame, 3 per body [kg·m²].
+    pub fn body_inertia(&self) -> &[f64] {
+        self.slice_f64(self.raw().body_inertia, 3 * self.nbody())
+    }
+    /// Body centre-of-mass offsets in the body frame, 3 per body [m].
+    pub fn body_ipos(&self) -> &[f64] {
+        self.slice_f64(self.raw().body_ipos, 3 * self.nbody())
+    }
+    /// Actuator control ranges, 2 per actuator [N·m].
+    pub fn actuator_ctrlrange(&self) -> &[f64] {
+        self.slice_f64(self.raw().actuator_ctrlrange, 2 * self.nu())
+    }
+    /// Geom ids of the two geoms of contact pair; used with [`Data::contacts`].
+    pub fn ngeom(&self) -> usize {
+        self.raw().ngeom as usize
+    }
+
+    fn slice_f64(&self, p: *const f64, n: usize) -> &[f64] {
+        if n == 0 || p.is_null() {
+            return &[];
+        }
+        // SAFETY: p is a model array of n elements (lengths come from the model's own sizes) that
+        // lives as long as the model.
+        unsafe { std::slice::from_raw_parts(p, n) }
+    }
+    fn slice_i32(&self, p: *const c_int, n: usize) -> &[i32] {
+        if n == 0 || p.is_null() {
+            return &[];
+        }
+        // SAFETY: as slice_f64.
+        unsafe { std::slice::from_raw_parts(p, n) }
+    }
+
+    /// Serialise the compiled model (`mj_saveModel` to a buffer): the exact model that is
+    /// simulated, patches included.
+    pub fn to_mjb_bytes(&self) -> Result<Vec<u8>> {
+        // SAFETY: valid model pointer.
+        let size = unsafe { sys::mj_sizeModel(self.ptr) };
+        let mut buf = vec![0u8; size.max(0) as usize];
+        // SAFETY: buf has exactly mj_sizeModel bytes, which is what mj_saveModel writes.
+        let rc = unsafe { sys::fb_save_model(self.ptr, buf.as_mut_ptr().cast(), size) };
+        guard("mj_saveModel", rc)?;
+        Ok(buf)
+    }
+
+    /// Write the compiled model as an `.mjb` file.
+    pub fn save_mjb(&self, path: &Path) -> Result<()> {
+        let bytes = self.to_mjb_bytes()?;
+        std::fs::write(path, bytes).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// One contact of the current contact list.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// First geom id.
+    pub geom1: usize,
+    /// Second geom id.
+    pub geom2: usize,
+    /// Signed distance [m] (negative: penetration).
+    pub dist: f64,
+}
+
+/// Simulation state (`mjData`) of one model. `Send`, not `Sync`.
+pub struct Data<'m> {
+    model: &'m Model,
+    ptr: *mut sys::mjData,
+    warnings_seen: [i32; sys::mjtWarning__mjNWARNING as usize],
+}
+
+// SAFETY: an mjData is plain memory owned by this handle; moving it to another thread is fine.
+// It is not Sync: stepping mutates it.
+unsafe impl Send for Data<'_> {}
+
+impl Drop for Data<'_> {
+    fn drop(&mut self) {
+        // SAFETY: ptr came from mj_makeData and is freed exactly once.
+        unsafe { sys::mj_deleteData(self.ptr) };
+    }
+}
+
+impl<'m> Data<'m> {
+    /// Allocate data for `model`, in the model's reference state (qpos0, zero velocity).
+    pub fn new(model: &'m Model) -> Result<Data<'m>> {
+        let mut ptr: *mut sys::mjData = std::ptr::null_mut();
+        // SAFETY: valid model; the shim writes the new pointer into ptr.
+        let rc = unsafe { sys::fb_make_data(model.ptr, &mut ptr) };
+        guard("mj_makeData", rc)?;
+        Ok(Data {
+            model,
+            ptr,
+            warnings_seen: [0; sys::mjtWarning__mjNWARNING as usize],
+        })
+    }
+
+    /// The model this data belongs to.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    fn raw(&self) -> &sys::mjData {
+        // SAFETY: ptr is valid for the lifetime of self.
+        unsafe { &*self.ptr }
+    }
+
+    /// Reset to the reference state (`mj_resetData`).
+    pub fn reset(&mut self) {
+        // SAFETY: valid model and data of that model.
+        unsafe { sys::mj_resetData(self.model.ptr, self.ptr) };
+        self.warnings_seen = [0; sys::mjtWarning__mjNWARNING as usize];
+    }
+
+    /// Full step: `mj_step`.
+    pub fn step(&mut self) -> Result<()> {
+        // SAFETY: valid model/data pair; errors come back through the shim's guard.
+        let rc = unsafe { sys::fb_step(self.model.ptr, self.ptr) };
+        guard("mj_step", rc)?;
+        self.check_divergence()
+    }
+
+    /// First half of a step (`mj_step1`): positions, velocities, contacts, everything that does
+    /// not depend on the control. Set controls between `step1` and `step2`. Not valid for RK4.
+    pub fn step1(&mut self) -> Result<()> {
+        // SAFETY: as step.
+        let rc = unsafe { sys::fb_step1(self.model.ptr, self.ptr) };
+        guard("mj_step1", rc)
+    }
+
+    /// Second half of a step (`mj_step2`).
+    pub fn step2(&mut self) -> Result<()> {
+        // SAFETY: as step.
+        let rc = unsafe { sys::fb_step2(self.model.ptr, self.ptr) };
+        guard("mj_step2", rc)?;
+        self.check_divergence()
+    }
+
+    /// `mj_forward`.
+    pub fn forward(&mut self) -> Result<()> {
+        // SAFETY: as step.
+        let rc = unsafe { sys::fb_forward(self.model.ptr, self.ptr) };
+        guard("mj_forward", rc)
+    }
+
+    /// Report divergence: a new bad-qpos/qvel/qacc/ctrl warning, or a non-finite state.
+    fn check_divergence(&mut self) -> Result<()> {
+        let bad = [
+            (sys::mjtWarning__mjWARN_BADQPOS, "bad qpos"),
+            (sys::mjtWarning__mjWARN_BADQVEL, "bad qvel"),
+            (sys::mjtWarning__mjWARN_BADQACC, "bad qacc"),
+            (sys::mjtWarning__mjWARN_BADCTRL, "bad ctrl"),
+        ];
+        let d = self.raw();
+        for (w, what) in bad {
+            let n = d.warning[w as usize].number;
+            if n > self.warnings_seen[w as usize] {
+                let time = d.time;
+                self.warnings_seen[w as usize] = n;
+                return Err(Error::Diverged {
+                    time,
+                    what: what.to_string(),
+                });
+            }
+        }
+        if !self.qpos().iter().chain(self.qvel()).all(|v| v.is_finite()) {
+            return Err(Error::Diverged {
+                time: self.time(),
+                what: "non-finite state".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Simulation time [s].
+    pub fn time(&self) -> f64 {
+        self.raw().time
+    }
+
+    fn slice(&self, p: *const f64, n: usize) -> &[f64] {
+        if n == 0 || p.is_null() {
+            return &[];
+        }
+        // SAFETY: p is an mjData array sized from the model, valid while self lives.
+        unsafe { std::slice::from_raw_parts(p, n) }
+    }
+    fn slice_mut(&mut self, p: *mut f64, n: usize) -> &mut [f64] {
+        if n == 0 || p.is_null() {
+            return &mut [];
+        }
+        // SAFETY: as slice; &mut self guarantees exclusive access.
+        unsafe { std::slice::from_raw_parts_mut(p, n) }
+    }
+
+    /// Generalized positions.
+    pub fn qpos(&self) -> &[f64] {
+        self.slice(self.raw().qpos, self.model.nq())
+    }
+    /// Generalized positions, mutable.
+    pub fn qpos_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.raw().qpos, self.model.nq());
+        self.slice_mut(p, n)
+    }
+    /// Generalized velocities.
+    pub fn qvel(&self) -> &[f64] {
+        self.slice(self.raw().qvel, self.model.nv())
+    }
+    /// Generalized velocities, mutable.
+    pub fn qvel_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.raw().qvel, self.model.nv());
+        self.slice_mut(p, n)
+    }
+    /// Controls.
+    pub fn ctrl(&self) -> &[f64] {
+        self.slice(self.raw().ctrl, self.model.nu())
+    }
+    /// Controls, mutable.
+    pub fn ctrl_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.raw().ctrl, self.model.nu());
+        self.slice_mut(p, n)
+    }
+    /// World position of a site [m].
+    pub fn site_xpos(&self, site: usize) -> [f64; 3] {
+        let nsite = self.model.raw().nsite as usize;
+        let s = self.slice(self.raw().site_xpos, 3 * nsite);
+        [s[3 * site], s[3 * site + 1], s[3 * site + 2]]
+    }
+    /// World position of a body's centre of mass [m].
+    pub fn xipos(&self, body: usize) -> [f64; 3] {
+        let s = self.slice(self.raw().xipos, 3 * self.model.nbody());
+        [s[3 * body], s[3 * body + 1], s[3 * body + 2]]
+    }
+
+    /// Translational site Jacobian (3 × nv, row-major) into `jacp`, which must hold 3·nv values.
+    pub fn jac_site(&self, site: usize, jacp: &mut [f64]) -> Result<()> {
+        let nv = self.model.nv();
+        assert_eq!(jacp.len(), 3 * nv, "jacp must hold 3*nv values");
+        let nsite = self.model.raw().nsite as usize;
+        if site >= nsite {
+            return Err(Error::NotFound {
+                kind: "site",
+                name: format!("id {site}"),
+            });
+        }
+        // SAFETY: jacp has 3*nv slots as mj_jacSite requires; jacr may be NULL.
+        let rc = unsafe {
+            sys::fb_jac_site(
+                self.model.ptr,
+                self.ptr,
+                jacp.as_mut_ptr(),
+                std::ptr::null_mut(),
+                site as c_int,
+            )
+        };
+        guard("mj_jacSite", rc)
+    }
+
+    /// Number of contacts in the current contact list.
+    pub fn ncon(&self) -> usize {
+        self.raw().ncon.max(0) as usize
+    }
+
+    /// Contact `i` of the current contact list.
+    pub fn contact(&self, i: usize) -> Contact {
+        assert!(i < self.ncon(), "contact index out of range");
+        // SAFETY: i < ncon, and d->contact holds ncon valid entries.
+        let c = unsafe { &*self.raw().contact.add(i) };
+        Contact {
+            geom1: c.geom1 as usize,
+            geom2: c.geom2 as usize,
+            dist: c.dist,
+        }
+    }
+
+    /// Contact force of contact `i` in the contact frame: (normal, tangent1, tangent2, torques).
+    pub fn contact_force(&self, i: usize) -> Result<[f64; 6]> {
+        assert!(i < self.ncon(), "contact index out of range");
+        let mut out = [0.0; 6];
+        // SAFETY: i < ncon; out has the 6 slots mj_contactForce writes.
+        let rc =
+            unsafe { sys::fb_contact_force(self.model.ptr, self.ptr, i as c_int, out.as_mut_ptr()) };
+        guard("mj_contactForce", rc)?;
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PENDULUM: &str = r#"<mujoco>
+      <option timestep="0.002"/>
+      <worldbody>
+        <body name="b" pos="0 0 1">
+          <joint name="j" type="hinge" axis="0 1 0"/>
+          <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.02" mass="1"/>
+          <site name="tip" pos="0.3 0 0"/>
+        </body>
+      </worldbody>
+      <actuator><motor name="m" joint="j" ctrllimited="true" ctrlrange="-1 1"/></actuator>
+    </mujoco>"#;
+
+    #[test]
+    fn version_is_222() {
+        init().unwrap();
+        assert_eq!(version(), 222);
+    }
+
+    #[test]
+    fn malformed_xml_is_an_error_and_the_process_goes_on() {
+        let err = Model::from_xml_str("<mujoco><worldbody><body></mujoco>").err().unwrap();
+        assert!(matches!(err, Error::Load(_)), "{err}");
+        // A second, valid load still works afterwards.
+        let m = Model::from_xml_str(PENDULUM).unwrap();
+        assert_eq!(m.nq(), 1);
+    }
+
+    #[test]
+    fn unknown_names_are_errors() {
+        let m = Model::from_xml_str(PENDULUM).unwrap();
+        assert_eq!(m.id(ObjType::Site, "tip").unwrap(), 0);
+        assert!(matches!(m.id(ObjType::Site, "nope"), Err(Error::NotFound { .. })));
+    }
+
+    #[test]
+    fn step_and_jacobian() {
+        let m = Model::from_xml_str(PENDULUM).unwrap();
+        let mut d = Data::new(&m).unwrap();
+        d.forward().unwrap();
+        let mut jac = vec![0.0; 3];
+        d.jac_site(0, &mut jac).unwrap();
+        // Hinge about +y at the body origin; tip at +0.3 x: d(tip)/dq = y × r = (0,1,0)×(0.3,0,0).
+        assert!((jac[0] - 0.0).abs() < 1e-12 && (jac[2] + 0.3).abs() < 1e-12, "{jac:?}");
+        for _ in 0..100 {
+            d.step().unwrap();
+        }
+        assert!((d.time() - 0.2).abs() < 1e-9);
+        assert!(d.qpos()[0].abs() > 1e-3, "the pendulum falls under gravity");
+    }
+
+    #[test]
+    fn nan_state_is_reported_as_divergence() {
+        let m = Model::from_xml_str(PENDULUM).unwrap();
+        let mut d = Data::new(&m).unwrap();
+        d.qvel_mut()[0] = f64::NAN;
+        let err = d.step().err().unwrap();
+        assert!(matches!(err, Error::Diverged { .. }), "{err}");
+    }
+
+    #[test]
+    fn mjb_round_trip_keeps_patched_eq_data() {
+        let xml = r#"<mujoco><worldbody>
+          <body name="a"><joint type="hinge" axis="0 1 0"/><geom size="0.1" mass="1"/></body>
+          <body name="b" pos="1 0 0"><joint type="hinge" axis="0 1 0"/><geom size="0.1" mass="1"/></body>
+          </worldbody><equality><connect body1="a" body2="b" anchor="0.5 0 0"/></equality></mujoco>"#;
+        let patch = ModelPatch {
+            solver: Some(SolverOverrides {
+                iterations: 500,
+                tolerance: 1e-10,
+            }),
+            eq_data: vec![(0, 3, 0.25)],
+        };
+        let m = Model::from_xml_str_patched(xml, &patch).unwrap();
+        let bytes = m.to_mjb_bytes().unwrap();
+        let back = Model::from_mjb_bytes(&bytes).unwrap();
+        assert_eq!(back.eq_data(0), m.eq_data(0));
+        assert_eq!(back.eq_data(0)[3], 0.25);
+        assert_eq!(back.solver_iterations(), 500);
+    }
+}

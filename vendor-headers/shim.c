@@ -1,0 +1,175 @@
+/* fivebar C shim around MuJoCo 2.2.2.
+ *
+ * MuJoCo reports fatal errors through mju_error, whose default handler prints, waits for a key
+ * on stdin and calls exit(1); warnings go to MUJOCO_LOG.TXT in the working directory. A batch
+ * run must never do either. We install our own handlers: messages are copied into thread-local
+ * buffers and an error long-jumps back to the guarded call that is running on this thread, which
+ * returns 1. Rust turns that into an Err. No Rust code is ever called from C.
+ */
+#include <setjmp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "wrapper.h"
+
+static _Thread_local char fb_error_msg[FB_MSG_LEN];
+static _Thread_local char fb_warning_msg[FB_MSG_LEN];
+static _Thread_local int fb_nwarning;
+static _Thread_local jmp_buf* fb_jump;
+
+static void fb_copy(char* dst, const char* src) {
+  strncpy(dst, src ? src : "", FB_MSG_LEN - 1);
+  dst[FB_MSG_LEN - 1] = '\0';
+}
+
+static void fb_on_error(const char* msg) {
+  fb_copy(fb_error_msg, msg);
+  if (fb_jump) {
+    longjmp(*fb_jump, 1);
+  }
+  /* An error outside a guarded call: there is no safe way to continue. */
+  abort();
+}
+
+static void fb_on_warning(const char* msg) {
+  fb_copy(fb_warning_msg, msg);
+  fb_nwarning++;
+}
+
+void fb_install_handlers(void) {
+  mju_user_error = fb_on_error;
+  mju_user_warning = fb_on_warning;
+}
+
+const char* fb_last_error(void) { return fb_error_msg; }
+const char* fb_last_warning(void) { return fb_warning_msg; }
+int fb_warning_count(void) { return fb_nwarning; }
+void fb_clear_messages(void) {
+  fb_error_msg[0] = '\0';
+  fb_warning_msg[0] = '\0';
+  fb_nwarning = 0;
+}
+
+/* Run STMT under setjmp; 1 if mju_error fired during it. */
+#define FB_GUARD(STMT)                 \
+  do {                                 \
+    jmp_buf env;                       \
+    jmp_buf* saved = fb_jump;          \
+    if (setjmp(env)) {                 \
+      fb_jump = saved;                 \
+      return 1;                        \
+    }                                  \
+    fb_jump = &env;                    \
+    STMT;                              \
+    fb_jump = saved;                   \
+  } while (0)
+
+#define FB_VFS_NAME "fivebar_model.xml"
+
+int fb_load_xml_string(const char* xml, int xml_len, mjModel** out, char* error, int error_sz) {
+  /* mjVFS is about 2 MB: keep it off the stack. */
+  mjVFS* vfs = (mjVFS*)malloc(sizeof(mjVFS));
+  mjModel* m = NULL;
+  *out = NULL;
+  if (!vfs) {
+    fb_copy(fb_error_msg, "out of memory allocating mjVFS");
+    return 1;
+  }
+  mj_defaultVFS(vfs);
+  if (mj_makeEmptyFileVFS(vfs, FB_VFS_NAME, xml_len) != 0) {
+    free(vfs);
+    fb_copy(fb_error_msg, "could not create the in-memory MJCF file");
+    return 1;
+  }
+  int idx = mj_findFileVFS(vfs, FB_VFS_NAME);
+  memcpy(vfs->filedata[idx], xml, (size_t)xml_len);
+  {
+    jmp_buf env;
+    jmp_buf* saved = fb_jump;
+    if (setjmp(env)) {
+      fb_jump = saved;
+      mj_deleteVFS(vfs);
+      free(vfs);
+      return 1;
+    }
+    fb_jump = &env;
+    m = mj_loadXML(FB_VFS_NAME, vfs, error, error_sz);
+    fb_jump = saved;
+  }
+  mj_deleteVFS(vfs);
+  free(vfs);
+  if (!m) {
+    return 1;
+  }
+  *out = m;
+  return 0;
+}
+
+int fb_load_mjb_buffer(const void* buf, int buf_len, mjModel** out) {
+  mjVFS* vfs = (mjVFS*)malloc(sizeof(mjVFS));
+  *out = NULL;
+  if (!vfs) {
+    fb_copy(fb_error_msg, "out of memory allocating mjVFS");
+    return 1;
+  }
+  mj_defaultVFS(vfs);
+  if (mj_makeEmptyFileVFS(vfs, "fivebar_model.mjb", buf_len) != 0) {
+    free(vfs);
+    fb_copy(fb_error_msg, "could not create the in-memory MJB file");
+    return 1;
+  }
+  int idx = mj_findFileVFS(vfs, "fivebar_model.mjb");
+  memcpy(vfs->filedata[idx], buf, (size_t)buf_len);
+  mjModel* m = NULL;
+  {
+    jmp_buf env;
+    jmp_buf* saved = fb_jump;
+    if (setjmp(env)) {
+      fb_jump = saved;
+      mj_deleteVFS(vfs);
+      free(vfs);
+      return 1;
+    }
+    fb_jump = &env;
+    m = mj_loadModel("fivebar_model.mjb", vfs);
+    fb_jump = saved;
+  }
+  mj_deleteVFS(vfs);
+  free(vfs);
+  if (!m) {
+    if (!fb_error_msg[0]) fb_copy(fb_error_msg, "mj_loadModel could not read the MJB buffer");
+    return 1;
+  }
+  *out = m;
+  return 0;
+}
+
+int fb_make_data(const mjModel* m, mjData** out) {
+  *out = NULL;
+  FB_GUARD(*out = mj_makeData(m));
+  if (!*out) {
+    fb_copy(fb_error_msg, "mj_makeData returned NULL");
+    return 1;
+  }
+  return 0;
+}
+
+int fb_step(const mjModel* m, mjData* d) { FB_GUARD(mj_step(m, d)); return 0; }
+int fb_step1(const mjModel* m, mjData* d) { FB_GUARD(mj_step1(m, d)); return 0; }
+int fb_step2(const mjModel* m, mjData* d) { FB_GUARD(mj_step2(m, d)); return 0; }
+int fb_forward(const mjModel* m, mjData* d) { FB_GUARD(mj_forward(m, d)); return 0; }
+
+int fb_save_model(const mjModel* m, void* buffer, int buffer_sz) {
+  FB_GUARD(mj_saveModel(m, NULL, buffer, buffer_sz));
+  return 0;
+}
+
+int fb_jac_site(const mjModel* m, const mjData* d, mjtNum* jacp, mjtNum* jacr, int site) {
+  FB_GUARD(mj_jacSite(m, d, jacp, jacr, site));
+  return 0;
+}
+
+int fb_contact_force(const mjModel* m, const mjData* d, int id, mjtNum* result) {
+  FB_GUARD(mj_contactForce(m, d, id, result));
+  return 0;
+}
