@@ -9,6 +9,7 @@ pub mod cli;
 pub mod cmaes;
 pub mod commands;
 pub mod error;
+pub mod fsutil;
 pub mod motors;
 pub mod mujoco;
 pub mod plot;

@@ -178,7 +178,8 @@ impl Model {
     pub fn from_xml_str_patched(xml: &str, patch: &ModelPatch) -> Result<Model> {
         init()?;
         clear_messages();
-        let len = c_int::try_from(xml.len()).map_err(|_| Error::Load("MJCF text too large".into()))?;
+        let len =
+            c_int::try_from(xml.len()).map_err(|_| Error::Load("MJCF text too large".into()))?;
         let mut err = vec![0u8; 1024];
         let mut ptr: *mut sys::mjModel = std::ptr::null_mut();
         // SAFETY: xml points to len readable bytes; err is a writable buffer of the given size;
@@ -604,8 +605,9 @@ impl<'m> Data<'m> {
         assert!(i < self.ncon(), "contact index out of range");
         let mut out = [0.0; 6];
         // SAFETY: i < ncon; out has the 6 slots mj_contactForce writes.
-        let rc =
-            unsafe { sys::fb_contact_force(self.model.ptr, self.ptr, i as c_int, out.as_mut_ptr()) };
+        let rc = unsafe {
+            sys::fb_contact_force(self.model.ptr, self.ptr, i as c_int, out.as_mut_ptr())
+        };
         guard("mj_contactForce", rc)?;
         Ok(out)
     }
@@ -635,7 +637,9 @@ mod tests {
 
     #[test]
     fn malformed_xml_is_an_error_and_the_process_goes_on() {
-        let err = Model::from_xml_str("<mujoco><worldbody><body></mujoco>").err().unwrap();
+        let err = Model::from_xml_str("<mujoco><worldbody><body></mujoco>")
+            .err()
+            .unwrap();
         assert!(matches!(err, Error::Load(_)), "{err}");
         // A second, valid load still works afterwards.
         let m = Model::from_xml_str(PENDULUM).unwrap();
@@ -646,7 +650,10 @@ mod tests {
     fn unknown_names_are_errors() {
         let m = Model::from_xml_str(PENDULUM).unwrap();
         assert_eq!(m.id(ObjType::Site, "tip").unwrap(), 0);
-        assert!(matches!(m.id(ObjType::Site, "nope"), Err(Error::NotFound { .. })));
+        assert!(matches!(
+            m.id(ObjType::Site, "nope"),
+            Err(Error::NotFound { .. })
+        ));
     }
 
     #[test]
@@ -657,7 +664,10 @@ mod tests {
         let mut jac = vec![0.0; 3];
         d.jac_site(0, &mut jac).unwrap();
         // Hinge about +y at the body origin; tip at +0.3 x: d(tip)/dq = y × r = (0,1,0)×(0.3,0,0).
-        assert!((jac[0] - 0.0).abs() < 1e-12 && (jac[2] + 0.3).abs() < 1e-12, "{jac:?}");
+        assert!(
+            (jac[0] - 0.0).abs() < 1e-12 && (jac[2] + 0.3).abs() < 1e-12,
+            "{jac:?}"
+        );
         for _ in 0..100 {
             d.step().unwrap();
         }
