@@ -1,0 +1,506 @@
+//! Design description: the file format (`[legs]`, `[controller]`, `[actuator.left]`,
+//! `[actuator.right]`), its validation, and its resolution into the physical values the model
+//! and the episode need (stage2-jump.md §4–§5).
+//!
+//! ```toml
+//! [legs]              # metres
+//! l1 = 0.297          # thigh (upper link) length
+//! l2 = 0.302          # shank (lower link) length
+//! l3 = 0.125          # distance between the two hips
+//! z0 = 0.3            # initial base height (clipped to [|l1-l2|, l1+l2-0.01])
+//!
+//! [controller]        # virtual spring-damper (stage2-jump.md §6.4)
+//! K = 197.4           # leg spring stiffness [N/m]
+//! C = 7.7             # leg damping [N·s/m]
+//! T = 11.0            # torsional stiffness of the leg angle [N·m/rad]
+//! l0 = 4.2            # spring rest length [m]
+//! alpha0 = 1.50       # leg-angle set point [rad]
+//!
+//! [actuator.left]
+//! motor = "U10"       # U8 U10 U12 MN8014 VT8020 MAD_M6C12
+//! gear_ratio = 6.0
+//! # optional overrides: mass_kg, efficiency, torque_limit_nm (before efficiency)
+//! [actuator.right]
+//! motor = "U10"
+//! gear_ratio = 6.0
+//! ```
+
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::motors::Motor;
+
+/// Errors in a design file or design values.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML/JSON or does not have the expected keys.
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    /// A value is out of range.
+    #[error("{0}")]
+    Invalid(String),
+    /// No mass/efficiency for an actuator.
+    #[error("{0}")]
+    NoActuatorData(String),
+}
+
+/// Leg geometry [m].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Legs {
+    /// Thigh (upper link) length [m].
+    pub l1: f64,
+    /// Shank (lower link) length [m].
+    pub l2: f64,
+    /// Distance between the hips [m].
+    pub l3: f64,
+    /// Initial base height [m], before the clip of stage2-jump.md §5.1.
+    pub z0: f64,
+}
+
+/// Gains of the virtual spring-damper controller.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerGains {
+    /// Leg spring stiffness [N/m].
+    #[serde(rename = "K")]
+    pub k: f64,
+    /// Leg damping [N·s/m].
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// Torsional stiffness on the leg angle [N·m/rad].
+    #[serde(rename = "T")]
+    pub t: f64,
+    /// Spring rest length [m].
+    pub l0: f64,
+    /// Leg-angle set point [rad], from the downward vertical, positive with the foot ahead.
+    pub alpha0: f64,
+}
+
+/// One hip actuator: a motor, a gear ratio and optional overrides of the Stage-1 values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Motor code.
+    pub motor: Motor,
+    /// Gear ratio (raw; used as is for the torque limit, rounded to 0.1 for the table lookup).
+    pub gear_ratio: f64,
+    /// Actuator mass override [kg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Gearbox efficiency override [-].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<f64>,
+    /// Torque limit override [N·m], before efficiency (stage2-jump.md §4.2: τmax = T_cont·g).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_limit_nm: Option<f64>,
+}
+
+/// The two hip actuators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuators {
+    /// Left hip.
+    pub left: ActuatorSpec,
+    /// Right hip.
+    pub right: ActuatorSpec,
+}
+
+/// A complete design, as stored in a design file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Design {
+    /// Leg geometry.
+    pub legs: Legs,
+    /// Controller gains.
+    pub controller: ControllerGains,
+    /// Hip actuators.
+    pub actuator: Actuators,
+}
+
+fn finite(name: &str, v: f64) -> Result<f64, DesignError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(DesignError::Invalid(format!(
+            "{name} = {v} is not a finite number"
+        )))
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, DesignError> {
+    finite(name, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(DesignError::Invalid(format!(
+            "{name} = {v} must be positive"
+        )))
+    }
+}
+
+impl Design {
+    /// Read a design file: TOML, or JSON if the extension is `.json`.
+    pub fn from_file(path: &Path) -> Result<Design, DesignError> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
+            path: p.clone(),
+            source,
+        })?;
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let design = if is_json {
+            Design::from_json_str(&text)
+        } else {
+            Design::from_toml_str(&text)
+        };
+        let design = design.map_err(|e| match e {
+            DesignError::Parse { message, .. } => DesignError::Parse {
+                path: p.clone(),
+                message,
+            },
+            DesignError::Invalid(m) => DesignError::Parse {
+                path: p.clone(),
+                message: m,
+            },
+            other => other,
+        })?;
+        Ok(design)
+    }
+
+    /// Parse and validate TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Design, DesignError> {
+        let d: Design = toml::from_str(text).map_err(|e| DesignError::Parse {
+            path: String::new(),
+            message: one_line(e.message()),
+        })?;
+        d.validate()?;
+        Ok(d)
+    }
+
+    /// Parse and validate JSON text.
+    pub fn from_json_str(text: &str) -> Result<Design, DesignError> {
+        let d: Design = serde_json::from_str(text).map_err(|e| DesignError::Parse {
+            path: String::new(),
+            message: one_line(&e.to_string()),
+        })?;
+        d.validate()?;
+        Ok(d)
+    }
+
+    /// The design as TOML text (loadable by [`Design::from_toml_str`]).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a Design always serialises")
+    }
+
+    /// Check every value: finite, positive where it must be, and a start height the legs can
+    /// reach (|l1 − l2| ≤ z0 ≤ l1 + l2; inside that range the clip of §5.1 applies).
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let l = &self.legs;
+        positive("legs.l1", l.l1)?;
+        positive("legs.l2", l.l2)?;
+        positive("legs.l3", l.l3)?;
+        positive("legs.z0", l.z0)?;
+        let reach = l.l1 + l.l2;
+        let fold = (l.l1 - l.l2).abs();
+        if l.z0 > reach {
+            return Err(DesignError::Invalid(format!(
+                "legs.z0 = {} is out of reach: it exceeds l1 + l2 = {reach}",
+                l.z0
+            )));
+        }
+        if l.z0 < fold {
+            return Err(DesignError::Invalid(format!(
+                "legs.z0 = {} is out of reach: it is below |l1 - l2| = {fold}",
+                l.z0
+            )));
+        }
+        if l.l3 / 2.0 >= reach {
+            return Err(DesignError::Invalid(format!(
+                "legs.l3 = {} is too wide for legs of reach l1 + l2 = {reach}",
+                l.l3
+            )));
+        }
+        let c = &self.controller;
+        finite("controller.K", c.k)?;
+        finite("controller.C", c.c)?;
+        finite("controller.T", c.t)?;
+        finite("controller.l0", c.l0)?;
+        finite("controller.alpha0", c.alpha0)?;
+        for (side, a) in [
+            ("left", &self.actuator.left),
+            ("right", &self.actuator.right),
+        ] {
+            positive(&format!("actuator.{side}.gear_ratio"), a.gear_ratio)?;
+            if let Some(m) = a.mass_kg {
+                positive(&format!("actuator.{side}.mass_kg"), m)?;
+            }
+            if let Some(e) = a.efficiency {
+                positive(&format!("actuator.{side}.efficiency"), e)?;
+                if e > 1.0 {
+                    return Err(DesignError::Invalid(format!(
+                        "actuator.{side}.efficiency = {e} must be at most 1"
+                    )));
+                }
+            }
+            if let Some(t) = a.torque_limit_nm {
+                positive(&format!("actuator.{side}.torque_limit_nm"), t)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Base height actually used: clip(z0, |l1 − l2|, l1 + l2 − 0.01) (stage2-jump.md §5.1).
+    pub fn clipped_z0(&self) -> f64 {
+        let l = &self.legs;
+        let lo = (l.l1 - l.l2).abs();
+        let hi = l.l1 + l.l2 - 0.01;
+        // NumPy's clip: min(max(x, lo), hi).
+        l.z0.max(lo).min(hi)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Stage-1 values of one actuator: what a table lookup returns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActuatorData {
+    /// Gearbox type label (`SSPG`, `CPG`, `WPG`, or `override`).
+    pub gearbox: String,
+    /// Actuator mass (motor + gearbox) [kg].
+    pub mass_kg: f64,
+    /// Gearbox efficiency [-].
+    pub efficiency: f64,
+}
+
+/// A source of actuator data (the Stage-1 table).
+pub trait ActuatorSource: Sync {
+    /// Data for `motor` at `gear_ratio` (raw), or `None` if the table has no row for it.
+    fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData>;
+}
+
+/// No table: only designs with `mass_kg` and `efficiency` overrides can be resolved.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoTable;
+
+impl ActuatorSource for NoTable {
+    fn actuator(&self, _motor: Motor, _gear_ratio: f64) -> Option<ActuatorData> {
+        None
+    }
+}
+
+/// One actuator with every physical value resolved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResolvedActuator {
+    /// Motor.
+    pub motor: Motor,
+    /// Raw gear ratio.
+    pub gear_ratio: f64,
+    /// Gearbox type label.
+    pub gearbox: String,
+    /// Actuator mass [kg].
+    pub mass_kg: f64,
+    /// Efficiency η [-].
+    pub efficiency: f64,
+    /// Torque limit τmax before efficiency [N·m] (T_cont·g unless overridden).
+    pub torque_limit_nm: f64,
+}
+
+impl ResolvedActuator {
+    /// Applied-torque limit η·τmax [N·m] (the motor's ctrlrange).
+    pub fn ctrl_limit(&self) -> f64 {
+        self.efficiency * self.torque_limit_nm
+    }
+}
+
+/// A design with both actuators resolved: everything the model and the episode need.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResolvedDesign {
+    /// The design as given.
+    pub design: Design,
+    /// Base height after the clip [m].
+    pub z0: f64,
+    /// Left hip actuator.
+    pub left: ResolvedActuator,
+    /// Right hip actuator.
+    pub right: ResolvedActuator,
+}
+
+impl ResolvedDesign {
+    /// Torso mass = 0.0 + M_act,l + M_act,r [kg] (stage2-jump.md §4.4).
+    pub fn torso_mass(&self) -> f64 {
+        0.0 + self.left.mass_kg + self.right.mass_kg
+    }
+}
+
+/// τmax = (Kt·I_cont)·g with Kt = 60/(2π·Kv) and the raw gear ratio (stage2-jump.md §4.2).
+pub fn torque_limit(motor: Motor, gear_ratio: f64) -> f64 {
+    let s = motor.spec();
+    s.kt() * s.i_cont * gear_ratio
+}
+
+fn resolve_one(
+    side: &str,
+    a: &ActuatorSpec,
+    source: &dyn ActuatorSource,
+) -> Result<ResolvedActuator, DesignError> {
+    let (gearbox, mass, eff) = match (a.mass_kg, a.efficiency) {
+        (Some(m), Some(e)) => ("override".to_string(), m, e),
+        (m, e) => {
+            let row = source.actuator(a.motor, a.gear_ratio).ok_or_else(|| {
+                DesignError::NoActuatorData(format!(
+                    "actuator.{side}: no Stage-1 actuator data for {} at gear ratio {} (give mass_kg and efficiency, or use a ratio the table covers)",
+                    a.motor, a.gear_ratio
+                ))
+            })?;
+            (
+                row.gearbox,
+                m.unwrap_or(row.mass_kg),
+                e.unwrap_or(row.efficiency),
+            )
+        }
+    };
+    Ok(ResolvedActuator {
+        motor: a.motor,
+        gear_ratio: a.gear_ratio,
+        gearbox,
+        mass_kg: mass,
+        efficiency: eff,
+        torque_limit_nm: a
+            .torque_limit_nm
+            .unwrap_or_else(|| torque_limit(a.motor, a.gear_ratio)),
+    })
+}
+
+impl Design {
+    /// Resolve both actuators (overrides first, then `source`) and clip z0.
+    pub fn resolve(&self, source: &dyn ActuatorSource) -> Result<ResolvedDesign, DesignError> {
+        self.validate()?;
+        Ok(ResolvedDesign {
+            design: self.clone(),
+            z0: self.clipped_z0(),
+            left: resolve_one("left", &self.actuator.left, source)?,
+            right: resolve_one("right", &self.actuator.right, source)?,
+        })
+    }
+}
+
+impl fmt::Display for Design {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let l = &self.legs;
+        let c = &self.controller;
+        write!(
+            f,
+            "l1 {} l2 {} l3 {} z0 {} | K {} C {} T {} l0 {} alpha0 {} | {} @{} / {} @{}",
+            l.l1,
+            l.l2,
+            l.l3,
+            l.z0,
+            c.k,
+            c.c,
+            c.t,
+            c.l0,
+            c.alpha0,
+            self.actuator.left.motor,
+            self.actuator.left.gear_ratio,
+            self.actuator.right.motor,
+            self.actuator.right.gear_ratio
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
+
+    #[test]
+    fn nominal_parses_and_resolves_with_overrides() {
+        let d = Design::from_toml_str(NOMINAL).unwrap();
+        assert_eq!(d.actuator.left.motor, Motor::U10);
+        assert!((d.clipped_z0() - 0.3000163232768618).abs() < 1e-16);
+    }
+
+    #[test]
+    fn nominal_torque_limit_and_ctrlrange() {
+        // stage2-jump.md §1.5 and §9.2: τmax 20.6265, ctrlrange ±19.636409554723574.
+        let t = torque_limit(Motor::U10, 6.0);
+        assert!((t - 20.6265).abs() < 1e-4);
+        assert!((0.952 * t - 19.636409554723574).abs() < 1e-14);
+    }
+
+    #[test]
+    fn missing_key_is_named() {
+        let text = NOMINAL.replace("l2 = 0.302\n", "");
+        let e = Design::from_toml_str(&text).unwrap_err().to_string();
+        assert!(e.contains("l2"), "{e}");
+    }
+
+    #[test]
+    fn unknown_key_and_unknown_motor_are_refused() {
+        let e = Design::from_toml_str(&NOMINAL.replace("l3 =", "l4 = 1.0\nl3 ="))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("l4"), "{e}");
+        let e = Design::from_toml_str(&NOMINAL.replacen("\"U10\"", "\"U9\"", 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("U9"), "{e}");
+    }
+
+    #[test]
+    fn nan_negative_and_out_of_reach_are_refused() {
+        for (from, to, needle) in [
+            ("l1 = 0.297", "l1 = nan", "legs.l1"),
+            ("l1 = 0.297", "l1 = -0.297", "legs.l1"),
+            ("z0 = 0.3000163232768618", "z0 = 0.6", "out of reach"),
+            ("z0 = 0.3000163232768618", "z0 = 0.001", "out of reach"),
+        ] {
+            let e = Design::from_toml_str(&NOMINAL.replace(from, to))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{to}: {e}");
+        }
+    }
+
+    #[test]
+    fn clip_applies_inside_the_reachable_range() {
+        // z0 = 0.595 is reachable (< 0.599) but above l1 + l2 − 0.01 = 0.589.
+        let d = Design::from_toml_str(&NOMINAL.replace("z0 = 0.3000163232768618", "z0 = 0.595"))
+            .unwrap();
+        assert!((d.clipped_z0() - (0.297 + 0.302 - 0.01)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn without_overrides_and_without_table_is_a_clear_error() {
+        let text = NOMINAL
+            .lines()
+            .filter(|l| !l.starts_with("mass_kg") && !l.starts_with("efficiency"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let d = Design::from_toml_str(&text).unwrap();
+        let e = d.resolve(&NoTable).unwrap_err().to_string();
+        assert!(e.contains("no Stage-1 actuator data"), "{e}");
+    }
+
+    #[test]
+    fn json_is_accepted_and_round_trips() {
+        let d = Design::from_toml_str(NOMINAL).unwrap();
+        let json = serde_json::to_string(&d).unwrap();
+        assert_eq!(Design::from_json_str(&json).unwrap(), d);
+        assert_eq!(Design::from_toml_str(&d.to_toml_string()).unwrap(), d);
+    }
+}

@@ -1,0 +1,96 @@
+//! Link mass model (stage2-jump.md §2): piecewise-linear interpolation in the measured
+//! length → mass table `models/link_mass_table.csv` (150–350 mm, 1 mm step), exactly as the
+//! reference uses SciPy's `interp1d(kind='linear', fill_value='extrapolate')`.
+
+use std::sync::OnceLock;
+
+/// The table: lengths [m] (mm/1000) and masses [kg], sorted by length.
+struct Table {
+    len_m: Vec<f64>,
+    mass_kg: Vec<f64>,
+}
+
+fn table() -> &'static Table {
+    static T: OnceLock<Table> = OnceLock::new();
+    T.get_or_init(|| {
+        let text = include_str!("../models/link_mass_table.csv");
+        let mut rows: Vec<(f64, f64)> = text
+            .lines()
+            .skip(1)
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| {
+                let (a, b) = l
+                    .split_once(',')
+                    .expect("two columns in link_mass_table.csv");
+                (
+                    a.trim().parse::<f64>().expect("length in mm"),
+                    b.trim().parse::<f64>().expect("mass in kg"),
+                )
+            })
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Table {
+            len_m: rows.iter().map(|r| r.0 / 1000.0).collect(),
+            mass_kg: rows.iter().map(|r| r.1).collect(),
+        }
+    })
+}
+
+/// Mass [kg] of a link of length `length_m` [m]. Linear interpolation between table rows;
+/// outside 0.15–0.35 m the end segments are extrapolated (the search bounds keep lengths inside).
+pub fn link_mass(length_m: f64) -> f64 {
+    let t = table();
+    let n = t.len_m.len();
+    // First index with x_i >= L (left-side binary search), clamped to [1, n-1].
+    let i = t.len_m.partition_point(|&x| x < length_m).clamp(1, n - 1);
+    let (x0, x1) = (t.len_m[i - 1], t.len_m[i]);
+    let (y0, y1) = (t.mass_kg[i - 1], t.mass_kg[i]);
+    let slope = (y1 - y0) / (x1 - x0);
+    slope * (length_m - x0) + y0
+}
+
+/// Range of link lengths [m] covered by the table.
+pub fn table_range_m() -> (f64, f64) {
+    let t = table();
+    (t.len_m[0], t.len_m[t.len_m.len() - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_has_201_rows_from_150_to_350_mm() {
+        assert_eq!(table().len_m.len(), 201);
+        assert_eq!(table_range_m(), (0.15, 0.35));
+    }
+
+    #[test]
+    fn spec_examples() {
+        // stage2-jump.md §2: m(0.297) = 0.481, m(0.302) = 0.4851.
+        assert!((link_mass(0.297) - 0.481).abs() < 1e-12);
+        assert!((link_mass(0.302) - 0.4851).abs() < 1e-12);
+        assert!((link_mass(0.15) - 0.3577).abs() < 1e-12);
+        assert!((link_mass(0.35) - 0.5239).abs() < 1e-12);
+    }
+
+    #[test]
+    fn interpolates_between_rows() {
+        // Half-way between 297 mm (0.481) and 298 mm.
+        let a = link_mass(0.297);
+        let b = link_mass(0.298);
+        assert!((link_mass(0.2975) - 0.5 * (a + b)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn close_to_the_linear_fit() {
+        // stage2-jump.md §2: m ≈ 0.827944·L + 0.235012 within 1.5 g.
+        for k in 0..=200 {
+            let l = 0.15 + 0.001 * k as f64;
+            assert!(
+                (link_mass(l) - (0.827944 * l + 0.235012)).abs() < 1.6e-3,
+                "{l}"
+            );
+        }
+    }
+}
