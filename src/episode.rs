@@ -513,4 +513,92 @@ mod tests {
         let cost = CostWeights::default().cost(&r).unwrap();
         assert!((cost - 4.029869).abs() < 1e-6, "{cost}");
     }
+
+    /// Records the inputs and terms of the first stance call.
+    struct Probe {
+        inner: VirtualSpringDamper,
+        first: std::sync::Mutex<
+            Option<(
+                Vec<f64>,
+                [f64; 3],
+                [f64; 3],
+                [f64; 3],
+                Vec<f64>,
+                Vec<f64>,
+                crate::controller::VirtualTerms,
+            )>,
+        >,
+    }
+
+    impl StanceController for Probe {
+        fn stance_torques(&self, s: &StanceInput<'_>) -> [f64; 2] {
+            let t = self.inner.terms(s);
+            let mut f = self.first.lock().unwrap();
+            if f.is_none() {
+                *f = Some((
+                    s.qvel.to_vec(),
+                    s.base,
+                    s.left_tip,
+                    s.right_tip,
+                    s.jac_left.to_vec(),
+                    s.jac_right.to_vec(),
+                    t,
+                ));
+            }
+            t.torques
+        }
+    }
+
+    #[test]
+    fn controller_check_values_at_the_start_iteration() {
+        // stage2-jump.md §6.4 (nominal, iteration 16, MuJoCo 2.2.2), to 1e-9.
+        let d = nominal();
+        let (b, _) = BuiltModel::new("nominal", &d).unwrap();
+        let probe = Probe {
+            inner: b.controller,
+            first: std::sync::Mutex::new(None),
+        };
+        let mut data = Data::new(&b.model).unwrap();
+        let mut trace = Vec::new();
+        run_episode(&mut data, &b.ids, &b.setup, &probe, Some(&mut trace)).unwrap();
+        let (qvel, base, lt, rt, jl, jr, t) = probe.first.lock().unwrap().clone().unwrap();
+        let close =
+            |a: f64, b: f64, what: &str| assert!((a - b).abs() < 1e-9, "{what}: {a} vs {b}");
+        let rec = &trace[15];
+        assert_eq!(rec.step, 16);
+        let q = [
+            -2.42002841679,
+            2.08849393144,
+            -0.721564236801,
+            -2.08849393144,
+        ];
+        for k in 0..4 {
+            close(rec.q[k], q[k], "qpos joint");
+        }
+        close(rec.z, -4.43375378205e-4, "slide_z");
+        close(qvel[2], -0.571347449799, "qvel hip_l");
+        close(base[2], 0.299571931319, "b_z");
+        close((lt[2] + rt[2]) / 2.0, 0.00460627705843, "e_z");
+        close(t.length, 0.29496565426, "l");
+        close(t.length_rate, -0.480994110972, "ldot");
+        assert!(t.alpha.abs() < 1e-6, "alpha {}", t.alpha);
+        close(t.spring_force, 774.574662505, "F_l");
+        close(t.torsion, 16.5372252176, "tau_t");
+        close(t.force[0], -56.0649179955, "F_x");
+        close(t.force[2], 774.574662505, "F_z");
+        let nv = qvel.len();
+        // Column of J = (J_L + J_R)/2 at dof c.
+        let col = |c: usize| [0, 1, 2].map(|r| (jl[r * nv + c] + jr[r * nv + c]) / 2.0);
+        let jl_hip = col(2);
+        close(jl_hip[0], 0.14748282713, "J hip_l x");
+        close(jl_hip[2], 0.0312825279715, "J hip_l z");
+        let jr_hip = col(4);
+        close(jr_hip[0], 0.14748282713, "J hip_r x");
+        close(jr_hip[2], -0.0312825279715, "J hip_r z");
+        close(t.torques[0], 15.9620409371, "tau_raw l");
+        close(t.torques[1], -32.4992661546, "tau_raw r");
+        close(rec.tau[0], 15.1958629721, "ctrl l");
+        close(rec.tau[1], -19.6364095547, "ctrl r");
+        assert_eq!(rec.phase, Phase::GroundContact);
+    }
 }

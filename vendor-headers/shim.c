@@ -159,8 +159,11 @@ int fb_step1(const mjModel* m, mjData* d) { FB_GUARD(mj_step1(m, d)); return 0; 
 int fb_step2(const mjModel* m, mjData* d) { FB_GUARD(mj_step2(m, d)); return 0; }
 int fb_forward(const mjModel* m, mjData* d) { FB_GUARD(mj_forward(m, d)); return 0; }
 
-int fb_save_model(const mjModel* m, void* buffer, int buffer_sz) {
-  FB_GUARD(mj_saveModel(m, NULL, buffer, buffer_sz));
+/* Saved to a file, not a buffer: in 2.2.2 mj_sizeModel reports the in-memory size, which is
+ * larger than the serialised model, so a buffer-sized .mjb carries trailing bytes that
+ * mj_loadModel rejects ("Model file is too large"). */
+int fb_save_model_file(const mjModel* m, const char* filename) {
+  FB_GUARD(mj_saveModel(m, filename, NULL, 0));
   return 0;
 }
 

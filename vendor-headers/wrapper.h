@@ -32,7 +32,7 @@ int fb_step(const mjModel* m, mjData* d);
 int fb_step1(const mjModel* m, mjData* d);
 int fb_step2(const mjModel* m, mjData* d);
 int fb_forward(const mjModel* m, mjData* d);
-int fb_save_model(const mjModel* m, void* buffer, int buffer_sz);
+int fb_save_model_file(const mjModel* m, const char* filename);
 int fb_jac_site(const mjModel* m, const mjData* d, mjtNum* jacp, mjtNum* jacr, int site);
 int fb_contact_force(const mjModel* m, const mjData* d, int id, mjtNum* result);
 

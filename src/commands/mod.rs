@@ -5,6 +5,7 @@ pub mod actuators;
 pub mod batch;
 pub mod bench;
 pub mod cmaes_bench;
+pub mod common;
 pub mod evaluate;
 pub mod mjcf;
 

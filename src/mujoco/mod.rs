@@ -354,25 +354,54 @@ impl Model {
         unsafe { std::slice::from_raw_parts(p, n) }
     }
 
-    /// Serialise the compiled model (`mj_saveModel` to a buffer): the exact model that is
-    /// simulated, patches included.
-    pub fn to_mjb_bytes(&self) -> Result<Vec<u8>> {
-        // SAFETY: valid model pointer.
-        let size = unsafe { sys::mj_sizeModel(self.ptr) };
-        let mut buf = vec![0u8; size.max(0) as usize];
-        // SAFETY: buf has exactly mj_sizeModel bytes, which is what mj_saveModel writes.
-        let rc = unsafe { sys::fb_save_model(self.ptr, buf.as_mut_ptr().cast(), size) };
-        guard("mj_saveModel", rc)?;
-        Ok(buf)
-    }
-
-    /// Write the compiled model as an `.mjb` file.
+    /// Write the compiled model as an `.mjb` file: the exact model that is simulated, patches
+    /// included. Written to a temporary sibling and renamed into place, so a failed save leaves
+    /// nothing behind.
     pub fn save_mjb(&self, path: &Path) -> Result<()> {
-        let bytes = self.to_mjb_bytes()?;
-        std::fs::write(path, bytes).map_err(|source| Error::Io {
+        let io = |source| Error::Io {
             path: path.display().to_string(),
             source,
-        })
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let c = CString::new(tmp.as_os_str().as_encoded_bytes()).map_err(|_| Error::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "NUL in path"),
+        })?;
+        // SAFETY: valid model pointer and NUL-terminated file name.
+        let rc = unsafe { sys::fb_save_model_file(self.ptr, c.as_ptr()) };
+        let saved = guard("mj_saveModel", rc).and_then(|()| {
+            // mj_saveModel reports a failed fopen only as a warning: check the file exists.
+            std::fs::metadata(&tmp).map(|_| ()).map_err(io)
+        });
+        match saved.and_then(|()| std::fs::rename(&tmp, path).map_err(io)) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        }
+    }
+
+    /// The compiled model serialised as `.mjb` bytes (through a temporary file, see
+    /// [`Model::save_mjb`]).
+    pub fn to_mjb_bytes(&self) -> Result<Vec<u8>> {
+        let dir = std::env::temp_dir();
+        let path = dir.join(format!(
+            "fivebar-{}-{:?}.mjb",
+            std::process::id(),
+            std::thread::current().id()
+        ));
+        self.save_mjb(&path)?;
+        let bytes = std::fs::read(&path).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        });
+        let _ = std::fs::remove_file(&path);
+        bytes
     }
 }
 

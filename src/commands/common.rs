@@ -1,0 +1,73 @@
+//! Helpers shared by the subcommands: loading designs as bad-input-aware errors, the actuator
+//! data source, thread pools, output paths.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use crate::design::{ActuatorSource, Design, NoTable, ResolvedDesign};
+use crate::error::bad_input;
+
+/// Design name: the file stem (`models/designs/nominal.toml` → `nominal`).
+pub fn design_name(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "design".into())
+}
+
+/// The Stage-1 actuator data used when a design gives no mass/efficiency overrides.
+pub fn actuator_source() -> anyhow::Result<Box<dyn ActuatorSource>> {
+    Ok(Box::new(NoTable))
+}
+
+/// Read, validate and resolve a design file; every problem is bad input (exit code 2).
+pub fn load_design(path: &Path, source: &dyn ActuatorSource) -> anyhow::Result<ResolvedDesign> {
+    let design = Design::from_file(path).map_err(|e| bad_input(e.to_string()))?;
+    design
+        .resolve(source)
+        .map_err(|e| bad_input(format!("{}: {e}", path.display())))
+}
+
+/// A rayon pool with `threads` threads (0 or `None`: one per core).
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    let n = threads.unwrap_or(0);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .context("cannot start the thread pool")
+}
+
+/// Check that the parent directory of an output file exists and is writable, before any work.
+pub fn check_output_file(path: &Path, flag: &str) -> anyhow::Result<PathBuf> {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !parent.is_dir() {
+        return Err(bad_input(format!(
+            "{flag} {}: directory {} does not exist",
+            path.display(),
+            parent.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(bad_input(format!(
+            "{flag} {}: is a directory",
+            path.display()
+        )));
+    }
+    crate::fsutil::ensure_writable_dir(&parent).map_err(|e| {
+        bad_input(format!(
+            "{flag} {}: cannot write in {}: {e}",
+            path.display(),
+            parent.display()
+        ))
+    })?;
+    Ok(path.to_path_buf())
+}
+
+/// Check (and create) an output directory before any work.
+pub fn check_output_dir(dir: &Path, flag: &str) -> anyhow::Result<()> {
+    crate::fsutil::ensure_writable_dir(dir)
+        .map_err(|e| bad_input(format!("{flag} {}: cannot write there: {e}", dir.display())))
+}
