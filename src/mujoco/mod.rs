@@ -477,6 +477,13 @@ impl<'m> Data<'m> {
         self.check_divergence()
     }
 
+    /// `mj_step` without the divergence check, for benchmarks that measure MuJoCo alone.
+    pub fn step_unchecked(&mut self) -> Result<()> {
+        // SAFETY: as step.
+        let rc = unsafe { sys::fb_step(self.model.ptr, self.ptr) };
+        guard("mj_step", rc)
+    }
+
     /// First half of a step (`mj_step1`): positions, velocities, contacts, everything that does
     /// not depend on the control. Set controls between `step1` and `step2`. Not valid for RK4.
     pub fn step1(&mut self) -> Result<()> {
