@@ -479,8 +479,8 @@ mod tests {
             -0.728369647283794,
             -2.06758349012737,
         ];
-        for k in 0..4 {
-            assert!((q[k] - expect[k]).abs() < 1e-12, "q[{k}] = {}", q[k]);
+        for (got, want) in q.iter().zip(expect) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
     }
 
@@ -514,38 +514,40 @@ mod tests {
         assert!((cost - 4.029869).abs() < 1e-6, "{cost}");
     }
 
+    /// What the controller saw at its first stance call.
+    #[derive(Clone)]
+    struct Seen {
+        qvel: Vec<f64>,
+        base: [f64; 3],
+        left_tip: [f64; 3],
+        right_tip: [f64; 3],
+        jac_left: Vec<f64>,
+        jac_right: Vec<f64>,
+        terms: crate::controller::VirtualTerms,
+    }
+
     /// Records the inputs and terms of the first stance call.
     struct Probe {
         inner: VirtualSpringDamper,
-        first: std::sync::Mutex<
-            Option<(
-                Vec<f64>,
-                [f64; 3],
-                [f64; 3],
-                [f64; 3],
-                Vec<f64>,
-                Vec<f64>,
-                crate::controller::VirtualTerms,
-            )>,
-        >,
+        first: std::sync::Mutex<Option<Seen>>,
     }
 
     impl StanceController for Probe {
         fn stance_torques(&self, s: &StanceInput<'_>) -> [f64; 2] {
-            let t = self.inner.terms(s);
+            let terms = self.inner.terms(s);
             let mut f = self.first.lock().unwrap();
             if f.is_none() {
-                *f = Some((
-                    s.qvel.to_vec(),
-                    s.base,
-                    s.left_tip,
-                    s.right_tip,
-                    s.jac_left.to_vec(),
-                    s.jac_right.to_vec(),
-                    t,
-                ));
+                *f = Some(Seen {
+                    qvel: s.qvel.to_vec(),
+                    base: s.base,
+                    left_tip: s.left_tip,
+                    right_tip: s.right_tip,
+                    jac_left: s.jac_left.to_vec(),
+                    jac_right: s.jac_right.to_vec(),
+                    terms,
+                });
             }
-            t.torques
+            terms.torques
         }
     }
 
@@ -561,7 +563,9 @@ mod tests {
         let mut data = Data::new(&b.model).unwrap();
         let mut trace = Vec::new();
         run_episode(&mut data, &b.ids, &b.setup, &probe, Some(&mut trace)).unwrap();
-        let (qvel, base, lt, rt, jl, jr, t) = probe.first.lock().unwrap().clone().unwrap();
+        let seen = probe.first.lock().unwrap().clone().unwrap();
+        let (qvel, base, lt, rt) = (&seen.qvel, seen.base, seen.left_tip, seen.right_tip);
+        let (jl, jr, t) = (&seen.jac_left, &seen.jac_right, seen.terms);
         let close =
             |a: f64, b: f64, what: &str| assert!((a - b).abs() < 1e-9, "{what}: {a} vs {b}");
         let rec = &trace[15];
@@ -572,8 +576,8 @@ mod tests {
             -0.721564236801,
             -2.08849393144,
         ];
-        for k in 0..4 {
-            close(rec.q[k], q[k], "qpos joint");
+        for (got, want) in rec.q.iter().zip(q) {
+            close(*got, want, "qpos joint");
         }
         close(rec.z, -4.43375378205e-4, "slide_z");
         close(qvel[2], -0.571347449799, "qvel hip_l");
