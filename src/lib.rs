@@ -18,5 +18,6 @@ pub mod linkmass;
 pub mod mjcf;
 pub mod motors;
 pub mod mujoco;
+pub mod optimize;
 pub mod plot;
 pub mod trajectory;
