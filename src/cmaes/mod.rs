@@ -1,1 +1,76 @@
-//! CMA-ES on nalgebra (work in progress).
+//! CMA-ES (covariance matrix adaptation evolution strategy) written on nalgebra, shaped like
+//! argmin: a pure `&self` cost ([`Problem`]), a solver that owns its state and its seeded RNG
+//! ([`CmaEs`], with `ask`/`tell`), an executor that owns the loop ([`Executor`]: parallel
+//! evaluation in population order, observers, termination reasons, IPOP/BIPOP restarts, stop
+//! flag) and serialisable checkpoints ([`ExecutorState`], [`CheckpointWriter`]).
+//!
+//! The algorithm follows N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv 1604.00772
+//! (cited below as "tutorial"), with the defaults of the reference implementation pycma 4.x
+//! where the tutorial leaves a choice (active covariance update, cμ offset, step-size clipping,
+//! termination thresholds). Every constant is documented where it is defined, mostly in
+//! [`StrategyParams::new`] and [`StopCriteria::default`].
+//!
+//! Search-space extras needed by the co-design problem:
+//! - box bounds through a smooth piecewise-quadratic boundary transformation
+//!   ([`BoundTransform`]), so that every evaluated point lies inside the box;
+//! - discrete (grid) coordinates ([`Discrete`]), either plainly rounded to the grid
+//!   ([`DiscreteMode::Round`]) or handled by CMA-ES with margin ([`DiscreteMode::Margin`],
+//!   Hamano, Saito, Nomura, Shirakawa, GECCO 2022), which keeps a minimum probability that a
+//!   discrete coordinate moves to a neighbouring level so that it does not freeze.
+//!
+//! Determinism: all random numbers are drawn in `ask` from a `ChaCha8Rng` that is part of the
+//! state; evaluation is parallel (rayon) but results are collected in population order and
+//! ranked with a stable sort, so a seed gives bit-identical results on any number of threads, and
+//! a resumed checkpoint continues exactly as an uninterrupted run.
+
+#![forbid(unsafe_code)]
+
+mod bounds;
+mod executor;
+mod margin;
+mod params;
+mod solver;
+pub mod testfns;
+
+pub use bounds::BoundTransform;
+pub use executor::{
+    load_checkpoint, CheckpointWriter, Executor, ExecutorConfig, ExecutorState, Observer,
+    ObserverError, Report, Restarts, RunResult, RunSummary,
+};
+pub use margin::{Discrete, DiscreteMode};
+pub use params::StrategyParams;
+pub use solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
+
+/// An optimisation problem: a pure cost function of a point of the search space.
+///
+/// `evaluate` is called from several threads at once (hence `Sync`) and must not depend on the
+/// order of calls. It returns the cost (lower is better) and side information that the executor
+/// hands to the observers with the cost. A candidate whose evaluation fails should get a large
+/// finite cost from the implementer (the co-design problem uses 1e6); NaN costs are accepted and
+/// ranked worst.
+pub trait Problem: Sync {
+    /// Side information produced by one evaluation (e.g. the simulated metrics).
+    type Info: Send;
+    /// Cost of the point `x` (length = dimension of the search space).
+    fn evaluate(&self, x: &[f64]) -> (f64, Self::Info);
+}
+
+/// Errors of the CMA-ES module.
+#[derive(Debug, thiserror::Error)]
+pub enum CmaesError {
+    /// The configuration is invalid (dimension, σ0, bounds, grids, population size, ...).
+    #[error("invalid CMA-ES configuration: {0}")]
+    Config(String),
+    /// `tell` received a number of costs different from the population size.
+    #[error("tell: expected {expected} costs (one per candidate of the last ask), got {got}")]
+    CostCount { expected: usize, got: usize },
+    /// `tell` was called without a preceding `ask`.
+    #[error("tell called without a pending ask")]
+    NoPendingAsk,
+    /// An observer failed (e.g. a checkpoint could not be written).
+    #[error("observer failed: {0}")]
+    Observer(ObserverError),
+    /// Reading or decoding a checkpoint failed.
+    #[error("checkpoint {path}: {message}")]
+    Checkpoint { path: String, message: String },
+}

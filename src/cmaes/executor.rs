@@ -1,0 +1,720 @@
+//! The executor: owns the optimisation loop (parallel evaluation in population order,
+//! observers, termination, IPOP/BIPOP restarts, stop flag) and its serialisable state.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
+use super::{CmaesError, Problem};
+
+/// Restart strategy after a per-run termination criterion (TolFun, TolX, Stagnation, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Restarts {
+    /// A single run.
+    #[default]
+    None,
+    /// IPOP (Auger & Hansen, CEC 2005): restart from x0 with σ0 and the population size
+    /// doubled each time, at most `max_restarts` times.
+    Ipop {
+        /// Maximal number of restarts.
+        max_restarts: u32,
+    },
+    /// BIPOP (Hansen, GECCO 2009 workshop): alternate between the IPOP regime (doubling λ) and
+    /// a small-population regime with λ_s = ⌊λ0 (λ_l/(2 λ0))^{U²}⌋, σ = σ0·10^{−2U},
+    /// U ~ U(0, 1), where λ_l is the current large population; the regime that has used fewer
+    /// evaluations runs next, and a small run may use at most half the evaluations of the last
+    /// large run. At most `max_restarts` restarts in total.
+    Bipop {
+        /// Maximal number of restarts (both regimes).
+        max_restarts: u32,
+    },
+}
+
+/// Factor by which IPOP (and BIPOP's large regime) increases λ at each restart (IPOP paper).
+const POPSIZE_FACTOR: usize = 2;
+
+/// Everything an optimisation needs (plain data, serialisable; written next to results).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExecutorConfig {
+    /// The first run's configuration (x0, σ0, λ, seed, bounds, discrete coordinates).
+    pub solver: SolverConfig,
+    /// Termination criteria.
+    pub stop: StopCriteria,
+    /// Restart strategy.
+    pub restarts: Restarts,
+}
+
+/// Summary of one CMA-ES instance (the first run or a restart).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Population size λ.
+    pub popsize: usize,
+    /// Initial step size.
+    pub sigma0: f64,
+    /// Whether this was a BIPOP small-population run.
+    pub small_regime: bool,
+    /// Generations of this instance.
+    pub generations: u64,
+    /// Evaluations of this instance.
+    pub evaluations: u64,
+    /// Best finite cost of this instance.
+    pub best_f: Option<f64>,
+    /// Why it stopped.
+    pub termination: Termination,
+}
+
+/// The complete state of an optimisation: configuration, current solver (RNG included),
+/// restart bookkeeping, totals and the best point. Serialise it to checkpoint, and pass it to
+/// [`Executor::resume`] to continue exactly as an uninterrupted run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ExecutorState {
+    config: ExecutorConfig,
+    solver: CmaEs,
+    /// Number of restarts done (index of the current instance).
+    run_index: u32,
+    small_regime: bool,
+    /// λ of the last large-regime (or IPOP) instance.
+    large_popsize: usize,
+    evals_large: u64,
+    evals_small: u64,
+    last_large_evals: u64,
+    /// Evaluation allowance of the current instance (BIPOP small regime).
+    run_budget: Option<u64>,
+    /// RNG of the restart strategy (BIPOP draws), separate from the solvers' streams.
+    rng: ChaCha8Rng,
+    evaluations: u64,
+    generations: u64,
+    best: Option<Best>,
+    runs: Vec<RunSummary>,
+    finished: Option<Termination>,
+}
+
+impl ExecutorState {
+    /// The configuration.
+    pub fn config(&self) -> &ExecutorConfig {
+        &self.config
+    }
+    /// The current CMA-ES instance.
+    pub fn solver(&self) -> &CmaEs {
+        &self.solver
+    }
+    /// Number of restarts done so far.
+    pub fn restarts(&self) -> u32 {
+        self.run_index
+    }
+    /// Total evaluations (all instances).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+    /// Total generations (all instances).
+    pub fn generations(&self) -> u64 {
+        self.generations
+    }
+    /// Best point over all instances.
+    pub fn best(&self) -> Option<&Best> {
+        self.best.as_ref()
+    }
+    /// Summaries of the finished instances.
+    pub fn runs(&self) -> &[RunSummary] {
+        &self.runs
+    }
+    /// The final termination reason, once the optimisation has ended.
+    pub fn finished(&self) -> Option<Termination> {
+        self.finished
+    }
+}
+
+/// What the observers see after every generation.
+#[derive(Debug)]
+pub struct Report<'a, I> {
+    /// Index of the CMA-ES instance (0 = first run, k = k-th restart).
+    pub run: u32,
+    /// Its population size.
+    pub popsize: usize,
+    /// Total generations so far, this one included.
+    pub generation: u64,
+    /// Generations of this instance, this one included.
+    pub run_generation: u64,
+    /// Total evaluations so far, this generation included.
+    pub evaluations: u64,
+    /// The evaluated points of this generation, in population order.
+    pub xs: &'a [DVector<f64>],
+    /// Their costs.
+    pub costs: &'a [f64],
+    /// Their side information.
+    pub infos: &'a [I],
+    /// σ of the instance after this generation's update.
+    pub sigma: f64,
+    /// Best point so far over all instances.
+    pub best: Option<&'a Best>,
+    /// Set when the instance stopped at this generation (a restart follows unless `finished`).
+    pub run_termination: Option<Termination>,
+    /// Set when the whole optimisation ended at this generation.
+    pub finished: Option<Termination>,
+    /// The full state after this generation (restart already prepared): checkpoint this.
+    pub state: &'a ExecutorState,
+}
+
+/// Error type returned by observers.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Called after every generation. An error aborts the run with [`CmaesError::Observer`].
+pub trait Observer<I> {
+    /// Look at the report of the generation that just finished.
+    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError>;
+}
+
+struct FnObserver<F>(F);
+
+impl<I, F> Observer<I> for FnObserver<F>
+where
+    F: FnMut(&Report<'_, I>) -> Result<(), ObserverError>,
+{
+    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError> {
+        (self.0)(report)
+    }
+}
+
+/// An observer that writes the state as JSON after every `every`-th generation (and at the
+/// end), atomically (temporary file + rename).
+#[derive(Debug, Clone)]
+pub struct CheckpointWriter {
+    path: PathBuf,
+    every: u64,
+}
+
+impl CheckpointWriter {
+    /// Write to `path` after every generation.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        CheckpointWriter {
+            path: path.into(),
+            every: 1,
+        }
+    }
+
+    /// Write only every `k`-th generation (k ≥ 1) and when the optimisation ends.
+    pub fn every(mut self, k: u64) -> Self {
+        self.every = k.max(1);
+        self
+    }
+}
+
+impl<I> Observer<I> for CheckpointWriter {
+    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError> {
+        if report.generation % self.every == 0 || report.finished.is_some() {
+            let json = serde_json::to_vec(report.state)?;
+            crate::fsutil::write_atomic(&self.path, &json)
+                .map_err(|e| format!("{}: {e}", self.path.display()))?;
+        }
+        Ok(())
+    }
+}
+
+/// Read a checkpoint written by [`CheckpointWriter`].
+pub fn load_checkpoint(path: &Path) -> Result<ExecutorState, CmaesError> {
+    let err = |message: String| CmaesError::Checkpoint {
+        path: path.display().to_string(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    serde_json::from_slice(&bytes).map_err(|e| err(e.to_string()))
+}
+
+/// Result of an optimisation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Why it ended.
+    pub termination: Termination,
+    /// Best point over all instances (None if no cost was finite).
+    pub best: Option<Best>,
+    /// Total evaluations.
+    pub evaluations: u64,
+    /// Total generations.
+    pub generations: u64,
+    /// Summaries of all instances (the last one included).
+    pub runs: Vec<RunSummary>,
+}
+
+/// Owns the loop: ask, evaluate the population in parallel (rayon, population order kept),
+/// tell, observe, check termination, restart.
+pub struct Executor<'p, P: Problem> {
+    problem: &'p P,
+    state: ExecutorState,
+    observers: Vec<Box<dyn Observer<P::Info> + 'p>>,
+    stop_flag: Option<Arc<AtomicBool>>,
+}
+
+impl<'p, P: Problem> Executor<'p, P> {
+    /// A new optimisation of `problem`.
+    pub fn new(problem: &'p P, config: ExecutorConfig) -> Result<Self, CmaesError> {
+        let solver = CmaEs::new(&config.solver)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(config.solver.seed);
+        rng.set_stream(u64::MAX);
+        let state = ExecutorState {
+            large_popsize: solver.popsize(),
+            solver,
+            run_index: 0,
+            small_regime: false,
+            evals_large: 0,
+            evals_small: 0,
+            last_large_evals: 0,
+            run_budget: None,
+            rng,
+            evaluations: 0,
+            generations: 0,
+            best: None,
+            runs: Vec::new(),
+            finished: None,
+            config,
+        };
+        Ok(Executor {
+            problem,
+            state,
+            observers: Vec::new(),
+            stop_flag: None,
+        })
+    }
+
+    /// Continue an optimisation from a checkpointed state.
+    pub fn resume(problem: &'p P, state: ExecutorState) -> Self {
+        Executor {
+            problem,
+            state,
+            observers: Vec::new(),
+            stop_flag: None,
+        }
+    }
+
+    /// Add an observer.
+    pub fn observer(mut self, observer: impl Observer<P::Info> + 'p) -> Self {
+        self.observers.push(Box::new(observer));
+        self
+    }
+
+    /// Add a closure as observer.
+    pub fn observe_with(
+        self,
+        f: impl FnMut(&Report<'_, P::Info>) -> Result<(), ObserverError> + 'p,
+    ) -> Self {
+        self.observer(FnObserver(f))
+    }
+
+    /// A flag checked between generations; when raised the run ends with
+    /// [`Termination::Interrupted`] (the state stays resumable).
+    pub fn stop_flag(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.stop_flag = Some(flag);
+        self
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &ExecutorState {
+        &self.state
+    }
+
+    /// Consume the executor and return its state.
+    pub fn into_state(self) -> ExecutorState {
+        self.state
+    }
+
+    fn result(&self, termination: Termination) -> RunResult {
+        RunResult {
+            termination,
+            best: self.state.best.clone(),
+            evaluations: self.state.evaluations,
+            generations: self.state.generations,
+            runs: self.state.runs.clone(),
+        }
+    }
+
+    /// Run until a global termination criterion, or until the restarts are used up.
+    pub fn run(&mut self) -> Result<RunResult, CmaesError> {
+        if let Some(t) = self.state.finished {
+            return Ok(self.result(t));
+        }
+        loop {
+            if self
+                .stop_flag
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::SeqCst))
+            {
+                return Ok(self.result(Termination::Interrupted));
+            }
+            let xs = self.state.solver.ask();
+            let problem = self.problem;
+            let evaluated: Vec<(f64, P::Info)> = xs
+                .par_iter()
+                .map(|x| problem.evaluate(x.as_slice()))
+                .collect();
+            let (costs, infos): (Vec<f64>, Vec<P::Info>) = evaluated.into_iter().unzip();
+            self.state.solver.tell(&costs)?;
+
+            let st = &mut self.state;
+            st.evaluations += costs.len() as u64;
+            st.generations += 1;
+            if let Some(b) = st.solver.best() {
+                if st.best.as_ref().map_or(true, |g| b.f < g.f) {
+                    st.best = Some(b.clone());
+                }
+            }
+            let run = st.run_index;
+            let popsize = st.solver.popsize();
+            let run_generation = st.solver.generation();
+            let sigma = st.solver.sigma();
+
+            let stop = &st.config.stop;
+            let gen_best = costs
+                .iter()
+                .copied()
+                .filter(|f| !f.is_nan())
+                .fold(f64::INFINITY, f64::min);
+            let global = if stop.target.is_some_and(|t| gen_best <= t) {
+                Some(Termination::TargetReached)
+            } else if stop.max_evaluations.is_some_and(|m| st.evaluations >= m) {
+                Some(Termination::MaxEvaluations)
+            } else if stop.max_generations.is_some_and(|m| st.generations >= m) {
+                Some(Termination::MaxIterations)
+            } else {
+                None
+            };
+            let local = if global.is_some() {
+                None
+            } else if st.run_budget.is_some_and(|b| st.solver.evaluations() >= b) {
+                Some(Termination::RunBudget)
+            } else {
+                st.solver.termination(stop)
+            };
+            let run_termination = global.or(local);
+            if let Some(t) = run_termination {
+                self.end_instance(t)?;
+            }
+            let report = Report {
+                run,
+                popsize,
+                generation: self.state.generations,
+                run_generation,
+                evaluations: self.state.evaluations,
+                xs: &xs,
+                costs: &costs,
+                infos: &infos,
+                sigma,
+                best: self.state.best.as_ref(),
+                run_termination,
+                finished: self.state.finished,
+                state: &self.state,
+            };
+            for o in &mut self.observers {
+                o.observe(&report).map_err(CmaesError::Observer)?;
+            }
+            if let Some(t) = self.state.finished {
+                return Ok(self.result(t));
+            }
+        }
+    }
+
+    /// Record the end of the current instance and either finish or start the next one.
+    fn end_instance(&mut self, t: Termination) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let s = &st.solver;
+        st.runs.push(RunSummary {
+            popsize: s.popsize(),
+            sigma0: s.sigma0(),
+            small_regime: st.small_regime,
+            generations: s.generation(),
+            evaluations: s.evaluations(),
+            best_f: s.best().map(|b| b.f),
+            termination: t,
+        });
+        if st.small_regime {
+            st.evals_small += s.evaluations();
+        } else {
+            st.evals_large += s.evaluations();
+            st.last_large_evals = s.evaluations();
+        }
+        let max_restarts = match st.config.restarts {
+            Restarts::None => 0,
+            Restarts::Ipop { max_restarts } | Restarts::Bipop { max_restarts } => max_restarts,
+        };
+        if t.is_global() || st.run_index >= max_restarts {
+            st.finished = Some(t);
+            return Ok(());
+        }
+        let cfg = &st.config.solver;
+        let lambda0 = cfg.resolved_popsize();
+        let small = matches!(st.config.restarts, Restarts::Bipop { .. })
+            && st.evals_small < st.evals_large;
+        let (popsize, sigma0, budget) = if small {
+            let u: f64 = st.rng.gen();
+            let ratio = st.large_popsize as f64 / (2.0 * lambda0 as f64);
+            let lambda_s = ((lambda0 as f64 * ratio.powf(u * u)).floor() as usize).max(2);
+            let sigma_s = cfg.sigma0 * 10f64.powf(-2.0 * u);
+            (lambda_s, sigma_s, Some((st.last_large_evals / 2).max(lambda_s as u64)))
+        } else {
+            st.large_popsize *= POPSIZE_FACTOR;
+            (st.large_popsize, cfg.sigma0, None)
+        };
+        st.run_index += 1;
+        st.solver = CmaEs::with_overrides(cfg, popsize, sigma0, st.run_index as u64)?;
+        st.small_regime = small;
+        st.run_budget = budget;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cmaes::testfns::{self, BenchFunction};
+    use crate::cmaes::{Discrete, DiscreteMode};
+    use std::sync::Mutex;
+
+    struct Fun(BenchFunction);
+    impl Problem for Fun {
+        type Info = usize;
+        fn evaluate(&self, x: &[f64]) -> (f64, usize) {
+            (self.0.eval(x), x.len())
+        }
+    }
+
+    fn config(x0: Vec<f64>, sigma0: f64, seed: u64) -> ExecutorConfig {
+        ExecutorConfig {
+            solver: SolverConfig::new(x0, sigma0, seed),
+            stop: StopCriteria {
+                target: Some(1e-8),
+                max_evaluations: Some(100_000),
+                ..StopCriteria::default()
+            },
+            restarts: Restarts::None,
+        }
+    }
+
+    /// Every cost of every generation, as bits, plus the result.
+    fn trace(
+        problem: &Fun,
+        cfg: ExecutorConfig,
+        threads: usize,
+    ) -> (Vec<Vec<u64>>, RunResult) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut gens = Vec::new();
+            let result = Executor::new(problem, cfg)
+                .unwrap()
+                .observe_with(|r| {
+                    assert_eq!(r.infos.len(), r.costs.len());
+                    gens.push(r.costs.iter().map(|c| c.to_bits()).collect());
+                    Ok(())
+                })
+                .run()
+                .unwrap();
+            (gens, result)
+        })
+    }
+
+    #[test]
+    fn same_seed_same_sequence_on_one_and_two_threads() {
+        let p = Fun(BenchFunction::Rosenbrock);
+        let cfg = config(vec![0.1; 6], 0.5, 42);
+        let (a, ra) = trace(&p, cfg.clone(), 1);
+        let (b, rb) = trace(&p, cfg.clone(), 1);
+        let (c, rc) = trace(&p, cfg.clone(), 2);
+        assert!(a.len() > 50);
+        assert_eq!(a, b);
+        assert_eq!(a, c);
+        assert_eq!(ra, rb);
+        assert_eq!(ra, rc);
+        assert_eq!(ra.termination, Termination::TargetReached);
+        // A different seed gives a different sequence.
+        let (d, _) = trace(&p, config(vec![0.1; 6], 0.5, 43), 2);
+        assert_ne!(a, d);
+    }
+
+    #[test]
+    fn checkpoint_resume_equals_uninterrupted_run_across_a_restart() {
+        // Rastrigin with IPOP: several restarts within the budget; checkpoint after the
+        // first restart, resume from JSON, compare bit for bit.
+        let p = Fun(BenchFunction::Rastrigin);
+        let mut cfg = config(vec![3.0; 3], 2.0, 5);
+        cfg.restarts = Restarts::Ipop { max_restarts: 4 };
+        cfg.stop.max_evaluations = Some(6_000);
+        let (full, full_result) = trace(&p, cfg.clone(), 2);
+        assert!(full_result.runs.len() >= 2, "{:?}", full_result.runs);
+
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.json");
+        let stop = Arc::new(AtomicBool::new(false));
+        let first_run_gens = full_result.runs[0].generations;
+        let cut = first_run_gens + 7;
+        let mut before = Vec::new();
+        let flag = stop.clone();
+        let interrupted = Executor::new(&p, cfg.clone())
+            .unwrap()
+            .observer(CheckpointWriter::new(&path))
+            .observe_with(|r| {
+                before.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
+                if r.generation == cut {
+                    flag.store(true, Ordering::SeqCst);
+                }
+                Ok(())
+            })
+            .stop_flag(stop)
+            .run()
+            .unwrap();
+        assert_eq!(interrupted.termination, Termination::Interrupted);
+        assert_eq!(interrupted.generations, cut);
+
+        let state = load_checkpoint(&path).unwrap();
+        assert_eq!(state.generations(), cut);
+        assert_eq!(state.restarts(), 1);
+        let mut after = Vec::new();
+        let resumed = Executor::resume(&p, state)
+            .observe_with(|r| {
+                after.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
+                Ok(())
+            })
+            .run()
+            .unwrap();
+        before.extend(after);
+        assert_eq!(before, full);
+        assert_eq!(resumed, full_result);
+    }
+
+    #[test]
+    fn interrupted_before_start_and_finished_state_returns_at_once() {
+        let p = Fun(BenchFunction::Sphere);
+        let stop = Arc::new(AtomicBool::new(true));
+        let r = Executor::new(&p, config(vec![1.0; 2], 1.0, 0))
+            .unwrap()
+            .stop_flag(stop)
+            .run()
+            .unwrap();
+        assert_eq!(r.termination, Termination::Interrupted);
+        assert_eq!(r.evaluations, 0);
+        let mut ex = Executor::new(&p, config(vec![1.0; 2], 1.0, 0)).unwrap();
+        let r1 = ex.run().unwrap();
+        let r2 = ex.run().unwrap();
+        assert_eq!(r1, r2);
+    }
+
+    #[test]
+    fn distinct_termination_reasons() {
+        let p = Fun(BenchFunction::Sphere);
+        // Max iterations.
+        let mut cfg = config(vec![3.0; 4], 2.0, 1);
+        cfg.stop.max_generations = Some(5);
+        let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+        assert_eq!((r.termination, r.generations), (Termination::MaxIterations, 5));
+        // Max evaluations (checked after the generation that crosses the limit).
+        let mut cfg = config(vec![3.0; 4], 2.0, 1);
+        cfg.stop.max_evaluations = Some(50);
+        let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+        assert_eq!(r.termination, Termination::MaxEvaluations);
+        assert_eq!(r.evaluations, 56); // λ = 8, ⌈50/8⌉ = 7 generations
+        // Without a target, the sphere ends on a flat-fitness or precision criterion.
+        let mut cfg = config(vec![3.0; 4], 2.0, 1);
+        cfg.stop.target = None;
+        let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+        assert!(
+            matches!(r.termination, Termination::TolFun | Termination::TolX),
+            "{:?}",
+            r.termination
+        );
+        // TolX with a loose tolerance.
+        let mut cfg = config(vec![3.0; 4], 2.0, 1);
+        cfg.stop.target = None;
+        cfg.stop.tol_x = 1e-3;
+        let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+        assert_eq!(r.termination, Termination::TolX);
+        // Condition number with a tiny limit on an ill-conditioned function.
+        let pe = Fun(BenchFunction::Ellipsoid);
+        let mut cfg = config(vec![3.0; 4], 2.0, 1);
+        cfg.stop.tol_condition = 1e3;
+        let r = Executor::new(&pe, cfg).unwrap().run().unwrap();
+        assert_eq!(r.termination, Termination::ConditionNumber);
+        // Stagnation on a function that is pure noise: costs never improve.
+        struct Noise;
+        impl Problem for Noise {
+            type Info = ();
+            fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+                let h = x.iter().fold(0u64, |a, v| a.rotate_left(7) ^ v.to_bits());
+                ((h % 1000) as f64, ())
+            }
+        }
+        let mut cfg = config(vec![0.0; 2], 1.0, 1);
+        cfg.stop.target = None;
+        let r = Executor::new(&Noise, cfg).unwrap().run().unwrap();
+        assert_eq!(r.termination, Termination::Stagnation);
+    }
+
+    #[test]
+    fn ipop_doubles_the_population_and_bipop_mixes_regimes() {
+        let p = Fun(BenchFunction::Rastrigin);
+        let mut cfg = config(vec![3.0; 4], 2.0, 2);
+        cfg.stop.target = Some(-1.0); // unreachable: use all restarts
+        cfg.restarts = Restarts::Ipop { max_restarts: 3 };
+        cfg.stop.max_evaluations = Some(1_000_000);
+        let r = Executor::new(&p, cfg.clone()).unwrap().run().unwrap();
+        let sizes: Vec<usize> = r.runs.iter().map(|s| s.popsize).collect();
+        assert_eq!(sizes, vec![8, 16, 32, 64]);
+        assert!(!r.runs.last().unwrap().termination.is_global());
+        assert_eq!(r.evaluations, r.runs.iter().map(|s| s.evaluations).sum::<u64>());
+
+        cfg.restarts = Restarts::Bipop { max_restarts: 8 };
+        let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+        assert_eq!(r.runs.len(), 9);
+        let small: Vec<&RunSummary> = r.runs.iter().filter(|s| s.small_regime).collect();
+        let large: Vec<&RunSummary> = r.runs.iter().filter(|s| !s.small_regime).collect();
+        assert!(!small.is_empty() && large.len() >= 2, "{:?}", r.runs);
+        assert!(small.iter().all(|s| s.sigma0 <= 2.0 && s.popsize <= 64));
+    }
+
+    #[test]
+    fn mixed_integer_sphere_converges_with_margin_and_stalls_without() {
+        // Sphere in 10-D whose last 5 coordinates are integers in −10..=10; the optimum needs
+        // every integer coordinate at exactly 0.
+        let n = 10;
+        let p = Fun(BenchFunction::Sphere);
+        let run = |mode: DiscreteMode, seed: u64| {
+            let mut cfg = config(vec![3.0; n], 1.0, seed);
+            cfg.solver.discrete = (5..n).map(|i| Discrete::grid(i, -10.0, 1.0, 21)).collect();
+            cfg.solver.discrete_mode = mode;
+            cfg.stop.target = Some(1e-10);
+            cfg.stop.max_evaluations = Some(20_000);
+            let r = Executor::new(&p, cfg).unwrap().run().unwrap();
+            // Every evaluated point is on the grid; checked through the best point.
+            let b = r.best.unwrap();
+            assert!(b.x[5..].iter().all(|v| v.fract() == 0.0));
+            r.termination == Termination::TargetReached
+        };
+        let margin = (0..10)
+            .filter(|&s| run(DiscreteMode::Margin { alpha: None }, s))
+            .count();
+        let plain = (0..10).filter(|&s| run(DiscreteMode::Round, s)).count();
+        assert_eq!(margin, 10, "margin successes");
+        assert!(plain <= 5, "plain rounding succeeded {plain}/10: expected it to stall");
+    }
+
+    #[test]
+    fn observer_errors_abort_the_run() {
+        let p = Fun(BenchFunction::Sphere);
+        let calls = Mutex::new(0);
+        let r = Executor::new(&p, config(vec![1.0; 2], 1.0, 0))
+            .unwrap()
+            .observe_with(|_| {
+                *calls.lock().unwrap() += 1;
+                Err("disk full".into())
+            })
+            .run();
+        assert!(matches!(r, Err(CmaesError::Observer(_))));
+        assert_eq!(*calls.lock().unwrap(), 1);
+        let _ = testfns::sphere(&[0.0]);
+    }
+}

@@ -1,0 +1,183 @@
+//! Strategy parameters (population size, recombination weights, learning rates) with their
+//! default values and sources.
+
+use serde::{Deserialize, Serialize};
+
+use super::CmaesError;
+
+/// The internal strategy parameters of CMA-ES for a dimension `n` and a population size `λ`.
+///
+/// All values are derived from `n` and `λ` in [`StrategyParams::new`]; the equation numbers refer
+/// to Hansen's tutorial (arXiv 1604.00772, v2), table 1 and section "Active CMA-ES".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrategyParams {
+    /// Dimension n of the search space.
+    pub n: usize,
+    /// Population size λ.
+    pub lambda: usize,
+    /// Number of parents μ = ⌊λ/2⌋ (positive weights).
+    pub mu: usize,
+    /// Recombination weights w_1..w_λ: the first μ are positive and sum to 1, the rest are the
+    /// active (negative) weights, scaled as in the tutorial's eq. 53.
+    pub weights: Vec<f64>,
+    /// Variance-effective selection mass μ_eff = (Σ w_i⁺)² / Σ (w_i⁺)².
+    pub mueff: f64,
+    /// Cumulation constant c_σ of the step-size path.
+    pub c_sigma: f64,
+    /// Step-size damping d_σ.
+    pub d_sigma: f64,
+    /// Cumulation constant c_c of the rank-one path.
+    pub c_c: f64,
+    /// Rank-one learning rate c_1.
+    pub c1: f64,
+    /// Rank-μ learning rate c_μ.
+    pub c_mu: f64,
+    /// Mean learning rate c_m.
+    pub c_m: f64,
+    /// E‖N(0, I)‖ ≈ √n (1 − 1/(4n) + 1/(21n²)).
+    pub chi_n: f64,
+    /// The eigendecomposition of C is refreshed every `eigen_interval` generations.
+    pub eigen_interval: u64,
+}
+
+/// α_cov = 2 in c_1 and c_μ (tutorial, table 1).
+const ALPHA_COV: f64 = 2.0;
+/// Offset 1/4 in the numerator of c_μ: pycma's default (`rankmu_offset`), also in the tutorial's
+/// 2023 revision; it raises c_μ noticeably for the small μ_eff of default populations.
+const RANK_MU_OFFSET: f64 = 0.25;
+
+impl StrategyParams {
+    /// Default population size λ = 4 + ⌊3 ln n⌋ (tutorial, eq. 48).
+    pub fn default_popsize(n: usize) -> usize {
+        4 + (3.0 * (n as f64).ln()).floor() as usize
+    }
+
+    /// The strategy parameters for dimension `n ≥ 1` and population size `λ ≥ 2`.
+    pub fn new(n: usize, lambda: usize) -> Result<Self, CmaesError> {
+        if n == 0 {
+            return Err(CmaesError::Config("dimension must be at least 1".into()));
+        }
+        if lambda < 2 {
+            return Err(CmaesError::Config(format!(
+                "population size must be at least 2, got {lambda}"
+            )));
+        }
+        let nf = n as f64;
+        let lf = lambda as f64;
+        // μ = ⌊λ/2⌋ (tutorial, eq. 49 and table 1).
+        let mu = lambda / 2;
+        // Preliminary weights w'_i = ln((λ+1)/2) − ln i, i = 1..λ (tutorial, eq. 49). With an
+        // odd λ the middle weight is exactly 0.
+        let raw: Vec<f64> = (1..=lambda)
+            .map(|i| ((lf + 1.0) / 2.0).ln() - (i as f64).ln())
+            .collect();
+        let pos_sum: f64 = raw[..mu].iter().sum();
+        let pos_sq: f64 = raw[..mu].iter().map(|w| w * w).sum();
+        let mueff = pos_sum * pos_sum / pos_sq;
+        let neg: Vec<f64> = raw[mu..].iter().copied().filter(|w| *w < 0.0).collect();
+        let neg_sum: f64 = neg.iter().map(|w| w.abs()).sum();
+        let neg_sq: f64 = neg.iter().map(|w| w * w).sum();
+        let mueff_neg = if neg_sq > 0.0 {
+            neg_sum * neg_sum / neg_sq
+        } else {
+            0.0
+        };
+
+        // Step-size control (tutorial, eq. 55): c_σ = (μ_eff + 2)/(n + μ_eff + 5),
+        // d_σ = 1 + 2 max(0, √((μ_eff − 1)/(n + 1)) − 1) + c_σ.
+        let c_sigma = (mueff + 2.0) / (nf + mueff + 5.0);
+        let d_sigma = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
+        // Covariance adaptation (tutorial, eq. 56–58):
+        // c_c = (4 + μ_eff/n)/(n + 4 + 2μ_eff/n),
+        // c_1 = α_cov/((n + 1.3)² + μ_eff), times min(1, λ/6) as pycma does for tiny populations,
+        // c_μ = min(1 − c_1, α_cov (1/4 + μ_eff − 2 + 1/μ_eff)/((n + 2)² + α_cov μ_eff/2)).
+        let c_c = (4.0 + mueff / nf) / (nf + 4.0 + 2.0 * mueff / nf);
+        let c1 = ALPHA_COV * (lf / 6.0).min(1.0) / ((nf + 1.3).powi(2) + mueff);
+        let c_mu = (1.0 - c1).min(
+            ALPHA_COV * (RANK_MU_OFFSET + mueff - 2.0 + 1.0 / mueff)
+                / ((nf + 2.0).powi(2) + ALPHA_COV * mueff / 2.0),
+        );
+
+        // Final weights (tutorial, eq. 53): positive ones normalised to sum 1, negative ones
+        // scaled to sum −min(α_μ⁻, α_μeff⁻, α_posdef⁻) with
+        // α_μ⁻ = 1 + c_1/c_μ, α_μeff⁻ = 1 + 2μ_eff⁻/(μ_eff + 2),
+        // α_posdef⁻ = (1 − c_1 − c_μ)/(n c_μ).
+        let alpha_mu = 1.0 + c1 / c_mu;
+        let alpha_mueff = 1.0 + 2.0 * mueff_neg / (mueff + 2.0);
+        let alpha_posdef = (1.0 - c1 - c_mu) / (nf * c_mu);
+        let neg_scale = alpha_mu.min(alpha_mueff).min(alpha_posdef);
+        let weights = raw
+            .iter()
+            .map(|&w| {
+                if w >= 0.0 {
+                    w / pos_sum
+                } else {
+                    neg_scale * w / neg_sum
+                }
+            })
+            .collect();
+
+        // E‖N(0, I)‖ (tutorial, p. 28).
+        let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
+        // Lazy eigendecomposition: every max(1, ⌊1/(10 n (c_1 + c_μ))⌋) generations (tutorial,
+        // appendix B.2, "to achieve O(n²) operations per sampled point").
+        let eigen_interval = ((1.0 / (10.0 * nf * (c1 + c_mu))).floor() as u64).max(1);
+
+        Ok(StrategyParams {
+            n,
+            lambda,
+            mu,
+            weights,
+            mueff,
+            c_sigma,
+            d_sigma,
+            c_c,
+            c1,
+            c_mu,
+            // c_m = 1 (tutorial, eq. 54).
+            c_m: 1.0,
+            chi_n,
+            eigen_interval,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_popsize_matches_formula() {
+        assert_eq!(StrategyParams::default_popsize(2), 6);
+        assert_eq!(StrategyParams::default_popsize(10), 10);
+        assert_eq!(StrategyParams::default_popsize(13), 11);
+        assert_eq!(StrategyParams::default_popsize(20), 12);
+    }
+
+    #[test]
+    fn weights_and_rates_are_consistent() {
+        for (n, lambda) in [(2, 6), (10, 10), (13, 8), (20, 12), (10, 160), (5, 7)] {
+            let p = StrategyParams::new(n, lambda).unwrap();
+            let pos: f64 = p.weights[..p.mu].iter().sum();
+            assert!((pos - 1.0).abs() < 1e-12, "{n} {lambda}: {pos}");
+            assert!(p.weights[..p.mu].windows(2).all(|w| w[0] > w[1]));
+            assert!(p.weights[p.mu..].iter().all(|&w| w <= 0.0));
+            assert!(p.mueff > 1.0 && p.mueff < p.mu as f64 + 1e-12);
+            assert!(p.c1 + p.c_mu <= 1.0);
+            // Negative weights sum to −min(α⁻...) so that the decay factor stays ≥ 0.
+            let neg: f64 = p.weights[p.mu..].iter().sum();
+            assert!(neg < 0.0);
+            assert!(1.0 - p.c1 - p.c_mu * (pos + neg) >= 0.0);
+        }
+        // n = 10, λ = 10: μ_eff = 13.959/4.4073 ≈ 3.1672 (weights ln 5.5 − ln i, by hand).
+        let p = StrategyParams::new(10, 10).unwrap();
+        assert!((p.mueff - 3.1672).abs() < 1e-3, "{}", p.mueff);
+        assert!((p.chi_n - 3.0847).abs() < 1e-3, "{}", p.chi_n);
+    }
+
+    #[test]
+    fn rejects_bad_sizes() {
+        assert!(StrategyParams::new(0, 10).is_err());
+        assert!(StrategyParams::new(3, 1).is_err());
+    }
+}
