@@ -1,1 +1,62 @@
-//! Stage 1: planetary-gearbox brute force and the gear-ratio → actuator table (work in progress).
+//! Stage 1: planetary-gearbox brute force and the gear-ratio → actuator table
+//! (stage1-actuators.md).
+
+pub mod cpg;
+pub mod data;
+pub mod design;
+pub mod mesh;
+pub mod sspg;
+pub mod wpg;
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+/// Gearbox type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "UPPERCASE")]
+pub enum GearboxType {
+    /// Single-stage planetary.
+    Sspg,
+    /// Compound planetary.
+    Cpg,
+    /// Wolfrom (3K) planetary.
+    Wpg,
+}
+
+impl GearboxType {
+    /// All types in the order of the selection (SSPG, CPG, WPG).
+    pub const ALL: [GearboxType; 3] = [GearboxType::Sspg, GearboxType::Cpg, GearboxType::Wpg];
+
+    /// Upper-case code used in file names and tables.
+    pub fn code(self) -> &'static str {
+        match self {
+            GearboxType::Sspg => "SSPG",
+            GearboxType::Cpg => "CPG",
+            GearboxType::Wpg => "WPG",
+        }
+    }
+}
+
+impl fmt::Display for GearboxType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.code())
+    }
+}
+
+/// Error for an unknown gearbox type.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("unknown gearbox type '{0}' (expected one of sspg, cpg, wpg)")]
+pub struct UnknownGearbox(pub String);
+
+impl FromStr for GearboxType {
+    type Err = UnknownGearbox;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        GearboxType::ALL
+            .iter()
+            .copied()
+            .find(|g| g.code().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| UnknownGearbox(s.to_string()))
+    }
+}

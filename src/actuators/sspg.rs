@@ -1,0 +1,348 @@
+//! SSPG, the single-stage planetary gearbox (sun input, ring fixed, carrier output):
+//! enumeration, constraints, efficiency, MIT face widths and actuator mass of
+//! stage1-actuators.md §5.
+
+use std::f64::consts::PI;
+
+use super::data::{self, pick_bearing, Bearing, CLEARANCE_MM, PLANET_BEARING_WIDTH_MM};
+use super::design::{Design, Evaluation, FaceWidths};
+use super::mesh;
+use super::GearboxType;
+use crate::motors::MotorSpec;
+
+/// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 [mm].
+pub fn max_diameter(spec: &MotorSpec) -> f64 {
+    spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
+}
+
+/// The feasible designs (all constraints passed), in the reference's nested enumeration order
+/// (module, Ns, Np, n; §5.1–§5.2).
+pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
+    let d_max = max_diameter(spec);
+    let mut out = Vec::new();
+    // [FP] the module is accumulated by repeated f64 addition, without rounding.
+    let mut m = 0.5f64;
+    while m <= 1.2 {
+        let mut ns = 18u32;
+        while 2.0 * (ns as f64 * m / 2.0) <= d_max {
+            let mut np = 28u32;
+            while 2.0 * (np as f64 * m / 2.0) <= d_max / 2.0 {
+                let nr = ns + 2 * np;
+                if 2.0 * (nr as f64 * m / 2.0) <= d_max {
+                    for n in 3..=7u32 {
+                        if (ns + nr) % n != 0 {
+                            continue;
+                        }
+                        let rs = m * ns as f64 / 2.0;
+                        let rp = m * np as f64 / 2.0;
+                        // Carrier extrusion (radius 4) between two planets, 2 × 1 mm clearance.
+                        if 2.0 * (rs + rp) * (PI / (2.0 * n as f64)).sin() - rp - 4.0 < 2.0 {
+                            continue;
+                        }
+                        out.push(Design {
+                            gearbox: GearboxType::Sspg,
+                            module_mm: m,
+                            module_small_mm: m,
+                            ns,
+                            np,
+                            np_small: 0,
+                            nr,
+                            nr_small: 0,
+                            num_planets: n,
+                            gear_ratio: (nr + ns) as f64 / ns as f64,
+                        });
+                    }
+                }
+                np += 1;
+            }
+            ns += 1;
+        }
+        m += 0.1;
+    }
+    out
+}
+
+/// Intermediate quantities of the sizing (exposed for the check-vector tests).
+#[derive(Debug, Clone, Copy)]
+pub struct Sizing {
+    /// Tangential sun-planet tooth force F_t [N].
+    pub force_n: f64,
+    /// Sun–planet contact ratio.
+    pub cr_sp: f64,
+    /// Planet–ring contact ratio.
+    pub cr_pr: f64,
+    /// Efficiency.
+    pub efficiency: f64,
+    /// Face widths after the planet-bearing rule [mm].
+    pub fw: FaceWidths,
+}
+
+/// Efficiency and MIT face widths (§5.4–§5.5) for motor torque `torque_nm`.
+pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
+    let (m, ns, np, nr) = (d.module_mm, d.ns, d.np, d.nr);
+    let y_sp = mesh::y_coeff((ns + np) as i64);
+    let da_planet = mesh::tip_planet(m, np, y_sp);
+    let sp = mesh::external(m, ns, mesh::tip_sun(m, ns, y_sp), np, da_planet);
+    let pr = mesh::internal(m, np, da_planet, nr);
+    let eta_sp = mesh::eff_external(ns, np, &sp);
+    let eta_pr = mesh::eff_internal(np, nr, &pr);
+    let (nr_f, ns_f) = (nr as f64, ns as f64);
+    let efficiency = (1.0 + eta_sp * eta_pr * nr_f / ns_f) / (1.0 + nr_f / ns_f);
+
+    let sf = data::data().service_factor;
+    let rs_m = (ns_f * m / 2.0) / 1000.0;
+    let force_n = sf * torque_nm / (d.num_planets as f64 * rs_m);
+    let b = mesh::mit_width_m(force_n, sp.ratio(), ns, m);
+    let fw = b * 1000.0;
+    let (mut fw_planet, mut fw_ring) = (fw, fw);
+    // Planet bearing rule: two planet bearings plus clearance must fit.
+    if b * 1000.0 < 2.0 * PLANET_BEARING_WIDTH_MM + CLEARANCE_MM * 2.0 / 3.0 {
+        fw_planet = (8.0 / 1000.0) * 1000.0;
+        fw_ring = fw_planet;
+    }
+    Sizing {
+        force_n,
+        cr_sp: sp.ratio(),
+        cr_pr: pr.ratio(),
+        efficiency,
+        fw: FaceWidths {
+            sun_mm: fw,
+            planet_mm: fw_planet,
+            planet_small_mm: None,
+            ring_mm: fw_ring,
+            ring_small_mm: None,
+        },
+    }
+}
+
+/// Part volumes [mm³] of the printed structure (§5.6), grouped as in the spec's breakdown.
+#[derive(Debug, Clone, Copy)]
+pub struct Volumes {
+    /// Motor case.
+    pub case: f64,
+    /// Gearbox casing: ring, bearing holder, case-mount ring, large fillet.
+    pub casing: [f64; 4],
+    /// Carrier.
+    pub carrier: f64,
+    /// Sun with coupler.
+    pub sun: f64,
+    /// One planet.
+    pub planet: f64,
+    /// Secondary carrier.
+    pub secondary: f64,
+    /// Bearing retainer.
+    pub retainer: f64,
+}
+
+/// The printed-part volumes of a design with face widths `fw` and main bearing `b`.
+pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
+    let m = d.module_mm;
+    let n = d.num_planets as f64;
+    let (d_s, d_p, d_r) = (m * d.ns as f64, m * d.np as f64, m * d.nr as f64);
+    let d_mot = spec.diameter;
+
+    let ring_od = d_r + 10.0;
+    let c = if ring_od < d_mot {
+        5.0
+    } else {
+        (ring_od - d_mot) / 2.0 + 5.0
+    };
+    let case_id = d_mot + 2.0 * c;
+    let case_od = case_id + 5.0;
+    let case_h = spec.length + 4.0 + 1.5;
+    let v_case = PI * (case_od / 2.0).powi(2) * 4.0
+        + PI * ((case_od / 2.0).powi(2) - (case_id / 2.0).powi(2)) * case_h;
+
+    let v_ring = PI * ((ring_od / 2.0).powi(2) - (d_r / 2.0).powi(2)) * (fw.ring_mm + 1.5);
+    let h_b = 1.25 * m;
+    let t = if b.od_mm + 16.0 > d_r + 2.0 * h_b {
+        8.0
+    } else {
+        (d_r + 2.0 * h_b - b.od_mm - 16.0) / 2.0 + 8.0 + 1.5
+    };
+    let bhs_od = b.od_mm + 2.0 * t;
+    let v_bhs = PI * ((bhs_od / 2.0).powi(2) - (b.od_mm / 2.0).powi(2)) * (b.width_mm + 1.5);
+    let v_cms = PI * ((case_od / 2.0).powi(2) - (ring_od / 2.0).powi(2)) * 6.5;
+    let v_fil = 0.5 * PI * ((case_od / 2.0).powi(2) - (ring_od / 2.0).powi(2)) * fw.ring_mm;
+
+    let v_car = PI * ((b.id_mm / 2.0).powi(2) - (13.0f64 / 2.0).powi(2)) * (b.width_mm + 1.5)
+        + PI * 4.0f64.powi(2) * (fw.planet_mm + 3.0) * (2.0 * n);
+    let hub = spec.output_hole_pcd + spec.output_hole_dia + 6.0;
+    let v_sun = PI * (hub / 2.0).powi(2) * 4.0
+        + PI * (d_s / 2.0).powi(2) * (fw.planet_mm + 8.0)
+        + PI * 4.0f64.powi(2) * 8.0;
+    let v_p = PI * ((d_p / 2.0).powi(2) - 5.0f64.powi(2)) * fw.planet_mm;
+    let v_sec = PI * ((b.id_mm / 2.0).powi(2) - ((d_s + d_p - 11.0) / 2.0).powi(2)) * 5.0;
+    let v_ret = PI * ((bhs_od / 2.0).powi(2) - ((b.od_mm - 3.0) / 2.0).powi(2)) * 2.0;
+    Volumes {
+        case: v_case,
+        casing: [v_ring, v_bhs, v_cms, v_fil],
+        carrier: v_car,
+        sun: v_sun,
+        planet: v_p,
+        secondary: v_sec,
+        retainer: v_ret,
+    }
+}
+
+/// Sun-shaft bearing mass [kg].
+const SUN_BEARING_KG: f64 = 0.004;
+
+/// Actuator mass [kg] from the part volumes (§5.6).
+pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
+    let n = d.num_planets as f64;
+    let [v_ring, v_bhs, v_cms, v_fil] = v.casing;
+    let vol = v.case
+        + v_ring
+        + v_bhs
+        + v_cms
+        + v_fil
+        + v.carrier
+        + v.sun
+        + n * v.planet
+        + v.secondary
+        + v.retainer;
+    spec.mass
+        + data::part_mass(vol)
+        + SUN_BEARING_KG
+        + data::PLANET_BEARING_KG * 2.0 * n
+        + b.mass_kg
+}
+
+/// Actuator axial width [mm] (§5.7).
+pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
+    spec.length + 4.0 + 1.5 + 4.0 + 6.5 + b.width_mm + 1.5 + fw.ring_mm + 1.5 + 2.0
+}
+
+/// Main bearing of a design: the table pick for m·(Ns + Np) + 10.
+pub fn bearing(d: &Design) -> Bearing {
+    pick_bearing(d.module_mm * (d.ns + d.np) as f64 + 10.0)
+        .expect("the enumerated SSPG space never needs a bearing bore above 160 mm")
+}
+
+/// Full evaluation of a design for motor `spec`.
+pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
+    let s = sizing(d, spec.torque_cont());
+    let b = bearing(d);
+    let v = volumes(d, spec, &s.fw, &b);
+    Evaluation {
+        face_widths: s.fw,
+        efficiency: s.efficiency,
+        mass_kg: mass(d, spec, &v, &b),
+        bearing: b,
+        width_mm: width(spec, &s.fw, &b),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motors::Motor;
+
+    fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
+        let nr = ns + 2 * np;
+        Design {
+            gearbox: GearboxType::Sspg,
+            module_mm: m,
+            module_small_mm: m,
+            ns,
+            np,
+            np_small: 0,
+            nr,
+            nr_small: 0,
+            num_planets: n,
+            gear_ratio: (nr + ns) as f64 / ns as f64,
+        }
+    }
+
+    fn close(a: f64, b: f64, tol: f64, what: &str) {
+        assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");
+    }
+
+    #[test]
+    fn module_sequence_carries_float_drift() {
+        let spec = Motor::U12.spec();
+        let mut ms: Vec<f64> = feasible(spec).iter().map(|d| d.module_mm).collect();
+        ms.dedup();
+        assert_eq!(
+            ms,
+            [
+                0.5,
+                0.6,
+                0.7,
+                0.7999999999999999,
+                0.8999999999999999,
+                0.9999999999999999,
+                1.0999999999999999,
+                1.2
+            ]
+        );
+    }
+
+    #[test]
+    fn check_vector_u8_30_30_90() {
+        // stage1-actuators.md §5.6.
+        let spec = Motor::U8.spec();
+        let d = design(0.5, 30, 30, 3);
+        assert_eq!(d.nr, 90);
+        assert_eq!(d.gear_ratio, 4.0);
+        let s = sizing(&d, spec.torque_cont());
+        close(s.force_n, 152.78874536821954, 1e-12, "F_t");
+        close(s.cr_sp, 1.649932614079178, 1e-13, "CR_sp");
+        close(s.cr_pr, 1.9174068675117042, 1e-13, "CR_pr");
+        close(s.fw.sun_mm, 8.324953038253039, 1e-12, "fw");
+        close(s.fw.planet_mm, 8.324953038253039, 1e-12, "fw planet");
+        close(s.efficiency, 0.9521158278957428, 1e-14, "eta");
+        let b = bearing(&d);
+        assert_eq!(b.mass_kg, 0.031);
+        let v = volumes(&d, spec, &s.fw, &b);
+        let pm = data::part_mass;
+        close(pm(v.case), 0.08224486368885245, 1e-14, "motor case");
+        close(
+            pm(v.casing.iter().sum()),
+            0.11724104406049066,
+            1e-14,
+            "gearbox casing",
+        );
+        close(pm(v.carrier), 0.01854526378009802, 1e-14, "carrier");
+        close(pm(v.sun), 0.009592691093016921, 1e-14, "sun");
+        close(
+            pm(v.secondary),
+            0.006957724519813486,
+            1e-14,
+            "secondary carrier",
+        );
+        close(pm(v.planet), 0.0011687395052572425, 1e-14, "planet");
+        close(pm(v.retainer), 0.004993388735285029, 1e-14, "retainer");
+        let e = evaluate(&d, spec);
+        close(e.mass_kg, 0.5240811943933281, 1e-14, "mass");
+        close(e.width_mm, 62.82495303825304, 1e-12, "width");
+    }
+
+    #[test]
+    fn planet_bearing_rule_u8_4_1() {
+        // §5.5 example: U8 4.1 (m 0.6, 40/42/124, n 4) → fwSun 2.922, planet and ring 8.0.
+        let spec = Motor::U8.spec();
+        let e = evaluate(&design(0.6, 40, 42, 4), spec);
+        close(e.face_widths.sun_mm, 2.922, 5e-4, "fw sun");
+        assert_eq!(e.face_widths.planet_mm, 8.0);
+        assert_eq!(e.face_widths.ring_mm, 8.0);
+        assert_eq!(e.width_mm, 65.5);
+    }
+
+    #[test]
+    fn feasible_set_sizes() {
+        // §8 checksums.
+        let expected = [
+            (Motor::U8, 1628),
+            (Motor::U10, 1628),
+            (Motor::U12, 5585),
+            (Motor::MN8014, 1749),
+            (Motor::VT8020, 1969),
+            (Motor::MadM6c12, 2087),
+        ];
+        for (motor, n) in expected {
+            assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
+        }
+    }
+}
