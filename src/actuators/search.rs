@@ -1,0 +1,522 @@
+//! The per-type search of stage1-actuators.md §4: for every target ratio of a sweep, the
+//! lowest-cost feasible design inside the ratio window, with the reference's tie-breaking and
+//! (for WPG) its carried-over spacer state (§7.8).
+//!
+//! The feasible set is enumerated once per motor and type and then scanned for every target, in
+//! enumeration order (allowed by §4: only the relative order of in-window candidates matters).
+
+use super::data::data;
+use super::design::{Design, Evaluation};
+use super::wpg::Spacer;
+use super::{cpg, sspg, wpg, GearboxType, Variant};
+use crate::motors::{Motor, MotorSpec};
+
+/// Initial value of the running minimum cost (`MinCost = 100000`).
+const INITIAL_MIN_COST: f64 = 100000.0;
+
+/// Initial carried-over WPG spacer face width S [mm]: the default gearbox face width.
+const INITIAL_STALE_FW_MM: f64 = 5.0;
+
+/// Window width W of the accepted ratio band around a target [-].
+pub fn window_width(g: GearboxType) -> f64 {
+    match g {
+        GearboxType::Sspg => 0.1,
+        GearboxType::Cpg | GearboxType::Wpg => 1.0,
+    }
+}
+
+/// Ratio penalty K_g of the search cost: the reference's 10/10/1, or 1 for every type in the
+/// paper variant.
+pub fn ratio_penalty(g: GearboxType, variant: Variant) -> f64 {
+    match variant {
+        Variant::Reference => data().k_ratio[g as usize],
+        Variant::Paper => 1.0,
+    }
+}
+
+/// Last target of the per-type sweep: SSPG 7.2, CPG 18.0, WPG 60 (reference); 60 for every
+/// type in the paper variant, so that each type competes over the whole selection grid.
+pub fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
+    match (variant, g) {
+        (Variant::Reference, GearboxType::Sspg) => 7.2,
+        (Variant::Reference, GearboxType::Cpg) => 18.0,
+        _ => 60.0,
+    }
+}
+
+/// The sweep targets r₀ = 4.0, r_{k+1} = r_k + 0.1 by repeated f64 addition, while r ≤ `max`
+/// ([FP], §4).
+pub fn sweep_targets(max: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut r = 4.0f64;
+    while r <= max {
+        out.push(r);
+        r += 0.1;
+    }
+    out
+}
+
+/// The feasible designs of one type for one motor, in enumeration order.
+pub fn feasible(g: GearboxType, spec: &MotorSpec) -> Vec<Design> {
+    match g {
+        GearboxType::Sspg => sspg::feasible(spec),
+        GearboxType::Cpg => cpg::feasible(spec),
+        GearboxType::Wpg => wpg::feasible(spec),
+    }
+}
+
+/// Evaluate a design with its own face widths (for WPG: the spacer sized with its own fw_RS).
+pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
+    match d.gearbox {
+        GearboxType::Sspg => sspg::evaluate(d, spec),
+        GearboxType::Cpg => cpg::evaluate(d, spec),
+        GearboxType::Wpg => wpg::evaluate(d, spec, Spacer::Own),
+    }
+}
+
+/// 0.33·M + (−0.67)·η, the ratio-free part of the cost (K_width = 0 adds nothing).
+fn base_cost(mass_kg: f64, efficiency: f64) -> f64 {
+    let d = data();
+    d.k_mass * mass_kg + d.k_eff * efficiency
+}
+
+/// Python's `round(x, 3)`: the double nearest to x rounded to 3 decimals.
+pub fn round3(x: f64) -> f64 {
+    format!("{x:.3}").parse().expect("formatted float parses")
+}
+
+/// One per-type result row (one target of a sweep), §8.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TypeRow {
+    /// The sweep target r that produced the row.
+    pub target: f64,
+    /// Number of accepted improvements for this target.
+    pub iter: u32,
+    /// The winning design.
+    pub design: Design,
+    /// Its evaluation with its own face widths (the CSV's self-consistent mass and width).
+    pub eval: Evaluation,
+    /// The recorded `Cost`: SSPG/CPG the search cost (with K_g·|GR − r|); reference WPG
+    /// 0.33·M − 0.67·η without a ratio term; paper variant the search cost for every type.
+    pub cost: f64,
+}
+
+impl TypeRow {
+    /// `mass` column: round(M, 3) [kg].
+    pub fn mass_rounded(&self) -> f64 {
+        round3(self.eval.mass_kg)
+    }
+    /// `eff` column: round(η, 3).
+    pub fn eff_rounded(&self) -> f64 {
+        round3(self.eval.efficiency)
+    }
+    /// `peakTorque` column: round(T·GR, 3) [N·m] (efficiency not applied).
+    pub fn peak_torque(&self, spec: &MotorSpec) -> f64 {
+        round3(spec.torque_cont() * self.design.gear_ratio)
+    }
+    /// `Torque_Density` column [N·m/kg]: peakTorque/mass from the rounded columns, the quotient
+    /// rounded to 3 decimals for CPG and WPG but not for SSPG.
+    pub fn torque_density(&self, spec: &MotorSpec) -> f64 {
+        let q = self.peak_torque(spec) / self.mass_rounded();
+        match self.design.gearbox {
+            GearboxType::Sspg => q,
+            _ => round3(q),
+        }
+    }
+}
+
+/// The result of one motor × type sweep.
+#[derive(Debug, Clone)]
+pub struct TypeSweep {
+    /// Motor.
+    pub motor: Motor,
+    /// Gearbox type.
+    pub gearbox: GearboxType,
+    /// Size of the feasible set (all constraints passed, before any ratio window).
+    pub feasible_count: usize,
+    /// Smallest and largest gear ratio of the feasible set.
+    pub feasible_ratio_range: Option<(f64, f64)>,
+    /// Number of evaluated designs (in-window feasible candidates) over the sweep.
+    pub evaluated: usize,
+    /// One row per target that has a design, in sweep order.
+    pub rows: Vec<TypeRow>,
+}
+
+/// Run the sweep of one type for one motor (§4), reproducing the reference in
+/// [`Variant::Reference`].
+pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
+    let spec = motor.spec();
+    let designs = feasible(g, spec);
+    let feasible_ratio_range =
+        designs
+            .iter()
+            .map(|d| d.gear_ratio)
+            .fold(None, |acc, r| match acc {
+                None => Some((r, r)),
+                Some((lo, hi)) => Some((f64::min(lo, r), f64::max(hi, r))),
+            });
+    let w = window_width(g);
+    let k = ratio_penalty(g, variant);
+    // SSPG and CPG costs do not depend on the search state: evaluate every design once.
+    let base: Vec<(Evaluation, f64)> = match g {
+        GearboxType::Wpg => Vec::new(),
+        _ => designs
+            .iter()
+            .map(|d| {
+                let e = evaluate(d, spec);
+                let c = base_cost(e.mass_kg, e.efficiency);
+                (e, c)
+            })
+            .collect(),
+    };
+    let mut stale_fw = INITIAL_STALE_FW_MM;
+    let mut evaluated = 0usize;
+    let mut rows = Vec::new();
+    for r in sweep_targets(sweep_max(g, variant)) {
+        // [FP] lo = r − W/2, hi = lo + W.
+        let lo = r - w / 2.0;
+        let hi = lo + w;
+        let mut min_cost = INITIAL_MIN_COST;
+        let mut best: Option<usize> = None;
+        let mut iter = 0u32;
+        for (i, d) in designs.iter().enumerate() {
+            let gr = d.gear_ratio;
+            if !(lo <= gr && gr <= hi) {
+                continue;
+            }
+            evaluated += 1;
+            let penalty = k * ((gr - r) * (gr - r)).sqrt();
+            let cost = match g {
+                GearboxType::Wpg => {
+                    let spacer = match variant {
+                        Variant::Reference => Spacer::Stale(stale_fw),
+                        Variant::Paper => Spacer::Own,
+                    };
+                    let e = wpg::evaluate(d, spec, spacer);
+                    base_cost(e.mass_kg, e.efficiency) + penalty
+                }
+                _ => base[i].1 + penalty,
+            };
+            let accept = match g {
+                GearboxType::Sspg => cost <= min_cost,
+                _ => cost < min_cost,
+            };
+            if accept {
+                min_cost = cost;
+                best = Some(i);
+                iter += 1;
+                if g == GearboxType::Wpg {
+                    // §7.8: the state is refreshed only on acceptance, after the cost.
+                    let s = wpg::sizing(d, spec.torque_cont());
+                    stale_fw = s.fw.ring_small_mm.expect("WPG has a small ring");
+                }
+            }
+        }
+        if let Some(i) = best {
+            let d = designs[i];
+            let (eval, cost) = match g {
+                GearboxType::Wpg => {
+                    let e = wpg::evaluate(&d, spec, Spacer::Own);
+                    let c = match variant {
+                        Variant::Reference => base_cost(e.mass_kg, e.efficiency),
+                        Variant::Paper => {
+                            base_cost(e.mass_kg, e.efficiency)
+                                + k * ((d.gear_ratio - r) * (d.gear_ratio - r)).sqrt()
+                        }
+                    };
+                    (e, c)
+                }
+                _ => (base[i].0.clone(), min_cost),
+            };
+            rows.push(TypeRow {
+                target: r,
+                iter,
+                design: d,
+                eval,
+                cost,
+            });
+        }
+    }
+    TypeSweep {
+        motor,
+        gearbox: g,
+        feasible_count: designs.len(),
+        feasible_ratio_range,
+        evaluated,
+        rows,
+    }
+}
+
+/// Python `repr` of a float (shortest round-trip form, `4.0` not `4`).
+pub fn py_float(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// The column names of the per-type CSV (§8 names, with a leading `target`).
+pub fn csv_header(g: GearboxType) -> &'static [&'static str] {
+    match g {
+        GearboxType::Sspg => &[
+            "target",
+            "iter",
+            "gearRatio",
+            "module",
+            "Ns",
+            "Np",
+            "Nr",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetMM",
+            "fwRingMM",
+            "mass",
+            "eff",
+            "peakTorque",
+            "Cost",
+            "Torque_Density",
+            "Outer_Bearing_mass",
+            "Actuator_width",
+        ],
+        GearboxType::Cpg => &[
+            "target",
+            "iter",
+            "gearRatio",
+            "moduleBig",
+            "moduleSmall",
+            "Ns",
+            "NpBig",
+            "NpSmall",
+            "Nr",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetBigMM",
+            "fwPanetSmallMM",
+            "fwRingMM",
+            "mass",
+            "eff",
+            "peakTorque",
+            "Cost",
+            "Torque_Density",
+            "Outer_Bearing_mass",
+            "Actuator_width",
+        ],
+        GearboxType::Wpg => &[
+            "target",
+            "iter",
+            "gearRatio",
+            "moduleBig",
+            "moduleSmall",
+            "Ns",
+            "NpBig",
+            "NpSmall",
+            "NrBig",
+            "NrSmall",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetBigMM",
+            "fwPanetSmallMM",
+            "fwRingBigMM",
+            "fwRingSmallMM",
+            "mass",
+            "eff",
+            "peakTorque",
+            "Cost",
+            "Torque_Density",
+            "Outer_Bearing_mass",
+            "Actuator_width",
+        ],
+    }
+}
+
+/// The fields of one per-type row, formatted as the reference prints them (Python `repr`;
+/// face widths, mass, efficiency and peak torque rounded to 3 decimals), in [`csv_header`]
+/// order.
+pub fn csv_fields(row: &TypeRow, spec: &MotorSpec) -> Vec<String> {
+    let d = &row.design;
+    let fw = &row.eval.face_widths;
+    let f = py_float;
+    let mut out = vec![f(row.target), row.iter.to_string(), f(d.gear_ratio)];
+    match d.gearbox {
+        GearboxType::Sspg => {
+            out.push(f(d.module_mm));
+            out.extend([d.ns, d.np, d.nr, d.num_planets].map(|v| v.to_string()));
+            out.extend([fw.sun_mm, fw.planet_mm, fw.ring_mm].map(|v| f(round3(v))));
+        }
+        GearboxType::Cpg => {
+            out.extend([f(d.module_mm), f(d.module_small_mm)]);
+            out.extend([d.ns, d.np, d.np_small, d.nr, d.num_planets].map(|v| v.to_string()));
+            let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
+            out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm].map(|v| f(round3(v))));
+        }
+        GearboxType::Wpg => {
+            out.extend([f(d.module_mm), f(d.module_small_mm)]);
+            out.extend(
+                [d.ns, d.np, d.np_small, d.nr, d.nr_small, d.num_planets].map(|v| v.to_string()),
+            );
+            let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
+            let rs = fw.ring_small_mm.unwrap_or(f64::NAN);
+            out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm, rs].map(|v| f(round3(v))));
+        }
+    }
+    out.extend([
+        f(row.mass_rounded()),
+        f(row.eff_rounded()),
+        f(row.peak_torque(spec)),
+        f(row.cost),
+        f(row.torque_density(spec)),
+        f(row.eval.bearing.mass_kg),
+        f(row.eval.width_mm),
+    ]);
+    out
+}
+
+/// The per-type CSV (plain comma-separated, header line first).
+pub fn per_type_csv(sweep: &TypeSweep) -> String {
+    let spec = sweep.motor.spec();
+    let mut s = csv_header(sweep.gearbox).join(",");
+    s.push('\n');
+    for row in &sweep.rows {
+        s.push_str(&csv_fields(row, spec).join(","));
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweep_targets_are_accumulated() {
+        let t = sweep_targets(60.0);
+        assert_eq!(t[2], 4.199999999999999);
+        assert_eq!(t[20], 5.999999999999993);
+        assert_eq!(t[140], 17.999999999999986);
+        assert_eq!(t.len(), 560);
+        // The spec prints the last WPG target as 59.9000000000006 (rounded); its repr is this.
+        assert_eq!(*t.last().unwrap(), 59.90000000000058);
+        assert_eq!(t.last().unwrap() + 0.1, 60.00000000000058);
+        assert_eq!(sweep_targets(7.2).len(), 33);
+        assert_eq!(sweep_targets(18.0).len(), 141);
+    }
+
+    /// Compare a row with a §10.1 acceptance row (header order, without `target`): integers
+    /// and rounded columns exactly as printed, full-precision floats within 1e-12.
+    fn check_row(sweep: &TypeSweep, csv_line: usize, expected: &str) {
+        let spec = sweep.motor.spec();
+        let row = &sweep.rows[csv_line - 2];
+        let got = csv_fields(row, spec);
+        let header = csv_header(sweep.gearbox);
+        let exp: Vec<&str> = expected.split('|').map(str::trim).collect();
+        assert_eq!(
+            exp.len(),
+            got.len() - 1,
+            "{} {}",
+            sweep.motor,
+            sweep.gearbox
+        );
+        for (k, e) in exp.iter().enumerate() {
+            let name = header[k + 1];
+            let g = &got[k + 1];
+            let full_precision = matches!(name, "Cost" | "Actuator_width")
+                || (name == "Torque_Density" && sweep.gearbox == GearboxType::Sspg);
+            let ctx = format!("{} {} line {csv_line} {name}", sweep.motor, sweep.gearbox);
+            if full_precision {
+                let (gv, ev): (f64, f64) = (g.parse().unwrap(), e.parse().unwrap());
+                assert!((gv - ev).abs() <= 1e-12, "{ctx}: {g} vs {e}");
+            } else {
+                assert_eq!(g, e, "{ctx}");
+            }
+        }
+    }
+
+    #[test]
+    fn sspg_acceptance_rows() {
+        let u10 = sweep(Motor::U10, GearboxType::Sspg, Variant::Reference);
+        check_row(&u10, 21, "3 | 6.0 | 0.6 | 22 | 44 | 110 | 3 | 12.927 | 12.927 | 12.927 | 0.853 | 0.952 | 20.626 | -0.3562969814254954 | 24.180539273153578 | 0.05 | 83.92674430140485");
+        let mn = sweep(Motor::MN8014, GearboxType::Sspg, Variant::Reference);
+        check_row(&mn, 2, "3 | 4.0 | 0.5 | 39 | 39 | 117 | 3 | 12.6 | 12.6 | 12.6 | 0.739 | 0.962 | 19.863 | -0.4006232460682331 | 26.878213802435724 | 0.05 | 72.10043432926071");
+        let u8 = sweep(Motor::U8, GearboxType::Sspg, Variant::Reference);
+        check_row(&u8, 2, "1 | 4.0 | 0.5 | 30 | 30 | 90 | 3 | 8.325 | 8.325 | 8.325 | 0.524 | 0.952 | 9.167 | -0.4649708105403494 | 17.494274809160306 | 0.031 | 62.82495303825304");
+        check_row(&u8, 3, "6 | 4.1 | 0.6 | 40 | 42 | 124 | 4 | 2.922 | 8.0 | 8.0 | 0.633 | 0.964 | 9.397 | -0.4367192566342315 | 14.845181674565561 | 0.103 | 65.5");
+        check_row(&u8, 30, "2 | 7.0 | 0.7 | 18 | 45 | 108 | 3 | 8.328 | 8.328 | 8.328 | 0.587 | 0.946 | 16.043 | -0.4402779875531576 | 27.330494037478704 | 0.081 | 64.82783543630066");
+        // §8: row counts and the gaps at 5.9 and 6.1.
+        assert_eq!(u8.rows.len(), 29);
+        assert_eq!(u10.rows.len(), 29);
+        assert_eq!(mn.rows.len(), 31);
+        let targets: Vec<f64> = u8
+            .rows
+            .iter()
+            .map(|r| (r.target * 10.0).round() / 10.0)
+            .collect();
+        assert!(!targets.contains(&5.9) && !targets.contains(&6.1) && targets.contains(&6.0));
+        assert_eq!(*targets.last().unwrap(), 7.0);
+    }
+
+    #[test]
+    fn cpg_acceptance_rows() {
+        let u8 = sweep(Motor::U8, GearboxType::Cpg, Variant::Reference);
+        check_row(&u8, 2, "9 | 4.0 | 0.5 | 0.5 | 30 | 40 | 56 | 126 | 3 | 8.177 | 8.177 | 4.497 | 4.497 | 0.523 | 0.963 | 9.167 | -0.47284957103661107 | 17.528 | 0.038 | 68.6746804325521");
+        check_row(&u8, 62, "4 | 10.0 | 0.5 | 0.5 | 24 | 56 | 28 | 108 | 3 | 10.876 | 10.876 | 18.535 | 18.535 | 0.64 | 0.943 | 22.918 | -0.4203890611152458 | 35.809 | 0.05 | 85.41177957468119");
+        check_row(&u8, 129, "2 | 16.724137931034484 | 0.5 | 0.5 | 21 | 76 | 29 | 126 | 3 | 12.89 | 12.89 | 27.628 | 27.628 | 0.813 | 0.939 | 38.329 | -0.11975699083634728 | 47.145 | 0.103 | 99.51825569698838");
+        assert_eq!(u8.rows.len(), 133);
+        // The largest U8 CPG ratio appears 6 times (§8).
+        let top = u8
+            .rows
+            .iter()
+            .filter(|r| r.design.gear_ratio == 16.724137931034484)
+            .count();
+        assert_eq!(top, 6);
+    }
+
+    #[test]
+    fn wpg_acceptance_rows() {
+        let u8 = sweep(Motor::U8, GearboxType::Wpg, Variant::Reference);
+        check_row(&u8, 2, "1 | 11.314285714285715 | 0.5 | 0.5 | 56 | 48 | 28 | 152 | 132 | 4 | 2.797 | 9.918 | 14.405 | 9.918 | 14.405 | 0.757 | 0.903 | 25.93 | -0.35510822350246546 | 34.254 | 0.103 | 92.32338113475015");
+        check_row(&u8, 55, "3 | 16.2 | 0.5 | 0.5 | 32 | 48 | 28 | 128 | 108 | 4 | 5.572 | 17.247 | 24.976 | 17.247 | 24.976 | 0.713 | 0.893 | 37.128 | -0.36278800235238506 | 52.073 | 0.038 | 107.22324851431574");
+        check_row(&u8, 62, "3 | 16.88888888888889 | 0.5 | 0.5 | 36 | 48 | 30 | 132 | 114 | 3 | 6.369 | 23.339 | 32.217 | 23.339 | 32.217 | 0.78 | 0.887 | 38.706 | -0.3368567269708379 | 49.623 | 0.05 | 120.55620960716509");
+        check_row(&u8, 93, "5 | 20.0 | 0.5 | 0.5 | 44 | 44 | 32 | 132 | 120 | 4 | 3.731 | 21.289 | 26.683 | 21.289 | 26.683 | 0.786 | 0.852 | 45.837 | -0.31190394415420697 | 58.317 | 0.05 | 112.97196629942592");
+        check_row(&u8, 143, "5 | 25.0 | 0.5 | 0.5 | 24 | 60 | 36 | 144 | 120 | 3 | 10.841 | 31.349 | 42.92 | 31.349 | 42.92 | 0.902 | 0.898 | 57.296 | -0.30413301288671335 | 63.521 | 0.05 | 139.2692867071487");
+        assert_eq!(u8.rows.len(), 491);
+        assert_eq!(u8.rows.last().unwrap().design.gear_ratio, 59.63636363636363);
+        let mad = sweep(Motor::MadM6c12, GearboxType::Wpg, Variant::Reference);
+        check_row(&mad, 115, "7 | 21.357142857142858 | 0.6 | 0.6 | 28 | 46 | 30 | 120 | 104 | 4 | 4.663 | 17.295 | 23.277 | 17.295 | 23.277 | 0.769 | 0.871 | 49.219 | -0.3300559083974611 | 64.004 | 0.05 | 106.07199083903643");
+        assert_eq!(mad.rows.len(), 499);
+    }
+
+    #[test]
+    fn row_counts_and_evaluated_designs_match_the_reference() {
+        // §8: rows per shipped file (first sweep only) and evaluated designs per sweep.
+        use GearboxType::*;
+        use Motor::*;
+        let cases = [
+            (U8, Sspg, 29, 466),
+            (U12, Sspg, 31, 1396),
+            (MN8014, Sspg, 31, 496),
+            (VT8020, Sspg, 31, 552),
+            (MadM6c12, Sspg, 31, 579),
+            (U10, Cpg, 133, 127593),
+            (U12, Cpg, 141, 375972),
+            (MN8014, Cpg, 141, 135267),
+            (VT8020, Cpg, 141, 149359),
+            (MadM6c12, Cpg, 141, 158284),
+            (U10, Wpg, 491, 11642),
+            (U12, Wpg, 522, 51121),
+            (MN8014, Wpg, 491, 12180),
+            (VT8020, Wpg, 496, 14197),
+            (MadM6c12, Wpg, 499, 15772),
+        ];
+        for (motor, g, rows, evaluated) in cases {
+            let s = sweep(motor, g, Variant::Reference);
+            assert_eq!(s.rows.len(), rows, "{motor} {g} rows");
+            assert_eq!(s.evaluated, evaluated, "{motor} {g} evaluated");
+        }
+    }
+
+    #[test]
+    fn round3_is_pythons_round() {
+        assert_eq!(round3(0.5240811943933281), 0.524);
+        assert_eq!(round3(8.324953038253039), 8.325);
+        assert_eq!(round3(-0.0004), -0.0);
+        assert_eq!(py_float(4.0), "4.0");
+        assert_eq!(py_float(0.1), "0.1");
+    }
+}
