@@ -7,7 +7,10 @@ pub mod design;
 pub mod mesh;
 pub mod search;
 pub mod sspg;
+pub mod table;
 pub mod wpg;
+
+pub use table::{ActuatorTable, BuildConfig, TableRow, TargetGrid};
 
 use std::fmt;
 use std::str::FromStr;
@@ -106,4 +109,23 @@ impl fmt::Display for Variant {
             Variant::Paper => "paper",
         })
     }
+}
+
+/// Errors of Stage 1.
+#[derive(Debug, thiserror::Error)]
+pub enum Stage1Error {
+    /// The selection grid is invalid (bad input).
+    #[error("{0}")]
+    InvalidGrid(String),
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The table could not be serialised.
+    #[error("cannot serialise the actuator table: {0}")]
+    Serialize(String),
 }
