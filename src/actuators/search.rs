@@ -140,11 +140,14 @@ pub struct TypeSweep {
     pub evaluated: usize,
     /// One row per target that has a design, in sweep order.
     pub rows: Vec<TypeRow>,
+    /// Wall time of the sweep (enumeration, evaluation, scan) [s]; for reports only.
+    pub elapsed_s: f64,
 }
 
 /// Run the sweep of one type for one motor (§4), reproducing the reference in
 /// [`Variant::Reference`].
 pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
+    let start = std::time::Instant::now();
     let spec = motor.spec();
     let designs = feasible(g, spec);
     let feasible_ratio_range =
@@ -244,6 +247,7 @@ pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
         feasible_ratio_range,
         evaluated,
         rows,
+        elapsed_s: start.elapsed().as_secs_f64(),
     }
 }
 

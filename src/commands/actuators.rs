@@ -1,10 +1,259 @@
-//! (work in progress)
+//! `fivebar actuators`: Stage 1, the planetary-gearbox brute force and the gear-ratio → actuator
+//! table (stage1-actuators.md).
+//!
+//! Outputs in `--out` (default `results/actuators`):
+//! - `<TYPE>_<MOTOR>.csv`: the per-type sweep rows (plain comma-separated CSV with the §8 column
+//!   names and a leading `target` column; floats in Python `repr` form). These are always the
+//!   reference sweeps (SSPG 4.0–7.2, CPG 4.0–18.0, WPG 4.0–60, accumulated targets); in
+//!   `--variant paper` every type is swept over 4.0–60.
+//! - `actuator_table.csv` / `.json`: the selection over the `--gr-min/--gr-max/--gr-step` grid.
+//! - `config.json`: the resolved configuration.
+//! - `mass_<MOTOR>.{svg,png}`, `efficiency_<MOTOR>.{svg,png}`: per-type curves and the selection.
 
-/// Arguments.
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::actuators::search::{per_type_csv, TypeSweep};
+use crate::actuators::table::{run_sweeps, select_all, selected_segments};
+use crate::actuators::{
+    ActuatorTable, BuildConfig, GearboxType, Selection, Stage1Error, TableRow, TargetGrid, Variant,
+};
+use crate::error::bad_input;
+use crate::fsutil::{ensure_writable_dir, write_atomic, write_atomic_str};
+use crate::motors::Motor;
+
+/// Arguments of `fivebar actuators`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Motor(s) to run (repeatable or comma-separated; default: all six). U8, U10, U12, MN8014,
+    /// VT8020, MAD_M6C12.
+    #[arg(long = "motor", value_name = "M", value_delimiter = ',')]
+    pub motors: Vec<String>,
+    /// Gearbox type(s) taking part (repeatable or comma-separated; default: all): sspg, cpg, wpg.
+    #[arg(long = "gearbox", value_name = "TYPE", value_delimiter = ',')]
+    pub gearboxes: Vec<String>,
+    /// First target ratio of the selection grid.
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub gr_min: f64,
+    /// Last target ratio of the selection grid.
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    pub gr_max: f64,
+    /// Step of the selection grid (targets are rounded to 0.1).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub gr_step: f64,
+    /// Selection rule [default: reference; min-cost with --variant paper].
+    #[arg(long, value_enum)]
+    pub selection: Option<Selection>,
+    /// Model variant.
+    #[arg(long, value_enum, default_value_t = Variant::Reference)]
+    pub variant: Variant,
+    /// Output directory.
+    #[arg(long, default_value = "results/actuators")]
+    pub out: PathBuf,
+    /// No progress bar and no timing line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The validated configuration of one run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Config {
+    /// What to build.
+    pub build: BuildConfig,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Suppress progress and timing output.
+    pub quiet: bool,
+}
+
+fn parse_list<T: std::str::FromStr>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
+where
+    T: Copy + PartialEq,
+    T::Err: std::fmt::Display,
+{
+    if items.is_empty() {
+        return Ok(all.to_vec());
+    }
+    let mut chosen = Vec::new();
+    for s in items {
+        let v: T = s.parse().map_err(|e: T::Err| bad_input(e.to_string()))?;
+        if !chosen.contains(&v) {
+            chosen.push(v);
+        }
+    }
+    // Keep the canonical order (motor index; SSPG, CPG, WPG) whatever the command line order.
+    Ok(all.iter().copied().filter(|a| chosen.contains(a)).collect())
+}
+
+impl Args {
+    /// Turn the arguments into a validated configuration (bad input → exit code 2).
+    pub fn validate(&self) -> anyhow::Result<Config> {
+        let motors = parse_list(&self.motors, &Motor::ALL)?;
+        let gearboxes = parse_list(&self.gearboxes, &GearboxType::ALL)?;
+        let grid = TargetGrid {
+            min: self.gr_min,
+            max: self.gr_max,
+            step: self.gr_step,
+        };
+        grid.validate().map_err(|e| bad_input(e.to_string()))?;
+        let selection = self.selection.unwrap_or(match self.variant {
+            Variant::Reference => Selection::Reference,
+            Variant::Paper => Selection::MinCost,
+        });
+        Ok(Config {
+            build: BuildConfig {
+                motors,
+                gearboxes,
+                grid,
+                selection,
+                variant: self.variant,
+            },
+            out: self.out.clone(),
+            quiet: self.quiet,
+        })
+    }
+}
 
 /// Run the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let cfg = args.validate()?;
+    ensure_writable_dir(&cfg.out).map_err(|e| {
+        bad_input(format!(
+            "--out {}: not a writable directory: {e}",
+            cfg.out.display()
+        ))
+    })?;
+    let start = Instant::now();
+
+    let jobs = (cfg.build.motors.len() * cfg.build.gearboxes.len()) as u64;
+    let bar = if cfg.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(jobs);
+        b.set_style(
+            ProgressStyle::with_template("{spinner} stage 1 [{bar:30}] {pos}/{len} sweeps {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        b
+    };
+    let sweeps = run_sweeps(&cfg.build, &|s: &TypeSweep| {
+        bar.set_message(format!("{} {}", s.motor, s.gearbox));
+        bar.inc(1);
+    });
+    let rows = select_all(&cfg.build, &sweeps);
+    bar.finish_and_clear();
+    let compute_s = start.elapsed().as_secs_f64();
+
+    write_outputs(&cfg, &sweeps, &rows)?;
+    print_summary(&cfg, &sweeps, &rows);
+    if !cfg.quiet {
+        let per_type: Vec<String> = cfg
+            .build
+            .gearboxes
+            .iter()
+            .map(|&g| {
+                let t: f64 = sweeps
+                    .iter()
+                    .filter(|s| s.gearbox == g)
+                    .map(|s| s.elapsed_s)
+                    .sum();
+                format!("{g} {t:.2} s")
+            })
+            .collect();
+        eprintln!(
+            "timing: sweeps + selection {compute_s:.2} s wall on {} threads (per type, summed over motors: {}); total {:.2} s with output",
+            rayon::current_num_threads(),
+            per_type.join(", "),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<()> {
+    write_atomic_str(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn write_outputs(cfg: &Config, sweeps: &[TypeSweep], rows: &[TableRow]) -> anyhow::Result<()> {
+    for s in sweeps {
+        let path = cfg.out.join(format!("{}_{}.csv", s.gearbox, s.motor));
+        write(&path, &per_type_csv(s))?;
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).context("cannot format the actuator table")?;
+    }
+    let bytes = w.into_inner().context("cannot format the actuator table")?;
+    let path = cfg.out.join("actuator_table.csv");
+    write_atomic(&path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
+    let json =
+        serde_json::to_string_pretty(rows).map_err(|e| Stage1Error::Serialize(e.to_string()))?;
+    write(&cfg.out.join("actuator_table.json"), &json)?;
+    let config =
+        serde_json::to_string_pretty(cfg).map_err(|e| Stage1Error::Serialize(e.to_string()))?;
+    write(&cfg.out.join("config.json"), &config)?;
+    Ok(())
+}
+
+fn fmt_range(lo: f64, hi: f64) -> String {
+    if lo == hi {
+        format!("{lo:.1}")
+    } else {
+        format!("{lo:.1}–{hi:.1}")
+    }
+}
+
+fn print_summary(cfg: &Config, sweeps: &[TypeSweep], rows: &[TableRow]) {
+    let table = ActuatorTable::from_rows(rows.to_vec());
+    for &m in &cfg.build.motors {
+        println!("{m}:");
+        for s in sweeps.iter().filter(|s| s.motor == m) {
+            let feasible = match s.feasible_ratio_range {
+                Some((lo, hi)) => format!("GR {lo:.3}–{hi:.3}"),
+                None => "none".into(),
+            };
+            let swept = match (s.rows.first(), s.rows.last()) {
+                (Some(a), Some(b)) => format!(
+                    "{} rows for targets {}",
+                    s.rows.len(),
+                    fmt_range(a.target, b.target)
+                ),
+                _ => "no rows".into(),
+            };
+            println!(
+                "  {:<4} feasible {feasible} ({} designs); sweep: {swept}",
+                s.gearbox.code(),
+                s.feasible_count
+            );
+        }
+        let mine: Vec<&TableRow> = table.motor_rows(m).collect();
+        let segs = selected_segments(&mine, cfg.build.grid.step);
+        for &g in &cfg.build.gearboxes {
+            let list: Vec<String> = segs
+                .iter()
+                .filter(|s| s.0 == g)
+                .map(|&(_, a, b)| fmt_range(a, b))
+                .collect();
+            if !list.is_empty() {
+                println!("  selected {:<4} at {}", g.code(), list.join(", "));
+            }
+        }
+        let have: Vec<f64> = mine.iter().map(|r| r.target_ratio).collect();
+        let missing: Vec<String> = cfg
+            .build
+            .grid
+            .targets()
+            .into_iter()
+            .filter(|t| !have.contains(t))
+            .map(|t| format!("{t:.1}"))
+            .collect();
+        if !missing.is_empty() {
+            println!("  no design within 0.1 at {}", missing.join(", "));
+        }
+    }
 }
