@@ -301,6 +301,17 @@ impl ActuatorSource for NoTable {
     }
 }
 
+/// The Stage-1 table is the source of actuator data (stage2-jump.md §4.3).
+impl ActuatorSource for crate::actuators::ActuatorTable {
+    fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData> {
+        self.lookup(motor, gear_ratio).map(|row| ActuatorData {
+            gearbox: row.gearbox.to_string(),
+            mass_kg: row.mass_kg,
+            efficiency: row.efficiency,
+        })
+    }
+}
+
 /// One actuator with every physical value resolved.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResolvedActuator {
@@ -425,7 +436,7 @@ impl fmt::Display for Design {
 mod tests {
     use super::*;
 
-    pub(crate) const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
+    use crate::test_support::NOMINAL_WITH_OVERRIDES as NOMINAL;
 
     #[test]
     fn nominal_parses_and_resolves_with_overrides() {
@@ -486,14 +497,20 @@ mod tests {
 
     #[test]
     fn without_overrides_and_without_table_is_a_clear_error() {
-        let text = NOMINAL
-            .lines()
-            .filter(|l| !l.starts_with("mass_kg") && !l.starts_with("efficiency"))
-            .collect::<Vec<_>>()
-            .join("\n");
-        let d = Design::from_toml_str(&text).unwrap();
+        let d = Design::from_toml_str(crate::test_support::NOMINAL).unwrap();
         let e = d.resolve(&NoTable).unwrap_err().to_string();
         assert!(e.contains("no Stage-1 actuator data"), "{e}");
+    }
+
+    #[test]
+    fn table_lookup_gives_the_published_nominal_actuators() {
+        // stage2-jump.md §9.2: U10 @ 6.0 → SSPG, η 0.952, 0.853 kg; torso 1.706 kg.
+        let d = Design::from_toml_str(crate::test_support::NOMINAL).unwrap();
+        let r = d.resolve(crate::test_support::table()).unwrap();
+        assert_eq!(r.left.gearbox, "SSPG");
+        assert_eq!((r.left.mass_kg, r.left.efficiency), (0.853, 0.952));
+        assert_eq!(r.torso_mass(), 1.706);
+        assert_eq!(r.right, r.left);
     }
 
     #[test]

@@ -463,7 +463,7 @@ mod tests {
     use crate::design::{Design, NoTable};
 
     fn nominal() -> ResolvedDesign {
-        Design::from_toml_str(include_str!("../models/designs/nominal.toml"))
+        Design::from_toml_str(crate::test_support::NOMINAL_WITH_OVERRIDES)
             .unwrap()
             .resolve(&NoTable)
             .unwrap()

@@ -20,4 +20,6 @@ pub mod motors;
 pub mod mujoco;
 pub mod optimize;
 pub mod plot;
+#[cfg(test)]
+mod test_support;
 pub mod trajectory;

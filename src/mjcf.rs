@@ -519,7 +519,7 @@ mod tests {
     use crate::mujoco::{Model, ObjType};
 
     fn nominal() -> ResolvedDesign {
-        Design::from_toml_str(include_str!("../models/designs/nominal.toml"))
+        Design::from_toml_str(crate::test_support::NOMINAL_WITH_OVERRIDES)
             .unwrap()
             .resolve(&NoTable)
             .unwrap()

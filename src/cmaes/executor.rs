@@ -447,14 +447,18 @@ impl<'p, P: Problem> Executor<'p, P> {
         }
         let cfg = &st.config.solver;
         let lambda0 = cfg.resolved_popsize();
-        let small = matches!(st.config.restarts, Restarts::Bipop { .. })
-            && st.evals_small < st.evals_large;
+        let small =
+            matches!(st.config.restarts, Restarts::Bipop { .. }) && st.evals_small < st.evals_large;
         let (popsize, sigma0, budget) = if small {
             let u: f64 = st.rng.gen();
             let ratio = st.large_popsize as f64 / (2.0 * lambda0 as f64);
             let lambda_s = ((lambda0 as f64 * ratio.powf(u * u)).floor() as usize).max(2);
             let sigma_s = cfg.sigma0 * 10f64.powf(-2.0 * u);
-            (lambda_s, sigma_s, Some((st.last_large_evals / 2).max(lambda_s as u64)))
+            (
+                lambda_s,
+                sigma_s,
+                Some((st.last_large_evals / 2).max(lambda_s as u64)),
+            )
         } else {
             st.large_popsize *= POPSIZE_FACTOR;
             (st.large_popsize, cfg.sigma0, None)
@@ -495,11 +499,7 @@ mod tests {
     }
 
     /// Every cost of every generation, as bits, plus the result.
-    fn trace(
-        problem: &Fun,
-        cfg: ExecutorConfig,
-        threads: usize,
-    ) -> (Vec<Vec<u64>>, RunResult) {
+    fn trace(problem: &Fun, cfg: ExecutorConfig, threads: usize) -> (Vec<Vec<u64>>, RunResult) {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -611,14 +611,17 @@ mod tests {
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.max_generations = Some(5);
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
-        assert_eq!((r.termination, r.generations), (Termination::MaxIterations, 5));
+        assert_eq!(
+            (r.termination, r.generations),
+            (Termination::MaxIterations, 5)
+        );
         // Max evaluations (checked after the generation that crosses the limit).
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.max_evaluations = Some(50);
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
         assert_eq!(r.termination, Termination::MaxEvaluations);
         assert_eq!(r.evaluations, 56); // λ = 8, ⌈50/8⌉ = 7 generations
-        // Without a target, the sphere ends on a flat-fitness or precision criterion.
+                                       // Without a target, the sphere ends on a flat-fitness or precision criterion.
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.target = None;
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
@@ -665,7 +668,10 @@ mod tests {
         let sizes: Vec<usize> = r.runs.iter().map(|s| s.popsize).collect();
         assert_eq!(sizes, vec![8, 16, 32, 64]);
         assert!(!r.runs.last().unwrap().termination.is_global());
-        assert_eq!(r.evaluations, r.runs.iter().map(|s| s.evaluations).sum::<u64>());
+        assert_eq!(
+            r.evaluations,
+            r.runs.iter().map(|s| s.evaluations).sum::<u64>()
+        );
 
         cfg.restarts = Restarts::Bipop { max_restarts: 8 };
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
@@ -699,7 +705,10 @@ mod tests {
             .count();
         let plain = (0..10).filter(|&s| run(DiscreteMode::Round, s)).count();
         assert_eq!(margin, 10, "margin successes");
-        assert!(plain <= 5, "plain rounding succeeded {plain}/10: expected it to stall");
+        assert!(
+            plain <= 5,
+            "plain rounding succeeded {plain}/10: expected it to stall"
+        );
     }
 
     #[test]

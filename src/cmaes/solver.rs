@@ -344,10 +344,12 @@ impl CmaEs {
         // margin-handled discrete coordinates, which live unbounded in the internal space.
         let mean = DVector::from_iterator(
             n,
-            (0..n).map(|i| match (&bounds, margin.is_some() && discrete_of[i].is_some()) {
-                (Some(t), false) => t.inverse_coord(i, config.x0[i]),
-                _ => config.x0[i],
-            }),
+            (0..n).map(
+                |i| match (&bounds, margin.is_some() && discrete_of[i].is_some()) {
+                    (Some(t), false) => t.inverse_coord(i, config.x0[i]),
+                    _ => config.x0[i],
+                },
+            ),
         );
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         rng.set_stream(stream);
@@ -617,11 +619,9 @@ impl CmaEs {
     fn decompose(&mut self) {
         let n = self.params.n;
         self.eigen_generation = self.generation;
-        let Some(eig) = SymmetricEigen::try_new(
-            self.c.clone(),
-            f64::EPSILON,
-            EIGEN_ITER_PER_DIM * n.max(1),
-        ) else {
+        let Some(eig) =
+            SymmetricEigen::try_new(self.c.clone(), f64::EPSILON, EIGEN_ITER_PER_DIM * n.max(1))
+        else {
             self.eigen_failed = true;
             return;
         };
@@ -672,7 +672,8 @@ impl CmaEs {
         if self.eigen_failed {
             return Some(Termination::EigenFailure);
         }
-        let hist_full = self.hist_best.len() >= 10 + (30.0 * n as f64 / self.params.lambda as f64).ceil() as usize;
+        let hist_full = self.hist_best.len()
+            >= 10 + (30.0 * n as f64 / self.params.lambda as f64).ceil() as usize;
         let hist_range = || {
             let max = self.hist_best.iter().copied().fold(f64::MIN, f64::max);
             let min = self.hist_best.iter().copied().fold(f64::MAX, f64::min);
@@ -720,7 +721,8 @@ impl CmaEs {
     /// 30 %, for both the best and the median costs.
     fn stagnated(&self) -> bool {
         let g = self.generation as usize;
-        let min_len = 120 + (30.0 * self.params.n as f64 / self.params.lambda as f64).ceil() as usize;
+        let min_len =
+            120 + (30.0 * self.params.n as f64 / self.params.lambda as f64).ceil() as usize;
         let window = ((g as f64 * 0.2).ceil() as usize).clamp(min_len, STAGNATION_MAX);
         if self.stag_best.len() < window {
             return false;
@@ -728,7 +730,10 @@ impl CmaEs {
         let part = ((window as f64) * 0.3).ceil() as usize;
         let check = |h: &VecDeque<f64>| {
             let len = h.len();
-            let old: Vec<f64> = h.range(len - window..len - window + part).copied().collect();
+            let old: Vec<f64> = h
+                .range(len - window..len - window + part)
+                .copied()
+                .collect();
             let new: Vec<f64> = h.range(len - part..).copied().collect();
             median(new) >= median(old)
         };
@@ -767,7 +772,12 @@ mod tests {
     }
 
     /// Run ask/tell until f ≤ target or the generation limit; returns (best f, evaluations).
-    fn minimise(cfg: &SolverConfig, f: impl Fn(&[f64]) -> f64, target: f64, gens: u64) -> (f64, u64) {
+    fn minimise(
+        cfg: &SolverConfig,
+        f: impl Fn(&[f64]) -> f64,
+        target: f64,
+        gens: u64,
+    ) -> (f64, u64) {
         let mut es = CmaEs::new(cfg).unwrap();
         for _ in 0..gens {
             let xs = es.ask();
@@ -845,7 +855,13 @@ mod tests {
             let costs: Vec<f64> = xs
                 .iter()
                 .enumerate()
-                .map(|(k, x)| if k % 3 == 0 { f64::NAN } else { sphere(x.as_slice()) })
+                .map(|(k, x)| {
+                    if k % 3 == 0 {
+                        f64::NAN
+                    } else {
+                        sphere(x.as_slice())
+                    }
+                })
                 .collect();
             es.tell(&costs).unwrap();
         }

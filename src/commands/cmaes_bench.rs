@@ -8,8 +8,7 @@ use serde::Serialize;
 
 use crate::cmaes::testfns::BenchFunction;
 use crate::cmaes::{
-    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StopCriteria,
-    Termination,
+    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StopCriteria, Termination,
 };
 use crate::error::bad_input;
 
@@ -79,7 +78,10 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
         return Err(bad_input("--runs must be at least 1, got 0"));
     }
     if !a.target.is_finite() {
-        return Err(bad_input(format!("--target must be finite, got {}", a.target)));
+        return Err(bad_input(format!(
+            "--target must be finite, got {}",
+            a.target
+        )));
     }
     let (x0_default, sigma_default) = function.default_start();
     let x0 = a.x0.unwrap_or(x0_default);

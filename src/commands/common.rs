@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::design::{ActuatorSource, Design, NoTable, ResolvedDesign};
+use crate::actuators::{ActuatorTable, Selection, Variant};
+use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::bad_input;
 
 /// Design name: the file stem (`models/designs/nominal.toml` → `nominal`).
@@ -15,9 +16,30 @@ pub fn design_name(path: &Path) -> String {
         .unwrap_or_else(|| "design".into())
 }
 
-/// The Stage-1 actuator data used when a design gives no mass/efficiency overrides.
+/// Where the Stage-1 table is cached (relative to the working directory).
+pub const TABLE_CACHE_DIR: &str = "results/cache";
+
+/// The Stage-1 actuator table with the given rules: loaded from the cache under
+/// [`TABLE_CACHE_DIR`], or built (a few seconds) and cached on first use.
+pub fn actuator_table(
+    selection: Selection,
+    variant: Variant,
+) -> anyhow::Result<std::sync::Arc<ActuatorTable>> {
+    let t = ActuatorTable::load_or_build(Path::new(TABLE_CACHE_DIR), selection, variant)
+        .context("cannot build the Stage-1 actuator table")?;
+    Ok(std::sync::Arc::new(t))
+}
+
+/// The Stage-1 actuator data used when a design gives no mass/efficiency overrides (the
+/// reference table).
 pub fn actuator_source() -> anyhow::Result<Box<dyn ActuatorSource>> {
-    Ok(Box::new(NoTable))
+    let t = ActuatorTable::load_or_build(
+        Path::new(TABLE_CACHE_DIR),
+        Selection::Reference,
+        Variant::Reference,
+    )
+    .context("cannot build the Stage-1 actuator table")?;
+    Ok(Box::new(t))
 }
 
 /// Read, validate and resolve a design file; every problem is bad input (exit code 2).
