@@ -28,6 +28,10 @@ pub enum Command {
     Actuators(commands::actuators::Args),
     /// Benchmark the CMA-ES implementation on standard test functions.
     CmaesBench(commands::cmaes_bench::Args),
+    /// Stage 2: the co-design search (cases nominal, A, B, C).
+    Optimize(commands::optimize::Args),
+    /// Compare several optimisation runs in the paper's table layout.
+    Report(commands::report::Args),
 }
 
 #[cfg(test)]

@@ -35,9 +35,36 @@ pub fn to_csv(records: &[StepRecord]) -> String {
     s
 }
 
-/// Plot a trajectory (base x/z, joint angles, hip torques, phase and energy against time) as
-/// SVG at `svg_path` and PNG next to it.
+/// Plot a trajectory (base x/z, hip and knee angles, hip torques, energy and phase against
+/// time, like the paper's trajectory figure) as SVG at `svg_path` and PNG next to it.
 pub fn plot(records: &[StepRecord], title: &str, svg_path: &std::path::Path) -> anyhow::Result<()> {
-    let _ = (records, title, svg_path);
-    anyhow::bail!("plotting is not available yet")
+    use crate::plot::{Figure, Panel, Series, Style};
+    let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
+        Series::new(label, Style::Line, records.iter().map(|r| (r.time, f(r))).collect())
+    };
+    let t = "time (s)";
+    let panels = vec![
+        Panel::new("base position", t, "position (m)")
+            .with(series("x", &|r| r.x))
+            .with(series("z − z0", &|r| r.z)),
+        Panel::new("hip angles", t, "angle (rad)")
+            .with(series("hip left", &|r| r.q[0]))
+            .with(series("hip right", &|r| r.q[2])),
+        Panel::new("knee angles", t, "angle (rad)")
+            .with(series("knee left", &|r| r.q[1]))
+            .with(series("knee right", &|r| r.q[3])),
+        Panel::new("applied hip torques", t, "torque (N·m)")
+            .with(series("left", &|r| r.tau[0]))
+            .with(series("right", &|r| r.tau[1])),
+        Panel::new("energy so far", t, "energy (J)").with(series("E", &|r| r.energy)),
+        Panel::new("phase (0 ground, 1 push-off, 2 air, 3 landing) and contact", t, "code")
+            .with(series("phase", &|r| f64::from(r.phase.code())))
+            .with(series("on ground", &|r| f64::from(u8::from(r.on_ground)))),
+    ];
+    let fig = Figure::new(title, 2, panels);
+    let stem = svg_path.with_extension("");
+    let svg = crate::plot::render_svg(&fig)?;
+    crate::fsutil::write_atomic_str(svg_path, &svg)?;
+    crate::plot::write_png(&fig, &stem.with_extension("png"))?;
+    Ok(())
 }

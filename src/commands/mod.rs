@@ -8,6 +8,8 @@ pub mod cmaes_bench;
 pub mod common;
 pub mod evaluate;
 pub mod mjcf;
+pub mod optimize;
+pub mod report;
 
 use crate::cli::{Cli, Command};
 
@@ -20,5 +22,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Actuators(a) => actuators::run(a),
         Command::CmaesBench(a) => cmaes_bench::run(a),
+        Command::Optimize(a) => optimize::run(a),
+        Command::Report(a) => report::run(a),
     }
 }

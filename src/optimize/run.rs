@@ -279,8 +279,7 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Res
         &format!("{GENERATIONS_HEADER}\n"),
     )?;
     let problem = problem(cfg, opts);
-    let executor = Executor::new(&problem, cfg.executor_config())?;
-    drive(cfg, dir, &problem, executor, None, 0.0, opts)
+    drive(cfg, dir, &problem, Start::New(cfg.executor_config()), None, 0.0, opts)
 }
 
 /// Read the configuration of a run directory.
@@ -330,8 +329,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
     truncate_to(&dir.join(files::SAMPLES_PARTIAL), cp.samples_bytes)?;
     truncate_to(&dir.join(files::GENERATIONS_PARTIAL), cp.generations_bytes)?;
     let problem = problem(&cfg, opts);
-    let executor = Executor::resume(&problem, cp.state);
-    drive(&cfg, dir, &problem, executor, cp.best, cp.elapsed_s, opts)
+    drive(&cfg, dir, &problem, Start::Resume(Box::new(cp.state)), cp.best, cp.elapsed_s, opts)
 }
 
 fn truncate_to(path: &Path, len: u64) -> anyhow::Result<()> {
@@ -395,12 +393,17 @@ fn progress(cfg: &OptimizeConfig, quiet: bool, done: u64) -> ProgressBar {
     bar
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Where the optimiser starts from.
+enum Start {
+    New(ExecutorConfig),
+    Resume(Box<ExecutorState>),
+}
+
 fn drive(
     cfg: &OptimizeConfig,
     dir: &Path,
     problem: &CodesignProblem,
-    executor: Executor<'_, CodesignProblem>,
+    start: Start,
     best: Option<BestRecord>,
     elapsed_before: f64,
     opts: &RunOptions,
@@ -409,7 +412,11 @@ fn drive(
     let samples_path = dir.join(files::SAMPLES_PARTIAL);
     let gens_path = dir.join(files::GENERATIONS_PARTIAL);
     let cp_path = dir.join(files::CHECKPOINT);
-    let bar = progress(cfg, opts.quiet, executor.state().generations());
+    let done = match &start {
+        Start::New(_) => 0,
+        Start::Resume(state) => state.generations(),
+    };
+    let bar = progress(cfg, opts.quiet, done);
     let mut best = best;
     let observer = |r: &Report<'_, Sample>| -> Result<(), crate::cmaes::ObserverError> {
         let mut rows = String::new();
@@ -473,9 +480,15 @@ fn drive(
         Ok(())
     };
     let pool = crate::commands::common::thread_pool(opts.threads)?;
-    let mut executor = executor.observe_with(observer).stop_flag(opts.stop.clone());
-    let result = pool.install(|| executor.run())?;
-    drop(executor);
+    // The executor is built inside the pool so that its parallel evaluation uses these threads.
+    let result = pool.install(|| -> anyhow::Result<_> {
+        let executor = match start {
+            Start::New(config) => Executor::new(problem, config)?,
+            Start::Resume(state) => Executor::resume(problem, *state),
+        };
+        let mut executor = executor.observe_with(observer).stop_flag(opts.stop.clone());
+        Ok(executor.run()?)
+    })?;
     bar.finish_and_clear();
     let cp = load_checkpoint(dir)?;
     let best = cp.best.clone();

@@ -1,0 +1,232 @@
+//! `fivebar optimize`: the co-design search (Stage 2), cases Nominal, A, B, C.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use super::common;
+use crate::actuators::{Selection, Variant};
+use crate::error::bad_input;
+use crate::optimize::run::{self, DiscreteChoice, OptimizeConfig, RestartChoice, RunOptions};
+use crate::optimize::space::{BoundsKind, Case};
+
+/// Run the co-design optimisation (default: Case C, the published set-up).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which variables are optimised: nominal (controller and z0), A (legs), B (actuators),
+    /// C (everything).
+    #[arg(long, value_enum)]
+    pub case: Option<Case>,
+    /// Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35,
+    /// l0 0–10).
+    #[arg(long, value_enum)]
+    pub bounds: Option<BoundsKind>,
+    /// Weight λ1 of distance in the cost (λ2 = 1 − λ1). The published Nominal and A runs behave
+    /// as if λ1 ≈ 0.99 (see the README).
+    #[arg(long)]
+    pub lambda_distance: Option<f64>,
+    /// Random seed (default 5, as the reference).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Population size λ (default 8).
+    #[arg(long)]
+    pub popsize: Option<usize>,
+    /// Initial step size in normalised units (default 0.1).
+    #[arg(long)]
+    pub sigma0: Option<f64>,
+    /// Generation limit (default 1000).
+    #[arg(long)]
+    pub max_generations: Option<u64>,
+    /// Evaluation limit (default: none).
+    #[arg(long)]
+    pub max_evals: Option<u64>,
+    /// Motor and gear-ratio coordinates: margin (CMA-ES with margin, default) or round (plain
+    /// rounding at decode time, as the reference).
+    #[arg(long, value_enum)]
+    pub discrete: Option<DiscreteChoice>,
+    /// Restart strategy (default none, as the reference).
+    #[arg(long, value_enum)]
+    pub restarts: Option<RestartChoice>,
+    /// Maximum number of restarts for ipop/bipop (default 9).
+    #[arg(long)]
+    pub max_restarts: Option<u32>,
+    /// Stage-1 selection rule of the actuator table (default reference).
+    #[arg(long, value_enum)]
+    pub selection: Option<Selection>,
+    /// Stage-1 model variant (default reference).
+    #[arg(long, value_enum)]
+    pub variant: Option<Variant>,
+    /// Evaluation threads (default: one per core). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory (default results/<case>-<seed>, with a suffix if that holds a run).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Continue the interrupted run in DIR (its configuration is read from DIR/config.toml).
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub resume: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl Args {
+    fn any_config_flag(&self) -> Option<&'static str> {
+        [
+            (self.case.is_some(), "--case"),
+            (self.bounds.is_some(), "--bounds"),
+            (self.lambda_distance.is_some(), "--lambda-distance"),
+            (self.seed.is_some(), "--seed"),
+            (self.popsize.is_some(), "--popsize"),
+            (self.sigma0.is_some(), "--sigma0"),
+            (self.max_generations.is_some(), "--max-generations"),
+            (self.max_evals.is_some(), "--max-evals"),
+            (self.discrete.is_some(), "--discrete"),
+            (self.restarts.is_some(), "--restarts"),
+            (self.max_restarts.is_some(), "--max-restarts"),
+            (self.selection.is_some(), "--selection"),
+            (self.variant.is_some(), "--variant"),
+        ]
+        .into_iter()
+        .find(|(set, _)| *set)
+        .map(|(_, name)| name)
+    }
+
+    fn config(&self) -> OptimizeConfig {
+        let mut c = OptimizeConfig::defaults(self.case.unwrap_or(Case::C));
+        c.bounds = self.bounds.unwrap_or(c.bounds);
+        c.lambda_distance = self.lambda_distance.unwrap_or(c.lambda_distance);
+        c.seed = self.seed.unwrap_or(c.seed);
+        c.popsize = self.popsize.unwrap_or(c.popsize);
+        c.sigma0 = self.sigma0.unwrap_or(c.sigma0);
+        c.max_generations = self.max_generations.unwrap_or(c.max_generations);
+        c.max_evaluations = self.max_evals.unwrap_or(c.max_evaluations);
+        c.discrete = self.discrete.unwrap_or(c.discrete);
+        c.restarts = self.restarts.unwrap_or(c.restarts);
+        c.max_restarts = self.max_restarts.unwrap_or(c.max_restarts);
+        c.selection = self.selection.unwrap_or(c.selection);
+        c.variant = self.variant.unwrap_or(c.variant);
+        c
+    }
+}
+
+/// The default run directory: `results/<case>-<seed>`, or `results/<case>-<seed>-2`, … if that
+/// already holds a run (a finished run is never overwritten).
+fn default_dir(cfg: &OptimizeConfig) -> PathBuf {
+    let base = format!("results/{}-{}", cfg.case, cfg.seed);
+    let mut dir = PathBuf::from(&base);
+    let mut k = 2;
+    while run::is_run_dir(&dir) {
+        dir = PathBuf::from(format!("{base}-{k}"));
+        k += 1;
+    }
+    dir
+}
+
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // Ctrl-C: finish the current generation, write every output, exit. A second Ctrl-C while
+    // the outputs are being written is ignored. Failing to install the handler only means
+    // Ctrl-C ends the process at once (the last checkpoint is still resumable).
+    let _ = ctrlc::set_handler(move || {
+        if !f.swap(true, Ordering::SeqCst) {
+            eprintln!("\nfivebar: interrupted, stopping after this generation (resume with --resume)");
+        }
+    });
+    flag
+}
+
+/// Run the command.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.threads == Some(0) {
+        return Err(bad_input("--threads must be at least 1"));
+    }
+    let (cfg, dir, resume) = match &args.resume {
+        Some(dir) => {
+            if let Some(flag) = args.any_config_flag() {
+                return Err(bad_input(format!(
+                    "{flag} cannot be combined with --resume: the run's configuration is in {}",
+                    dir.join(run::files::CONFIG).display()
+                )));
+            }
+            run::check_resumable(dir).map_err(bad_input)?;
+            let cfg = run::read_config(dir).map_err(|e| bad_input(format!("{e:#}")))?;
+            (cfg, dir.clone(), true)
+        }
+        None => {
+            let cfg = args.config();
+            cfg.validate().map_err(bad_input)?;
+            let dir = match &args.out {
+                Some(d) => {
+                    if run::is_run_dir(d) {
+                        return Err(bad_input(format!(
+                            "--out {}: already holds a run (use --resume {0} or another directory)",
+                            d.display()
+                        )));
+                    }
+                    d.clone()
+                }
+                None => default_dir(&cfg),
+            };
+            common::check_output_dir(&dir, "--out")?;
+            (cfg, dir, false)
+        }
+    };
+    let table = common::actuator_table(cfg.selection, cfg.variant)?;
+    let opts = RunOptions {
+        threads: args.threads,
+        quiet: args.quiet,
+        stop: stop_flag(),
+        source: table,
+    };
+    if !args.quiet {
+        eprintln!(
+            "fivebar optimize: case {} ({}), seed {}, λ = {}, σ0 = {}, at most {} generations, discrete: {:?}, restarts: {:?} → {}",
+            cfg.case,
+            cfg.case.description(),
+            cfg.seed,
+            cfg.popsize,
+            cfg.sigma0,
+            cfg.max_generations,
+            cfg.discrete,
+            cfg.restarts,
+            dir.display()
+        );
+    }
+    let outcome = if resume {
+        run::resume(&dir, &opts)?
+    } else {
+        run::start(&cfg, &dir, &opts)?
+    };
+    print_outcome(&outcome, &dir);
+    if outcome.best.is_none() {
+        anyhow::bail!(
+            "no feasible candidate in {} evaluations (see {})",
+            outcome.evaluations,
+            dir.join(run::files::SAMPLES).display()
+        );
+    }
+    Ok(())
+}
+
+fn print_outcome(o: &run::Outcome, dir: &Path) {
+    println!(
+        "stopped: {} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)",
+        o.termination,
+        o.generations,
+        o.evaluations,
+        o.wall_s,
+        o.evaluations as f64 / o.total_s.max(1e-9)
+    );
+    if let Some(b) = &o.best {
+        let e = &b.sample.eval;
+        let d = &b.sample.design;
+        println!(
+            "best (generation {}, candidate {}): distance {:+.4} m, energy {:.3} J, height {:.3} m, cost {:.5}",
+            b.generation, b.index, e.distance_m, e.energy_j, e.height_m, e.cost
+        );
+        println!("  {d}");
+    }
+    println!("results in {}", dir.display());
+}

@@ -1,0 +1,258 @@
+//! Final outputs of a run: published CSVs, best design files, plots and the summary. Results
+//! first, pictures from results: the convergence plot is drawn from `generations.csv` as
+//! written, the trajectory plot from the re-simulated best jump.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::Path;
+
+use anyhow::{ensure, Context};
+use serde::Serialize;
+
+use super::problem::CodesignProblem;
+use super::run::{files, OptimizeConfig, Outcome};
+use crate::actuators::{Selection, TableRow, Variant};
+use crate::design::{Design, ResolvedDesign};
+use crate::evaluate::Evaluation;
+use crate::fsutil::write_atomic_str;
+use crate::plot::{Figure, Panel, Series, Style};
+
+/// `best.json`: the keys of `fivebar evaluate --json`, the design, and where it was found.
+#[derive(Debug, Serialize)]
+struct BestJson<'a> {
+    #[serde(flatten)]
+    eval: &'a Evaluation,
+    design: &'a Design,
+    case: String,
+    seed: u64,
+    generation: u64,
+    index: usize,
+    left: &'a crate::design::ResolvedActuator,
+    right: &'a crate::design::ResolvedActuator,
+    z0_m: f64,
+}
+
+/// Write every output of a finished (or interrupted) run.
+pub fn write_all(
+    cfg: &OptimizeConfig,
+    dir: &Path,
+    problem: &CodesignProblem,
+    outcome: &Outcome,
+) -> anyhow::Result<()> {
+    publish(dir, files::SAMPLES_PARTIAL, files::SAMPLES)?;
+    publish(dir, files::GENERATIONS_PARTIAL, files::GENERATIONS)?;
+    convergence_plot(cfg, dir).context("cannot draw the convergence plot")?;
+    let mut summary = String::new();
+    let _ = writeln!(
+        summary,
+        "# fivebar co-design, case {} ({}), seed {}\n",
+        cfg.case,
+        cfg.case.description(),
+        cfg.seed
+    );
+    let _ = writeln!(
+        summary,
+        "Stopped after {} generations and {} evaluations ({}), {:.1} s wall time in total. \
+         Cost J = {}·(−{}·|X|) + {}·E; bounds `{:?}`, discrete coordinates `{:?}`.\n",
+        outcome.generations,
+        outcome.evaluations,
+        outcome.termination,
+        outcome.total_s,
+        cfg.lambda_distance,
+        cfg.k_distance,
+        1.0 - cfg.lambda_distance,
+        cfg.bounds,
+        cfg.discrete
+    );
+    let Some(best) = &outcome.best else {
+        summary.push_str("No feasible candidate was found.\n");
+        write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
+        return Ok(());
+    };
+    let s = &best.sample;
+    let resolved = s
+        .resolved
+        .as_ref()
+        .context("the best sample has no resolved actuators")?;
+
+    // best.toml: with the reference table the plain design reproduces the run; with other
+    // Stage-1 rules the actuator values are written as overrides.
+    let reference_table = cfg.selection == Selection::Reference && cfg.variant == Variant::Reference;
+    let mut design = s.design.clone();
+    if !reference_table {
+        for (spec, r) in [
+            (&mut design.actuator.left, &resolved.left),
+            (&mut design.actuator.right, &resolved.right),
+        ] {
+            spec.mass_kg = Some(r.mass_kg);
+            spec.efficiency = Some(r.efficiency);
+        }
+    }
+    let header = format!(
+        "# Best design of fivebar optimize, case {}, seed {}: generation {}, candidate {}.\n\
+         # distance {:+.6} m, energy {:.6} J, cost {:.6}. Re-evaluate with `fivebar evaluate`.\n\n",
+        cfg.case, cfg.seed, best.generation, best.index, s.eval.distance_m, s.eval.energy_j, s.eval.cost
+    );
+    write_atomic_str(
+        &dir.join(files::BEST_TOML),
+        &(header + &design.to_toml_string()),
+    )?;
+    let json = BestJson {
+        eval: &s.eval,
+        design: &s.design,
+        case: cfg.case.to_string(),
+        seed: cfg.seed,
+        generation: best.generation,
+        index: best.index,
+        left: &resolved.left,
+        right: &resolved.right,
+        z0_m: resolved.z0,
+    };
+    write_atomic_str(
+        &dir.join(files::BEST_JSON),
+        &(serde_json::to_string_pretty(&json)? + "\n"),
+    )?;
+    // The best jump again, once, with its trajectory; it must reproduce the recorded figures.
+    let mut trace = Vec::new();
+    let again = crate::evaluate::evaluate("best", resolved, &problem.weights, Some(&mut trace));
+    ensure!(
+        again == s.eval,
+        "re-simulating the best design gave different figures ({again:?} vs {:?})",
+        s.eval
+    );
+    write_atomic_str(
+        &dir.join(files::BEST_TRAJECTORY),
+        &crate::trajectory::to_csv(&trace),
+    )?;
+    crate::trajectory::plot(
+        &trace,
+        &format!("best jump, case {}", cfg.case),
+        &dir.join("trajectory.svg"),
+    )?;
+    crate::commands::mjcf::write_model_files("best", resolved, dir)?;
+
+    let table = crate::commands::common::actuator_table(cfg.selection, cfg.variant)?;
+    summary.push_str(&tables(resolved, &s.eval, |m, g| table.lookup(m, g).cloned()));
+    write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
+    Ok(())
+}
+
+/// Copy a partial log to its published name atomically.
+fn publish(dir: &Path, partial: &str, name: &str) -> anyhow::Result<()> {
+    let text = fs::read_to_string(dir.join(partial))
+        .with_context(|| format!("cannot read {}", dir.join(partial).display()))?;
+    write_atomic_str(&dir.join(name), &text)
+        .with_context(|| format!("cannot write {}", dir.join(name).display()))
+}
+
+/// The best design in the layout of the paper's Tables I and II.
+pub fn tables(
+    d: &ResolvedDesign,
+    e: &Evaluation,
+    row: impl Fn(crate::motors::Motor, f64) -> Option<TableRow>,
+) -> String {
+    let l = &d.design.legs;
+    let c = &d.design.controller;
+    let mut s = String::new();
+    s.push_str("## Design (Table I layout)\n\n");
+    s.push_str("| l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r | K | C | T | l0 (m) | α0 (rad) | X (m) | E (J) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let _ = writeln!(
+        s,
+        "| {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.3} | {:.2} |\n",
+        l.l1,
+        l.l2,
+        l.l3,
+        d.z0,
+        d.left.motor,
+        d.right.motor,
+        d.left.gear_ratio,
+        d.right.gear_ratio,
+        c.k,
+        c.c,
+        c.t,
+        c.l0,
+        c.alpha0,
+        e.distance_m.abs(),
+        e.energy_j
+    );
+    let _ = writeln!(
+        s,
+        "Signed distance {:+.6} m, energy {:.6} J, apex height {:.4} m, cost {:.6}; {} steps \
+         (start {}, takeoff {}, landing {}, done {}).\n",
+        e.distance_m, e.energy_j, e.height_m, e.cost, e.steps, e.start_step, e.takeoff_step, e.landing_step, e.done_step
+    );
+    s.push_str("## Actuators (Table II layout)\n\n");
+    s.push_str("| side | motor | gear ratio | gearbox | mass (kg) | η | torque limit (N·m) | teeth | module (mm) | planets |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (side, a) in [("left", &d.left), ("right", &d.right)] {
+        let (teeth, module, planets) = match row(a.motor, a.gear_ratio) {
+            Some(r) => {
+                let mut t = vec![r.ns.to_string(), r.np.to_string()];
+                t.extend(r.np_small.map(|v| v.to_string()));
+                t.push(r.nr.to_string());
+                t.extend(r.nr_small.map(|v| v.to_string()));
+                (
+                    format!("[{}] ({})", t.join(", "), teeth_names(&r)),
+                    format!("{}", (r.module_mm * 10.0).round() / 10.0),
+                    r.num_planets.to_string(),
+                )
+            }
+            None => ("–".into(), "–".into(), "–".into()),
+        };
+        let _ = writeln!(
+            s,
+            "| {side} | {} | {:.2} | {} | {:.3} | {:.3} | {:.3} | {teeth} | {module} | {planets} |",
+            a.motor, a.gear_ratio, a.gearbox, a.mass_kg, a.efficiency, a.ctrl_limit()
+        );
+    }
+    s.push_str("\nTorque limit = η · T_cont · g (the applied-torque bound).\n");
+    s
+}
+
+fn teeth_names(r: &TableRow) -> &'static str {
+    match (r.np_small.is_some(), r.nr_small.is_some()) {
+        (true, true) => "sun, planet big, planet small, ring big, ring small",
+        (true, false) => "sun, planet big, planet small, ring",
+        _ => "sun, planet, ring",
+    }
+}
+
+/// Best and median cost against evaluations, read back from `generations.csv`.
+fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
+    let text = fs::read_to_string(dir.join(files::GENERATIONS))?;
+    let mut best_so_far = Vec::new();
+    let mut gen_best = Vec::new();
+    let mut gen_median = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        let evals = num(3);
+        // Infeasible candidates cost 1e6; leave them out of the picture.
+        let keep = |v: f64| v.is_finite() && v < crate::episode::INFEASIBLE_COST;
+        if keep(num(7)) {
+            best_so_far.push((evals, num(7)));
+        }
+        if keep(num(4)) {
+            gen_best.push((evals, num(4)));
+        }
+        if keep(num(5)) {
+            gen_median.push((evals, num(5)));
+        }
+    }
+    let panel = Panel::new(
+        "cost (infeasible candidates left out)",
+        "evaluations",
+        "cost J",
+    )
+    .with(Series::new("best so far", Style::Highlight, best_so_far))
+    .with(Series::new("generation best", Style::Markers, gen_best))
+    .with(Series::new("generation median", Style::Line, gen_median));
+    let fig = Figure::new(
+        format!("convergence, case {}, seed {}", cfg.case, cfg.seed),
+        1,
+        vec![panel],
+    );
+    crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))?;
+    Ok(())
+}

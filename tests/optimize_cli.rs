@@ -1,0 +1,198 @@
+//! End-to-end tests of `fivebar optimize` and `fivebar report` on short runs.
+
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use assert_cmd::prelude::*;
+use serde_json::Value;
+
+fn fivebar() -> Command {
+    Command::cargo_bin("fivebar").unwrap()
+}
+
+fn optimize(dir: &Path, extra: &[&str]) -> std::process::Output {
+    let out = fivebar()
+        .args(["optimize", "--quiet", "--out"])
+        .arg(dir)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn short_run_writes_every_output_and_is_thread_independent() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    let b = tmp.path().join("b");
+    let args = ["--max-generations", "4", "--seed", "3"];
+    optimize(&a, &[&args[..], &["--threads", "1"]].concat());
+    optimize(&b, &[&args[..], &["--threads", "2"]].concat());
+    for f in [
+        "config.toml",
+        "checkpoint.json",
+        "samples.csv",
+        "generations.csv",
+        "best.toml",
+        "best.json",
+        "best.xml",
+        "best.mjb",
+        "best_trajectory.csv",
+        "convergence.svg",
+        "convergence.png",
+        "trajectory.svg",
+        "trajectory.png",
+        "summary.md",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    let sa = fs::read_to_string(a.join("samples.csv")).unwrap();
+    assert_eq!(sa, fs::read_to_string(b.join("samples.csv")).unwrap());
+    assert_eq!(sa.lines().count(), 1 + 4 * 8, "header + 4 generations of 8");
+    assert_eq!(fs::read_to_string(a.join("best.json")).unwrap(), fs::read_to_string(b.join("best.json")).unwrap());
+    // No partial logs are left once a run is complete.
+    assert!(!a.join(".samples.partial.csv").exists());
+    let summary = fs::read_to_string(a.join("summary.md")).unwrap();
+    assert!(summary.contains("Table I layout") && summary.contains("Table II layout"));
+}
+
+#[test]
+fn best_toml_reproduces_the_recorded_jump_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    optimize(&dir, &["--max-generations", "3", "--case", "B"]);
+    let best = json(&dir.join("best.json"));
+    let out = fivebar()
+        .args(["evaluate", "--json"])
+        .arg(dir.join("best.toml"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let again: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in ["distance_m", "energy_j", "height_m", "cost"] {
+        assert_eq!(
+            again[k].as_f64().unwrap().to_bits(),
+            best[k].as_f64().unwrap().to_bits(),
+            "{k}"
+        );
+    }
+    assert_eq!(again["steps"], best["steps"]);
+    // Case B keeps the nominal legs.
+    assert_eq!(best["design"]["legs"]["l1"].as_f64(), Some(0.297));
+}
+
+/// SIGKILL a run part-way, resume it: the final best.json equals an uninterrupted run's.
+#[test]
+fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let killed = tmp.path().join("killed");
+    let args = ["--max-generations", "40", "--seed", "11", "--threads", "2"];
+    optimize(&whole, &args);
+
+    let mut child = fivebar()
+        .args(["optimize", "--quiet", "--out"])
+        .arg(&killed)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for a few generations' checkpoints, then kill -9.
+    let t0 = Instant::now();
+    let gens = killed.join(".generations.partial.csv");
+    loop {
+        let n = fs::read_to_string(&gens).map(|t| t.lines().count()).unwrap_or(0);
+        if n > 6 || t0.elapsed() > Duration::from_secs(60) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let cp = json(&killed.join("checkpoint.json"));
+    assert_eq!(cp["complete"], Value::Bool(false), "the run was killed before it finished");
+    let out = fivebar()
+        .args(["optimize", "--quiet", "--resume"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        fs::read_to_string(killed.join("best.json")).unwrap(),
+        fs::read_to_string(whole.join("best.json")).unwrap()
+    );
+    assert_eq!(
+        fs::read_to_string(killed.join("samples.csv")).unwrap(),
+        fs::read_to_string(whole.join("samples.csv")).unwrap()
+    );
+    // A finished run cannot be resumed, and the attempt changes nothing.
+    let before = fs::read(killed.join("best.json")).unwrap();
+    let out = fivebar()
+        .args(["optimize", "--resume"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("finished"));
+    assert_eq!(fs::read(killed.join("best.json")).unwrap(), before);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let not_a_run = tmp.path().join("empty");
+    fs::create_dir(&not_a_run).unwrap();
+    let file = tmp.path().join("file");
+    fs::write(&file, "x").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["--case".into(), "D".into()], "--case"),
+        (vec!["--lambda-distance".into(), "1.5".into()], "lambda"),
+        (vec!["--lambda-distance".into(), "-0.1".into()], "lambda"),
+        (vec!["--resume".into(), not_a_run.display().to_string()], "not a run directory"),
+        (vec!["--out".into(), file.join("sub").display().to_string()], "--out"),
+        (vec!["--out".into(), "/proc/fivebar-cannot-write".into()], "--out"),
+        (vec!["--threads".into(), "0".into()], "--threads"),
+    ];
+    for (args, needle) in cases {
+        let out = fivebar().arg("optimize").args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    assert_eq!(fs::read_dir(&not_a_run).unwrap().count(), 0, "nothing written");
+}
+
+#[test]
+fn report_compares_runs_against_nominal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let nominal = tmp.path().join("nominal");
+    let c = tmp.path().join("c");
+    optimize(&nominal, &["--case", "nominal", "--max-generations", "3"]);
+    optimize(&c, &["--case", "C", "--max-generations", "3"]);
+    let out_md = tmp.path().join("report.md");
+    let out = fivebar()
+        .arg("report")
+        .arg(&nominal)
+        .arg(&c)
+        .arg("--out")
+        .arg(&out_md)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text, fs::read_to_string(&out_md).unwrap());
+    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| nominal") || l.starts_with("| C")).collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    assert!(rows[0].contains("+0.0%"), "nominal against itself: {}", rows[0]);
+    let out = fivebar().arg("report").arg(tmp.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
