@@ -85,8 +85,7 @@ impl BoundTransform {
     /// Whether `x` lies in the box (inclusive).
     pub fn contains(&self, x: &[f64]) -> bool {
         x.len() == self.dim()
-            && x
-                .iter()
+            && x.iter()
                 .zip(self.lower.iter().zip(&self.upper))
                 .all(|(v, (l, u))| v >= l && v <= u)
     }
@@ -158,7 +157,10 @@ mod tests {
             let left = t.transform_coord(0, j - h);
             let mid = t.transform_coord(0, j);
             let right = t.transform_coord(0, j + h);
-            assert!((left - mid).abs() < 2e-7 && (right - mid).abs() < 2e-7, "{j}");
+            assert!(
+                (left - mid).abs() < 2e-7 && (right - mid).abs() < 2e-7,
+                "{j}"
+            );
         }
         assert!((t.transform_coord(0, -0.05) - 0.0).abs() < 1e-15);
         assert!((t.transform_coord(0, 1.1) - 1.0).abs() < 1e-15);
@@ -166,7 +168,10 @@ mod tests {
         let h = 1e-6;
         let d_in = (t.transform_coord(0, 0.05 + h) - t.transform_coord(0, 0.05)) / h;
         let d_out = (t.transform_coord(0, 0.05) - t.transform_coord(0, 0.05 - h)) / h;
-        assert!((d_in - 1.0).abs() < 1e-6 && (d_out - 1.0).abs() < 1e-4, "{d_in} {d_out}");
+        assert!(
+            (d_in - 1.0).abs() < 1e-6 && (d_out - 1.0).abs() < 1e-4,
+            "{d_in} {d_out}"
+        );
         // Mirror symmetry beyond the lower bound: T(l − a_l − d) = T(l − a_l + d).
         for d in [0.01, 0.03, 0.2] {
             let a = t.transform_coord(0, -0.05 - d);

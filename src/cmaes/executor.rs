@@ -38,7 +38,17 @@ pub enum Restarts {
 }
 
 /// Factor by which IPOP (and BIPOP's large regime) increases λ at each restart (IPOP paper).
-const POPSIZE_FACTOR: usize = 2;
+const POPSIZE_FACTOR: f64 = 2.0;
+
+/// λ of the k-th population increase: ⌊λ0 · 2^k⌋ where, as in pycma, λ0 is the unrounded
+/// default 4 + 3 ln n when no population size is given (n = 10: 10, 21, 43, 87, 174, …).
+fn ipop_popsize(cfg: &SolverConfig, k: u32) -> usize {
+    let base = match cfg.popsize {
+        Some(p) => p as f64,
+        None => 4.0 + 3.0 * (cfg.x0.len().max(1) as f64).ln(),
+    };
+    (base * POPSIZE_FACTOR.powi(k as i32)).floor() as usize
+}
 
 /// Everything an optimisation needs (plain data, serialisable; written next to results).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -82,6 +92,8 @@ pub struct ExecutorState {
     small_regime: bool,
     /// λ of the last large-regime (or IPOP) instance.
     large_popsize: usize,
+    /// Number of population increases done (large regime).
+    large_doublings: u32,
     evals_large: u64,
     evals_small: u64,
     last_large_evals: u64,
@@ -259,6 +271,7 @@ impl<'p, P: Problem> Executor<'p, P> {
         rng.set_stream(u64::MAX);
         let state = ExecutorState {
             large_popsize: solver.popsize(),
+            large_doublings: 0,
             solver,
             run_index: 0,
             small_regime: false,
@@ -447,16 +460,21 @@ impl<'p, P: Problem> Executor<'p, P> {
         }
         let cfg = &st.config.solver;
         let lambda0 = cfg.resolved_popsize();
-        let small = matches!(st.config.restarts, Restarts::Bipop { .. })
-            && st.evals_small < st.evals_large;
+        let small =
+            matches!(st.config.restarts, Restarts::Bipop { .. }) && st.evals_small < st.evals_large;
         let (popsize, sigma0, budget) = if small {
             let u: f64 = st.rng.gen();
             let ratio = st.large_popsize as f64 / (2.0 * lambda0 as f64);
             let lambda_s = ((lambda0 as f64 * ratio.powf(u * u)).floor() as usize).max(2);
             let sigma_s = cfg.sigma0 * 10f64.powf(-2.0 * u);
-            (lambda_s, sigma_s, Some((st.last_large_evals / 2).max(lambda_s as u64)))
+            (
+                lambda_s,
+                sigma_s,
+                Some((st.last_large_evals / 2).max(lambda_s as u64)),
+            )
         } else {
-            st.large_popsize *= POPSIZE_FACTOR;
+            st.large_doublings += 1;
+            st.large_popsize = ipop_popsize(cfg, st.large_doublings);
             (st.large_popsize, cfg.sigma0, None)
         };
         st.run_index += 1;
@@ -495,11 +513,7 @@ mod tests {
     }
 
     /// Every cost of every generation, as bits, plus the result.
-    fn trace(
-        problem: &Fun,
-        cfg: ExecutorConfig,
-        threads: usize,
-    ) -> (Vec<Vec<u64>>, RunResult) {
+    fn trace(problem: &Fun, cfg: ExecutorConfig, threads: usize) -> (Vec<Vec<u64>>, RunResult) {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -611,14 +625,17 @@ mod tests {
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.max_generations = Some(5);
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
-        assert_eq!((r.termination, r.generations), (Termination::MaxIterations, 5));
+        assert_eq!(
+            (r.termination, r.generations),
+            (Termination::MaxIterations, 5)
+        );
         // Max evaluations (checked after the generation that crosses the limit).
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.max_evaluations = Some(50);
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
         assert_eq!(r.termination, Termination::MaxEvaluations);
         assert_eq!(r.evaluations, 56); // λ = 8, ⌈50/8⌉ = 7 generations
-        // Without a target, the sphere ends on a flat-fitness or precision criterion.
+                                       // Without a target, the sphere ends on a flat-fitness or precision criterion.
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.target = None;
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
@@ -663,9 +680,13 @@ mod tests {
         cfg.stop.max_evaluations = Some(1_000_000);
         let r = Executor::new(&p, cfg.clone()).unwrap().run().unwrap();
         let sizes: Vec<usize> = r.runs.iter().map(|s| s.popsize).collect();
-        assert_eq!(sizes, vec![8, 16, 32, 64]);
+        // n = 4: λ0 = 4 + 3 ln 4 = 8.16.
+        assert_eq!(sizes, vec![8, 16, 32, 65]);
         assert!(!r.runs.last().unwrap().termination.is_global());
-        assert_eq!(r.evaluations, r.runs.iter().map(|s| s.evaluations).sum::<u64>());
+        assert_eq!(
+            r.evaluations,
+            r.runs.iter().map(|s| s.evaluations).sum::<u64>()
+        );
 
         cfg.restarts = Restarts::Bipop { max_restarts: 8 };
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
@@ -676,30 +697,59 @@ mod tests {
         assert!(small.iter().all(|s| s.sigma0 <= 2.0 && s.popsize <= 64));
     }
 
+    /// Scaled sphere Σ_{i<5} 1e4 x_i² + Σ_{i≥5} x_i²: the continuous half dominates the
+    /// ranking, so σ shrinks before the integer half has reached 0 — the situation where plain
+    /// rounding freezes the integer coordinates on a plateau.
+    struct MixedSphere;
+    impl Problem for MixedSphere {
+        type Info = ();
+        fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+            let f = x
+                .iter()
+                .enumerate()
+                .map(|(i, v)| if i < 5 { 1e4 * v * v } else { v * v })
+                .sum();
+            (f, ())
+        }
+    }
+
     #[test]
     fn mixed_integer_sphere_converges_with_margin_and_stalls_without() {
-        // Sphere in 10-D whose last 5 coordinates are integers in −10..=10; the optimum needs
-        // every integer coordinate at exactly 0.
+        // 10-D, coordinates 5..9 on the integer grid −10..=10 starting at 2, the others at 3;
+        // the optimum needs every integer coordinate at exactly 0.
         let n = 10;
-        let p = Fun(BenchFunction::Sphere);
         let run = |mode: DiscreteMode, seed: u64| {
-            let mut cfg = config(vec![3.0; n], 1.0, seed);
+            let mut x0 = vec![3.0; n];
+            x0[5..].iter_mut().for_each(|v| *v = 2.0);
+            let mut cfg = config(x0, 1.0, seed);
             cfg.solver.discrete = (5..n).map(|i| Discrete::grid(i, -10.0, 1.0, 21)).collect();
             cfg.solver.discrete_mode = mode;
             cfg.stop.target = Some(1e-10);
             cfg.stop.max_evaluations = Some(20_000);
-            let r = Executor::new(&p, cfg).unwrap().run().unwrap();
-            // Every evaluated point is on the grid; checked through the best point.
-            let b = r.best.unwrap();
-            assert!(b.x[5..].iter().all(|v| v.fract() == 0.0));
+            let r = Executor::new(&MixedSphere, cfg)
+                .unwrap()
+                .observe_with(|rep| {
+                    // Every evaluated point has its integer coordinates on the grid.
+                    assert!(rep
+                        .xs
+                        .iter()
+                        .all(|x| x.iter().skip(5).all(|v| v.fract() == 0.0)));
+                    Ok(())
+                })
+                .run()
+                .unwrap();
             r.termination == Termination::TargetReached
         };
         let margin = (0..10)
             .filter(|&s| run(DiscreteMode::Margin { alpha: None }, s))
             .count();
         let plain = (0..10).filter(|&s| run(DiscreteMode::Round, s)).count();
+        // Measured: margin 10/10, plain rounding 0/10.
         assert_eq!(margin, 10, "margin successes");
-        assert!(plain <= 5, "plain rounding succeeded {plain}/10: expected it to stall");
+        assert!(
+            plain <= 3,
+            "plain rounding succeeded {plain}/10: expected it to stall"
+        );
     }
 
     #[test]

@@ -32,6 +32,18 @@ impl Discrete {
         }
     }
 
+    /// `count` levels spread evenly over [lo, hi] (lo + (hi − lo)·k/(count − 1), so that the
+    /// end points are exact), e.g. the motor grid `uniform(6, 0.0, 1.0, 6)` = 0, 0.2, …, 1.
+    pub fn uniform(index: usize, lo: f64, hi: f64, count: usize) -> Self {
+        let last = count.saturating_sub(1).max(1) as f64;
+        Discrete {
+            index,
+            levels: (0..count)
+                .map(|k| lo + (hi - lo) * k as f64 / last)
+                .collect(),
+        }
+    }
+
     pub(crate) fn validate(&self, n: usize) -> Result<(), CmaesError> {
         if self.index >= n {
             return Err(CmaesError::Config(format!(
@@ -219,7 +231,8 @@ mod tests {
     #[test]
     fn encoding_uses_half_way_thresholds() {
         // Motor index grid of the co-design problem: x = 0, 0.2, …, 1.
-        let d = Discrete::grid(6, 0.0, 0.2, 6);
+        let d = Discrete::uniform(6, 0.0, 1.0, 6);
+        assert_eq!(d.levels, vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
         assert_eq!(d.encode(-3.0), 0.0);
         assert_eq!(d.encode(0.099), 0.0);
         assert_eq!(d.encode(0.101), 0.2);
@@ -262,6 +275,9 @@ mod tests {
         }
         .validate(3)
         .is_err());
-        assert!(Discrete::grid(2, 0.0, 0.1 / 21.0, 211).validate(3).is_ok());
+        // Gear-ratio grid of the co-design problem: 4.0, 4.1, …, 25.0 mapped to [0, 1].
+        let g = Discrete::uniform(2, 0.0, 1.0, 211);
+        assert!(g.validate(3).is_ok());
+        assert!((g.levels[1] - 0.1 / 21.0).abs() < 1e-15 && g.levels[210] == 1.0);
     }
 }

@@ -45,6 +45,8 @@ const ALPHA_COV: f64 = 2.0;
 /// Offset 1/4 in the numerator of c_μ: pycma's default (`rankmu_offset`), also in the tutorial's
 /// 2023 revision; it raises c_μ noticeably for the small μ_eff of default populations.
 const RANK_MU_OFFSET: f64 = 0.25;
+/// Upper limit 1/2 of c_σ (pycma `_CSA_cs_max`).
+const C_SIGMA_MAX: f64 = 0.5;
 
 impl StrategyParams {
     /// Default population size λ = 4 + ⌊3 ln n⌋ (tutorial, eq. 48).
@@ -83,9 +85,14 @@ impl StrategyParams {
             0.0
         };
 
-        // Step-size control (tutorial, eq. 55): c_σ = (μ_eff + 2)/(n + μ_eff + 5),
-        // d_σ = 1 + 2 max(0, √((μ_eff − 1)/(n + 1)) − 1) + c_σ.
-        let c_sigma = (mueff + 2.0) / (nf + mueff + 5.0);
+        // Step-size control: c_σ = min(1/2, (μ_eff + 2)/(n + μ_eff + 3)) as in pycma 4.x (the
+        // tutorial's eq. 55 has n + μ_eff + 5 in the denominator and no cap), and the tutorial's
+        // damping d_σ = 1 + 2 max(0, √((μ_eff − 1)/(n + 1)) − 1) + c_σ (eq. 55). pycma 4.6
+        // multiplies that square root by max(1, 3 (1 − 2^{−n/9})) for large μ_eff; in our
+        // measurements that stronger damping made IPOP on 10-D Rastrigin about 1.6 times more
+        // expensive (79 000 instead of 55 000 evaluations, median of 100 seeds), so it is not
+        // used. For the default λ (μ_eff < n) both dampings are equal.
+        let c_sigma = ((mueff + 2.0) / (nf + mueff + 3.0)).min(C_SIGMA_MAX);
         let d_sigma = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
         // Covariance adaptation (tutorial, eq. 56–58):
         // c_c = (4 + μ_eff/n)/(n + 4 + 2μ_eff/n),
@@ -173,6 +180,25 @@ mod tests {
         let p = StrategyParams::new(10, 10).unwrap();
         assert!((p.mueff - 3.1672).abs() < 1e-3, "{}", p.mueff);
         assert!((p.chi_n - 3.0847).abs() < 1e-3, "{}", p.chi_n);
+        // Values of pycma 4.6 for n = 10 (λ = 10 and λ = 160), printed by
+        // `CMAEvolutionStrategy(10 * [3], 2, {'popsize': λ})`.
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs();
+        assert!(close(p.c_sigma, 0.3196142529106334), "{}", p.c_sigma);
+        assert!(close(p.d_sigma, 1.3196142529106334), "{}", p.d_sigma);
+        assert!(close(p.c_c, 0.29499038303562225), "{}", p.c_c);
+        assert!(close(p.c1, 0.015283824524751714), "{}", p.c1);
+        assert!(close(p.c_mu, 0.02355177665041747), "{}", p.c_mu);
+        assert!((p.weights[0] - 0.45627).abs() < 1e-5 && (p.weights[9] + 0.54975).abs() < 1e-5);
+        let p = StrategyParams::new(10, 160).unwrap();
+        assert!(close(p.mueff, 42.38365510043775), "{}", p.mueff);
+        assert!(close(p.c_sigma, 0.5), "{}", p.c_sigma);
+        // pycma 4.6: 5.750205205235628 with its extra large-μ_eff damping (see `new`).
+        let d_tutorial = 1.0 + 2.0 * ((p.mueff - 1.0) / 11.0).sqrt() - 2.0 + 0.5;
+        assert!(close(p.d_sigma, d_tutorial), "{}", p.d_sigma);
+        assert!(close(p.c_c, 0.3665286336647937), "{}", p.c_c);
+        assert!(close(p.c_mu, 0.43627483407286), "{}", p.c_mu);
+        let neg: f64 = p.weights[p.mu..].iter().sum();
+        assert!(close(neg, -0.12651785341895064), "{neg}");
     }
 
     #[test]

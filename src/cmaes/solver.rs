@@ -195,9 +195,8 @@ const MAX_DELTA_LOG_SIGMA: f64 = 1.0;
 /// σ is kept in [σ0·1e-30, σ0·1e30]: far outside anything the termination criteria allow,
 /// it only prevents 0 and ∞ from ever entering the state.
 const SIGMA_RANGE: f64 = 1e30;
-/// h_σ threshold: ‖p_σ‖/√(1 − (1 − c_σ)^{2(g+1)}) < (1.4 + 2/(n + 1)) E‖N(0, I)‖ (tutorial,
-/// eq. 45 ff.).
-const H_SIGMA_A: f64 = 1.4;
+/// Constant term of the h_σ threshold (pycma): ‖p_σ‖²/(1 − (1 − c_σ)^{2g})/n − 1 < 1 + 4/(n + 1).
+const H_SIGMA_A: f64 = 1.0;
 /// Maximal stagnation history (Hansen 2009).
 const STAGNATION_MAX: usize = 20_000;
 
@@ -344,10 +343,12 @@ impl CmaEs {
         // margin-handled discrete coordinates, which live unbounded in the internal space.
         let mean = DVector::from_iterator(
             n,
-            (0..n).map(|i| match (&bounds, margin.is_some() && discrete_of[i].is_some()) {
-                (Some(t), false) => t.inverse_coord(i, config.x0[i]),
-                _ => config.x0[i],
-            }),
+            (0..n).map(
+                |i| match (&bounds, margin.is_some() && discrete_of[i].is_some()) {
+                    (Some(t), false) => t.inverse_coord(i, config.x0[i]),
+                    _ => config.x0[i],
+                },
+            ),
         );
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         rng.set_stream(stream);
@@ -543,10 +544,12 @@ impl CmaEs {
         self.p_sigma = (1.0 - cs) * &self.p_sigma
             + ((cs * (2.0 - cs) * p.mueff).sqrt()) * (&self.inv_sqrt_c * &y_w);
         let ps_norm = self.p_sigma.norm();
-        // h_σ (eq. after 45): stall the rank-one path when p_σ is long.
+        // h_σ: stall the rank-one path while p_σ is long. pycma's squared form:
+        // ‖p_σ‖²/(1 − (1 − c_σ)^{2g})/n − 1 < 1 + 4/(n + 1) (the tutorial's eq. after 45 uses
+        // the unsquared norm with threshold (1.4 + 2/(n + 1)) E‖N(0, I)‖; nearly the same).
         let g = self.generation as f64;
-        let h_sigma = ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g)).sqrt()
-            < (H_SIGMA_A + 2.0 / (nf + 1.0)) * p.chi_n;
+        let h_sigma = ps_norm * ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g)) / nf - 1.0
+            < H_SIGMA_A + 4.0 / (nf + 1.0);
         let h = if h_sigma { 1.0 } else { 0.0 };
         // Rank-one path (eq. 45): p_c ← (1 − c_c) p_c + h_σ √(c_c(2 − c_c) μ_eff) ⟨y⟩_w.
         let cc = p.c_c;
@@ -617,11 +620,9 @@ impl CmaEs {
     fn decompose(&mut self) {
         let n = self.params.n;
         self.eigen_generation = self.generation;
-        let Some(eig) = SymmetricEigen::try_new(
-            self.c.clone(),
-            f64::EPSILON,
-            EIGEN_ITER_PER_DIM * n.max(1),
-        ) else {
+        let Some(eig) =
+            SymmetricEigen::try_new(self.c.clone(), f64::EPSILON, EIGEN_ITER_PER_DIM * n.max(1))
+        else {
             self.eigen_failed = true;
             return;
         };
@@ -672,7 +673,8 @@ impl CmaEs {
         if self.eigen_failed {
             return Some(Termination::EigenFailure);
         }
-        let hist_full = self.hist_best.len() >= 10 + (30.0 * n as f64 / self.params.lambda as f64).ceil() as usize;
+        let hist_full = self.hist_best.len()
+            >= 10 + (30.0 * n as f64 / self.params.lambda as f64).ceil() as usize;
         let hist_range = || {
             let max = self.hist_best.iter().copied().fold(f64::MIN, f64::max);
             let min = self.hist_best.iter().copied().fold(f64::MAX, f64::min);
@@ -720,7 +722,8 @@ impl CmaEs {
     /// 30 %, for both the best and the median costs.
     fn stagnated(&self) -> bool {
         let g = self.generation as usize;
-        let min_len = 120 + (30.0 * self.params.n as f64 / self.params.lambda as f64).ceil() as usize;
+        let min_len =
+            120 + (30.0 * self.params.n as f64 / self.params.lambda as f64).ceil() as usize;
         let window = ((g as f64 * 0.2).ceil() as usize).clamp(min_len, STAGNATION_MAX);
         if self.stag_best.len() < window {
             return false;
@@ -728,7 +731,10 @@ impl CmaEs {
         let part = ((window as f64) * 0.3).ceil() as usize;
         let check = |h: &VecDeque<f64>| {
             let len = h.len();
-            let old: Vec<f64> = h.range(len - window..len - window + part).copied().collect();
+            let old: Vec<f64> = h
+                .range(len - window..len - window + part)
+                .copied()
+                .collect();
             let new: Vec<f64> = h.range(len - part..).copied().collect();
             median(new) >= median(old)
         };
@@ -767,7 +773,12 @@ mod tests {
     }
 
     /// Run ask/tell until f ≤ target or the generation limit; returns (best f, evaluations).
-    fn minimise(cfg: &SolverConfig, f: impl Fn(&[f64]) -> f64, target: f64, gens: u64) -> (f64, u64) {
+    fn minimise(
+        cfg: &SolverConfig,
+        f: impl Fn(&[f64]) -> f64,
+        target: f64,
+        gens: u64,
+    ) -> (f64, u64) {
         let mut es = CmaEs::new(cfg).unwrap();
         for _ in 0..gens {
             let xs = es.ask();
@@ -845,7 +856,13 @@ mod tests {
             let costs: Vec<f64> = xs
                 .iter()
                 .enumerate()
-                .map(|(k, x)| if k % 3 == 0 { f64::NAN } else { sphere(x.as_slice()) })
+                .map(|(k, x)| {
+                    if k % 3 == 0 {
+                        f64::NAN
+                    } else {
+                        sphere(x.as_slice())
+                    }
+                })
                 .collect();
             es.tell(&costs).unwrap();
         }

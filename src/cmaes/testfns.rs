@@ -101,7 +101,9 @@ impl FromStr for BenchFunction {
             .into_iter()
             .find(|f| f.name() == s)
             .ok_or_else(|| {
-                format!("unknown function '{s}' (expected sphere, ellipsoid, rosenbrock or rastrigin)")
+                format!(
+                    "unknown function '{s}' (expected sphere, ellipsoid, rosenbrock or rastrigin)"
+                )
             })
     }
 }
@@ -120,7 +122,10 @@ mod tests {
         assert!(rastrigin(&[0.0; 4]).abs() < 1e-12);
         assert!((rastrigin(&[1.0, 0.0]) - 1.0).abs() < 1e-12);
         assert!((rastrigin(&[0.5]) - 20.25).abs() < 1e-12);
-        assert_eq!("rastrigin".parse::<BenchFunction>(), Ok(BenchFunction::Rastrigin));
+        assert_eq!(
+            "rastrigin".parse::<BenchFunction>(),
+            Ok(BenchFunction::Rastrigin)
+        );
         assert!("griewank".parse::<BenchFunction>().is_err());
     }
 }

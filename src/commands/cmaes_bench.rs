@@ -8,8 +8,7 @@ use serde::Serialize;
 
 use crate::cmaes::testfns::BenchFunction;
 use crate::cmaes::{
-    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StopCriteria,
-    Termination,
+    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StopCriteria, Termination,
 };
 use crate::error::bad_input;
 
@@ -79,7 +78,10 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
         return Err(bad_input("--runs must be at least 1, got 0"));
     }
     if !a.target.is_finite() {
-        return Err(bad_input(format!("--target must be finite, got {}", a.target)));
+        return Err(bad_input(format!(
+            "--target must be finite, got {}",
+            a.target
+        )));
     }
     let (x0_default, sigma_default) = function.default_start();
     let x0 = a.x0.unwrap_or(x0_default);
@@ -227,6 +229,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.runs.len(),
             r.termination
         );
+        if r.runs.len() > 1 {
+            let parts: Vec<String> = r
+                .runs
+                .iter()
+                .map(|s| {
+                    format!(
+                        "λ={} {} evals {:.3e} ({})",
+                        s.popsize,
+                        s.evaluations,
+                        s.best_f.unwrap_or(f64::INFINITY),
+                        s.termination
+                    )
+                })
+                .collect();
+            println!("             {}", parts.join(", "));
+        }
     }
     match summary.median_evaluations {
         Some(m) => println!("median evaluations to target: {m}"),
