@@ -195,9 +195,8 @@ const MAX_DELTA_LOG_SIGMA: f64 = 1.0;
 /// σ is kept in [σ0·1e-30, σ0·1e30]: far outside anything the termination criteria allow,
 /// it only prevents 0 and ∞ from ever entering the state.
 const SIGMA_RANGE: f64 = 1e30;
-/// h_σ threshold: ‖p_σ‖/√(1 − (1 − c_σ)^{2(g+1)}) < (1.4 + 2/(n + 1)) E‖N(0, I)‖ (tutorial,
-/// eq. 45 ff.).
-const H_SIGMA_A: f64 = 1.4;
+/// Constant term of the h_σ threshold (pycma): ‖p_σ‖²/(1 − (1 − c_σ)^{2g})/n − 1 < 1 + 4/(n + 1).
+const H_SIGMA_A: f64 = 1.0;
 /// Maximal stagnation history (Hansen 2009).
 const STAGNATION_MAX: usize = 20_000;
 
@@ -545,10 +544,12 @@ impl CmaEs {
         self.p_sigma = (1.0 - cs) * &self.p_sigma
             + ((cs * (2.0 - cs) * p.mueff).sqrt()) * (&self.inv_sqrt_c * &y_w);
         let ps_norm = self.p_sigma.norm();
-        // h_σ (eq. after 45): stall the rank-one path when p_σ is long.
+        // h_σ: stall the rank-one path while p_σ is long. pycma's squared form:
+        // ‖p_σ‖²/(1 − (1 − c_σ)^{2g})/n − 1 < 1 + 4/(n + 1) (the tutorial's eq. after 45 uses
+        // the unsquared norm with threshold (1.4 + 2/(n + 1)) E‖N(0, I)‖; nearly the same).
         let g = self.generation as f64;
-        let h_sigma = ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g)).sqrt()
-            < (H_SIGMA_A + 2.0 / (nf + 1.0)) * p.chi_n;
+        let h_sigma = ps_norm * ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g)) / nf - 1.0
+            < H_SIGMA_A + 4.0 / (nf + 1.0);
         let h = if h_sigma { 1.0 } else { 0.0 };
         // Rank-one path (eq. 45): p_c ← (1 − c_c) p_c + h_σ √(c_c(2 − c_c) μ_eff) ⟨y⟩_w.
         let cc = p.c_c;

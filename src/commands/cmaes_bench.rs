@@ -229,6 +229,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.runs.len(),
             r.termination
         );
+        if r.runs.len() > 1 {
+            let parts: Vec<String> = r
+                .runs
+                .iter()
+                .map(|s| {
+                    format!(
+                        "λ={} {} evals {:.3e} ({})",
+                        s.popsize,
+                        s.evaluations,
+                        s.best_f.unwrap_or(f64::INFINITY),
+                        s.termination
+                    )
+                })
+                .collect();
+            println!("             {}", parts.join(", "));
+        }
     }
     match summary.median_evaluations {
         Some(m) => println!("median evaluations to target: {m}"),
