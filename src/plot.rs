@@ -1,1 +1,0 @@
-//! Plots (SVG and PNG) drawn from result data (work in progress).
