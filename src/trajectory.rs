@@ -40,7 +40,11 @@ pub fn to_csv(records: &[StepRecord]) -> String {
 pub fn plot(records: &[StepRecord], title: &str, svg_path: &std::path::Path) -> anyhow::Result<()> {
     use crate::plot::{Figure, Panel, Series, Style};
     let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
-        Series::new(label, Style::Line, records.iter().map(|r| (r.time, f(r))).collect())
+        Series::new(
+            label,
+            Style::Line,
+            records.iter().map(|r| (r.time, f(r))).collect(),
+        )
     };
     let t = "time (s)";
     let panels = vec![
@@ -57,9 +61,13 @@ pub fn plot(records: &[StepRecord], title: &str, svg_path: &std::path::Path) -> 
             .with(series("left", &|r| r.tau[0]))
             .with(series("right", &|r| r.tau[1])),
         Panel::new("energy so far", t, "energy (J)").with(series("E", &|r| r.energy)),
-        Panel::new("phase (0 ground, 1 push-off, 2 air, 3 landing) and contact", t, "code")
-            .with(series("phase", &|r| f64::from(r.phase.code())))
-            .with(series("on ground", &|r| f64::from(u8::from(r.on_ground)))),
+        Panel::new(
+            "phase (0 ground, 1 push-off, 2 air, 3 landing) and contact",
+            t,
+            "code",
+        )
+        .with(series("phase", &|r| f64::from(r.phase.code())))
+        .with(series("on ground", &|r| f64::from(u8::from(r.on_ground)))),
     ];
     let fig = Figure::new(title, 2, panels);
     let stem = svg_path.with_extension("");

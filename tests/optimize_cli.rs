@@ -19,7 +19,11 @@ fn optimize(dir: &Path, extra: &[&str]) -> std::process::Output {
         .args(extra)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -56,7 +60,10 @@ fn short_run_writes_every_output_and_is_thread_independent() {
     let sa = fs::read_to_string(a.join("samples.csv")).unwrap();
     assert_eq!(sa, fs::read_to_string(b.join("samples.csv")).unwrap());
     assert_eq!(sa.lines().count(), 1 + 4 * 8, "header + 4 generations of 8");
-    assert_eq!(fs::read_to_string(a.join("best.json")).unwrap(), fs::read_to_string(b.join("best.json")).unwrap());
+    assert_eq!(
+        fs::read_to_string(a.join("best.json")).unwrap(),
+        fs::read_to_string(b.join("best.json")).unwrap()
+    );
     // No partial logs are left once a run is complete.
     assert!(!a.join(".samples.partial.csv").exists());
     let summary = fs::read_to_string(a.join("summary.md")).unwrap();
@@ -74,7 +81,11 @@ fn best_toml_reproduces_the_recorded_jump_exactly() {
         .arg(dir.join("best.toml"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let again: Value = serde_json::from_slice(&out.stdout).unwrap();
     for k in ["distance_m", "energy_j", "height_m", "cost"] {
         assert_eq!(
@@ -109,7 +120,9 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
     let t0 = Instant::now();
     let gens = killed.join(".generations.partial.csv");
     loop {
-        let n = fs::read_to_string(&gens).map(|t| t.lines().count()).unwrap_or(0);
+        let n = fs::read_to_string(&gens)
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
         if n > 6 || t0.elapsed() > Duration::from_secs(60) {
             break;
         }
@@ -118,13 +131,21 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
     child.kill().unwrap();
     child.wait().unwrap();
     let cp = json(&killed.join("checkpoint.json"));
-    assert_eq!(cp["complete"], Value::Bool(false), "the run was killed before it finished");
+    assert_eq!(
+        cp["complete"],
+        Value::Bool(false),
+        "the run was killed before it finished"
+    );
     let out = fivebar()
         .args(["optimize", "--quiet", "--resume"])
         .arg(&killed)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(
         fs::read_to_string(killed.join("best.json")).unwrap(),
         fs::read_to_string(whole.join("best.json")).unwrap()
@@ -156,9 +177,18 @@ fn bad_input_exits_2_with_one_line() {
         (vec!["--case".into(), "D".into()], "--case"),
         (vec!["--lambda-distance".into(), "1.5".into()], "lambda"),
         (vec!["--lambda-distance".into(), "-0.1".into()], "lambda"),
-        (vec!["--resume".into(), not_a_run.display().to_string()], "not a run directory"),
-        (vec!["--out".into(), file.join("sub").display().to_string()], "--out"),
-        (vec!["--out".into(), "/proc/fivebar-cannot-write".into()], "--out"),
+        (
+            vec!["--resume".into(), not_a_run.display().to_string()],
+            "not a run directory",
+        ),
+        (
+            vec!["--out".into(), file.join("sub").display().to_string()],
+            "--out",
+        ),
+        (
+            vec!["--out".into(), "/proc/fivebar-cannot-write".into()],
+            "--out",
+        ),
         (vec!["--threads".into(), "0".into()], "--threads"),
     ];
     for (args, needle) in cases {
@@ -168,7 +198,11 @@ fn bad_input_exits_2_with_one_line() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
-    assert_eq!(fs::read_dir(&not_a_run).unwrap().count(), 0, "nothing written");
+    assert_eq!(
+        fs::read_dir(&not_a_run).unwrap().count(),
+        0,
+        "nothing written"
+    );
 }
 
 #[test]
@@ -187,12 +221,23 @@ fn report_compares_runs_against_nominal() {
         .arg(&out_md)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text, fs::read_to_string(&out_md).unwrap());
-    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| nominal") || l.starts_with("| C")).collect();
+    let rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("| nominal") || l.starts_with("| C"))
+        .collect();
     assert_eq!(rows.len(), 2, "{text}");
-    assert!(rows[0].contains("+0.0%"), "nominal against itself: {}", rows[0]);
+    assert!(
+        rows[0].contains("+0.0%"),
+        "nominal against itself: {}",
+        rows[0]
+    );
     let out = fivebar().arg("report").arg(tmp.path()).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }

@@ -131,7 +131,9 @@ fn stop_flag() -> Arc<AtomicBool> {
     // Ctrl-C ends the process at once (the last checkpoint is still resumable).
     let _ = ctrlc::set_handler(move || {
         if !f.swap(true, Ordering::SeqCst) {
-            eprintln!("\nfivebar: interrupted, stopping after this generation (resume with --resume)");
+            eprintln!(
+                "\nfivebar: interrupted, stopping after this generation (resume with --resume)"
+            );
         }
     });
     flag

@@ -56,8 +56,8 @@ fn read_run(dir: &Path) -> anyhow::Result<Run> {
             files::BEST_JSON
         ))
     })?;
-    let best: Best = serde_json::from_str(&text)
-        .map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+    let best: Best =
+        serde_json::from_str(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
     let evaluations = std::fs::read_to_string(dir.join(files::GENERATIONS))
         .ok()
         .and_then(|t| t.lines().last().map(str::to_string))

@@ -77,7 +77,8 @@ pub fn write_all(
 
     // best.toml: with the reference table the plain design reproduces the run; with other
     // Stage-1 rules the actuator values are written as overrides.
-    let reference_table = cfg.selection == Selection::Reference && cfg.variant == Variant::Reference;
+    let reference_table =
+        cfg.selection == Selection::Reference && cfg.variant == Variant::Reference;
     let mut design = s.design.clone();
     if !reference_table {
         for (spec, r) in [
@@ -91,7 +92,13 @@ pub fn write_all(
     let header = format!(
         "# Best design of fivebar optimize, case {}, seed {}: generation {}, candidate {}.\n\
          # distance {:+.6} m, energy {:.6} J, cost {:.6}. Re-evaluate with `fivebar evaluate`.\n\n",
-        cfg.case, cfg.seed, best.generation, best.index, s.eval.distance_m, s.eval.energy_j, s.eval.cost
+        cfg.case,
+        cfg.seed,
+        best.generation,
+        best.index,
+        s.eval.distance_m,
+        s.eval.energy_j,
+        s.eval.cost
     );
     write_atomic_str(
         &dir.join(files::BEST_TOML),
@@ -132,7 +139,9 @@ pub fn write_all(
     crate::commands::mjcf::write_model_files("best", resolved, dir)?;
 
     let table = crate::commands::common::actuator_table(cfg.selection, cfg.variant)?;
-    summary.push_str(&tables(resolved, &s.eval, |m, g| table.lookup(m, g).cloned()));
+    summary.push_str(&tables(resolved, &s.eval, |m, g| {
+        table.lookup(m, g).cloned()
+    }));
     write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
     Ok(())
 }
@@ -180,7 +189,15 @@ pub fn tables(
         s,
         "Signed distance {:+.6} m, energy {:.6} J, apex height {:.4} m, cost {:.6}; {} steps \
          (start {}, takeoff {}, landing {}, done {}).\n",
-        e.distance_m, e.energy_j, e.height_m, e.cost, e.steps, e.start_step, e.takeoff_step, e.landing_step, e.done_step
+        e.distance_m,
+        e.energy_j,
+        e.height_m,
+        e.cost,
+        e.steps,
+        e.start_step,
+        e.takeoff_step,
+        e.landing_step,
+        e.done_step
     );
     s.push_str("## Actuators (Table II layout)\n\n");
     s.push_str("| side | motor | gear ratio | gearbox | mass (kg) | η | torque limit (N·m) | teeth | module (mm) | planets |\n");
@@ -200,7 +217,8 @@ pub fn tables(
             }
             None => ("–".into(), "–".into(), "–".into()),
         };
-        let _ = writeln!(
+        let _ =
+            writeln!(
             s,
             "| {side} | {} | {:.2} | {} | {:.3} | {:.3} | {:.3} | {teeth} | {module} | {planets} |",
             a.motor, a.gear_ratio, a.gearbox, a.mass_kg, a.efficiency, a.ctrl_limit()
@@ -226,7 +244,11 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
     let mut gen_median = Vec::new();
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        let num = |i: usize| {
+            f.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
         let evals = num(3);
         // Infeasible candidates cost 1e6; leave them out of the picture.
         let keep = |v: f64| v.is_finite() && v < crate::episode::INFEASIBLE_COST;

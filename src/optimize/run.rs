@@ -279,15 +279,29 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Res
         &format!("{GENERATIONS_HEADER}\n"),
     )?;
     let problem = problem(cfg, opts);
-    drive(cfg, dir, &problem, Start::New(cfg.executor_config()), None, 0.0, opts)
+    drive(
+        cfg,
+        dir,
+        &problem,
+        Start::New(cfg.executor_config()),
+        None,
+        0.0,
+        opts,
+    )
 }
 
 /// Read the configuration of a run directory.
 pub fn read_config(dir: &Path) -> anyhow::Result<OptimizeConfig> {
     let path = dir.join(files::CONFIG);
-    let text = fs::read_to_string(&path)
-        .with_context(|| format!("{} is not a run directory (no {})", dir.display(), files::CONFIG))?;
-    toml::from_str(&text).with_context(|| format!("{}: not a valid run configuration", path.display()))
+    let text = fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{} is not a run directory (no {})",
+            dir.display(),
+            files::CONFIG
+        )
+    })?;
+    toml::from_str(&text)
+        .with_context(|| format!("{}: not a valid run configuration", path.display()))
 }
 
 /// Why a directory cannot be resumed, if it cannot.
@@ -316,7 +330,8 @@ pub fn check_resumable(dir: &Path) -> Result<(), String> {
 fn load_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
     let path = dir.join(files::CHECKPOINT);
     let bytes = fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_slice(&bytes).with_context(|| format!("{}: not a valid checkpoint", path.display()))
+    serde_json::from_slice(&bytes)
+        .with_context(|| format!("{}: not a valid checkpoint", path.display()))
 }
 
 /// Continue the run in `dir` from its last checkpoint.
@@ -329,7 +344,15 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
     truncate_to(&dir.join(files::SAMPLES_PARTIAL), cp.samples_bytes)?;
     truncate_to(&dir.join(files::GENERATIONS_PARTIAL), cp.generations_bytes)?;
     let problem = problem(&cfg, opts);
-    drive(&cfg, dir, &problem, Start::Resume(Box::new(cp.state)), cp.best, cp.elapsed_s, opts)
+    drive(
+        &cfg,
+        dir,
+        &problem,
+        Start::Resume(Box::new(cp.state)),
+        cp.best,
+        cp.elapsed_s,
+        opts,
+    )
 }
 
 fn truncate_to(path: &Path, len: u64) -> anyhow::Result<()> {
@@ -441,7 +464,11 @@ fn drive(
         let gen_best = r.costs.iter().copied().fold(f64::INFINITY, f64::min);
         let elapsed = elapsed_before + started.elapsed().as_secs_f64();
         let (bc, bd, be) = best.as_ref().map_or((f64::NAN, f64::NAN, f64::NAN), |b| {
-            (b.sample.eval.cost, b.sample.eval.distance_m, b.sample.eval.energy_j)
+            (
+                b.sample.eval.cost,
+                b.sample.eval.distance_m,
+                b.sample.eval.energy_j,
+            )
         });
         let line = format!(
             "{},{},{},{},{},{},{},{},{},{},{},{:.3}\n",
