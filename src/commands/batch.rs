@@ -39,7 +39,7 @@ pub struct Args {
     #[arg(long)]
     pub quiet: bool,
     /// Weight of distance in the cost, λ1 (λ2 = 1 − λ1).
-    #[arg(long, default_value_t = crate::episode::LAMBDA_DISTANCE)]
+    #[arg(long, default_value_t = crate::episode::LAMBDA_DISTANCE, allow_negative_numbers = true)]
     pub lambda_distance: f64,
 }
 

@@ -15,7 +15,7 @@ use crate::optimize::space::{BoundsKind, Case};
 pub struct Args {
     /// Which variables are optimised: nominal (controller and z0), A (legs), B (actuators),
     /// C (everything).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, ignore_case = true)]
     pub case: Option<Case>,
     /// Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35,
     /// l0 0–10).
@@ -23,7 +23,7 @@ pub struct Args {
     pub bounds: Option<BoundsKind>,
     /// Weight λ1 of distance in the cost (λ2 = 1 − λ1). The published Nominal and A runs behave
     /// as if λ1 ≈ 0.99 (see the README).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub lambda_distance: Option<f64>,
     /// Random seed (default 5, as the reference).
     #[arg(long)]
@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long)]
     pub popsize: Option<usize>,
     /// Initial step size in normalised units (default 0.1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sigma0: Option<f64>,
     /// Generation limit (default 1000).
     #[arg(long)]

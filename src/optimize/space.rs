@@ -82,10 +82,13 @@ pub enum Case {
     #[serde(rename = "nominal")]
     Nominal,
     /// Legs optimised, actuators fixed at U10/U10 6:1.
+    #[value(name = "A")]
     A,
     /// Actuators optimised, legs fixed at the nominal.
+    #[value(name = "B")]
     B,
     /// Everything optimised.
+    #[value(name = "C")]
     C,
 }
 
