@@ -150,6 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let compute_s = start.elapsed().as_secs_f64();
 
     write_outputs(&cfg, &sweeps, &rows)?;
+    write_plots(&cfg)?;
     print_summary(&cfg, &sweeps, &rows);
     if !cfg.quiet {
         let per_type: Vec<String> = cfg
@@ -256,4 +257,82 @@ fn print_summary(cfg: &Config, sweeps: &[TypeSweep], rows: &[TableRow]) {
             println!("  no design within 0.1 at {}", missing.join(", "));
         }
     }
+}
+
+/// Per-motor plots of actuator mass and efficiency against gear ratio (one curve per gearbox
+/// type, the selection drawn on top), read back from the CSV files just written.
+fn write_plots(cfg: &Config) -> anyhow::Result<()> {
+    use crate::plot::{write_svg_and_png, Figure, Panel, Series, Style};
+    let (th, trows) = read_back(&cfg.out.join("actuator_table.csv"))?;
+    for &m in &cfg.build.motors {
+        let mut per_type: Vec<(GearboxType, Vec<(f64, f64, f64)>)> = Vec::new();
+        for &g in &cfg.build.gearboxes {
+            let (h, rows) = read_back(&cfg.out.join(format!("{g}_{m}.csv")))?;
+            let mut pts: Vec<(f64, f64, f64)> = rows
+                .iter()
+                .map(|r| Ok((col(&h, r, "gearRatio")?, col(&h, r, "mass")?, col(&h, r, "eff")?)))
+                .collect::<anyhow::Result<_>>()?;
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            pts.dedup_by(|a, b| a.0 == b.0);
+            per_type.push((g, pts));
+        }
+        let mut selected: Vec<(f64, f64, f64)> = Vec::new();
+        for r in &trows {
+            if r[idx(&th, "motor")?] == m.code() {
+                selected.push((
+                    col(&th, r, "actual_ratio")?,
+                    col(&th, r, "mass_kg")?,
+                    col(&th, r, "efficiency")?,
+                ));
+            }
+        }
+        for (name, what, pick) in [
+            ("mass", "actuator mass (kg)", 1usize),
+            ("efficiency", "gearbox efficiency (-)", 2usize),
+        ] {
+            let get = |p: &(f64, f64, f64)| (p.0, if pick == 1 { p.1 } else { p.2 });
+            let mut panel = Panel::new(
+                format!("{m}: {what} of the best design per type"),
+                "gear ratio (-)",
+                what,
+            );
+            for (g, pts) in &per_type {
+                panel = panel.with(Series::new(g.code(), Style::LineAndMarkers, pts.iter().map(get).collect()));
+            }
+            panel = panel.with(Series::new(
+                format!("selected ({} rule)", cfg.build.selection),
+                Style::Highlight,
+                selected.iter().map(get).collect(),
+            ));
+            let fig = Figure::new(format!("Stage 1, {m}: {name} against gear ratio"), 1, vec![panel]);
+            write_svg_and_png(&fig, &cfg.out.join(format!("{name}_{m}")))
+                .with_context(|| format!("cannot draw the {name} plot of {m}"))?;
+        }
+    }
+    Ok(())
+}
+
+type Csv = (Vec<String>, Vec<Vec<String>>);
+
+fn read_back(path: &Path) -> anyhow::Result<Csv> {
+    let ctx = || format!("cannot read back {}", path.display());
+    let mut r = csv::Reader::from_path(path).with_context(ctx)?;
+    let header = r.headers().with_context(ctx)?.iter().map(String::from).collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        rows.push(rec.with_context(ctx)?.iter().map(String::from).collect());
+    }
+    Ok((header, rows))
+}
+
+fn idx(header: &[String], name: &str) -> anyhow::Result<usize> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .with_context(|| format!("column {name} missing"))
+}
+
+fn col(header: &[String], row: &[String], name: &str) -> anyhow::Result<f64> {
+    let s = &row[idx(header, name)?];
+    s.parse().with_context(|| format!("column {name}: not a number: {s}"))
 }
