@@ -48,6 +48,8 @@ pub const MAX_FIGURE_PIXELS: u64 = 50_000_000;
 
 /// Height of the figure title band, in pixels (only when the title is not empty).
 const TITLE_BAND_PX: u32 = 40;
+/// Height of the x tick labels and x axis label below a plot, in pixels.
+const X_LABEL_AREA_PX: u32 = 48;
 /// Values beyond this magnitude are treated like infinities (their ranges would overflow).
 const MAX_ABS_VALUE: f64 = 1e300;
 
@@ -380,10 +382,13 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
 // ---------------------------------------------------------------------------------------------
 // Data preparation: drawable points, ranges, ticks.
 
+/// Runs of drawable points of one series, in display coordinates.
+type Segments = Vec<Vec<(f64, f64)>>;
+
 /// The drawable pieces of a series in display coordinates (y is log10(y) on a log axis): runs
 /// of consecutive valid points, split at every skipped point.
-fn segments(series: &Series, scale: Scale) -> Vec<Vec<(f64, f64)>> {
-    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+fn segments(series: &Series, scale: Scale) -> Segments {
+    let mut out: Segments = Vec::new();
     let mut current = Vec::new();
     for &(x, y) in &series.points {
         match display_point(x, y, scale) {
@@ -469,9 +474,12 @@ fn nice_step(raw: f64) -> f64 {
 /// Multiples of a nice step inside `range`, about `target` of them, and the step.
 fn linear_tick_values(range: &Range<f64>, target: usize) -> (Vec<f64>, f64) {
     let step = nice_step((range.end - range.start) / target.max(1) as f64);
+    if !(step.is_finite() && step > 0.0) {
+        return (Vec::new(), 1.0); // a range of subnormal width: no ticks rather than garbage
+    }
     let first = (range.start / step).ceil() as i64;
     let last = (range.end / step).floor() as i64;
-    let values = (first..=last.min(first + 50))
+    let values = (first..=last.min(first.saturating_add(50)))
         .map(|k| k as f64 * step)
         .collect();
     (values, step)
@@ -587,7 +595,7 @@ impl Ranged for Axis {
 struct PreparedPanel<'a> {
     panel: &'a Panel,
     /// Per series: its drawable segments in display coordinates.
-    segments: Vec<Vec<Vec<(f64, f64)>>>,
+    segments: Vec<Segments>,
     x_range: Range<f64>,
     y_range: Range<f64>,
     has_data: bool,
@@ -596,7 +604,7 @@ struct PreparedPanel<'a> {
 /// Drawable segments and axis ranges of every panel, with shared x ranges for panels that have
 /// the same non-empty x label.
 fn prepare(fig: &Figure) -> Vec<PreparedPanel<'_>> {
-    let segs: Vec<Vec<Vec<Vec<(f64, f64)>>>> = fig
+    let segs: Vec<Vec<Segments>> = fig
         .panels
         .iter()
         .map(|p| p.series.iter().map(|s| segments(s, p.y_scale)).collect())
@@ -665,40 +673,87 @@ fn draw_figure<DB: DrawingBackend>(
         rest
     };
     let cells = grid_area.split_evenly((fig.rows(), fig.used_columns()));
-    for (prepared, cell) in prepare(fig).iter().zip(cells.iter()) {
-        draw_panel(prepared, cell)?;
+    let prepared = prepare(fig);
+    let cell_h = cells.first().map_or(0, |c| c.dim_in_pixel().1);
+    // The y label area of a panel fits its widest tick label and the rotated axis label; all
+    // panels of a grid column get the widest, so that stacked plots line up.
+    let tick_font = font(TICK_SIZE);
+    let mut y_ticks = Vec::with_capacity(prepared.len());
+    let mut label_area = vec![0u32; fig.used_columns()];
+    for (i, p) in prepared.iter().enumerate() {
+        let ticks = y_ticks_for(p, cell_h);
+        let mut w = 0;
+        for t in &ticks {
+            w = w.max(
+                root.estimate_text_size(&t.label, &tick_font)
+                    .map_err(err)?
+                    .0,
+            );
+        }
+        w += 16 + if p.panel.y_label.is_empty() { 0 } else { 26 };
+        let col = i % label_area.len();
+        label_area[col] = label_area[col].max(w);
+        y_ticks.push(ticks);
+    }
+    for (i, ((p, ticks), cell)) in prepared.iter().zip(y_ticks).zip(cells.iter()).enumerate() {
+        draw_panel(p, ticks, label_area[i % label_area.len()], cell)?;
     }
     Ok(())
 }
 
-/// Draw one panel (axes, series, legend) in `area`.
+/// Height of a panel's plotting area in a cell `cell_h` pixels high, approximately.
+fn plot_height(panel: &Panel, cell_h: u32) -> u32 {
+    let caption_px = if panel.title.is_empty() { 8 } else { 30 };
+    cell_h.saturating_sub(caption_px + X_LABEL_AREA_PX + 10)
+}
+
+/// Y ticks of a prepared panel: labels at least 45 px apart (28 px for decades on a log
+/// axis, which look sparser).
+fn y_ticks_for(p: &PreparedPanel<'_>, cell_h: u32) -> Vec<Tick> {
+    let plot_h = plot_height(p.panel, cell_h);
+    match p.panel.y_scale {
+        Scale::Linear => linear_ticks(&p.y_range, (plot_h / 45).clamp(2, 8) as usize),
+        Scale::Log => log_ticks(&p.y_range, (plot_h / 28).clamp(2, 12) as usize),
+    }
+}
+
+/// Line width and marker sizes of a [`Style`], in pixels.
+struct Look {
+    /// Line width, if the style draws lines.
+    line_w: Option<u32>,
+    /// Marker radius, if the style draws a marker at every point.
+    marker_r: Option<u32>,
+    /// Radius of the dot drawn for an isolated point when the style has no markers.
+    lone_r: u32,
+}
+
+impl Look {
+    fn of(style: Style) -> Look {
+        let (line_w, marker_r, lone_r) = match style {
+            Style::Line => (Some(2), None, 3),
+            Style::Markers => (None, Some(3), 3),
+            Style::LineAndMarkers => (Some(2), Some(3), 3),
+            Style::Highlight => (Some(4), None, 6),
+        };
+        Look {
+            line_w,
+            marker_r,
+            lone_r,
+        }
+    }
+}
+
+/// Draw one panel (axes, series, legend) in `area`, with the given y ticks and y label area
+/// width in pixels.
 fn draw_panel<DB: DrawingBackend>(
     p: &PreparedPanel<'_>,
+    y_ticks: Vec<Tick>,
+    y_label_area: u32,
     area: &DrawingArea<DB, Shift>,
 ) -> Result<(), String> {
     let panel = p.panel;
-    let (cell_w, cell_h) = area.dim_in_pixel();
-    let caption_px = if panel.title.is_empty() { 8 } else { 30 };
-    let x_label_area = 48u32;
-    let plot_h = cell_h.saturating_sub(caption_px + x_label_area + 10);
-    let y_target = (plot_h / 45).clamp(2, 8) as usize;
-    let y_ticks = match panel.y_scale {
-        Scale::Linear => linear_ticks(&p.y_range, y_target),
-        Scale::Log => log_ticks(&p.y_range, y_target),
-    };
-    // Room for the widest y tick label plus the rotated y axis label.
-    let tick_font = font(TICK_SIZE);
-    let mut label_w = 0u32;
-    for t in &y_ticks {
-        label_w = label_w.max(
-            area.estimate_text_size(&t.label, &tick_font)
-                .map_err(err)?
-                .0,
-        );
-    }
-    let y_label_area = label_w + 16 + if panel.y_label.is_empty() { 0 } else { 26 };
-    let plot_w = cell_w.saturating_sub(y_label_area + 20);
-    let x_target = (plot_w / 110).clamp(2, 10) as usize;
+    let plot_w = area.dim_in_pixel().0.saturating_sub(y_label_area + 20);
+    let x_target = (plot_w / 80).clamp(2, 12) as usize;
     let x_axis = Axis {
         range: p.x_range.clone(),
         ticks: linear_ticks(&p.x_range, x_target),
@@ -714,7 +769,7 @@ fn draw_panel<DB: DrawingBackend>(
         .margin_right(16)
         .margin_left(4)
         .margin_bottom(4)
-        .x_label_area_size(x_label_area)
+        .x_label_area_size(X_LABEL_AREA_PX)
         .y_label_area_size(y_label_area);
     if !panel.title.is_empty() {
         builder.caption(&panel.title, font(CAPTION_SIZE));
@@ -730,7 +785,7 @@ fn draw_panel<DB: DrawingBackend>(
         .y_desc(panel.y_label.as_str())
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt)
-        .label_style(tick_font)
+        .label_style(font(TICK_SIZE))
         .axis_desc_style(font(DESC_SIZE))
         .bold_line_style(BLACK.mix(0.12))
         .axis_style(BLACK.mix(0.8))
@@ -739,22 +794,21 @@ fn draw_panel<DB: DrawingBackend>(
 
     for (i, (series, segs)) in panel.series.iter().zip(&p.segments).enumerate() {
         let color = PALETTE[i % PALETTE.len()];
-        let (line_w, marker_r, lone_r) = match series.style {
-            Style::Line => (Some(2), None, 3),
-            Style::Markers => (None, Some(3), 3),
-            Style::LineAndMarkers => (Some(2), Some(3), 3),
-            Style::Highlight => (Some(4), None, 6),
-        };
+        let Look {
+            line_w,
+            marker_r,
+            lone_r,
+        } = Look::of(series.style);
         if let Some(w) = line_w {
             let lines = segs.iter().filter(|s| s.len() > 1);
             chart
                 .draw_series(lines.map(|s| PathElement::new(s.clone(), color.stroke_width(w))))
                 .map_err(err)?;
         }
-        let dots = segs.iter().flatten().filter_map(|&pt| match marker_r {
-            Some(r) => Some((pt, r)),
-            None => None,
-        });
+        let dots = segs
+            .iter()
+            .flatten()
+            .filter_map(|&pt| marker_r.map(|r| (pt, r)));
         let lone = segs
             .iter()
             .filter(|s| s.len() == 1 && marker_r.is_none())
@@ -790,7 +844,7 @@ fn draw_panel<DB: DrawingBackend>(
                 (x - base.0, y - base.1)
             })
             .collect();
-        draw_legend(&plot.strip_coord_spec(), panel, &pixels)?;
+        draw_legend(&plot.strip_coord_spec(), panel, &p.segments, &pixels)?;
     }
     Ok(())
 }
@@ -816,6 +870,7 @@ fn sample_segment(seg: &[(f64, f64)]) -> Vec<(f64, f64)> {
 fn draw_legend<DB: DrawingBackend>(
     plot: &DrawingArea<DB, Shift>,
     panel: &Panel,
+    segments: &[Segments],
     pixels: &[(i32, i32)],
 ) -> Result<(), String> {
     let entries: Vec<(usize, &Series)> = panel
@@ -872,21 +927,22 @@ fn draw_legend<DB: DrawingBackend>(
         let color = PALETTE[i % PALETTE.len()];
         let cy = y0 + PAD + ROW * row as i32 + ROW / 2;
         let sx = x0 + PAD;
+        let look = Look::of(s.style);
+        // A line series that is only isolated points shows as a dot, like in the plot.
+        let only_dots = look.marker_r.is_none() && segments[*i].iter().all(|seg| seg.len() == 1);
+        let line_w = look.line_w.filter(|_| !only_dots);
+        let dot_r = look.marker_r.or(only_dots.then_some(look.lone_r));
         // Line samples are filled rectangles, so the only polylines in an SVG are data lines.
-        let line_w = match s.style {
-            Style::Line | Style::LineAndMarkers => Some(2),
-            Style::Highlight => Some(4),
-            Style::Markers => None,
-        };
         if let Some(lw) = line_w {
+            let lw = lw as i32;
             plot.draw(&Rectangle::new(
                 [(sx, cy - lw / 2), (sx + SAMPLE, cy - lw / 2 + lw)],
                 color.filled(),
             ))
             .map_err(err)?;
         }
-        if matches!(s.style, Style::Markers | Style::LineAndMarkers) {
-            plot.draw(&Circle::new((sx + SAMPLE / 2, cy), 3, color.filled()))
+        if let Some(r) = dot_r {
+            plot.draw(&Circle::new((sx + SAMPLE / 2, cy), r, color.filled()))
                 .map_err(err)?;
         }
         plot.draw(&Text::new(
@@ -1076,17 +1132,27 @@ mod tests {
                 Style::Highlight,
                 vec![(1.0, 2.0); 4],
             )),
+            Panel::new("subnormal", "", "").with(Series::new(
+                "s",
+                Style::Line,
+                vec![(0.0, 1e-320), (1e-320, 2e-320)],
+            )),
             Panel::new("one point", "", "")
                 .with(Series::new("p", Style::Line, vec![(0.0, 0.0)]))
                 .with_y_scale(Scale::Log),
         ];
         let fig = Figure::new("degenerate", 2, panels);
         let svg = render_svg(&fig).unwrap();
-        // "a" splits into a lone point (drawn as a dot) and a 2-point line.
         let lines = polylines(&svg, PALETTE[0]);
-        // "a" (2 points) and "constant" (4 points); the lone point of "a" is a dot.
-        assert_eq!(lines.len(), 2);
-        assert_eq!(lines.iter().map(|l| points_in(l)).sum::<usize>(), 2 + 4);
+        // "a" (2 points), "constant" (4) and "subnormal" (2); the lone point of "a" is a dot.
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines.iter().map(|l| points_in(l)).sum::<usize>(), 2 + 4 + 2);
+        let dots = svg
+            .lines()
+            .filter(|l| l.starts_with("<circle") && l.contains("fill=\"#1F77B4\""))
+            .collect::<Vec<_>>();
+        assert_eq!(dots.len(), 1, "{dots:?}");
+        assert!(dots[0].contains("r=\"3\""), "{}", dots[0]);
         assert_eq!(
             svg.matches(">\nno data\n<").count(),
             2,
@@ -1301,66 +1367,38 @@ mod tests {
     }
 
     #[test]
-    fn demo_to_tmp() {
-        let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.0025).collect();
-        let traj = |f: &dyn Fn(f64) -> f64| t.iter().map(|&t| (t, f(t))).collect::<Vec<_>>();
-        let panels = vec![
-            Panel::new("Base", "time (s)", "position (m)")
-                .with(Series::new("x", Style::Line, traj(&|t| 0.3 * t)))
-                .with(Series::new(
-                    "z",
-                    Style::Line,
-                    traj(&|t| 0.25 + 0.4 * (t * 3.0).sin().max(0.0)),
-                )),
-            Panel::new("Joint angles", "time (s)", "angle (rad)")
-                .with(Series::new("q1", Style::Line, traj(&|t| (t * 5.0).sin())))
-                .with(Series::new("q2", Style::Line, traj(&|t| (t * 5.0).cos())))
-                .with(Series::new(
-                    "q3",
-                    Style::Line,
-                    traj(&|t| 0.5 * (t * 3.0).sin()),
-                ))
-                .with(Series::new(
-                    "q4",
-                    Style::Line,
-                    traj(&|t| -0.5 * (t * 3.0).cos()),
-                )),
-            Panel::new("Hip torques", "time (s)", "torque (N m)")
-                .with(Series::new(
-                    "left",
-                    Style::Line,
-                    traj(&|t| 12.0 * (t * 9.0).sin()),
-                ))
-                .with(Series::new(
-                    "right",
-                    Style::Line,
-                    traj(&|t| -8.0 * (t * 9.0).sin()),
-                )),
-            Panel::new("Convergence", "evaluations (-)", "cost (-)")
-                .with(Series::new(
-                    "best",
-                    Style::Highlight,
-                    (1..200)
-                        .map(|i| (i as f64 * 20.0, 1e3 / (i as f64).powi(2)))
-                        .collect(),
-                ))
-                .with(Series::new(
-                    "median",
-                    Style::LineAndMarkers,
-                    (1..40)
-                        .map(|i| (i as f64 * 100.0, 5e3 / (i as f64).powf(1.5)))
-                        .collect(),
-                ))
-                .with_y_scale(Scale::Log),
-        ];
-        let mut fig = Figure::new("Jump trajectory (demo)", 1, panels);
-        fig.panel_height_px = 260;
-        write_svg_and_png(&fig, Path::new("/tmp/plot-demo")).unwrap();
-        write_svg_and_png(&three_series_figure(), Path::new("/tmp/plot-demo2")).unwrap();
-        std::fs::write(
-            "/tmp/plot-demo-nofont.png",
-            render_png_with(&fig, TextMode::Hidden).unwrap(),
-        )
-        .unwrap();
+    fn stacked_panels_sharing_an_x_label_line_up() {
+        let top = Panel::new("", "time (s)", "energy (J)").with(Series::new(
+            "E",
+            Style::Line,
+            ramp(11, |x| 12345.0 * x),
+        ));
+        let bottom = Panel::new("", "time (s)", "phase (-)").with(Series::new(
+            "phase",
+            Style::Line,
+            vec![(0.2, 0.0), (0.5, 1.0)],
+        ));
+        let svg = render_svg(&Figure::new("", 1, vec![top, bottom])).unwrap();
+        // Vertical grid lines (one per x tick) sit at the same pixels in both panels.
+        let mut xs = std::collections::BTreeMap::<String, usize>::new();
+        for l in svg
+            .lines()
+            .filter(|l| l.starts_with("<line") && l.contains("opacity=\"0.12\""))
+        {
+            let attr = |name: &str| {
+                l.split(&format!(" {name}=\""))
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .to_string()
+            };
+            if attr("x1") == attr("x2") {
+                *xs.entry(attr("x1")).or_default() += 1;
+            }
+        }
+        assert!(xs.len() >= 4, "{xs:?}");
+        assert!(xs.values().all(|&n| n == 2), "{xs:?}");
     }
 }
