@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use super::data::{self, pick_bearing, Bearing, CLEARANCE_MM, PLANET_BEARING_WIDTH_MM};
-use super::design::{Design, Evaluation, FaceWidths};
+use super::design::{planetary_mass as mass, Design, Evaluation, FaceWidths, Volumes};
 use super::mesh;
 use super::GearboxType;
 use crate::motors::MotorSpec;
@@ -164,25 +164,6 @@ pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
     }
 }
 
-/// Part volumes [mm³] of the printed structure (§6.6), grouped as in the spec's breakdown.
-#[derive(Debug, Clone, Copy)]
-pub struct Volumes {
-    /// Motor case.
-    pub case: f64,
-    /// Gearbox casing: ring, bearing holder, case-mount ring, fillet (may be negative).
-    pub casing: [f64; 4],
-    /// Carrier.
-    pub carrier: f64,
-    /// Sun with coupler.
-    pub sun: f64,
-    /// One planet cluster.
-    pub planet: f64,
-    /// Secondary carrier.
-    pub secondary: f64,
-    /// Bearing retainer.
-    pub retainer: f64,
-}
-
 /// The printed-part volumes of a design with face widths `fw` and main bearing `b`.
 pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
     let m = d.module_mm;
@@ -239,30 +220,6 @@ pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Vo
         secondary: v_sec,
         retainer: v_ret,
     }
-}
-
-/// Sun-shaft bearing mass [kg].
-const SUN_BEARING_KG: f64 = 0.004;
-
-/// Actuator mass [kg] from the part volumes (§6.6).
-pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
-    let n = d.num_planets as f64;
-    let [v_ring, v_bhs, v_cms, v_fil] = v.casing;
-    let vol = v.case
-        + v_ring
-        + v_bhs
-        + v_cms
-        + v_fil
-        + v.carrier
-        + v.sun
-        + n * v.planet
-        + v.secondary
-        + v.retainer;
-    spec.mass
-        + data::part_mass(vol)
-        + SUN_BEARING_KG
-        + data::PLANET_BEARING_KG * 2.0 * n
-        + b.mass_kg
 }
 
 /// Actuator axial width [mm] (§6.7).

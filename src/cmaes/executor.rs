@@ -372,7 +372,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             st.evaluations += costs.len() as u64;
             st.generations += 1;
             if let Some(b) = st.solver.best() {
-                if st.best.as_ref().map_or(true, |g| b.f < g.f) {
+                if st.best.as_ref().is_none_or(|g| b.f < g.f) {
                     st.best = Some(b.clone());
                 }
             }

@@ -524,7 +524,7 @@ impl CmaEs {
 
         // Best so far (finite costs only).
         let ib = order[0];
-        if costs[ib].is_finite() && self.best.as_ref().map_or(true, |b| costs[ib] < b.f) {
+        if costs[ib].is_finite() && self.best.as_ref().is_none_or(|b| costs[ib] < b.f) {
             self.best = Some(Best {
                 x: pending.x[ib].as_slice().to_vec(),
                 f: costs[ib],

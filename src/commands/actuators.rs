@@ -70,9 +70,9 @@ pub struct Config {
     pub quiet: bool,
 }
 
-fn parse_list<T: std::str::FromStr>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
+fn parse_list<T>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
 where
-    T: Copy + PartialEq,
+    T: std::str::FromStr + Copy + PartialEq,
     T::Err: std::fmt::Display,
 {
     if items.is_empty() {
@@ -265,12 +265,20 @@ fn write_plots(cfg: &Config) -> anyhow::Result<()> {
     use crate::plot::{write_svg_and_png, Figure, Panel, Series, Style};
     let (th, trows) = read_back(&cfg.out.join("actuator_table.csv"))?;
     for &m in &cfg.build.motors {
-        let mut per_type: Vec<(GearboxType, Vec<(f64, f64, f64)>)> = Vec::new();
+        // Per type: (gear ratio, mass, efficiency) points.
+        type Points = Vec<(f64, f64, f64)>;
+        let mut per_type: Vec<(GearboxType, Points)> = Vec::new();
         for &g in &cfg.build.gearboxes {
             let (h, rows) = read_back(&cfg.out.join(format!("{g}_{m}.csv")))?;
             let mut pts: Vec<(f64, f64, f64)> = rows
                 .iter()
-                .map(|r| Ok((col(&h, r, "gearRatio")?, col(&h, r, "mass")?, col(&h, r, "eff")?)))
+                .map(|r| {
+                    Ok((
+                        col(&h, r, "gearRatio")?,
+                        col(&h, r, "mass")?,
+                        col(&h, r, "eff")?,
+                    ))
+                })
                 .collect::<anyhow::Result<_>>()?;
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             pts.dedup_by(|a, b| a.0 == b.0);
@@ -297,14 +305,22 @@ fn write_plots(cfg: &Config) -> anyhow::Result<()> {
                 what,
             );
             for (g, pts) in &per_type {
-                panel = panel.with(Series::new(g.code(), Style::LineAndMarkers, pts.iter().map(get).collect()));
+                panel = panel.with(Series::new(
+                    g.code(),
+                    Style::LineAndMarkers,
+                    pts.iter().map(get).collect(),
+                ));
             }
             panel = panel.with(Series::new(
                 format!("selected ({} rule)", cfg.build.selection),
                 Style::Highlight,
                 selected.iter().map(get).collect(),
             ));
-            let fig = Figure::new(format!("Stage 1, {m}: {name} against gear ratio"), 1, vec![panel]);
+            let fig = Figure::new(
+                format!("Stage 1, {m}: {name} against gear ratio"),
+                1,
+                vec![panel],
+            );
             write_svg_and_png(&fig, &cfg.out.join(format!("{name}_{m}")))
                 .with_context(|| format!("cannot draw the {name} plot of {m}"))?;
         }
@@ -317,7 +333,12 @@ type Csv = (Vec<String>, Vec<Vec<String>>);
 fn read_back(path: &Path) -> anyhow::Result<Csv> {
     let ctx = || format!("cannot read back {}", path.display());
     let mut r = csv::Reader::from_path(path).with_context(ctx)?;
-    let header = r.headers().with_context(ctx)?.iter().map(String::from).collect();
+    let header = r
+        .headers()
+        .with_context(ctx)?
+        .iter()
+        .map(String::from)
+        .collect();
     let mut rows = Vec::new();
     for rec in r.records() {
         rows.push(rec.with_context(ctx)?.iter().map(String::from).collect());
@@ -334,5 +355,6 @@ fn idx(header: &[String], name: &str) -> anyhow::Result<usize> {
 
 fn col(header: &[String], row: &[String], name: &str) -> anyhow::Result<f64> {
     let s = &row[idx(header, name)?];
-    s.parse().with_context(|| format!("column {name}: not a number: {s}"))
+    s.parse()
+        .with_context(|| format!("column {name}: not a number: {s}"))
 }

@@ -283,7 +283,7 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Res
         cfg,
         dir,
         &problem,
-        Start::New(cfg.executor_config()),
+        Start::New(Box::new(cfg.executor_config())),
         None,
         0.0,
         opts,
@@ -418,7 +418,7 @@ fn progress(cfg: &OptimizeConfig, quiet: bool, done: u64) -> ProgressBar {
 
 /// Where the optimiser starts from.
 enum Start {
-    New(ExecutorConfig),
+    New(Box<ExecutorConfig>),
     Resume(Box<ExecutorState>),
 }
 
@@ -510,7 +510,7 @@ fn drive(
     // The executor is built inside the pool so that its parallel evaluation uses these threads.
     let result = pool.install(|| -> anyhow::Result<_> {
         let executor = match start {
-            Start::New(config) => Executor::new(problem, config)?,
+            Start::New(config) => Executor::new(problem, *config)?,
             Start::Resume(state) => Executor::resume(problem, *state),
         };
         let mut executor = executor.observe_with(observer).stop_flag(opts.stop.clone());

@@ -332,7 +332,7 @@ mod tests {
     fn cases_fix_the_published_values() {
         let s = Space::new(Case::Nominal, BoundsKind::Paper);
         assert_eq!(s.dim(), 6);
-        let d = s.decode(&vec![0.5; 6]).design;
+        let d = s.decode(&[0.5; 6]).design;
         assert_eq!((d.legs.l1, d.legs.l2, d.legs.l3), (0.297, 0.302, 0.125));
         assert_eq!(d.actuator.left.motor, Motor::U10);
         assert_eq!(d.actuator.right.gear_ratio, 6.0);
