@@ -59,11 +59,21 @@ fn evaluate_nominal_reproduces_the_published_jump() {
 fn evaluate_writes_a_trajectory_with_one_row_per_step() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("traj.csv");
+    let svg = dir.path().join("traj.svg");
     fivebar()
         .args(["evaluate", "models/designs/nominal.toml", "--trajectory"])
         .arg(&csv)
+        .arg("--plot")
+        .arg(&svg)
         .assert()
         .success();
+    let picture = fs::read_to_string(&svg).unwrap();
+    assert!(
+        picture.starts_with("<svg") && picture.contains("hip angles"),
+        "SVG plot"
+    );
+    let png = fs::read(dir.path().join("traj.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let text = fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 591, "header + 590 steps");

@@ -66,6 +66,19 @@ fn short_run_writes_every_output_and_is_thread_independent() {
     );
     // No partial logs are left once a run is complete.
     assert!(!a.join(".samples.partial.csv").exists());
+    // config.toml names the command that runs the same configuration again.
+    let config = fs::read_to_string(a.join("config.toml")).unwrap();
+    let line = config
+        .lines()
+        .nth(1)
+        .unwrap()
+        .trim_start_matches('#')
+        .trim();
+    let words: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(&words[..2], &["fivebar", "optimize"], "{line}");
+    let again = tmp.path().join("again");
+    optimize(&again, &words[2..]);
+    assert_eq!(sa, fs::read_to_string(again.join("samples.csv")).unwrap());
     let summary = fs::read_to_string(a.join("summary.md")).unwrap();
     assert!(summary.contains("Table I layout") && summary.contains("Table II layout"));
 }
@@ -164,6 +177,78 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("finished"));
     assert_eq!(fs::read(killed.join("best.json")).unwrap(), before);
+}
+
+/// Ctrl-C (SIGINT) stops after the current generation, still writes every output, and the
+/// run can be resumed to the same end as an uninterrupted one.
+#[test]
+fn interrupted_run_writes_outputs_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let stopped = tmp.path().join("stopped");
+    let args = ["--max-generations", "40", "--seed", "12", "--threads", "2"];
+    optimize(&whole, &args);
+    let mut child = fivebar()
+        .args(["optimize", "--quiet", "--out"])
+        .arg(&stopped)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let gens = stopped.join(".generations.partial.csv");
+    while fs::read_to_string(&gens)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 4
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(
+        child.wait().unwrap().success(),
+        "an interrupted run exits 0"
+    );
+    for f in [
+        "samples.csv",
+        "generations.csv",
+        "best.json",
+        "best.toml",
+        "summary.md",
+        "convergence.svg",
+    ] {
+        assert!(stopped.join(f).is_file(), "{f} missing after Ctrl-C");
+    }
+    let cp = json(&stopped.join("checkpoint.json"));
+    assert_eq!(cp["complete"], Value::Bool(false));
+    let partial_rows = fs::read_to_string(stopped.join("samples.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(
+        partial_rows < 1 + 40 * 8,
+        "stopped early ({partial_rows} rows)"
+    );
+    let out = fivebar()
+        .args(["optimize", "--quiet", "--resume"])
+        .arg(&stopped)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        fs::read_to_string(stopped.join("best.json")).unwrap(),
+        fs::read_to_string(whole.join("best.json")).unwrap()
+    );
 }
 
 #[test]

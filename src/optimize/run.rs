@@ -113,6 +113,29 @@ impl OptimizeConfig {
         }
     }
 
+    /// The `fivebar optimize` command line that runs this configuration.
+    pub fn command_line(&self) -> String {
+        let mut c = format!(
+            "fivebar optimize --case {} --bounds {} --lambda-distance {} --seed {} --popsize {} --sigma0 {} --max-generations {} --discrete {} --restarts {} --max-restarts {} --selection {} --variant {}",
+            self.case,
+            kebab(&self.bounds),
+            self.lambda_distance,
+            self.seed,
+            self.popsize,
+            self.sigma0,
+            self.max_generations,
+            kebab(&self.discrete),
+            kebab(&self.restarts),
+            self.max_restarts,
+            kebab(&self.selection),
+            kebab(&self.variant)
+        );
+        if self.max_evaluations > 0 {
+            c.push_str(&format!(" --max-evals {}", self.max_evaluations));
+        }
+        c
+    }
+
     /// Check the values (bad input otherwise).
     pub fn validate(&self) -> Result<(), String> {
         if !(0.0..=1.0).contains(&self.lambda_distance) {
@@ -187,6 +210,13 @@ impl OptimizeConfig {
             },
         }
     }
+}
+
+/// The command-line spelling of a clap value.
+fn kebab<T: clap::ValueEnum>(v: &T) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
 }
 
 /// The best feasible sample so far.
@@ -268,7 +298,11 @@ pub fn is_run_dir(dir: &Path) -> bool {
 
 /// Start a new run in `dir` (which must not hold a run).
 pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    let config_text = toml::to_string(cfg).context("cannot serialise the configuration")?;
+    let config_text = format!(
+        "# fivebar optimize run configuration. The same run again:\n#   {}\n\n{}",
+        cfg.command_line(),
+        toml::to_string(cfg).context("cannot serialise the configuration")?
+    );
     write_atomic_str(&dir.join(files::CONFIG), &config_text)
         .with_context(|| format!("cannot write {}", dir.join(files::CONFIG).display()))?;
     let mut samples = samples_header();
