@@ -15,6 +15,9 @@ use crate::cli::{Cli, Command};
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    // The shared library must be the 2.2.2 the crate was built against (mj_version()); this also
+    // installs the error/warning capture before any MuJoCo call.
+    crate::mujoco::init().map_err(|e| crate::error::bad_input(e.to_string()))?;
     match cli.command {
         Command::Evaluate(a) => evaluate::run(a),
         Command::Batch(a) => batch::run(a),
