@@ -50,7 +50,8 @@ pub struct Args {
     /// Maximum number of restarts for ipop/bipop (default 9).
     #[arg(long)]
     pub max_restarts: Option<u32>,
-    /// Stage-1 selection rule of the actuator table (default reference).
+    /// Stage-1 selection rule of the actuator table (default reference; min-cost with
+    /// --variant paper).
     #[arg(long, value_enum)]
     pub selection: Option<Selection>,
     /// Stage-1 model variant (default reference).
@@ -104,8 +105,12 @@ impl Args {
         c.discrete = self.discrete.unwrap_or(c.discrete);
         c.restarts = self.restarts.unwrap_or(c.restarts);
         c.max_restarts = self.max_restarts.unwrap_or(c.max_restarts);
-        c.selection = self.selection.unwrap_or(c.selection);
         c.variant = self.variant.unwrap_or(c.variant);
+        // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
+        c.selection = self.selection.unwrap_or(match c.variant {
+            Variant::Paper => Selection::MinCost,
+            Variant::Reference => c.selection,
+        });
         c
     }
 }
