@@ -242,6 +242,8 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
     let mut best_so_far = Vec::new();
     let mut gen_best = Vec::new();
     let mut gen_median = Vec::new();
+    let mut best_distance = Vec::new();
+    let mut best_energy = Vec::new();
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let num = |i: usize| {
@@ -254,6 +256,8 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
         let keep = |v: f64| v.is_finite() && v < crate::episode::INFEASIBLE_COST;
         if keep(num(7)) {
             best_so_far.push((evals, num(7)));
+            best_distance.push((evals, num(8).abs()));
+            best_energy.push((evals, num(9)));
         }
         if keep(num(4)) {
             gen_best.push((evals, num(4)));
@@ -267,13 +271,24 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
         "evaluations",
         "cost J",
     )
-    .with(Series::new("best so far", Style::Highlight, best_so_far))
+    // Drawn in this order so that the best-so-far curve is on top.
+    .with(Series::new("generation median", Style::Line, gen_median))
     .with(Series::new("generation best", Style::Markers, gen_best))
-    .with(Series::new("generation median", Style::Line, gen_median));
+    .with(Series::new("best so far", Style::Highlight, best_so_far));
+    let jump = Panel::new("the best design so far", "evaluations", "|X| (m)").with(Series::new(
+        "|X|",
+        Style::Highlight,
+        best_distance,
+    ));
+    let energy = Panel::new("", "evaluations", "E (J)").with(Series::new(
+        "E",
+        Style::Highlight,
+        best_energy,
+    ));
     let fig = Figure::new(
         format!("convergence, case {}, seed {}", cfg.case, cfg.seed),
         1,
-        vec![panel],
+        vec![panel, jump, energy],
     );
     crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))?;
     Ok(())
