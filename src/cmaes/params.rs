@@ -47,6 +47,12 @@ const ALPHA_COV: f64 = 2.0;
 const RANK_MU_OFFSET: f64 = 0.25;
 /// Upper limit 1/2 of c_σ (pycma `_CSA_cs_max`).
 const C_SIGMA_MAX: f64 = 0.5;
+/// Factor 3 on √((μ_eff − 1)/(n + 1)) in d_σ for large μ_eff (pycma 4.6
+/// `_CSA_dampfac_mueff_inner`).
+const DAMP_MUEFF_INNER: f64 = 3.0;
+/// Dimension 9 over which that factor fades in: 3 (1 − 2^{−n/9}), at least 1 (pycma 4.6
+/// `_CSA_dampfac_mueff_attenuation_dimension`).
+const DAMP_ATTENUATION_DIM: f64 = 9.0;
 
 impl StrategyParams {
     /// Default population size λ = 4 + ⌊3 ln n⌋ (tutorial, eq. 48).
@@ -86,14 +92,15 @@ impl StrategyParams {
         };
 
         // Step-size control: c_σ = min(1/2, (μ_eff + 2)/(n + μ_eff + 3)) as in pycma 4.x (the
-        // tutorial's eq. 55 has n + μ_eff + 5 in the denominator and no cap), and the tutorial's
-        // damping d_σ = 1 + 2 max(0, √((μ_eff − 1)/(n + 1)) − 1) + c_σ (eq. 55). pycma 4.6
-        // multiplies that square root by max(1, 3 (1 − 2^{−n/9})) for large μ_eff; in our
-        // measurements that stronger damping made IPOP on 10-D Rastrigin about 1.6 times more
-        // expensive (79 000 instead of 55 000 evaluations, median of 100 seeds), so it is not
-        // used. For the default λ (μ_eff < n) both dampings are equal.
+        // tutorial's eq. 55 has n + μ_eff + 5 in the denominator and no cap), and pycma 4.6's
+        // damping (`CMAAdaptSigmaCSA.compute_damps`, without mirrored samples):
+        // d_σ = 1 + 2 max(0, f_n √((μ_eff − 1)/(n + 1)) − 1) + c_σ with
+        // f_n = max(1, 3 (1 − 2^{−n/9})). With f_n = 1 this is the tutorial's eq. 55; the factor
+        // only matters for μ_eff > (n + 1)/f_n² + 1, i.e. for the large populations of IPOP.
         let c_sigma = ((mueff + 2.0) / (nf + mueff + 3.0)).min(C_SIGMA_MAX);
-        let d_sigma = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
+        let damp_fn = (DAMP_MUEFF_INNER * (1.0 - 0.5f64.powf(nf / DAMP_ATTENUATION_DIM))).max(1.0);
+        let d_sigma =
+            1.0 + 2.0 * (damp_fn * ((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
         // Covariance adaptation (tutorial, eq. 56–58):
         // c_c = (4 + μ_eff/n)/(n + 4 + 2μ_eff/n),
         // c_1 = α_cov/((n + 1.3)² + μ_eff), times min(1, λ/6) as pycma does for tiny populations,
@@ -192,13 +199,37 @@ mod tests {
         let p = StrategyParams::new(10, 160).unwrap();
         assert!(close(p.mueff, 42.38365510043775), "{}", p.mueff);
         assert!(close(p.c_sigma, 0.5), "{}", p.c_sigma);
-        // pycma 4.6: 5.750205205235628 with its extra large-μ_eff damping (see `new`).
-        let d_tutorial = 1.0 + 2.0 * ((p.mueff - 1.0) / 11.0).sqrt() - 2.0 + 0.5;
-        assert!(close(p.d_sigma, d_tutorial), "{}", p.d_sigma);
+        assert!(close(p.d_sigma, 5.750205205235628), "{}", p.d_sigma);
         assert!(close(p.c_c, 0.3665286336647937), "{}", p.c_c);
         assert!(close(p.c_mu, 0.43627483407286), "{}", p.c_mu);
         let neg: f64 = p.weights[p.mu..].iter().sum();
         assert!(close(neg, -0.12651785341895064), "{neg}");
+    }
+
+    #[test]
+    fn step_size_damping_matches_pycma() {
+        // (n, λ, d_σ) printed by pycma 4.6 `CMAEvolutionStrategy(n * [0.5], 0.1,
+        // {'popsize': λ}).adapt_sigma.damps`: the IPOP populations of the 10-D benchmark,
+        // the co-design optimizer (n = 13, λ = 8), a default population, a tiny dimension
+        // (factor f_n clamped to 1) and a large one.
+        let cases = [
+            (10, 21, 1.641585118473856),
+            (10, 43, 2.736577519845428),
+            (10, 87, 4.118905030401488),
+            (10, 174, 6.0149709439154675),
+            (13, 8, 1.2473190644626972),
+            (20, 12, 1.214349977991893),
+            (2, 100, 5.384063795785024),
+            (50, 400, 7.819602148441351),
+        ];
+        for (n, lambda, d) in cases {
+            let p = StrategyParams::new(n, lambda).unwrap();
+            assert!(
+                (p.d_sigma - d).abs() < 1e-9 * d,
+                "n={n} λ={lambda}: {} vs pycma {d}",
+                p.d_sigma
+            );
+        }
     }
 
     #[test]

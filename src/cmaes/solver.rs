@@ -66,10 +66,10 @@ pub struct StopCriteria {
     /// Stop as soon as a cost ≤ target is evaluated (`TargetReached`).
     pub target: Option<f64>,
     /// `TolFun`: the range of the costs of the current generation and of the best costs of the
-    /// last 10 + ⌈30 n/λ⌉ generations are both below this (pycma `tolfun`, 1e-11).
+    /// last ⌊10 + 30 n/λ⌋ generations are both below this (pycma `tolfun`, 1e-11).
     pub tol_fun: f64,
-    /// `TolFunHist`: the range of the best costs of the last 10 + ⌈30 n/λ⌉ generations (full
-    /// history) is below this (pycma `tolfunhist`, 1e-12).
+    /// `TolFunHist`: the range of the best costs of the last ⌊10 + 30 n/λ⌋ generations (at
+    /// least 10 of them recorded) is below this (pycma `tolfunhist`, 1e-12).
     pub tol_fun_hist: f64,
     /// `TolX`: σ·max(|p_c,i|, √C_ii) (times A_i) below this for every coordinate, in the
     /// units of x (pycma `tolx`, 1e-11).
@@ -197,6 +197,16 @@ const MAX_DELTA_LOG_SIGMA: f64 = 1.0;
 const SIGMA_RANGE: f64 = 1e30;
 /// Constant term of the h_σ threshold (pycma): ‖p_σ‖²/(1 − (1 − c_σ)^{2g})/n − 1 < 1 + 4/(n + 1).
 const H_SIGMA_A: f64 = 1.0;
+/// `TolFunHist` needs at least this many recorded best costs (pycma: `len(fit.hist) > 9`).
+const TOLFUNHIST_MIN_LEN: usize = 10;
+
+/// Length of the best-cost history of `TolFun`/`TolFunHist`: ⌊10 + 30 n/λ⌋. pycma appends the
+/// best cost and drops the oldest while `len(fit.hist) > 10 + 30 N/popsize` (a float), which
+/// keeps the largest whole number of entries not above that bound.
+fn hist_len(n: usize, lambda: usize) -> usize {
+    (10.0 + 30.0 * n as f64 / lambda as f64).floor() as usize
+}
+
 /// Maximal stagnation history (Hansen 2009).
 const STAGNATION_MAX: usize = 20_000;
 
@@ -243,7 +253,7 @@ pub struct CmaEs {
     rng: ChaCha8Rng,
     pending: Option<Pending>,
     best: Option<Best>,
-    /// Best cost of each of the last 10 + ⌈30 n/λ⌉ generations (newest last).
+    /// Best cost of each of the last ⌊10 + 30 n/λ⌋ generations (newest last).
     hist_best: VecDeque<f64>,
     /// Best and median cost of each generation, for the stagnation criterion (newest last).
     stag_best: VecDeque<f64>,
@@ -601,7 +611,7 @@ impl CmaEs {
         let median_k = keys[order[lambda / 2]];
         self.last_range = worst_k - best_k;
         self.last_best = Some(best_k);
-        let hist_len = 10 + (30.0 * nf / lambda as f64).ceil() as usize;
+        let hist_len = hist_len(n, lambda);
         self.hist_best.push_back(best_k);
         while self.hist_best.len() > hist_len {
             self.hist_best.pop_front();
@@ -673,8 +683,8 @@ impl CmaEs {
         if self.eigen_failed {
             return Some(Termination::EigenFailure);
         }
-        let hist_full = self.hist_best.len()
-            >= 10 + (30.0 * n as f64 / self.params.lambda as f64).ceil() as usize;
+        // pycma: `len(fit.hist) > 9`, not a full history.
+        let hist_min = self.hist_best.len() >= TOLFUNHIST_MIN_LEN;
         let hist_range = || {
             let max = self.hist_best.iter().copied().fold(f64::MIN, f64::max);
             let min = self.hist_best.iter().copied().fold(f64::MAX, f64::min);
@@ -683,7 +693,7 @@ impl CmaEs {
         if self.generation > 1 && self.last_range < stop.tol_fun && hist_range() < stop.tol_fun {
             return Some(Termination::TolFun);
         }
-        if hist_full && hist_range() < stop.tol_fun_hist {
+        if hist_min && hist_range() < stop.tol_fun_hist {
             return Some(Termination::TolFunHist);
         }
         let tolx = (0..n).all(|i| {
@@ -900,6 +910,26 @@ mod tests {
         cfg.bounds = Some((vec![0.0], vec![1.0]));
         cfg.discrete = vec![Discrete::grid(0, 0.0, 1.0, 3)];
         assert!(CmaEs::new(&cfg).is_err(), "levels outside the bounds");
+    }
+
+    #[test]
+    fn tolfun_history_length_is_pycmas() {
+        // pycma keeps at most 10 + 30 N/popsize entries: 40 for (10, 10), 24 for (10, 21)
+        // (24.29), 58 for (13, 8) (58.75), 11 for (10, 300) (11.0).
+        assert_eq!(hist_len(10, 10), 40);
+        assert_eq!(hist_len(10, 21), 24);
+        assert_eq!(hist_len(13, 8), 58);
+        assert_eq!(hist_len(10, 300), 11);
+        // The solver keeps exactly that many.
+        let mut cfg = SolverConfig::new(vec![1.0; 10], 0.5, 1);
+        cfg.popsize = Some(21);
+        let mut es = CmaEs::new(&cfg).unwrap();
+        for _ in 0..40 {
+            let xs = es.ask();
+            let costs: Vec<f64> = xs.iter().map(|x| sphere(x.as_slice())).collect();
+            es.tell(&costs).unwrap();
+        }
+        assert_eq!(es.hist_best.len(), 24);
     }
 
     #[test]
