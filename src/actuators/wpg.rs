@@ -362,12 +362,12 @@ mod tests {
         close(d.gear_ratio, 16.2, 1e-13, "GR");
         let s = sizing(&d, spec.torque_cont());
         let f = [107.42958658702936, 408.23242903071144, -515.662015617741];
-        for k in 0..3 {
-            close(s.forces_n[k], f[k], 1e-11, "force");
+        for (got, want) in s.forces_n.iter().zip(f) {
+            close(*got, want, 1e-11, "force");
         }
         let cr = [1.7036478904614896, 1.9280012209291817, 1.89230309416019];
-        for k in 0..3 {
-            close(s.crs[k], cr[k], 1e-13, "contact ratio");
+        for (got, want) in s.crs.iter().zip(cr) {
+            close(*got, want, 1e-13, "contact ratio");
         }
         close(s.fw.sun_mm, 5.571735790989344, 1e-12, "fw sun");
         close(s.fw.planet_mm, 17.24713096178445, 1e-12, "fw PB");

@@ -70,9 +70,9 @@ pub struct Config {
     pub quiet: bool,
 }
 
-fn parse_list<T: std::str::FromStr>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
+fn parse_list<T>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
 where
-    T: Copy + PartialEq,
+    T: std::str::FromStr + Copy + PartialEq,
     T::Err: std::fmt::Display,
 {
     if items.is_empty() {
