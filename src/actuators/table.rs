@@ -69,12 +69,15 @@ impl TargetGrid {
         Ok(())
     }
 
-    /// The target ratios (call [`TargetGrid::validate`] first).
+    /// The target ratios (call [`TargetGrid::validate`] first). Rounding to 0.1 can make two
+    /// neighbours equal (e.g. min 4.05); such duplicates are dropped.
     pub fn targets(&self) -> Vec<f64> {
         let n = ((self.max - self.min) / self.step + 1e-9).floor() as usize;
-        (0..=n)
+        let mut t: Vec<f64> = (0..=n)
             .map(|k| ((self.min + k as f64 * self.step) * 10.0).round_ties_even() / 10.0)
-            .collect()
+            .collect();
+        t.dedup();
+        t
     }
 }
 
