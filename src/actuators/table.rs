@@ -1,7 +1,6 @@
 //! The selection table of stage1-actuators.md §9 (best gearbox per target ratio and motor), its
 //! cache under `results/`, and the Stage-2 lookup of stage2-jump.md §4.3.
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -425,19 +424,6 @@ pub fn selected_segments(rows: &[&TableRow], step: f64) -> Vec<(GearboxType, f64
         }
     }
     out
-}
-
-/// Index range helper for tests and reports: rows of `motor` in `rows`.
-pub fn motor_range(rows: &[TableRow], motor: Motor) -> Range<usize> {
-    let start = rows
-        .iter()
-        .position(|r| r.motor == motor)
-        .unwrap_or(rows.len());
-    let len = rows[start..]
-        .iter()
-        .take_while(|r| r.motor == motor)
-        .count();
-    start..start + len
 }
 
 #[cfg(test)]
