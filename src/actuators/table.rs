@@ -1,7 +1,6 @@
 //! The selection table of stage1-actuators.md §9 (best gearbox per target ratio and motor), its
 //! cache under `results/`, and the Stage-2 lookup of stage2-jump.md §4.3.
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -69,12 +68,15 @@ impl TargetGrid {
         Ok(())
     }
 
-    /// The target ratios (call [`TargetGrid::validate`] first).
+    /// The target ratios (call [`TargetGrid::validate`] first). Rounding to 0.1 can make two
+    /// neighbours equal (e.g. min 4.05); such duplicates are dropped.
     pub fn targets(&self) -> Vec<f64> {
         let n = ((self.max - self.min) / self.step + 1e-9).floor() as usize;
-        (0..=n)
+        let mut t: Vec<f64> = (0..=n)
             .map(|k| ((self.min + k as f64 * self.step) * 10.0).round_ties_even() / 10.0)
-            .collect()
+            .collect();
+        t.dedup();
+        t
     }
 }
 
@@ -162,7 +164,7 @@ fn nearest(rows: &[TypeRow], t: f64) -> Option<&TypeRow> {
     let mut best: Option<(&TypeRow, f64)> = None;
     for r in rows {
         let e = (r.design.gear_ratio - t).abs();
-        if best.is_none_or(|(_, be)| e < be) {
+        if best.map_or(true, |(_, be)| e < be) {
             best = Some((r, e));
         }
     }
@@ -173,7 +175,7 @@ fn nearest(rows: &[TypeRow], t: f64) -> Option<&TypeRow> {
 fn lowest<'a>(rows: impl Iterator<Item = &'a TypeRow>) -> Option<&'a TypeRow> {
     let mut best: Option<&TypeRow> = None;
     for c in rows {
-        if best.is_none_or(|b| c.cost < b.cost) {
+        if best.map_or(true, |b| c.cost < b.cost) {
             best = Some(c);
         }
     }
@@ -350,7 +352,7 @@ impl ActuatorTable {
         for &i in &self.by_motor[motor.index() - 1] {
             let row = &self.rows[i];
             let e = (row.target_ratio - r).abs();
-            if best.is_none_or(|(_, be)| e < be) {
+            if best.map_or(true, |(_, be)| e < be) {
                 best = Some((row, e));
             }
         }
@@ -422,19 +424,6 @@ pub fn selected_segments(rows: &[&TableRow], step: f64) -> Vec<(GearboxType, f64
         }
     }
     out
-}
-
-/// Index range helper for tests and reports: rows of `motor` in `rows`.
-pub fn motor_range(rows: &[TableRow], motor: Motor) -> Range<usize> {
-    let start = rows
-        .iter()
-        .position(|r| r.motor == motor)
-        .unwrap_or(rows.len());
-    let len = rows[start..]
-        .iter()
-        .take_while(|r| r.motor == motor)
-        .count();
-    start..start + len
 }
 
 #[cfg(test)]
