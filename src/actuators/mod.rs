@@ -25,7 +25,7 @@
 //! targets) and, unless `--selection` says otherwise, minimum-cost selection. Against the default
 //! table (all six motors, grid 4.0–35.0) it changes: 1834 rows instead of 1830 (7 targets gain a
 //! row, 3 lose theirs), 127 rows change gearbox type (102 CPG → WPG, 24 CPG → SSPG, 1 SSPG →
-//! CPG), 379 rows a different design; efficiency drops by 0.004 on average (WPG is chosen from
+//! CPG), 515 rows a different design (type, teeth, module or planets); efficiency drops by 0.0038 and mass by 0.0175 kg on average (WPG is chosen from
 //! about 13.5–17 on instead of about 17), and the largest mass change of a row is 0.577 kg. For
 //! comparison, `--selection min-cost` on the reference sweeps changes 282 rows from CPG to WPG
 //! (§9: the published selection script's own result).

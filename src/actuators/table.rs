@@ -164,7 +164,7 @@ fn nearest(rows: &[TypeRow], t: f64) -> Option<&TypeRow> {
     let mut best: Option<(&TypeRow, f64)> = None;
     for r in rows {
         let e = (r.design.gear_ratio - t).abs();
-        if best.map_or(true, |(_, be)| e < be) {
+        if best.is_none_or(|(_, be)| e < be) {
             best = Some((r, e));
         }
     }
@@ -175,7 +175,7 @@ fn nearest(rows: &[TypeRow], t: f64) -> Option<&TypeRow> {
 fn lowest<'a>(rows: impl Iterator<Item = &'a TypeRow>) -> Option<&'a TypeRow> {
     let mut best: Option<&TypeRow> = None;
     for c in rows {
-        if best.map_or(true, |b| c.cost < b.cost) {
+        if best.is_none_or(|b| c.cost < b.cost) {
             best = Some(c);
         }
     }
@@ -352,7 +352,7 @@ impl ActuatorTable {
         for &i in &self.by_motor[motor.index() - 1] {
             let row = &self.rows[i];
             let e = (row.target_ratio - r).abs();
-            if best.map_or(true, |(_, be)| e < be) {
+            if best.is_none_or(|(_, be)| e < be) {
                 best = Some((row, e));
             }
         }
