@@ -27,6 +27,30 @@ fn optimize(dir: &Path, extra: &[&str]) -> std::process::Output {
     out
 }
 
+/// Start `fivebar optimize --out dir args` in the background and return once its log holds
+/// more than `generations` generations (or after a minute).
+fn spawn_until_generation(dir: &Path, args: &[&str], generations: usize) -> std::process::Child {
+    let child = fivebar()
+        .args(["optimize", "--quiet", "--out"])
+        .arg(dir)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let log = dir.join(".generations.partial.csv");
+    while fs::read_to_string(&log)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        <= generations
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child
+}
+
 fn json(path: &Path) -> Value {
     serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -121,26 +145,7 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
     let args = ["--max-generations", "40", "--seed", "11", "--threads", "2"];
     optimize(&whole, &args);
 
-    let mut child = fivebar()
-        .args(["optimize", "--quiet", "--out"])
-        .arg(&killed)
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // Wait for a few generations' checkpoints, then kill -9.
-    let t0 = Instant::now();
-    let gens = killed.join(".generations.partial.csv");
-    loop {
-        let n = fs::read_to_string(&gens)
-            .map(|t| t.lines().count())
-            .unwrap_or(0);
-        if n > 6 || t0.elapsed() > Duration::from_secs(60) {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let mut child = spawn_until_generation(&killed, &args, 6);
     child.kill().unwrap();
     child.wait().unwrap();
     let cp = json(&killed.join("checkpoint.json"));
@@ -188,24 +193,7 @@ fn interrupted_run_writes_outputs_and_resumes() {
     let stopped = tmp.path().join("stopped");
     let args = ["--max-generations", "40", "--seed", "12", "--threads", "2"];
     optimize(&whole, &args);
-    let mut child = fivebar()
-        .args(["optimize", "--quiet", "--out"])
-        .arg(&stopped)
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    let gens = stopped.join(".generations.partial.csv");
-    while fs::read_to_string(&gens)
-        .map(|t| t.lines().count())
-        .unwrap_or(0)
-        < 4
-        && t0.elapsed() < Duration::from_secs(60)
-    {
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let mut child = spawn_until_generation(&stopped, &args, 3);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
