@@ -51,6 +51,20 @@ fn spawn_until_generation(dir: &Path, args: &[&str], generations: usize) -> std:
     child
 }
 
+/// `fivebar optimize --resume dir`, which must succeed.
+fn resume(dir: &Path) {
+    let out = fivebar()
+        .args(["optimize", "--quiet", "--resume"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn json(path: &Path) -> Value {
     serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -154,16 +168,7 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
         Value::Bool(false),
         "the run was killed before it finished"
     );
-    let out = fivebar()
-        .args(["optimize", "--quiet", "--resume"])
-        .arg(&killed)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    resume(&killed);
     assert_eq!(
         fs::read_to_string(killed.join("best.json")).unwrap(),
         fs::read_to_string(whole.join("best.json")).unwrap()
@@ -223,16 +228,7 @@ fn interrupted_run_writes_outputs_and_resumes() {
         partial_rows < 1 + 40 * 8,
         "stopped early ({partial_rows} rows)"
     );
-    let out = fivebar()
-        .args(["optimize", "--quiet", "--resume"])
-        .arg(&stopped)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    resume(&stopped);
     assert_eq!(
         fs::read_to_string(stopped.join("best.json")).unwrap(),
         fs::read_to_string(whole.join("best.json")).unwrap()

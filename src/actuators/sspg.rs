@@ -15,6 +15,24 @@ pub fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
 }
 
+/// The SSPG with module `m`, sun `ns`, planet `np` and `n` planets: ring Nr = Ns + 2·Np and
+/// GR = (Nr + Ns)/Ns (§5.1, §5.3).
+pub fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
+    let nr = ns + 2 * np;
+    Design {
+        gearbox: GearboxType::Sspg,
+        module_mm: m,
+        module_small_mm: m,
+        ns,
+        np,
+        np_small: 0,
+        nr,
+        nr_small: 0,
+        num_planets: n,
+        gear_ratio: (nr + ns) as f64 / ns as f64,
+    }
+}
+
 /// The feasible designs (all constraints passed), in the reference's nested enumeration order
 /// (module, Ns, Np, n; §5.1–§5.2).
 pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
@@ -39,18 +57,7 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
                         if 2.0 * (rs + rp) * (PI / (2.0 * n as f64)).sin() - rp - 4.0 < 2.0 {
                             continue;
                         }
-                        out.push(Design {
-                            gearbox: GearboxType::Sspg,
-                            module_mm: m,
-                            module_small_mm: m,
-                            ns,
-                            np,
-                            np_small: 0,
-                            nr,
-                            nr_small: 0,
-                            num_planets: n,
-                            gear_ratio: (nr + ns) as f64 / ns as f64,
-                        });
+                        out.push(design(m, ns, np, n));
                     }
                 }
                 np += 1;
@@ -195,22 +202,6 @@ pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
 mod tests {
     use super::*;
     use crate::motors::Motor;
-
-    fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
-        let nr = ns + 2 * np;
-        Design {
-            gearbox: GearboxType::Sspg,
-            module_mm: m,
-            module_small_mm: m,
-            ns,
-            np,
-            np_small: 0,
-            nr,
-            nr_small: 0,
-            num_planets: n,
-            gear_ratio: (nr + ns) as f64 / ns as f64,
-        }
-    }
 
     fn close(a: f64, b: f64, tol: f64, what: &str) {
         assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");
