@@ -134,4 +134,36 @@ fn bad_arguments_exit_2_with_one_line() {
         "--runs",
     );
     bad(&["--function", "rosenbrock", "--dim", "1"], "--dim");
+    bad(
+        &["--function", "sphere", "--dim", "3", "--damping", "hansen"],
+        "--damping",
+    );
+}
+
+fn median_evaluations(args: &[&str]) -> (f64, u64) {
+    let out = bench().args(args).arg("--json").assert().success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    (
+        v["median_evaluations"].as_f64().unwrap(),
+        v["successes"].as_u64().unwrap(),
+    )
+}
+
+/// The README's benchmark rows for sphere-10 and Rastrigin-10 with both damping formulas
+/// (seeds 1–10): the figures are exact, so any change to the algorithm shows here.
+#[test]
+fn readme_benchmark_rows_hold() {
+    let sphere = median_evaluations(&["--function", "sphere", "--dim", "10"]);
+    assert_eq!(sphere, (1460.0, 10));
+    let tutorial = median_evaluations(&["--function", "rastrigin", "--dim", "10"]);
+    assert_eq!(tutorial, (57683.0, 10));
+    let pycma = median_evaluations(&[
+        "--function",
+        "rastrigin",
+        "--dim",
+        "10",
+        "--damping",
+        "pycma",
+    ]);
+    assert_eq!(pycma, (95362.0, 10));
 }

@@ -38,7 +38,7 @@ pub use executor::{
     ObserverError, Report, Restarts, RunResult, RunSummary,
 };
 pub use margin::{Discrete, DiscreteMode};
-pub use params::StrategyParams;
+pub use params::{StepSizeDamping, StrategyParams};
 pub use solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
 
 /// An optimisation problem: a pure cost function of a point of the search space.

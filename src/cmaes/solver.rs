@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bounds::BoundTransform;
 use super::margin::{Discrete, DiscreteMode};
-use super::params::StrategyParams;
+use super::params::{StepSizeDamping, StrategyParams};
 use super::CmaesError;
 
 /// Configuration of one CMA-ES run (plain data, serialisable).
@@ -31,6 +31,9 @@ pub struct SolverConfig {
     pub discrete: Vec<Discrete>,
     /// How discrete coordinates are handled.
     pub discrete_mode: DiscreteMode,
+    /// Step-size damping formula (the tutorial's by default; see [`StepSizeDamping`]).
+    #[serde(default)]
+    pub damping: StepSizeDamping,
 }
 
 impl SolverConfig {
@@ -44,6 +47,7 @@ impl SolverConfig {
             bounds: None,
             discrete: Vec::new(),
             discrete_mode: DiscreteMode::Round,
+            damping: StepSizeDamping::Tutorial,
         }
     }
 
@@ -291,7 +295,7 @@ impl CmaEs {
         stream: u64,
     ) -> Result<Self, CmaesError> {
         let n = config.x0.len();
-        let params = StrategyParams::new(n, popsize)?;
+        let params = StrategyParams::with_damping(n, popsize, config.damping)?;
         if !(sigma0.is_finite() && sigma0 > 0.0) {
             return Err(CmaesError::Config(format!(
                 "sigma0 must be positive and finite, got {sigma0}"

@@ -8,7 +8,8 @@ use serde::Serialize;
 
 use crate::cmaes::testfns::BenchFunction;
 use crate::cmaes::{
-    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StopCriteria, Termination,
+    Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StepSizeDamping,
+    StopCriteria, Termination,
 };
 use crate::error::bad_input;
 
@@ -45,6 +46,10 @@ pub struct Args {
     /// Population size λ [default: 4 + ⌊3 ln n⌋].
     #[arg(long)]
     pub popsize: Option<usize>,
+    /// Step-size damping: tutorial (Hansen's eq. 55) or pycma (pycma 4.6's larger damping for
+    /// large populations); they differ only for large λ, e.g. in IPOP restarts.
+    #[arg(long, default_value = "tutorial")]
+    pub damping: String,
     /// First seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -121,8 +126,13 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
             )))
         }
     };
+    let damping: StepSizeDamping = a
+        .damping
+        .parse()
+        .map_err(|e: String| bad_input(format!("--damping: {e}")))?;
     let mut solver = SolverConfig::new(vec![x0; a.dim], sigma0, a.seed);
     solver.popsize = a.popsize;
+    solver.damping = damping;
     Ok(Bench {
         function,
         dim: a.dim,

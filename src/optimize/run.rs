@@ -27,7 +27,7 @@ use super::problem::{sample_row, samples_header, CodesignProblem, Sample};
 use super::space::{BoundsKind, Case, Space};
 use crate::cmaes::{
     Discrete, DiscreteMode, Executor, ExecutorConfig, ExecutorState, Report, Restarts,
-    SolverConfig, StopCriteria, Termination,
+    SolverConfig, StepSizeDamping, StopCriteria, Termination,
 };
 use crate::design::ActuatorSource;
 use crate::episode::CostWeights;
@@ -193,6 +193,7 @@ impl OptimizeConfig {
                     DiscreteChoice::Round => DiscreteMode::Round,
                     DiscreteChoice::Margin => DiscreteMode::Margin { alpha: None },
                 },
+                damping: StepSizeDamping::Tutorial,
             },
             stop: StopCriteria {
                 max_generations: Some(self.max_generations),
