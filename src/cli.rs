@@ -34,6 +34,24 @@ pub enum Command {
     Report(commands::report::Args),
 }
 
+/// Condense a rendered clap usage error into the one line that `fivebar` prints: the lines of
+/// its first paragraph (the problem, then the missing arguments or the possible values),
+/// trimmed and joined, without clap's `error: ` prefix, usage block and tips.
+pub fn usage_error_line(rendered: &str) -> String {
+    let line = rendered
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(" ");
+    let line = line.strip_prefix("error: ").unwrap_or(&line);
+    if line.is_empty() {
+        "invalid arguments".to_string()
+    } else {
+        line.to_string()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -42,5 +60,32 @@ mod tests {
     fn command_definition_is_consistent() {
         use clap::CommandFactory;
         Cli::command().debug_assert();
+    }
+
+    fn parse_error(args: &[&str]) -> String {
+        let err = Cli::try_parse_from(args).expect_err("must not parse");
+        usage_error_line(&err.render().to_string())
+    }
+
+    #[test]
+    fn usage_errors_become_one_line_naming_the_problem() {
+        let missing = parse_error(&["fivebar", "evaluate"]);
+        assert_eq!(
+            missing,
+            "the following required arguments were not provided: <DESIGN>"
+        );
+        let invalid = parse_error(&["fivebar", "optimize", "--case", "D"]);
+        assert!(
+            invalid.starts_with("invalid value 'D' for '--case <CASE>'"),
+            "{invalid}"
+        );
+        assert!(invalid.contains("possible values:"), "{invalid}");
+        assert!(!invalid.contains('\n'));
+        let unknown = parse_error(&["fivebar", "frob"]);
+        assert!(
+            unknown.starts_with("unrecognized subcommand 'frob'"),
+            "{unknown}"
+        );
+        assert_eq!(usage_error_line(""), "invalid arguments");
     }
 }

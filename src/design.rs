@@ -312,6 +312,13 @@ impl ActuatorSource for crate::actuators::ActuatorTable {
     }
 }
 
+/// A shared source is a source.
+impl<T: ActuatorSource + Send + ?Sized> ActuatorSource for std::sync::Arc<T> {
+    fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData> {
+        (**self).actuator(motor, gear_ratio)
+    }
+}
+
 /// One actuator with every physical value resolved.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResolvedActuator {

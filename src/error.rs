@@ -41,7 +41,18 @@ pub fn exit_code(err: &anyhow::Error) -> i32 {
 
 /// The error as one line (causes joined with ": ", whitespace collapsed).
 pub fn one_line(err: &anyhow::Error) -> String {
-    let text = format!("{err:#}");
+    // The chain joined with ": ", skipping a cause whose text its parent already ends with
+    // (errors such as `cannot write {path}: {source}` print their source themselves).
+    let mut text = String::new();
+    for cause in err.chain() {
+        let part = cause.to_string();
+        if text.is_empty() {
+            text = part;
+        } else if !text.ends_with(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+    }
     text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -56,5 +67,21 @@ mod tests {
         assert_eq!(one_line(&e), "evaluate: design.toml: missing key legs.l1");
         let e = anyhow::anyhow!("disk full");
         assert_eq!(exit_code(&e), 1);
+    }
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("cannot write out.csv: {source}")]
+    struct WriteError {
+        source: std::io::Error,
+    }
+
+    #[test]
+    fn a_cause_already_printed_by_its_parent_is_not_repeated() {
+        let io = std::io::Error::new(std::io::ErrorKind::PermissionDenied, "Permission denied");
+        let e = anyhow::Error::new(WriteError { source: io }).context("cannot build the table");
+        assert_eq!(
+            one_line(&e),
+            "cannot build the table: cannot write out.csv: Permission denied"
+        );
     }
 }

@@ -14,11 +14,9 @@ fn main() -> ExitCode {
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
         Err(e) => {
-            // Usage errors: clap's first line only (it names the argument and the problem).
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("fivebar: error: {first}");
+            // Usage errors: one line naming the argument and the problem.
+            let line = fivebar::cli::usage_error_line(&e.render().to_string());
+            eprintln!("fivebar: error: {line}");
             return ExitCode::from(2);
         }
     };

@@ -39,7 +39,7 @@ pub mod sspg;
 pub mod table;
 pub mod wpg;
 
-pub use table::{ActuatorTable, BuildConfig, TableRow, TargetGrid};
+pub use table::{ActuatorTable, BuildConfig, CacheStatus, TableRow, TargetGrid};
 
 /// Default cache directory of the Stage-1 table used by Stage 2 ([`ActuatorTable::load_or_build`]).
 pub const DEFAULT_CACHE_DIR: &str = "results/cache";

@@ -294,11 +294,15 @@ impl ActuatorTable {
     /// inputs and this program version, else build and write the cache atomically (a temporary
     /// file renamed into place, so concurrent processes never see a partial file; the last
     /// writer wins with identical content).
+    ///
+    /// The cache only saves the build time, so a cache that cannot be written (read-only working
+    /// directory, full disk) does not fail the call: the table is returned with the write error
+    /// as [`CacheStatus::NotWritten`], for the caller to report as a warning.
     pub fn load_or_build(
         cache_dir: &Path,
         selection: Selection,
         variant: Variant,
-    ) -> Result<ActuatorTable, Stage1Error> {
+    ) -> Result<(ActuatorTable, CacheStatus), Stage1Error> {
         static LOCK: Mutex<()> = Mutex::new(());
         let _guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
         let path = cache_path(cache_dir, selection, variant);
@@ -306,7 +310,7 @@ impl ActuatorTable {
         if let Ok(text) = std::fs::read_to_string(&path) {
             if let Ok(file) = serde_json::from_str::<CacheFile>(&text) {
                 if file.fingerprint == key {
-                    return Ok(ActuatorTable::from_rows(file.rows));
+                    return Ok((ActuatorTable::from_rows(file.rows), CacheStatus::Loaded));
                 }
             }
         }
@@ -319,13 +323,13 @@ impl ActuatorTable {
         };
         let text =
             serde_json::to_string(&file).map_err(|e| Stage1Error::Serialize(e.to_string()))?;
-        let io = |source| Stage1Error::Write {
-            path: path.clone(),
-            source,
+        let written = std::fs::create_dir_all(cache_dir)
+            .and_then(|()| crate::fsutil::write_atomic_str(&path, &text));
+        let status = match written {
+            Ok(()) => CacheStatus::Written,
+            Err(source) => CacheStatus::NotWritten(Stage1Error::Write { path, source }),
         };
-        std::fs::create_dir_all(cache_dir).map_err(io)?;
-        crate::fsutil::write_atomic_str(&path, &text).map_err(io)?;
-        Ok(table)
+        Ok((table, status))
     }
 
     /// All rows, in file order (motor by motor, targets ascending).
@@ -358,6 +362,17 @@ impl ActuatorTable {
         }
         best.map(|(row, _)| row)
     }
+}
+
+/// What [`ActuatorTable::load_or_build`] did with the cache.
+#[derive(Debug)]
+pub enum CacheStatus {
+    /// The table was read from a valid cache file.
+    Loaded,
+    /// The table was built and the cache file written.
+    Written,
+    /// The table was built, but the cache file could not be written.
+    NotWritten(Stage1Error),
 }
 
 #[derive(Serialize, Deserialize)]
@@ -672,9 +687,11 @@ mod tests {
     #[test]
     fn cache_round_trip_and_invalidation() {
         let dir = tempfile::tempdir().unwrap();
-        let built =
-            ActuatorTable::load_or_build(dir.path(), Selection::Reference, Variant::Reference)
-                .unwrap();
+        let load = |dir: &Path| {
+            ActuatorTable::load_or_build(dir, Selection::Reference, Variant::Reference).unwrap()
+        };
+        let (built, status) = load(dir.path());
+        assert!(matches!(status, CacheStatus::Written), "{status:?}");
         assert_eq!(built, table(Selection::Reference));
         let path = cache_path(dir.path(), Selection::Reference, Variant::Reference);
         // A valid cache is read back as is: alter one value and see it come back.
@@ -682,22 +699,28 @@ mod tests {
         let mut file: CacheFile = serde_json::from_str(&text).unwrap();
         file.rows[0].mass_kg = 9.999;
         std::fs::write(&path, serde_json::to_string(&file).unwrap()).unwrap();
-        let cached =
-            ActuatorTable::load_or_build(dir.path(), Selection::Reference, Variant::Reference)
-                .unwrap();
+        let (cached, status) = load(dir.path());
+        assert!(matches!(status, CacheStatus::Loaded), "{status:?}");
         assert_eq!(cached.rows()[0].mass_kg, 9.999);
         // A stale fingerprint or a corrupt file is rebuilt.
         file.fingerprint = "0000".into();
         std::fs::write(&path, serde_json::to_string(&file).unwrap()).unwrap();
-        let rebuilt =
-            ActuatorTable::load_or_build(dir.path(), Selection::Reference, Variant::Reference)
-                .unwrap();
+        let (rebuilt, status) = load(dir.path());
         assert_eq!(rebuilt, built);
+        assert!(matches!(status, CacheStatus::Written), "{status:?}");
         std::fs::write(&path, "{ not json").unwrap();
-        let rebuilt =
-            ActuatorTable::load_or_build(dir.path(), Selection::Reference, Variant::Reference)
-                .unwrap();
+        let (rebuilt, status) = load(dir.path());
         assert_eq!(rebuilt, built);
+        assert!(matches!(status, CacheStatus::Written), "{status:?}");
+        // A cache that cannot be written (its directory is a file) still gives the table.
+        let blocked = dir.path().join("not-a-dir");
+        std::fs::write(&blocked, "").unwrap();
+        let (table_anyway, status) = load(&blocked);
+        assert_eq!(table_anyway, built);
+        assert!(
+            matches!(status, CacheStatus::NotWritten(Stage1Error::Write { .. })),
+            "{status:?}"
+        );
         assert_ne!(
             fingerprint(Selection::Reference, Variant::Reference),
             fingerprint(Selection::MinCost, Variant::Reference)

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::actuators::{ActuatorTable, Selection, Variant};
+use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
 use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::bad_input;
 
@@ -16,30 +16,27 @@ pub fn design_name(path: &Path) -> String {
         .unwrap_or_else(|| "design".into())
 }
 
-/// Where the Stage-1 table is cached (relative to the working directory).
-pub const TABLE_CACHE_DIR: &str = "results/cache";
-
 /// The Stage-1 actuator table with the given rules: loaded from the cache under
-/// [`TABLE_CACHE_DIR`], or built (a few seconds) and cached on first use.
+/// [`DEFAULT_CACHE_DIR`] (relative to the working directory), or built (a fraction of a second)
+/// and cached on first use. A cache that cannot be written is a warning on stderr, not an error.
 pub fn actuator_table(
     selection: Selection,
     variant: Variant,
 ) -> anyhow::Result<std::sync::Arc<ActuatorTable>> {
-    let t = ActuatorTable::load_or_build(Path::new(TABLE_CACHE_DIR), selection, variant)
-        .context("cannot build the Stage-1 actuator table")?;
-    Ok(std::sync::Arc::new(t))
+    let (table, status) =
+        ActuatorTable::load_or_build(Path::new(DEFAULT_CACHE_DIR), selection, variant)
+            .context("cannot build the Stage-1 actuator table")?;
+    if let CacheStatus::NotWritten(e) = status {
+        eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
+    }
+    Ok(std::sync::Arc::new(table))
 }
 
 /// The Stage-1 actuator data used when a design gives no mass/efficiency overrides (the
 /// reference table).
 pub fn actuator_source() -> anyhow::Result<Box<dyn ActuatorSource>> {
-    let t = ActuatorTable::load_or_build(
-        Path::new(TABLE_CACHE_DIR),
-        Selection::Reference,
-        Variant::Reference,
-    )
-    .context("cannot build the Stage-1 actuator table")?;
-    Ok(Box::new(t))
+    let table = actuator_table(Selection::Reference, Variant::Reference)?;
+    Ok(Box::new(table))
 }
 
 /// Read, validate and resolve a design file; every problem is bad input (exit code 2).
