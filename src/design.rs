@@ -7,7 +7,8 @@
 //! l1 = 0.297          # thigh (upper link) length
 //! l2 = 0.302          # shank (lower link) length
 //! l3 = 0.125          # distance between the two hips
-//! z0 = 0.3            # initial base height (clipped to [|l1-l2|, l1+l2-0.01])
+//! z0 = 0.3            # initial base height: must lie in [|l1-l2|, l1+l2], and is then
+//!                     # clipped to [|l1-l2|, l1+l2-0.01] as the reference does
 //!
 //! [controller]        # virtual spring-damper (stage2-jump.md §6.4)
 //! K = 197.4           # leg spring stiffness [N/m]

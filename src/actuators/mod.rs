@@ -18,7 +18,9 @@
 //! - `cost` is the recorded per-type cost. In the reference variant the published selection's
 //!   WPG costs (+6 … +16, from an unrecoverable earlier run, §9) are not reproduced: WPG rows
 //!   carry the per-type file's cost 0.33·M − 0.67·η. The reference selection rule does not rank
-//!   WPG against SSPG/CPG, so gearbox, ratio, mass and efficiency of all 1830 rows agree.
+//!   WPG against SSPG/CPG, so gearbox, mass and efficiency of all 1830 rows agree, and so does
+//!   the ratio except that WPG rows carry the per-type file's value, which differs from the
+//!   published selection's in the last one or two digits (…235 against …237, §9).
 //!
 //! `Variant::Paper` follows the paper's text: K_g = 1 for every type, the WPG spacer sized with
 //! the candidate's own face width during the search, every type swept 4.0–60 (accumulated

@@ -635,7 +635,7 @@ mod tests {
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
         assert_eq!(r.termination, Termination::MaxEvaluations);
         assert_eq!(r.evaluations, 56); // λ = 8, ⌈50/8⌉ = 7 generations
-                                       // Without a target, the sphere ends on a flat-fitness or precision criterion.
+                                       // Without a target, the sphere ends on a precision criterion.
         let mut cfg = config(vec![3.0; 4], 2.0, 1);
         cfg.stop.target = None;
         let r = Executor::new(&p, cfg).unwrap().run().unwrap();
@@ -669,6 +669,8 @@ mod tests {
         cfg.stop.target = None;
         let r = Executor::new(&Noise, cfg).unwrap().run().unwrap();
         assert_eq!(r.termination, Termination::Stagnation);
+        // n = 2, λ = 6: more than 100 entries of every 5th generation are needed first.
+        assert!(r.generations >= 505, "{}", r.generations);
     }
 
     #[test]

@@ -84,10 +84,18 @@ pub struct StopCriteria {
     /// `TolUpSigma`: σ·√λ_max(C)/σ0 exceeds this, a sign of divergence (pycma `tolupsigma`,
     /// 1e20).
     pub tol_up_sigma: f64,
-    /// `Stagnation` (Hansen 2009, BIPOP): over the last 20 % of the generations, but at least
-    /// 120 + 30 n/λ and at most 20 000, the median of the most recent 30 % of the best and of
-    /// the median costs is not better than the median of the oldest 30 %.
+    /// `Stagnation`, pycma's `tolstagnation` with its default T = ⌊100 + 100 n^1.5/λ⌋
+    /// generations (685 for the co-design's n = 13, λ = 8, stage2-jump.md §8.3). The best and
+    /// median costs of every 5th generation are kept; with l = ⌊max(T/10, entries/10)⌋, the run
+    /// stagnates when more than n (5 + 100/λ) generations and more than 100 entries are
+    /// recorded, the best cost so far is more than T/2 generations old, and the medians of the
+    /// newest l entries of both histories are not better than those of the l before them.
     pub stagnation: bool,
+    /// `TolFlatFitness`, pycma's `tolflatfitness`: the best cost of a generation equals the
+    /// cost at rank ⌊0.75 λ⌋ for more than F generations in a row. F = 1 (pycma's default), or
+    /// 3 + 30 k/n when k of the n coordinates are discrete and handled with margin (pycma's
+    /// default with `integer_variables`), since identical grid points then give equal costs.
+    pub flat_fitness: bool,
     /// `NoEffectAxis` / `NoEffectCoord` (tutorial, appendix B.3): adding 0.1 σ times a
     /// principal axis, or 0.2 σ √C_ii to a coordinate, does not change the mean.
     pub no_effect: bool,
@@ -105,6 +113,7 @@ impl Default for StopCriteria {
             tol_condition: 1e14,
             tol_up_sigma: 1e20,
             stagnation: true,
+            flat_fitness: true,
             no_effect: true,
         }
     }
@@ -129,6 +138,8 @@ pub enum Termination {
     TolUpSigma,
     /// No improvement of the best and median costs over many generations.
     Stagnation,
+    /// The best and most of the other costs of a generation are equal, repeatedly.
+    TolFlatFitness,
     /// The condition number of C exceeds `tol_condition`.
     ConditionNumber,
     /// A step along a principal axis no longer changes the mean (numerical precision).
@@ -167,6 +178,7 @@ impl fmt::Display for Termination {
             Termination::TolX => "tolx",
             Termination::TolUpSigma => "tolupsigma",
             Termination::Stagnation => "stagnation",
+            Termination::TolFlatFitness => "tolflatfitness",
             Termination::ConditionNumber => "condition number",
             Termination::NoEffectAxis => "no effect axis",
             Termination::NoEffectCoord => "no effect coordinate",
@@ -211,7 +223,9 @@ fn hist_len(n: usize, lambda: usize) -> usize {
     (10.0 + 30.0 * n as f64 / lambda as f64).floor() as usize
 }
 
-/// Maximal stagnation history (Hansen 2009).
+/// The stagnation histories record every 5th generation (pycma: `countiter % 5 == 0`) ...
+const STAGNATION_EVERY: u64 = 5;
+/// ... and keep at most 20 000 entries (pycma: `len(fit.histbest) > 2e4`).
 const STAGNATION_MAX: usize = 20_000;
 
 /// The samples of the last `ask`, kept for `tell`.
@@ -259,9 +273,15 @@ pub struct CmaEs {
     best: Option<Best>,
     /// Best cost of each of the last ⌊10 + 30 n/λ⌋ generations (newest last).
     hist_best: VecDeque<f64>,
-    /// Best and median cost of each generation, for the stagnation criterion (newest last).
+    /// Best and median cost of every 5th generation, for the stagnation criterion (newest
+    /// last).
     stag_best: VecDeque<f64>,
     stag_median: VecDeque<f64>,
+    /// 1-based evaluation count at which the best cost so far was evaluated (pycma
+    /// `best.evals`).
+    best_evaluation: u64,
+    /// Consecutive generations with a flat fitness (pycma `fit.flatfit_iterations`).
+    flat_generations: u64,
     /// max − min of the costs of the last generation.
     last_range: f64,
     /// Best cost of the last generation, if finite.
@@ -392,6 +412,8 @@ impl CmaEs {
             hist_best: VecDeque::new(),
             stag_best: VecDeque::new(),
             stag_median: VecDeque::new(),
+            best_evaluation: 0,
+            flat_generations: 0,
             last_range: f64::MAX,
             last_best: None,
         };
@@ -536,13 +558,14 @@ impl CmaEs {
         self.generation += 1;
         self.evaluations += lambda as u64;
 
-        // Best so far (finite costs only).
+        // Best so far (finite costs only); `order[0]` is the first minimum in population order.
         let ib = order[0];
         if costs[ib].is_finite() && self.best.as_ref().is_none_or(|b| costs[ib] < b.f) {
             self.best = Some(Best {
                 x: pending.x[ib].as_slice().to_vec(),
                 f: costs[ib],
             });
+            self.best_evaluation = self.evaluations - lambda as u64 + ib as u64 + 1;
         }
 
         // Weighted recombination of the μ best steps (tutorial, eq. 41): ⟨y⟩_w = Σ w_i y_{i:λ}.
@@ -610,21 +633,36 @@ impl CmaEs {
         self.apply_margin();
 
         // Histories for the termination criteria.
-        let best_k = keys[order[0]];
-        let worst_k = keys[order[lambda - 1]];
-        let median_k = keys[order[lambda / 2]];
-        self.last_range = worst_k - best_k;
+        let sorted = |rank: usize| keys[order[rank]];
+        let best_k = sorted(0);
+        self.last_range = sorted(lambda - 1) - best_k;
         self.last_best = Some(best_k);
         let hist_len = hist_len(n, lambda);
         self.hist_best.push_back(best_k);
         while self.hist_best.len() > hist_len {
             self.hist_best.pop_front();
         }
-        self.stag_best.push_back(best_k);
-        self.stag_median.push_back(median_k);
-        while self.stag_best.len() > STAGNATION_MAX {
-            self.stag_best.pop_front();
-            self.stag_median.pop_front();
+        if self.generation % STAGNATION_EVERY == 0 {
+            // pycma's median of the sorted costs (mean of the middle two for even λ; halves
+            // first, so that two f64::MAX keys do not overflow).
+            let i = lambda / 2;
+            let median_k = if lambda % 2 == 1 {
+                sorted(i)
+            } else {
+                sorted(i - 1) / 2.0 + sorted(i) / 2.0
+            };
+            self.stag_best.push_back(best_k);
+            self.stag_median.push_back(median_k);
+            while self.stag_best.len() > STAGNATION_MAX {
+                self.stag_best.pop_front();
+                self.stag_median.pop_front();
+            }
+        }
+        // pycma: flat unless the best cost is below the one at rank ⌊0.75 λ⌋.
+        if best_k < sorted((0.75 * lambda as f64) as usize) {
+            self.flat_generations = 0;
+        } else {
+            self.flat_generations += 1;
         }
         Ok(())
     }
@@ -728,31 +766,49 @@ impl CmaEs {
         if stop.stagnation && self.stagnated() {
             return Some(Termination::Stagnation);
         }
+        if stop.flat_fitness && self.flat_generations as f64 > self.flat_fitness_limit() {
+            return Some(Termination::TolFlatFitness);
+        }
         None
     }
 
-    /// Hansen 2009: window = 20 % of the generations, within [120 + 30 n/λ, 20 000]; stagnation
-    /// when the median of the newest 30 % of the window is not better than that of the oldest
-    /// 30 %, for both the best and the median costs.
+    /// pycma's default `tolflatfitness`: 1, or 3 + 30 k/n with k discrete coordinates handled
+    /// with margin.
+    fn flat_fitness_limit(&self) -> f64 {
+        if self.margin.is_some() && !self.discrete.is_empty() {
+            3.0 + 30.0 * self.discrete.len() as f64 / self.params.n as f64
+        } else {
+            1.0
+        }
+    }
+
+    /// pycma's `tolstagnation` test (see [`StopCriteria::stagnation`]).
     fn stagnated(&self) -> bool {
-        let g = self.generation as usize;
-        let min_len =
-            120 + (30.0 * self.params.n as f64 / self.params.lambda as f64).ceil() as usize;
-        let window = ((g as f64 * 0.2).ceil() as usize).clamp(min_len, STAGNATION_MAX);
-        if self.stag_best.len() < window {
+        let n = self.params.n as f64;
+        let lambda = self.params.lambda as f64;
+        let g = self.generation as f64;
+        // T = int(100 + 100 n^1.5/λ), evaluated once per run as pycma does for its default.
+        let t = (100.0 + 100.0 * n.powf(1.5) / lambda).floor();
+        let entries = self.stag_best.len();
+        let l = (t / 10.0).max(entries as f64 / 10.0);
+        if l > g {
             return false;
         }
-        let part = ((window as f64) * 0.3).ceil() as usize;
-        let check = |h: &VecDeque<f64>| {
-            let len = h.len();
-            let old: Vec<f64> = h
-                .range(len - window..len - window + part)
-                .copied()
-                .collect();
-            let new: Vec<f64> = h.range(len - part..).copied().collect();
-            median(new) >= median(old)
+        let l = l as usize;
+        let since_best = (self.evaluations - self.best_evaluation) as f64 / lambda;
+        if !(g > n * (5.0 + 100.0 / lambda) && since_best > t / 2.0) {
+            return false;
+        }
+        if !(entries > 100 && 2 * l < entries) {
+            return false;
+        }
+        // Newest l entries against the l before them.
+        let not_better = |h: &VecDeque<f64>| {
+            let newest = h.range(entries - l..).copied().collect();
+            let before = h.range(entries - 2 * l..entries - l).copied().collect();
+            median(newest) >= median(before)
         };
-        check(&self.stag_best) && check(&self.stag_median)
+        not_better(&self.stag_median) && not_better(&self.stag_best)
     }
 
     /// Best cost of the last generation (non-finite costs as f64::MAX), if any.
@@ -784,6 +840,93 @@ mod tests {
         x.windows(2)
             .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
             .sum()
+    }
+
+    /// Only the criterion under test: everything else switched off.
+    fn only(stagnation: bool, flat_fitness: bool) -> StopCriteria {
+        StopCriteria {
+            tol_fun: 0.0,
+            tol_fun_hist: 0.0,
+            tol_x: 0.0,
+            tol_condition: f64::INFINITY,
+            tol_up_sigma: f64::INFINITY,
+            stagnation,
+            flat_fitness,
+            no_effect: false,
+            ..StopCriteria::default()
+        }
+    }
+
+    #[test]
+    fn stagnation_fires_exactly_where_pycmas_rule_says() {
+        // n = 4, λ = 8: T = ⌊100 + 100·8/8⌋ = 200. Costs that ignore x: the best ever (0, the
+        // first point of generation 1) is never beaten, and the later generations alternate
+        // between two patterns, so the windowed medians never improve. pycma's conditions:
+        // g > 4 (5 + 100/8) = 70, (8g − 1)/8 > T/2 → g ≥ 101, more than 100 entries of every
+        // 5th generation → g ≥ 505, and l = max(20, 101/10) = 20 with 2l < 101.
+        let mut es = CmaEs::new(&SolverConfig::new(vec![0.0; 4], 1.0, 3)).unwrap();
+        let stop = only(true, false);
+        for g in 1..=505u64 {
+            es.ask();
+            let costs: Vec<f64> = if g == 1 {
+                (0..8).map(|i| i as f64).collect()
+            } else {
+                let b = if g % 2 == 0 { 1.0 } else { 1.5 };
+                (0..8).map(|i| b + i as f64).collect()
+            };
+            es.tell(&costs).unwrap();
+            let t = es.termination(&stop);
+            if g < 505 {
+                assert_eq!(t, None, "generation {g}");
+            } else {
+                assert_eq!(t, Some(Termination::Stagnation));
+            }
+        }
+        // Costs that keep improving: no stagnation.
+        let mut es = CmaEs::new(&SolverConfig::new(vec![0.0; 4], 1.0, 3)).unwrap();
+        for g in 1..=600u64 {
+            es.ask();
+            let base = 1000.0 - g as f64;
+            es.tell(&(0..8).map(|i| base + i as f64).collect::<Vec<_>>())
+                .unwrap();
+            assert_eq!(es.termination(&stop), None, "generation {g}");
+        }
+    }
+
+    #[test]
+    fn flat_fitness_counts_generations_whose_best_ties_rank_three_quarters() {
+        let stop = only(false, true);
+        // λ = 8: flat when the best equals the cost at rank 6, for more than 1 generation.
+        let mut es = CmaEs::new(&SolverConfig::new(vec![0.0; 4], 1.0, 3)).unwrap();
+        let flat = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 9.0];
+        let not_flat = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 3.0, 9.0];
+        for (costs, expected) in [
+            (&flat, None),
+            (&not_flat, None),
+            (&flat, None),
+            (&flat, Some(Termination::TolFlatFitness)),
+        ] {
+            es.ask();
+            es.tell(costs).unwrap();
+            assert_eq!(es.termination(&stop), expected);
+        }
+        // With margin on 2 of 4 coordinates the limit is 3 + 30·2/4 = 18 generations.
+        let mut cfg = SolverConfig::new(vec![0.0; 4], 1.0, 3);
+        cfg.bounds = Some((vec![-5.0; 4], vec![5.0; 4]));
+        cfg.discrete = (0..2)
+            .map(|index| Discrete {
+                index,
+                levels: (-5..=5).map(f64::from).collect(),
+            })
+            .collect();
+        cfg.discrete_mode = DiscreteMode::Margin { alpha: None };
+        let mut es = CmaEs::new(&cfg).unwrap();
+        for g in 1..=19 {
+            es.ask();
+            es.tell(&flat).unwrap();
+            let expected = (g == 19).then_some(Termination::TolFlatFitness);
+            assert_eq!(es.termination(&stop), expected, "generation {g}");
+        }
     }
 
     /// Run ask/tell until f ≤ target or the generation limit; returns (best f, evaluations).

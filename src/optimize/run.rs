@@ -91,8 +91,10 @@ pub struct OptimizeConfig {
 }
 
 impl OptimizeConfig {
-    /// The published set-up for `case` (stage2-jump.md §8.3): σ0 0.1, λ 8, 1000 generations,
-    /// seed 5, λ1 0.55, K_d 20, paper bounds, margin for the discrete coordinates.
+    /// The default set-up for `case`: the published one of stage2-jump.md §8.3 (the reference's
+    /// x0 in physical units, σ0 0.1, λ 8, 1000 generations, seed 5, λ1 0.55, K_d 20, pycma's termination
+    /// defaults) except for two deliberate departures: the paper's bounds and CMA-ES with
+    /// margin for the discrete coordinates (the reference: its code's bounds and rounding).
     pub fn defaults(case: Case) -> OptimizeConfig {
         OptimizeConfig {
             version: env!("CARGO_PKG_VERSION").to_string(),

@@ -305,6 +305,20 @@ mod tests {
     }
 
     #[test]
+    fn default_x0_is_the_reference_x0_normalised_with_the_paper_bounds() {
+        let cfg = crate::optimize::run::OptimizeConfig::defaults(Case::C);
+        assert_eq!(cfg.bounds, BoundsKind::Paper);
+        let x0 = Space::new(Case::C, cfg.bounds).x0();
+        // l0 = 5 in [0.2, 7] and g = 10 in [4, 25]; every other coordinate as §8.3.
+        let close = |i: usize, v: f64| assert!((x0[i] - v).abs() < 1e-12, "x0[{i}] = {}", x0[i]);
+        close(var::L0, 4.8 / 6.8);
+        close(var::G_L, 6.0 / 21.0);
+        close(var::G_R, 6.0 / 21.0);
+        close(var::L1, 0.5);
+        close(var::Z0, 0.16666666666666666);
+    }
+
+    #[test]
     fn motor_rounding_is_half_to_even() {
         assert_eq!(motor_from_index(2.5), Motor::U10);
         assert_eq!(motor_from_index(3.5), Motor::MN8014);
