@@ -144,9 +144,34 @@ pub struct TypeSweep {
     pub elapsed_s: f64,
 }
 
+/// Which WPG spacer height the search uses while ranking candidates (§7.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SpacerRule {
+    /// The reference: one stale value S per motor sweep, refreshed on acceptance only.
+    Stale,
+    /// As `Stale`, but S reset to its initial value at every target (§7.8's second variant).
+    StaleResetPerTarget,
+    /// The candidate's own fw_RS (the consistent model; `Variant::Paper`).
+    Own,
+}
+
 /// Run the sweep of one type for one motor (§4), reproducing the reference in
 /// [`Variant::Reference`].
 pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
+    let rule = match variant {
+        Variant::Reference => SpacerRule::Stale,
+        Variant::Paper => SpacerRule::Own,
+    };
+    sweep_with_spacer(motor, g, variant, rule)
+}
+
+/// [`sweep`] with the WPG spacer rule chosen.
+pub(crate) fn sweep_with_spacer(
+    motor: Motor,
+    g: GearboxType,
+    variant: Variant,
+    rule: SpacerRule,
+) -> TypeSweep {
     let start = std::time::Instant::now();
     let spec = motor.spec();
     let designs = feasible(g, spec);
@@ -179,6 +204,9 @@ pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
         // [FP] lo = r − W/2, hi = lo + W.
         let lo = r - w / 2.0;
         let hi = lo + w;
+        if rule == SpacerRule::StaleResetPerTarget {
+            stale_fw = INITIAL_STALE_FW_MM;
+        }
         let mut min_cost = INITIAL_MIN_COST;
         let mut best: Option<usize> = None;
         let mut iter = 0u32;
@@ -191,9 +219,11 @@ pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
             let penalty = k * ((gr - r) * (gr - r)).sqrt();
             let cost = match g {
                 GearboxType::Wpg => {
-                    let spacer = match variant {
-                        Variant::Reference => Spacer::Stale(stale_fw),
-                        Variant::Paper => Spacer::Own,
+                    let spacer = match rule {
+                        SpacerRule::Stale | SpacerRule::StaleResetPerTarget => {
+                            Spacer::Stale(stale_fw)
+                        }
+                        SpacerRule::Own => Spacer::Own,
                     };
                     let e = wpg::evaluate(d, spec, spacer);
                     base_cost(e.mass_kg, e.efficiency) + penalty
@@ -419,7 +449,7 @@ mod tests {
     }
 
     /// Compare a row with a §10.1 acceptance row (header order, without `target`): integers
-    /// and rounded columns exactly as printed, full-precision floats within 1e-12.
+    /// and rounded columns exactly as printed, full-precision floats within 4.4e-16 (the spec: what an exact port achieves).
     fn check_row(sweep: &TypeSweep, csv_line: usize, expected: &str) {
         let spec = sweep.motor.spec();
         let row = &sweep.rows[csv_line - 2];
@@ -441,7 +471,7 @@ mod tests {
             let ctx = format!("{} {} line {csv_line} {name}", sweep.motor, sweep.gearbox);
             if full_precision {
                 let (gv, ev): (f64, f64) = (g.parse().unwrap(), e.parse().unwrap());
-                assert!((gv - ev).abs() <= 1e-12, "{ctx}: {g} vs {e}");
+                assert!((gv - ev).abs() <= 4.4e-16, "{ctx}: {g} vs {e}");
             } else {
                 assert_eq!(g, e, "{ctx}");
             }
@@ -528,6 +558,39 @@ mod tests {
             let s = sweep(motor, g, Variant::Reference);
             assert_eq!(s.rows.len(), rows, "{motor} {g} rows");
             assert_eq!(s.evaluated, evaluated, "{motor} {g} evaluated");
+        }
+    }
+
+    #[test]
+    fn wpg_stale_spacer_changes_the_rows_the_spec_counts() {
+        // §7.8: with the candidate's own fw_RS during the search the chosen design changes in
+        // 49 of 491 U8 rows (U10 81, U12 164, MN8014 102, VT8020 82, MAD 111); with S reset
+        // at every target, in 48 U8 rows.
+        let changed = |motor: Motor, rule: SpacerRule| {
+            let reference = sweep(motor, GearboxType::Wpg, Variant::Reference);
+            let other = sweep_with_spacer(motor, GearboxType::Wpg, Variant::Reference, rule);
+            assert_eq!(reference.rows.len(), other.rows.len());
+            let n = reference
+                .rows
+                .iter()
+                .zip(&other.rows)
+                .filter(|(a, b)| {
+                    assert_eq!(a.target, b.target);
+                    a.design != b.design
+                })
+                .count();
+            (n, reference.rows.len())
+        };
+        assert_eq!(changed(Motor::U8, SpacerRule::Own), (49, 491));
+        assert_eq!(changed(Motor::U8, SpacerRule::StaleResetPerTarget).0, 48);
+        for (motor, n) in [
+            (Motor::U10, 81),
+            (Motor::U12, 164),
+            (Motor::MN8014, 102),
+            (Motor::VT8020, 82),
+            (Motor::MadM6c12, 111),
+        ] {
+            assert_eq!(changed(motor, SpacerRule::Own).0, n, "{motor:?}");
         }
     }
 

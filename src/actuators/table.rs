@@ -567,7 +567,7 @@ mod tests {
             );
             assert_eq!((r.mass_kg, r.efficiency), (mass, eff), "{ctx}");
             if let Some(c) = cost {
-                assert!((r.cost - c).abs() < 1e-12, "{ctx}: {}", r.cost);
+                assert!((r.cost - c).abs() < 4.4e-16, "{ctx}: {}", r.cost);
             }
             assert!((r.ratio_error - (actual - target).abs()).abs() < 1e-12);
         }
