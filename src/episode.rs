@@ -497,9 +497,10 @@ mod tests {
         // stage2-jump.md §10.
         let (b, _) = BuiltModel::new("nominal", &nominal()).unwrap();
         let r = b.run(None).unwrap();
-        assert!((r.distance_m - 0.726028061498637).abs() < 1e-6, "{r:?}");
-        assert!((r.energy_j - 26.7026165213818).abs() < 1e-5, "{r:?}");
-        assert!((r.height_m - 0.256616936819239).abs() < 1e-6, "{r:?}");
+        // The spec's values agree to 4e-16 m and 3e-14 J; 1e-12 leaves room for libm only.
+        assert!((r.distance_m - 0.726028061498637).abs() < 1e-12, "{r:?}");
+        assert!((r.energy_j - 26.7026165213818).abs() < 1e-12, "{r:?}");
+        assert!((r.height_m - 0.256616936819239).abs() < 1e-12, "{r:?}");
         assert_eq!(
             (
                 r.steps,
@@ -512,6 +513,23 @@ mod tests {
         );
         let cost = CostWeights::default().cost(&r).unwrap();
         assert!((cost - 4.029869).abs() < 1e-6, "{cost}");
+    }
+
+    #[test]
+    fn without_the_anchor_fix_the_nominal_design_barely_moves() {
+        // stage2-jump.md §1.7.3: with 2.2's compiled anchor the loop is not closed at the
+        // tips and the nominal design "jumps" −0.024 m with 0.91 J (figures to the digits
+        // the spec gives).
+        let (mut b, xml) = BuiltModel::new("nominal", &nominal()).unwrap();
+        let patch = crate::mujoco::ModelPatch {
+            solver: Some(crate::mjcf::SOLVER),
+            eq_data: Vec::new(),
+        };
+        b.model = Model::from_xml_str_patched(&xml, &patch).unwrap();
+        b.ids = ModelIds::new(&b.model).unwrap();
+        let r = b.run(None).unwrap();
+        assert!((r.distance_m - -0.024).abs() < 5e-4, "{r:?}");
+        assert!((r.energy_j - 0.91).abs() < 5e-3, "{r:?}");
     }
 
     /// What the controller saw at its first stance call.
