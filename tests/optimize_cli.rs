@@ -310,3 +310,146 @@ fn report_compares_runs_against_nominal() {
     let out = fivebar().arg("report").arg(tmp.path()).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `fivebar optimize ARGS`, which must fail with exit 2 and one line containing `needle`.
+fn refused(args: &[&str], needle: &str) {
+    let out = fivebar().arg("optimize").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn a_run_in_progress_is_locked_against_a_second_process() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("live");
+    let mut child = spawn_until_generation(&dir, &["--max-generations", "100000"], 2);
+    let d = dir.display().to_string();
+    refused(&["--quiet", "--resume", &d], "another fivebar process");
+    refused(&["--quiet", "--out", &d], "already holds a run");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The lock died with the process: the run resumes, and the resume removes what a killed
+    // process left half-written.
+    let stale = dir.join(".checkpoint.json.tmp-4194999");
+    fs::write(&stale, "half").unwrap();
+    let mut again = fivebar()
+        .args(["optimize", "--quiet", "--resume", &d])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while stale.exists() && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        again.try_wait().unwrap().is_none(),
+        "the resume must be running"
+    );
+    again.kill().unwrap();
+    again.wait().unwrap();
+    assert!(!stale.exists(), "stale temporary file left");
+}
+
+#[test]
+fn a_resume_checks_the_configuration_and_the_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("base");
+    let mut child = spawn_until_generation(&base, &["--max-generations", "100000"], 2);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let copy = |name: &str| {
+        let to = tmp.path().join(name);
+        fs::create_dir(&to).unwrap();
+        for e in fs::read_dir(&base).unwrap() {
+            let e = e.unwrap();
+            fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+        to
+    };
+    // An edited config.toml (a different case, or a value a new run refuses).
+    for (from, to) in [
+        ("case = \"C\"", "case = \"nominal\""),
+        ("lambda_distance = 0.55", "lambda_distance = 7.0"),
+        ("popsize = 8", "popsize = 0"),
+    ] {
+        let dir = copy("edited");
+        let path = dir.join("config.toml");
+        let text = fs::read_to_string(&path).unwrap();
+        assert!(text.contains(from), "{from} not in config.toml");
+        fs::write(&path, text.replace(from, to)).unwrap();
+        refused(
+            &["--quiet", "--resume", &dir.display().to_string()],
+            "differs from the configuration the run was started with",
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+    // A checkpoint whose step size is not positive.
+    let dir = copy("sigma");
+    let path = dir.join("checkpoint.json");
+    let mut cp: Value = serde_json::from_str(&fs::read_to_string(&path).unwrap()).unwrap();
+    cp["state"]["solver"]["sigma"] = serde_json::json!(-1.0);
+    fs::write(&path, serde_json::to_string(&cp).unwrap()).unwrap();
+    refused(
+        &["--quiet", "--resume", &dir.display().to_string()],
+        "step size σ = -1 is not positive",
+    );
+    // A sample log shorter than the checkpoint records.
+    let dir = copy("short");
+    fs::write(dir.join(".samples.partial.csv"), "x\n").unwrap();
+    refused(
+        &["--quiet", "--resume", &dir.display().to_string()],
+        "is shorter",
+    );
+    // Unchanged, the copy resumes.
+    let dir = copy("fine");
+    let mut again = fivebar()
+        .args(["optimize", "--quiet", "--resume"])
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        again.try_wait().unwrap().is_none(),
+        "the resume must be running"
+    );
+    again.kill().unwrap();
+    again.wait().unwrap();
+}
+
+#[test]
+fn out_of_range_sizes_are_refused_before_any_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = out.display().to_string();
+    refused(
+        &["--out", &o, "--threads", "100000"],
+        "--threads must be between 1 and 1024",
+    );
+    refused(
+        &["--out", &o, "--popsize", "100000000"],
+        "--popsize 100000000",
+    );
+    refused(&["--out", &o, "--sigma0", "1e308"], "--sigma0");
+    refused(&["--out", &o, "--sigma0", "0"], "--sigma0");
+    assert!(!out.exists(), "nothing may be created");
+}
+
+#[test]
+fn a_directory_whose_run_never_finished_a_generation_can_be_reused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("stillborn");
+    fs::create_dir(&dir).unwrap();
+    fs::write(dir.join("config.toml"), "# left by a crash\n").unwrap();
+    refused(
+        &["--resume", &dir.display().to_string()],
+        "never finished a generation",
+    );
+    let out = optimize(&dir, &["--max-generations", "2"]);
+    assert!(out.status.success());
+    assert!(dir.join("best.json").is_file());
+}

@@ -129,6 +129,21 @@ impl ExecutorState {
     pub fn generations(&self) -> u64 {
         self.generations
     }
+    /// Check that a deserialised state is one a run can continue from (see
+    /// [`CmaEs::check_state`]); a checkpoint edited by hand may not be.
+    pub fn check(&self) -> Result<(), String> {
+        if self.solver.dim() != self.config.solver.x0.len() {
+            return Err(format!(
+                "the solver has dimension {}, the configuration {}",
+                self.solver.dim(),
+                self.config.solver.x0.len()
+            ));
+        }
+        if self.solver.evaluations() > self.evaluations {
+            return Err("the solver counts more evaluations than the run".into());
+        }
+        self.solver.check_state()
+    }
     /// Best point over all instances.
     pub fn best(&self) -> Option<&Best> {
         self.best.as_ref()

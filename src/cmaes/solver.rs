@@ -485,6 +485,43 @@ impl CmaEs {
         (max / min).powi(2)
     }
 
+    /// Check the invariants of the state: σ and σ0 positive and finite, the mean, paths,
+    /// margin scaling and C finite and of dimension n, C symmetric with a positive diagonal,
+    /// and the strategy parameters those of (n, λ). Every state `tell` produces passes; a
+    /// deserialised one may not.
+    pub fn check_state(&self) -> Result<(), String> {
+        let n = self.params.n;
+        let finite = |v: &DVector<f64>| v.len() == n && v.iter().all(|x| x.is_finite());
+        if !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return Err(format!("step size σ = {} is not positive", self.sigma));
+        }
+        if !(self.sigma0.is_finite() && self.sigma0 > 0.0) {
+            return Err(format!("σ0 = {} is not positive", self.sigma0));
+        }
+        if !(finite(&self.mean) && finite(&self.p_sigma) && finite(&self.p_c) && finite(&self.a)) {
+            return Err("the mean or an evolution path is not finite or has the wrong size".into());
+        }
+        let c = &self.c;
+        if c.nrows() != n || c.ncols() != n || c.iter().any(|x| !x.is_finite()) {
+            return Err("the covariance matrix is not finite or has the wrong size".into());
+        }
+        if (0..n).any(|i| c[(i, i)] <= 0.0 || (0..i).any(|j| c[(i, j)] != c[(j, i)])) {
+            return Err("the covariance matrix is not symmetric with a positive diagonal".into());
+        }
+        if StrategyParams::with_damping(n, self.params.lambda, StepSizeDamping::Tutorial)
+            .ok()
+            .as_ref()
+            != Some(&self.params)
+            && StrategyParams::with_damping(n, self.params.lambda, StepSizeDamping::Pycma46)
+                .ok()
+                .as_ref()
+                != Some(&self.params)
+        {
+            return Err("the strategy parameters do not match its dimension and population".into());
+        }
+        Ok(())
+    }
+
     /// The margin α in use, if CMA-ES with margin is active.
     pub fn margin(&self) -> Option<f64> {
         self.margin

@@ -81,14 +81,18 @@ fn timed<F: FnOnce() -> anyhow::Result<()>>(f: F) -> anyhow::Result<f64> {
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// Largest `--episodes`: about an hour per measurement on one core.
+const MAX_EPISODES: usize = 1_000_000;
+
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.episodes == 0 {
-        return Err(bad_input("--episodes must be at least 1"));
+    if !(1..=MAX_EPISODES).contains(&args.episodes) {
+        return Err(bad_input(format!(
+            "--episodes must be between 1 and {MAX_EPISODES}, got {}",
+            args.episodes
+        )));
     }
-    if args.threads == Some(0) {
-        return Err(bad_input("--threads must be at least 1"));
-    }
+    common::check_threads(args.threads)?;
     let source = common::actuator_source()?;
     let design_path = args
         .design

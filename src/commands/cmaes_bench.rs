@@ -58,6 +58,13 @@ pub struct Args {
     pub json: bool,
 }
 
+/// Largest `--dim`: C has n² entries and each eigendecomposition costs O(n³).
+const MAX_DIM: usize = 2000;
+/// Largest `--popsize`.
+const MAX_POPSIZE: usize = 100_000;
+/// Largest |x0| and σ0: beyond that, squares of the test functions leave the f64 range.
+const MAX_MAGNITUDE: f64 = 1e100;
+
 /// Validated configuration of a benchmark.
 #[derive(Debug, Clone)]
 struct Bench {
@@ -73,8 +80,11 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
         .function
         .parse()
         .map_err(|e: String| bad_input(format!("--function: {e}")))?;
-    if a.dim == 0 {
-        return Err(bad_input("--dim must be at least 1, got 0"));
+    if !(1..=MAX_DIM).contains(&a.dim) {
+        return Err(bad_input(format!(
+            "--dim must be between 1 and {MAX_DIM}, got {}",
+            a.dim
+        )));
     }
     if function == BenchFunction::Rosenbrock && a.dim < 2 {
         return Err(bad_input("--dim must be at least 2 for rosenbrock"));
@@ -90,18 +100,22 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
     }
     let (x0_default, sigma_default) = function.default_start();
     let x0 = a.x0.unwrap_or(x0_default);
-    if !x0.is_finite() {
-        return Err(bad_input(format!("--x0 must be finite, got {x0}")));
+    if !(x0.abs() <= MAX_MAGNITUDE) {
+        return Err(bad_input(format!(
+            "--x0 must be finite and at most {MAX_MAGNITUDE:e} in magnitude, got {x0}"
+        )));
     }
     let sigma0 = a.sigma0.unwrap_or(sigma_default);
-    if !(sigma0.is_finite() && sigma0 > 0.0) {
+    if !(sigma0 > 0.0 && sigma0 <= MAX_MAGNITUDE) {
         return Err(bad_input(format!(
-            "--sigma0 must be positive and finite, got {sigma0}"
+            "--sigma0 must be positive and at most {MAX_MAGNITUDE:e}, got {sigma0}"
         )));
     }
     if let Some(p) = a.popsize {
-        if p < 2 {
-            return Err(bad_input(format!("--popsize must be at least 2, got {p}")));
+        if !(2..=MAX_POPSIZE).contains(&p) {
+            return Err(bad_input(format!(
+                "--popsize must be between 2 and {MAX_POPSIZE}, got {p}"
+            )));
         }
     }
     if a.max_evals == 0 {

@@ -47,8 +47,23 @@ pub fn load_design(path: &Path, source: &dyn ActuatorSource) -> anyhow::Result<R
         .map_err(|e| bad_input(format!("{}: {e}", path.display())))
 }
 
-/// A rayon pool with `threads` threads (0 or `None`: one per core).
+/// The most evaluation threads a command accepts: far above any core count this runs on, and
+/// low enough that the operating system can always start them.
+pub const MAX_THREADS: usize = 1024;
+
+/// Check a `--threads` value: 1 to [`MAX_THREADS`], or `None` for one per core.
+pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    match threads {
+        Some(n) if !(1..=MAX_THREADS).contains(&n) => Err(bad_input(format!(
+            "--threads must be between 1 and {MAX_THREADS}, got {n}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// A rayon pool with `threads` threads (`None`: one per core), checked with [`check_threads`].
 pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    check_threads(threads)?;
     let n = threads.unwrap_or(0);
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)

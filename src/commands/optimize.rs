@@ -146,10 +146,9 @@ fn stop_flag() -> Arc<AtomicBool> {
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.threads == Some(0) {
-        return Err(bad_input("--threads must be at least 1"));
-    }
-    let (cfg, dir, resume) = match &args.resume {
+    common::check_threads(args.threads)?;
+    // `_lock` is held until the run has written its outputs.
+    let (cfg, dir, resume, _lock) = match &args.resume {
         Some(dir) => {
             if let Some(flag) = args.any_config_flag() {
                 return Err(bad_input(format!(
@@ -157,9 +156,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     dir.join(run::files::CONFIG).display()
                 )));
             }
+            if !dir.is_dir() {
+                return Err(bad_input(format!(
+                    "--resume {}: no such directory",
+                    dir.display()
+                )));
+            }
+            // Checked before the lock (which writes `.lock`) so that a directory that is not a
+            // run is left untouched, and again under it.
+            run::check_resumable(dir).map_err(bad_input)?;
+            let lock = run::lock_run_dir(dir)?;
             run::check_resumable(dir).map_err(bad_input)?;
             let cfg = run::read_config(dir).map_err(|e| bad_input(format!("{e:#}")))?;
-            (cfg, dir.clone(), true)
+            (cfg, dir.clone(), true, lock)
         }
         None => {
             let cfg = args.config();
@@ -177,7 +186,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 None => default_dir(&cfg),
             };
             common::check_output_dir(&dir, "--out")?;
-            (cfg, dir, false)
+            let lock = run::lock_run_dir(&dir)?;
+            // Checked again under the lock: another process may have started a run here.
+            if run::is_run_dir(&dir) {
+                return Err(bad_input(format!(
+                    "--out {}: already holds a run (use --resume {0} or another directory)",
+                    dir.display()
+                )));
+            }
+            (cfg, dir, false, lock)
         }
     };
     let table = common::actuator_table(cfg.selection, cfg.variant)?;

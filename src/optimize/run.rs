@@ -4,6 +4,8 @@
 //!
 //! Files in the run directory:
 //! * `config.toml`: the resolved configuration (enough to rerun);
+//! * `.lock`: locked (`flock`) by the process working on the run, so that a second process
+//!   refuses the directory instead of interleaving its logs;
 //! * `checkpoint.json`: the complete optimiser state, written atomically after every generation;
 //! * `samples.csv`, `generations.csv`: while the run goes on, rows are appended to
 //!   `.samples.partial.csv` / `.generations.partial.csv` (the checkpoint records their lengths, so
@@ -31,6 +33,7 @@ use crate::cmaes::{
 };
 use crate::design::ActuatorSource;
 use crate::episode::CostWeights;
+use crate::error::bad_input;
 use crate::fsutil::{write_atomic, write_atomic_str};
 
 /// How the motor and gear-ratio coordinates are searched.
@@ -54,6 +57,10 @@ pub enum RestartChoice {
     /// BIPOP: alternate large and small populations.
     Bipop,
 }
+
+/// The largest population size accepted: far above useful values for 13 variables (IPOP reaches
+/// 8·2⁹ = 4096), low enough that a population always fits in memory.
+pub const MAX_POPSIZE: usize = 100_000;
 
 /// The resolved configuration of a run (written as `config.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -146,11 +153,17 @@ impl OptimizeConfig {
                 self.lambda_distance
             ));
         }
-        if !(self.sigma0 > 0.0 && self.sigma0.is_finite()) {
-            return Err(format!("--sigma0 {} must be positive", self.sigma0));
+        if !(self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
+            return Err(format!(
+                "--sigma0 {} must be in (0, 1] (the search space is normalised to [0, 1])",
+                self.sigma0
+            ));
         }
-        if self.popsize < 2 {
-            return Err(format!("--popsize {} must be at least 2", self.popsize));
+        if !(2..=MAX_POPSIZE).contains(&self.popsize) {
+            return Err(format!(
+                "--popsize {} must be between 2 and {MAX_POPSIZE}",
+                self.popsize
+            ));
         }
         if self.max_generations == 0 {
             return Err("--max-generations must be at least 1".into());
@@ -238,6 +251,9 @@ pub struct BestRecord {
 /// Everything needed to resume a run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Checkpoint {
+    /// The configuration the run was started with; a resume refuses a `config.toml` that no
+    /// longer matches it.
+    config: OptimizeConfig,
     state: ExecutorState,
     samples_bytes: u64,
     generations_bytes: u64,
@@ -251,6 +267,7 @@ struct Checkpoint {
 pub mod files {
     pub const CONFIG: &str = "config.toml";
     pub const CHECKPOINT: &str = "checkpoint.json";
+    pub const LOCK: &str = ".lock";
     pub const SAMPLES: &str = "samples.csv";
     pub const GENERATIONS: &str = "generations.csv";
     pub const SAMPLES_PARTIAL: &str = ".samples.partial.csv";
@@ -294,9 +311,58 @@ pub struct RunOptions {
     pub source: Arc<dyn ActuatorSource + Send>,
 }
 
-/// Whether `dir` holds a run (config or checkpoint present).
+/// Whether `dir` holds a run: a checkpoint, written after the first generation. A directory with
+/// only a `config.toml` and partial logs (a process that died before its first generation ended)
+/// holds no result and may be reused.
 pub fn is_run_dir(dir: &Path) -> bool {
-    dir.join(files::CONFIG).is_file() || dir.join(files::CHECKPOINT).is_file()
+    dir.join(files::CHECKPOINT).is_file()
+}
+
+/// An exclusive advisory lock (`flock`) on a run directory, held while a process works on the
+/// run. The operating system releases it when the process ends, however it ends, so a killed
+/// run never leaves a stale lock.
+#[derive(Debug)]
+pub struct RunLock {
+    _file: fs::File,
+}
+
+/// Lock the run directory `dir` (which must exist), or say which problem prevents it: another
+/// process holding the lock is bad input (exit 2), as two processes on one run would interleave
+/// their logs.
+pub fn lock_run_dir(dir: &Path) -> anyhow::Result<RunLock> {
+    use fs4::fs_std::FileExt;
+    let path = dir.join(files::LOCK);
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    let locked = FileExt::try_lock_exclusive(&file)
+        .with_context(|| format!("cannot lock {}", path.display()))?;
+    if !locked {
+        return Err(bad_input(format!(
+            "{}: another fivebar process is working on this run",
+            dir.display()
+        )));
+    }
+    remove_stale_temporaries(dir);
+    Ok(RunLock { _file: file })
+}
+
+/// Remove the `.<name>.tmp-<pid>` files that a killed process left behind (safe under the lock:
+/// no other process writes in the directory).
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with('.') && name.contains(".tmp-") {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Start a new run in `dir` (which must not hold a run).
@@ -348,9 +414,8 @@ pub fn check_resumable(dir: &Path) -> Result<(), String> {
     }
     if !is_run_dir(dir) {
         return Err(format!(
-            "--resume {}: not a run directory (no {} / {})",
+            "--resume {}: not a run directory, or a run that never finished a generation (no {})",
             dir.display(),
-            files::CONFIG,
             files::CHECKPOINT
         ));
     }
@@ -360,6 +425,36 @@ pub fn check_resumable(dir: &Path) -> Result<(), String> {
             "--resume {}: this run is finished; its results are final (start a new run with --out)",
             dir.display()
         ));
+    }
+    let cfg = read_config(dir).map_err(|e| format!("--resume {}: {e:#}", dir.display()))?;
+    if cfg != cp.config {
+        return Err(format!(
+            "--resume {}: {} differs from the configuration the run was started with; restore it \
+             or start a new run",
+            dir.display(),
+            files::CONFIG
+        ));
+    }
+    cfg.validate()
+        .map_err(|e| format!("--resume {}: {}: {e}", dir.display(), files::CONFIG))?;
+    cp.state
+        .check()
+        .map_err(|e| format!("--resume {}: {}: {e}", dir.display(), files::CHECKPOINT))?;
+    for (name, len) in [
+        (files::SAMPLES_PARTIAL, cp.samples_bytes),
+        (files::GENERATIONS_PARTIAL, cp.generations_bytes),
+    ] {
+        let path = dir.join(name);
+        let have = fs::metadata(&path)
+            .map_err(|_| format!("--resume {}: {name} is missing", dir.display()))?
+            .len();
+        if have < len {
+            return Err(format!(
+                "--resume {}: {name} is shorter ({have} bytes) than the checkpoint records ({len} \
+                 bytes)",
+                dir.display()
+            ));
+        }
     }
     Ok(())
 }
@@ -496,7 +591,8 @@ fn drive(
                 });
             }
         }
-        let samples_bytes = append(&samples_path, &rows)?;
+        let samples_bytes =
+            append(&samples_path, &rows).map_err(|e| format!("{}: {e}", samples_path.display()))?;
         let feasible = r.infos.iter().filter(|s| s.eval.feasible).count();
         let gen_best = r.costs.iter().copied().fold(f64::INFINITY, f64::min);
         let elapsed = elapsed_before + started.elapsed().as_secs_f64();
@@ -522,8 +618,10 @@ fn drive(
             feasible,
             elapsed
         );
-        let generations_bytes = append(&gens_path, &line)?;
+        let generations_bytes =
+            append(&gens_path, &line).map_err(|e| format!("{}: {e}", gens_path.display()))?;
         let cp = Checkpoint {
+            config: cfg.clone(),
             state: r.state.clone(),
             samples_bytes,
             generations_bytes,
