@@ -100,7 +100,7 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
     }
     let (x0_default, sigma_default) = function.default_start();
     let x0 = a.x0.unwrap_or(x0_default);
-    if !(x0.abs() <= MAX_MAGNITUDE) {
+    if !x0.is_finite() || x0.abs() > MAX_MAGNITUDE {
         return Err(bad_input(format!(
             "--x0 must be finite and at most {MAX_MAGNITUDE:e} in magnitude, got {x0}"
         )));
