@@ -37,8 +37,9 @@ pub struct Args {
     /// Generation limit (default 1000).
     #[arg(long)]
     pub max_generations: Option<u64>,
-    /// Evaluation limit (default: none).
-    #[arg(long)]
+    /// Evaluation limit, checked after each generation, so the last generation is completed
+    /// (default: none).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_evals: Option<u64>,
     /// Motor and gear-ratio coordinates: margin (CMA-ES with margin, default) or round (plain
     /// rounding at decode time, as the reference).
