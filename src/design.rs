@@ -8,9 +8,10 @@
 //! l2 = 0.302          # shank (lower link) length
 //! l3 = 0.125          # distance between the two hips
 //! z0 = 0.3            # initial base height: must lie in [|l1-l2|, l1+l2], and is then
-//!                     # clipped to [|l1-l2|, l1+l2-0.01] as the reference does
+//!                     # clipped to [|l1-l2|, l1+l2-0.01] as the reference does; the feet,
+//!                     # l3/2 beside the hips and that far below, must be within l1+l2
 //!
-//! [controller]        # virtual spring-damper (stage2-jump.md §6.4)
+//! [controller]        # virtual spring-damper (stage2-jump.md §6.4); K, C, T, l0 ≥ 0
 //! K = 197.4           # leg spring stiffness [N/m]
 //! C = 7.7             # leg damping [N·s/m]
 //! T = 11.0            # torsional stiffness of the leg angle [N·m/rad]
@@ -19,7 +20,8 @@
 //!
 //! [actuator.left]
 //! motor = "U10"       # U8 U10 U12 MN8014 VT8020 MAD_M6C12
-//! gear_ratio = 6.0
+//! gear_ratio = 6.0    # within 0.1 of the Stage-1 table's ratios (4 to 35), unless
+//!                     # mass_kg and efficiency are both given
 //! # optional overrides: mass_kg, efficiency, torque_limit_nm (before efficiency)
 //! [actuator.right]
 //! motor = "U10"
@@ -31,6 +33,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::num;
 use crate::motors::Motor;
 
 /// Errors in a design file or design values.
@@ -133,7 +136,8 @@ fn finite(name: &str, v: f64) -> Result<f64, DesignError> {
         Ok(v)
     } else {
         Err(DesignError::Invalid(format!(
-            "{name} = {v} is not a finite number"
+            "{name} = {} is not a finite number",
+            num(v)
         )))
     }
 }
@@ -144,7 +148,20 @@ fn positive(name: &str, v: f64) -> Result<f64, DesignError> {
         Ok(v)
     } else {
         Err(DesignError::Invalid(format!(
-            "{name} = {v} must be positive"
+            "{name} = {} must be positive",
+            num(v)
+        )))
+    }
+}
+
+fn non_negative(name: &str, v: f64) -> Result<f64, DesignError> {
+    finite(name, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(DesignError::Invalid(format!(
+            "{name} = {} must not be negative",
+            num(v)
         )))
     }
 }
@@ -204,8 +221,12 @@ impl Design {
         toml::to_string(self).expect("a Design always serialises")
     }
 
-    /// Check every value: finite, positive where it must be, and a start height the legs can
-    /// reach (|l1 − l2| ≤ z0 ≤ l1 + l2; inside that range the clip of §5.1 applies).
+    /// Check every value: finite; positive lengths, gear ratios and overrides; non-negative
+    /// gains and spring rest length (0 is allowed: the reference bounds include l0 = 0); a start
+    /// height the legs can reach (|l1 − l2| ≤ z0 ≤ l1 + l2; inside that range the clip of §5.1
+    /// applies); and a start pose the legs can reach once the hips are l3 apart: the clipped z0
+    /// and the hip offset l3/2 must pass the two-link inverse kinematics of stage2-jump.md §5.2,
+    /// i.e. |l1 − l2| ≤ √((l3/2)² + z0²) ≤ l1 + l2.
     pub fn validate(&self) -> Result<(), DesignError> {
         let l = &self.legs;
         positive("legs.l1", l.l1)?;
@@ -216,27 +237,42 @@ impl Design {
         let fold = (l.l1 - l.l2).abs();
         if l.z0 > reach {
             return Err(DesignError::Invalid(format!(
-                "legs.z0 = {} is out of reach: it exceeds l1 + l2 = {reach}",
-                l.z0
+                "legs.z0 = {} is out of reach: it exceeds l1 + l2 = {}",
+                num(l.z0),
+                num(reach)
             )));
         }
         if l.z0 < fold {
             return Err(DesignError::Invalid(format!(
-                "legs.z0 = {} is out of reach: it is below |l1 - l2| = {fold}",
-                l.z0
+                "legs.z0 = {} is out of reach: it is below |l1 - l2| = {}",
+                num(l.z0),
+                num(fold)
             )));
         }
-        if l.l3 / 2.0 >= reach {
+        // The episode's start pose puts each foot l3/2 sideways from its hip and the clipped z0
+        // below it; ask the same inverse kinematics, so that a design that validates never
+        // fails with "start pose out of reach".
+        let z0 = self.clipped_z0();
+        if crate::episode::initial_pose(l.l1, l.l2, l.l3, z0).is_err() {
+            let foot = (l.l3 / 2.0).hypot(z0);
+            let limit = if foot > reach {
+                format!("beyond l1 + l2 = {}", num(reach))
+            } else {
+                format!("within |l1 - l2| = {}", num(fold))
+            };
             return Err(DesignError::Invalid(format!(
-                "legs.l3 = {} is too wide for legs of reach l1 + l2 = {reach}",
-                l.l3
+                "legs: start pose out of reach: with the hips l3 = {} apart and z0 = {} (after \
+                 the clip) the feet are {} from the hips, {limit}",
+                num(l.l3),
+                num(z0),
+                num(foot)
             )));
         }
         let c = &self.controller;
-        finite("controller.K", c.k)?;
-        finite("controller.C", c.c)?;
-        finite("controller.T", c.t)?;
-        finite("controller.l0", c.l0)?;
+        non_negative("controller.K", c.k)?;
+        non_negative("controller.C", c.c)?;
+        non_negative("controller.T", c.t)?;
+        non_negative("controller.l0", c.l0)?;
         finite("controller.alpha0", c.alpha0)?;
         for (side, a) in [
             ("left", &self.actuator.left),
@@ -250,7 +286,8 @@ impl Design {
                 positive(&format!("actuator.{side}.efficiency"), e)?;
                 if e > 1.0 {
                     return Err(DesignError::Invalid(format!(
-                        "actuator.{side}.efficiency = {e} must be at most 1"
+                        "actuator.{side}.efficiency = {} must be at most 1",
+                        num(e)
                     )));
                 }
             }
@@ -290,6 +327,10 @@ pub struct ActuatorData {
 pub trait ActuatorSource: Sync {
     /// Data for `motor` at `gear_ratio` (raw), or `None` if the table has no row for it.
     fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData>;
+
+    /// The smallest and largest gear ratio the source has data for `motor` at, if any (named in
+    /// the error when [`ActuatorSource::actuator`] returns `None`).
+    fn covered_ratios(&self, motor: Motor) -> Option<(f64, f64)>;
 }
 
 /// No table: only designs with `mass_kg` and `efficiency` overrides can be resolved.
@@ -300,15 +341,37 @@ impl ActuatorSource for NoTable {
     fn actuator(&self, _motor: Motor, _gear_ratio: f64) -> Option<ActuatorData> {
         None
     }
+
+    fn covered_ratios(&self, _motor: Motor) -> Option<(f64, f64)> {
+        None
+    }
 }
 
-/// The Stage-1 table is the source of actuator data (stage2-jump.md §4.3).
+/// The Stage-1 table is the source of actuator data (stage2-jump.md §4.3): the row of the
+/// nearest target ratio, as the reference looks it up, but only for ratios the motor's rows
+/// cover. A ratio that, rounded to 0.1, lies more than 0.1 below the motor's smallest target or
+/// above its largest has no data (the reference would silently take the end row: 1e6 would get
+/// the 35.0 gearbox); gaps inside the range keep the nearest row.
 impl ActuatorSource for crate::actuators::ActuatorTable {
     fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData> {
+        let (lo, hi) = self.covered_ratios(motor)?;
+        // Compare in whole tenths, as the lookup rounds, so that 3.9 is 0.1 below 4.0 exactly.
+        let tenths = |r: f64| (10.0 * r).round_ties_even();
+        let t = tenths(gear_ratio);
+        if !t.is_finite() || t < tenths(lo) - 1.0 || t > tenths(hi) + 1.0 {
+            return None;
+        }
         self.lookup(motor, gear_ratio).map(|row| ActuatorData {
             gearbox: row.gearbox.to_string(),
             mass_kg: row.mass_kg,
             efficiency: row.efficiency,
+        })
+    }
+
+    fn covered_ratios(&self, motor: Motor) -> Option<(f64, f64)> {
+        self.motor_rows(motor).fold(None, |range, row| {
+            let t = row.target_ratio;
+            Some(range.map_or((t, t), |(lo, hi): (f64, f64)| (lo.min(t), hi.max(t))))
         })
     }
 }
@@ -317,6 +380,10 @@ impl ActuatorSource for crate::actuators::ActuatorTable {
 impl<T: ActuatorSource + Send + ?Sized> ActuatorSource for std::sync::Arc<T> {
     fn actuator(&self, motor: Motor, gear_ratio: f64) -> Option<ActuatorData> {
         (**self).actuator(motor, gear_ratio)
+    }
+
+    fn covered_ratios(&self, motor: Motor) -> Option<(f64, f64)> {
+        (**self).covered_ratios(motor)
     }
 }
 
@@ -379,9 +446,19 @@ fn resolve_one(
         (Some(m), Some(e)) => ("override".to_string(), m, e),
         (m, e) => {
             let row = source.actuator(a.motor, a.gear_ratio).ok_or_else(|| {
+                let covered = match source.covered_ratios(a.motor) {
+                    Some((lo, hi)) => format!(
+                        "the table covers {} from {} to {}",
+                        a.motor,
+                        num(lo),
+                        num(hi)
+                    ),
+                    None => format!("the table has no rows for {}", a.motor),
+                };
                 DesignError::NoActuatorData(format!(
-                    "actuator.{side}: no Stage-1 actuator data for {} at gear ratio {} (give mass_kg and efficiency, or use a ratio the table covers)",
-                    a.motor, a.gear_ratio
+                    "actuator.{side}: no Stage-1 actuator data for {} at gear ratio {} ({covered}; give mass_kg and efficiency, or use a ratio the table covers)",
+                    a.motor,
+                    num(a.gear_ratio)
                 ))
             })?;
             (
@@ -493,6 +570,85 @@ mod tests {
                 .to_string();
             assert!(e.contains(needle), "{to}: {e}");
         }
+    }
+
+    #[test]
+    fn hips_too_wide_for_the_start_pose_are_refused() {
+        // l3/2 = 0.55 beside the hip and z0 = 0.3 below it is 0.627 m away, beyond 0.599.
+        let wide = NOMINAL.replace("l3 = 0.125", "l3 = 1.1");
+        let e = Design::from_toml_str(&wide).unwrap_err().to_string();
+        assert!(e.contains("start pose out of reach"), "{e}");
+        assert!(e.contains("l3 = 1.1") && e.contains("0.599"), "{e}");
+        // Whatever validates has a start pose: sweep l3 and z0 over and past the edge.
+        for i in 0..=60 {
+            for j in 0..=60 {
+                let (l3, z0) = (0.02 * i as f64, 0.01 * j as f64);
+                let text = NOMINAL
+                    .replace("l3 = 0.125", &format!("l3 = {l3}"))
+                    .replace("z0 = 0.3000163232768618", &format!("z0 = {z0}"));
+                if let Ok(d) = Design::from_toml_str(&text) {
+                    let r = d.resolve(&NoTable).unwrap();
+                    assert!(
+                        crate::episode::EpisodeSetup::for_design(&r).is_ok(),
+                        "{l3} {z0}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn negative_gains_are_refused_and_zero_is_allowed() {
+        for key in ["K = 197.4", "C = 7.7", "T = 11.0", "l0 = 4.200087274579142"] {
+            let name = key.split(' ').next().unwrap();
+            let neg = NOMINAL.replace(key, &format!("{name} = -1.0"));
+            let e = Design::from_toml_str(&neg).unwrap_err().to_string();
+            assert_eq!(e, format!("controller.{name} = -1 must not be negative"));
+            let zero = NOMINAL.replace(key, &format!("{name} = 0.0"));
+            assert!(Design::from_toml_str(&zero).is_ok(), "{name} = 0");
+        }
+    }
+
+    #[test]
+    fn huge_numbers_print_compactly() {
+        let e = Design::from_toml_str(&NOMINAL.replace("l1 = 0.297", "l1 = 1e300"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("|l1 - l2| = 1e300"), "{e}");
+        assert!(e.len() < 120, "{e}");
+    }
+
+    #[test]
+    fn gear_ratios_outside_the_table_have_no_data() {
+        let table = crate::test_support::table();
+        let at = |g: &str| {
+            let text = crate::test_support::NOMINAL
+                .replace("gear_ratio = 6.0", &format!("gear_ratio = {g}"));
+            Design::from_toml_str(&text).unwrap().resolve(table)
+        };
+        for g in ["1e6", "0.5", "3.84", "35.16"] {
+            let e = at(g).unwrap_err();
+            assert!(matches!(e, DesignError::NoActuatorData(_)), "{g}: {e}");
+            let e = e.to_string();
+            assert!(e.contains("U10") && e.contains("from 4 to 35"), "{g}: {e}");
+        }
+        assert!(at("1e6")
+            .unwrap_err()
+            .to_string()
+            .contains("gear ratio 1000000"));
+        // Within 0.1 of the ends the end rows stay; inside, the nearest row.
+        for (g, target) in [("3.9", 4.0), ("3.86", 4.0), ("35.1", 35.0), ("6.05", 6.0)] {
+            let r = at(g).unwrap();
+            let want = table.lookup(Motor::U10, target).unwrap();
+            assert_eq!(r.left.mass_kg, want.mass_kg, "{g}");
+        }
+        // Overrides work for any positive ratio.
+        let text = NOMINAL.replace("gear_ratio = 6.0", "gear_ratio = 1e6");
+        let r = Design::from_toml_str(&text)
+            .unwrap()
+            .resolve(table)
+            .unwrap();
+        assert_eq!(r.left.gearbox, "override");
     }
 
     #[test]

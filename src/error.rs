@@ -56,9 +56,31 @@ pub fn one_line(err: &anyhow::Error) -> String {
     text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
+/// A number for a message: shortest round-trip decimal, in exponent form when very large or
+/// very small (`1e300`, not 301 digits; `2.5e-7`), plain otherwise (`0.297`, `6`).
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !v.is_finite() || (1e-4..1e16).contains(&a) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_print_compactly() {
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(-1.5e-300), "-1.5e-300");
+        assert_eq!(num(0.297), "0.297");
+        assert_eq!(num(6.0), "6");
+        assert_eq!(num(1e6), "1000000");
+        assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
 
     #[test]
     fn bad_input_anywhere_in_the_chain_gives_exit_2() {

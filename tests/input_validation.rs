@@ -1,0 +1,120 @@
+//! Bad input through the real binary: exit code 2, one line on stderr naming the problem, no
+//! panic, and no output file or directory left behind.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use assert_cmd::prelude::*;
+
+const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
+
+fn fivebar() -> Command {
+    Command::cargo_bin("fivebar").unwrap()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+/// Assert exit code 2 and exactly one stderr line containing `needle`; returns the line.
+fn refused(out: &Output, needle: &str) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "wanted {needle:?} in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn hips_too_wide_for_the_start_pose_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let wide = write(
+        dir.path(),
+        "wide.toml",
+        &NOMINAL.replace("l3 = 0.125", "l3 = 1.1"),
+    );
+    let out = fivebar().arg("evaluate").arg(&wide).output().unwrap();
+    refused(&out, "start pose out of reach");
+    assert!(out.stdout.is_empty());
+    let outdir = dir.path().join("mjcf-out");
+    let out = fivebar()
+        .arg("mjcf")
+        .arg(&wide)
+        .arg("-o")
+        .arg(&outdir)
+        .output()
+        .unwrap();
+    refused(&out, "start pose out of reach");
+    assert!(!outdir.exists(), "mjcf created its output directory");
+}
+
+#[test]
+fn negative_gains_are_bad_input_and_zero_gains_are_not() {
+    let dir = tempfile::tempdir().unwrap();
+    for (from, name) in [
+        ("K = 197.4", "K"),
+        ("C = 7.7", "C"),
+        ("T = 11.0", "T"),
+        ("l0 = 4.200087274579142", "l0"),
+    ] {
+        let bad = write(
+            dir.path(),
+            "neg.toml",
+            &NOMINAL.replace(from, &format!("{name} = -0.5")),
+        );
+        let out = fivebar().arg("evaluate").arg(&bad).output().unwrap();
+        refused(
+            &out,
+            &format!("controller.{name} = -0.5 must not be negative"),
+        );
+        let zero = write(
+            dir.path(),
+            "zero.toml",
+            &NOMINAL.replace(from, &format!("{name} = 0.0")),
+        );
+        fivebar().arg("evaluate").arg(&zero).assert().success();
+    }
+}
+
+#[test]
+fn huge_values_print_compactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        dir.path(),
+        "huge.toml",
+        &NOMINAL.replace("l1 = 0.297", "l1 = 1e300"),
+    );
+    let out = fivebar().arg("evaluate").arg(&p).output().unwrap();
+    let line = refused(&out, "1e300");
+    assert!(line.len() < 200, "{line}");
+}
+
+#[test]
+fn gear_ratios_outside_the_table_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    for g in ["1e6", "0.5"] {
+        let p = write(
+            dir.path(),
+            "gear.toml",
+            &NOMINAL.replacen("gear_ratio = 6.0", &format!("gear_ratio = {g}"), 1),
+        );
+        let out = fivebar().arg("evaluate").arg(&p).output().unwrap();
+        let line = refused(&out, "actuator.left: no Stage-1 actuator data for U10");
+        assert!(line.contains("from 4 to 35"), "{line}");
+    }
+    // With mass and efficiency given, any positive ratio is fine.
+    let p = write(
+        dir.path(),
+        "override.toml",
+        &NOMINAL.replacen(
+            "gear_ratio = 6.0",
+            "gear_ratio = 1e6\nmass_kg = 0.853\nefficiency = 0.952",
+            1,
+        ),
+    );
+    fivebar().arg("evaluate").arg(&p).assert().success();
+}
