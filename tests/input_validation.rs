@@ -118,3 +118,93 @@ fn gear_ratios_outside_the_table_are_bad_input() {
     );
     fivebar().arg("evaluate").arg(&p).assert().success();
 }
+
+const CSV_HEADER: &str =
+    "name,l1,l2,l3,z0,K,C,T,l0,alpha0,left.motor,left.gear_ratio,right.motor,right.gear_ratio";
+const CSV_ROW: &str = "0.297,0.302,0.125,0.3000163232768618,197.4,7.7,11.0,4.200087274579142,1.5033841106897363,U10,6.0,U10,6.0";
+
+#[test]
+fn batch_csv_header_problems_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let row = format!("nominal,{CSV_ROW}\n");
+    let cases = [
+        ("empty", String::new(), "no header row"),
+        ("header-only", format!("{CSV_HEADER}\n"), "no designs"),
+        (
+            "no-header",
+            format!("{CSV_ROW}\n{CSV_ROW}\n"),
+            "unknown column '0.297'",
+        ),
+        (
+            "unknown",
+            format!("{CSV_HEADER},colour\n{},red\n", row.trim_end()),
+            "unknown column 'colour'",
+        ),
+        (
+            "wrong-section",
+            format!("{}\n{row}", CSV_HEADER.replace(",K,", ",legs.K,")),
+            "unknown column 'legs.K'",
+        ),
+        (
+            "duplicate",
+            format!("{CSV_HEADER},controller.K\n{},500\n", row.trim_end()),
+            "columns 'K' and 'controller.K' both give controller.K",
+        ),
+        (
+            "missing",
+            format!("{}\n", CSV_HEADER.replace(",alpha0", "")),
+            "no column for controller.alpha0",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let p = write(dir.path(), &format!("{name}.csv"), &text);
+        let out_csv = dir.path().join(format!("{name}-out.csv"));
+        let out = fivebar()
+            .args(["batch", "--quiet", "--out"])
+            .arg(&out_csv)
+            .arg(&p)
+            .output()
+            .unwrap();
+        let line = refused(&out, needle);
+        assert!(line.contains(&format!("{name}.csv")), "{name}: {line}");
+        assert!(!out_csv.exists(), "{name}: output file left behind");
+    }
+}
+
+#[test]
+fn batch_row_errors_give_the_file_line_and_a_readable_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    // Row 2's name spans two lines, so the bad row is on line 5, not 2 + row index.
+    let text = format!(
+        "{CSV_HEADER}\nnominal,{CSV_ROW}\n\"two\nlines\",{CSV_ROW}\nbad,{}\nshort,1,2\n",
+        CSV_ROW.replacen("U10", "U99", 1)
+    );
+    let p = write(dir.path(), "badvals.csv", &text);
+    let out = fivebar()
+        .args(["batch", "--quiet"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut rows = csv::Reader::from_reader(&out.stdout[..]);
+    let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    let reason = |i: usize| rows[i][13].to_string();
+    assert_eq!(&rows[2][2], format!("{}:5", p.display()));
+    assert_eq!(
+        reason(2),
+        format!(
+            "{}:5: column 'left.motor': unknown motor 'U99' (expected one of U8, U10, U12, MN8014, VT8020, MAD_M6C12)",
+            p.display()
+        )
+    );
+    assert_eq!(
+        reason(3),
+        format!("{}:6: 3 fields, but the header has 14", p.display())
+    );
+    assert_eq!(&rows[0][12], "true");
+    assert_eq!(&rows[1][12], "true");
+}
