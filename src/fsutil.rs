@@ -49,9 +49,44 @@ pub fn ensure_writable_dir(dir: &Path) -> io::Result<()> {
     fs::remove_file(&probe)
 }
 
+/// True if `a` and `b` name the same file: equal once the directory part is resolved (`./x`
+/// and `x`, `d/../x` and `x`, a symlinked directory), or, for existing files, the same file
+/// after following symlinks. A path whose directory does not exist is compared as given.
+pub fn same_path(a: &Path, b: &Path) -> bool {
+    resolved(a) == resolved(b)
+}
+
+/// `path` canonicalised if it exists, else its canonical directory joined with its file name.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (dir.canonicalize(), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn same_path_sees_through_spelling_and_symlinks() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        fs::create_dir(d.join("sub")).unwrap();
+        fs::write(d.join("a.toml"), "").unwrap();
+        assert!(same_path(&d.join("a.toml"), &d.join("sub/../a.toml")));
+        assert!(same_path(&d.join("new.csv"), &d.join("sub/../new.csv")));
+        assert!(!same_path(&d.join("a.toml"), &d.join("b.toml")));
+        std::os::unix::fs::symlink(d.join("a.toml"), d.join("link.toml")).unwrap();
+        assert!(same_path(&d.join("a.toml"), &d.join("link.toml")));
+    }
 
     #[test]
     fn atomic_write_replaces_and_leaves_no_temp() {

@@ -2,6 +2,7 @@
 //! back for plotting.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use crate::episode::StepRecord;
 
@@ -35,9 +36,16 @@ pub fn to_csv(records: &[StepRecord]) -> String {
     s
 }
 
+/// The two files [`plot`] writes for `path`: `path` with its extension (if any) replaced by
+/// `.svg` and by `.png` (`jump`, `jump.svg` and `jump.png` all give `jump.svg` and `jump.png`).
+pub fn plot_paths(path: &Path) -> [PathBuf; 2] {
+    [path.with_extension("svg"), path.with_extension("png")]
+}
+
 /// Plot a trajectory (base x/z, hip and knee angles, hip torques, energy and phase against
-/// time, like the paper's trajectory figure) as SVG at `svg_path` and PNG next to it.
-pub fn plot(records: &[StepRecord], title: &str, svg_path: &std::path::Path) -> anyhow::Result<()> {
+/// time, like the paper's trajectory figure) to the SVG and PNG files of [`plot_paths`]. Both
+/// are rendered before either is written.
+pub fn plot(records: &[StepRecord], title: &str, path: &Path) -> anyhow::Result<()> {
     use crate::plot::{Figure, Panel, Series, Style};
     let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
         Series::new(
@@ -70,9 +78,26 @@ pub fn plot(records: &[StepRecord], title: &str, svg_path: &std::path::Path) -> 
         .with(series("on ground", &|r| f64::from(u8::from(r.on_ground)))),
     ];
     let fig = Figure::new(title, 2, panels);
-    let stem = svg_path.with_extension("");
-    let svg = crate::plot::render_svg(&fig)?;
-    crate::fsutil::write_atomic_str(svg_path, &svg)?;
-    crate::plot::write_png(&fig, &stem.with_extension("png"))?;
+    crate::plot::write_svg_and_png(&fig, &path.with_extension(""))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plot_paths_replace_the_extension() {
+        for p in ["out/jump", "out/jump.svg", "out/jump.png"] {
+            assert_eq!(
+                plot_paths(Path::new(p)),
+                [PathBuf::from("out/jump.svg"), PathBuf::from("out/jump.png")],
+                "{p}"
+            );
+        }
+        assert_eq!(
+            plot_paths(Path::new("a.v2.svg"))[0],
+            PathBuf::from("a.v2.svg")
+        );
+    }
 }

@@ -208,3 +208,58 @@ fn batch_row_errors_give_the_file_line_and_a_readable_reason() {
     assert_eq!(&rows[0][12], "true");
     assert_eq!(&rows[1][12], "true");
 }
+
+#[test]
+fn evaluate_plot_replaces_the_extension_of_its_path() {
+    let dir = tempfile::tempdir().unwrap();
+    fivebar()
+        .args(["evaluate", "models/designs/nominal.toml", "--plot"])
+        .arg(dir.path().join("p.png"))
+        .assert()
+        .success();
+    let svg = fs::read_to_string(dir.path().join("p.svg")).unwrap();
+    assert!(svg.starts_with("<svg"), "SVG");
+    let png = fs::read(dir.path().join("p.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn evaluate_outputs_that_collide_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = write(d, "design.toml", NOMINAL);
+    let sub = d.join("sub");
+    fs::create_dir(&sub).unwrap();
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--trajectory", "x.png", "--plot", "x.png"],
+            "--trajectory and --plot would both write",
+        ),
+        (
+            &["--trajectory", "t.svg", "--plot", "sub/../t"],
+            "--trajectory and --plot would both write",
+        ),
+        (
+            &["--trajectory", "./design.toml"],
+            "which is the design file",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = fivebar()
+            .current_dir(d)
+            .arg("evaluate")
+            .arg(&design)
+            .args(args)
+            .output()
+            .unwrap();
+        refused(&out, needle);
+        let mut names: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != "results")
+            .collect();
+        names.sort();
+        assert_eq!(names, ["design.toml", "sub"], "{args:?}: files written");
+        assert_eq!(fs::read_to_string(&design).unwrap(), NOMINAL);
+    }
+}

@@ -1,13 +1,18 @@
-//! `fivebar evaluate DESIGN [--json] [--trajectory FILE.csv] [--plot FILE.svg]`
+//! `fivebar evaluate DESIGN [--json] [--trajectory FILE.csv] [--plot PATH]`
+//!
+//! `--plot PATH` writes PATH with its extension replaced by `.svg` and by `.png` (see
+//! [`crate::trajectory::plot_paths`]). No output may be the design file or another output:
+//! such a command is refused before anything is simulated or written.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use super::common;
 use crate::episode::CostWeights;
+use crate::error::bad_input;
 use crate::evaluate::{evaluate, Evaluation};
-use crate::fsutil::write_atomic_str;
+use crate::fsutil::{same_path, write_atomic_str};
 
 /// Simulate one design for one jump.
 #[derive(Debug, clap::Args)]
@@ -20,8 +25,9 @@ pub struct Args {
     /// Write the per-step trajectory as CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub trajectory: Option<PathBuf>,
-    /// Plot the trajectory (SVG; a PNG is written next to it).
-    #[arg(long, value_name = "FILE.svg")]
+    /// Plot the trajectory to PATH with its extension replaced by .svg and by .png
+    /// (`--plot jump`, `--plot jump.svg` and `--plot jump.png` all write jump.svg and jump.png).
+    #[arg(long, value_name = "PATH")]
     pub plot: Option<PathBuf>,
     /// Weight of distance in the cost, λ1 (λ2 = 1 − λ1).
     #[arg(long, default_value_t = crate::episode::LAMBDA_DISTANCE, allow_negative_numbers = true)]
@@ -31,17 +37,12 @@ pub struct Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if !(0.0..=1.0).contains(&args.lambda_distance) {
-        return Err(crate::error::bad_input(format!(
+        return Err(bad_input(format!(
             "--lambda-distance {} must be in [0, 1]",
             args.lambda_distance
         )));
     }
-    if let Some(p) = &args.trajectory {
-        common::check_output_file(p, "--trajectory")?;
-    }
-    if let Some(p) = &args.plot {
-        common::check_output_file(p, "--plot")?;
-    }
+    check_outputs(&args)?;
     let source = common::actuator_source()?;
     let design = common::load_design(&args.design, source.as_ref())?;
     let name = common::design_name(&args.design);
@@ -64,6 +65,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&eval)?);
     } else {
         print_summary(&name, &design, &eval);
+    }
+    Ok(())
+}
+
+/// Check every output file (the trajectory, the plot's SVG and PNG) before any work: its
+/// directory is writable, and it is neither the design file nor another output.
+fn check_outputs(args: &Args) -> anyhow::Result<()> {
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(p) = &args.trajectory {
+        outputs.push(("--trajectory", p));
+    }
+    let plot = args.plot.as_deref().map(crate::trajectory::plot_paths);
+    if let Some(files) = &plot {
+        outputs.extend(files.iter().map(|f| ("--plot", f.as_path())));
+    }
+    for (i, &(flag, path)) in outputs.iter().enumerate() {
+        common::check_output_file(path, flag)?;
+        if same_path(path, &args.design) {
+            return Err(bad_input(format!(
+                "{flag} would write {}, which is the design file {}",
+                path.display(),
+                args.design.display()
+            )));
+        }
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| same_path(p, path)) {
+            return Err(bad_input(format!(
+                "{other} and {flag} would both write {} (--plot PATH writes PATH with the extensions .svg and .png)",
+                path.display()
+            )));
+        }
     }
     Ok(())
 }
