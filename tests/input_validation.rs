@@ -263,3 +263,50 @@ fn evaluate_outputs_that_collide_are_bad_input() {
         assert_eq!(fs::read_to_string(&design).unwrap(), NOMINAL);
     }
 }
+
+/// best.toml names the run's λ1 and a command that gives its recorded cost again, also when
+/// λ1 is not `evaluate`'s default.
+#[test]
+fn best_toml_header_gives_the_command_that_reproduces_its_cost() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    fivebar()
+        .args([
+            "optimize",
+            "--quiet",
+            "--max-generations",
+            "2",
+            "--case",
+            "B",
+        ])
+        .args(["--lambda-distance", "0.99", "--out"])
+        .arg(&dir)
+        .assert()
+        .success();
+    let text = fs::read_to_string(dir.join("best.toml")).unwrap();
+    assert!(text.contains("with λ1 = 0.99 "), "{text}");
+    let command = text
+        .lines()
+        .find_map(|l| l.strip_prefix("# Reproduce in this directory with: "))
+        .unwrap_or_else(|| panic!("no command in: {text}"));
+    let words: Vec<&str> = command.split_whitespace().collect();
+    assert_eq!(&words[..2], ["fivebar", "evaluate"], "{command}");
+    let out = fivebar()
+        .current_dir(&dir)
+        .args(&words[1..])
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let again: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let best: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("best.json")).unwrap()).unwrap();
+    assert_eq!(
+        again["cost"].as_f64().unwrap().to_bits(),
+        best["cost"].as_f64().unwrap().to_bits()
+    );
+}

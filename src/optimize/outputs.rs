@@ -89,16 +89,24 @@ pub fn write_all(
             spec.efficiency = Some(r.efficiency);
         }
     }
+    // The cost depends on λ1: name it, and the command that gives this cost again (evaluate's
+    // own default λ1 may differ from the run's).
     let header = format!(
         "# Best design of fivebar optimize, case {}, seed {}: generation {}, candidate {}.\n\
-         # distance {:+.6} m, energy {:.6} J, cost {:.6}. Re-evaluate with `fivebar evaluate`.\n\n",
+         # distance {:+.6} m, energy {:.6} J, cost {:.6} with λ1 = {} \
+         (J = λ1·(−{}·|X|) + (1 − λ1)·E).\n\
+         # Reproduce in this directory with: fivebar evaluate {} --lambda-distance {}\n\n",
         cfg.case,
         cfg.seed,
         best.generation,
         best.index,
         s.eval.distance_m,
         s.eval.energy_j,
-        s.eval.cost
+        s.eval.cost,
+        cfg.lambda_distance,
+        cfg.k_distance,
+        files::BEST_TOML,
+        cfg.lambda_distance
     );
     write_atomic_str(
         &dir.join(files::BEST_TOML),
