@@ -310,3 +310,62 @@ fn best_toml_header_gives_the_command_that_reproduces_its_cost() {
         best["cost"].as_f64().unwrap().to_bits()
     );
 }
+
+/// A run whose checkpoint says `complete: false` (what Ctrl-C leaves) is marked in the report's
+/// run column and named in a one-line warning; a finished run is not.
+#[test]
+fn report_marks_interrupted_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let finished = tmp.path().join("finished");
+    let stopped = tmp.path().join("stopped");
+    for dir in [&finished, &stopped] {
+        fivebar()
+            .args([
+                "optimize",
+                "--quiet",
+                "--case",
+                "nominal",
+                "--max-generations",
+                "2",
+            ])
+            .arg("--out")
+            .arg(dir)
+            .assert()
+            .success();
+    }
+    let cp_path = stopped.join("checkpoint.json");
+    let mut cp: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(&cp_path).unwrap()).unwrap();
+    assert_eq!(cp["complete"], serde_json::Value::Bool(true));
+    cp["complete"] = serde_json::Value::Bool(false);
+    fs::write(&cp_path, serde_json::to_vec(&cp).unwrap()).unwrap();
+
+    let out = fivebar()
+        .arg("report")
+        .arg(&finished)
+        .arg(&stopped)
+        .arg("--out")
+        .arg(tmp.path().join("report.md"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("warning") && err.contains(&format!("{} was interrupted", stopped.display())),
+        "{err}"
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let row = |dir: &Path| {
+        text.lines()
+            .find(|l| l.contains(&format!("| {} (", dir.display())))
+            .unwrap_or_else(|| panic!("no row for {}: {text}", dir.display()))
+            .to_string()
+    };
+    assert!(
+        row(&stopped).contains("interrupted after 16 evals"),
+        "{text}"
+    );
+    assert!(row(&finished).contains(", 16 evals)"), "{text}");
+    assert!(!row(&finished).contains("interrupted"), "{text}");
+}

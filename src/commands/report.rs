@@ -1,6 +1,10 @@
 //! `fivebar report DIR... [--out report.md]`: one table comparing optimisation runs in the
 //! layout of the paper's Table I, with the change in distance and energy against the Nominal
 //! run (the first run of case `nominal` among the arguments).
+//!
+//! A run stopped before it finished (Ctrl-C: its checkpoint says `complete: false`) still has a
+//! best design, but a provisional one: its run column says `interrupted after N evals`, and a
+//! one-line warning per such run goes to stderr.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -36,11 +40,26 @@ struct Best {
     z0_m: f64,
 }
 
+/// What the report reads from `checkpoint.json`: whether the run finished (the optimizer sets
+/// `complete` once every output of a run that was not interrupted is written).
+#[derive(Debug, Deserialize)]
+struct CheckpointStatus {
+    complete: bool,
+}
+
 struct Run {
     dir: PathBuf,
     cfg: run::OptimizeConfig,
     best: Best,
     evaluations: Option<u64>,
+    complete: bool,
+}
+
+impl Run {
+    /// The evaluation count for the table and messages (`?` if generations.csv has none).
+    fn evaluations(&self) -> String {
+        self.evaluations.map_or("?".to_string(), |e| e.to_string())
+    }
 }
 
 fn read_run(dir: &Path) -> anyhow::Result<Run> {
@@ -58,6 +77,16 @@ fn read_run(dir: &Path) -> anyhow::Result<Run> {
     })?;
     let best: Best =
         serde_json::from_str(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+    let cp_path = dir.join(files::CHECKPOINT);
+    let status: CheckpointStatus = std::fs::read(&cp_path)
+        .map_err(anyhow::Error::from)
+        .and_then(|b| Ok(serde_json::from_slice(&b)?))
+        .map_err(|e| {
+            bad_input(format!(
+                "{}: cannot tell whether the run finished: {e}",
+                cp_path.display()
+            ))
+        })?;
     let evaluations = std::fs::read_to_string(dir.join(files::GENERATIONS))
         .ok()
         .and_then(|t| t.lines().last().map(str::to_string))
@@ -67,6 +96,7 @@ fn read_run(dir: &Path) -> anyhow::Result<Run> {
         cfg,
         best,
         evaluations,
+        complete: status.complete,
     })
 }
 
@@ -82,6 +112,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|d| read_run(d))
         .collect::<anyhow::Result<_>>()?;
+    for r in runs.iter().filter(|r| !r.complete) {
+        eprintln!(
+            "fivebar: warning: {} was interrupted after {} evaluations: its best design is provisional (continue it with fivebar optimize --resume {})",
+            r.dir.display(),
+            r.evaluations(),
+            r.dir.display()
+        );
+    }
     let nominal = runs
         .iter()
         .find(|r| r.cfg.case == crate::optimize::space::Case::Nominal);
@@ -101,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {} / {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.3} | {:.2} | {dx} | {de} | {:.4} | {} (seed {}, λ1 {}, {} evals) |",
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {} / {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.3} | {:.2} | {dx} | {de} | {:.4} | {} (seed {}, λ1 {}, {}) |",
             r.cfg.case,
             l.l1,
             l.l2,
@@ -124,7 +162,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.dir.display(),
             r.cfg.seed,
             r.cfg.lambda_distance,
-            r.evaluations.map_or("?".to_string(), |e| e.to_string())
+            if r.complete {
+                format!("{} evals", r.evaluations())
+            } else {
+                format!("interrupted after {} evals", r.evaluations())
+            }
         );
         let _ = b.height_m;
     }
