@@ -30,10 +30,30 @@ pub fn bad_input(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput::new(msg))
 }
 
-/// Exit code for an error: 2 if any error in the chain is [`BadInput`], else 1.
+/// Marks a run stopped by the user (Ctrl-C) after writing what it had: the process exits with
+/// code 130 (128 + SIGINT, the shell convention), so that scripts do not take it for a finished
+/// run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Interrupted(pub String);
+
+impl fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Exit code for an error: 2 if any error in the chain is [`BadInput`], 130 if it is
+/// [`Interrupted`], else 1.
 pub fn exit_code(err: &anyhow::Error) -> i32 {
     if err.chain().any(|e| e.downcast_ref::<BadInput>().is_some()) {
         2
+    } else if err
+        .chain()
+        .any(|e| e.downcast_ref::<Interrupted>().is_some())
+    {
+        130
     } else {
         1
     }

@@ -204,9 +204,10 @@ fn interrupted_run_writes_outputs_and_resumes() {
         .status()
         .unwrap();
     assert!(status.success());
-    assert!(
-        child.wait().unwrap().success(),
-        "an interrupted run exits 0"
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(130),
+        "an interrupted run exits 130"
     );
     for f in [
         "samples.csv",

@@ -225,6 +225,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         run::start(&cfg, &dir, &opts)?
     };
     print_outcome(&outcome, &dir);
+    if outcome.termination == crate::cmaes::Termination::Interrupted {
+        return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+            "interrupted after {} generations; the outputs so far are in {}; continue with \
+             --resume {}",
+            outcome.generations,
+            dir.display(),
+            dir.display()
+        ))));
+    }
     if outcome.best.is_none() {
         anyhow::bail!(
             "no feasible candidate in {} evaluations (see {})",
