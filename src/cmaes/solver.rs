@@ -148,6 +148,8 @@ pub enum Termination {
     NoEffectCoord,
     /// The eigendecomposition of C failed to converge within its iteration cap.
     EigenFailure,
+    /// An update of the distribution would have left the finite range (and was undone).
+    NumericalFailure,
     /// A BIPOP small-population run used up its evaluation allowance.
     RunBudget,
     /// The stop flag was raised (e.g. Ctrl-C); the last checkpoint can be resumed.
@@ -183,6 +185,7 @@ impl fmt::Display for Termination {
             Termination::NoEffectAxis => "no effect axis",
             Termination::NoEffectCoord => "no effect coordinate",
             Termination::EigenFailure => "eigendecomposition failed",
+            Termination::NumericalFailure => "numerical failure",
             Termination::RunBudget => "run budget",
             Termination::Interrupted => "interrupted",
         };
@@ -268,6 +271,9 @@ pub struct CmaEs {
     evaluations: u64,
     eigen_generation: u64,
     eigen_failed: bool,
+    /// An update would have left the finite range and was undone (`NumericalFailure`).
+    #[serde(default)]
+    numerical_failure: bool,
     rng: ChaCha8Rng,
     pending: Option<Pending>,
     best: Option<Best>,
@@ -406,6 +412,7 @@ impl CmaEs {
             evaluations: 0,
             eigen_generation: 0,
             eigen_failed: false,
+            numerical_failure: false,
             rng,
             pending: None,
             best: None,
@@ -605,6 +612,16 @@ impl CmaEs {
             self.best_evaluation = self.evaluations - lambda as u64 + ib as u64 + 1;
         }
 
+        // The distribution before the update, restored if the update leaves the finite range
+        // (extreme σ0 or costs): the state must stay finite to be checkpointed and resumed.
+        let before = (
+            self.mean.clone(),
+            self.sigma,
+            self.c.clone(),
+            self.p_sigma.clone(),
+            self.p_c.clone(),
+        );
+
         // Weighted recombination of the μ best steps (tutorial, eq. 41): ⟨y⟩_w = Σ w_i y_{i:λ}.
         let mut y_w = DVector::zeros(n);
         for (rank, &k) in order.iter().take(p.mu).enumerate() {
@@ -664,6 +681,16 @@ impl CmaEs {
             .sigma
             .clamp(self.sigma0 / SIGMA_RANGE, self.sigma0 * SIGMA_RANGE);
 
+        let finite = |v: &DVector<f64>| v.iter().all(|x| x.is_finite());
+        if !(self.sigma.is_finite()
+            && finite(&self.mean)
+            && finite(&self.p_sigma)
+            && finite(&self.p_c)
+            && self.c.iter().all(|x| x.is_finite()))
+        {
+            (self.mean, self.sigma, self.c, self.p_sigma, self.p_c) = before;
+            self.numerical_failure = true;
+        }
         if self.generation - self.eigen_generation >= self.params.eigen_interval {
             self.decompose();
         }
@@ -761,6 +788,9 @@ impl CmaEs {
         let n = self.params.n;
         if self.eigen_failed {
             return Some(Termination::EigenFailure);
+        }
+        if self.numerical_failure {
+            return Some(Termination::NumericalFailure);
         }
         // pycma: `len(fit.hist) > 9`, not a full history.
         let hist_min = self.hist_best.len() >= TOLFUNHIST_MIN_LEN;
@@ -928,6 +958,29 @@ mod tests {
                 .unwrap();
             assert_eq!(es.termination(&stop), None, "generation {g}");
         }
+    }
+
+    #[test]
+    fn an_update_that_leaves_the_finite_range_is_undone_and_ends_the_run() {
+        // A linear cost from σ0 = 1e300: σ grows every generation until σ·y overflows.
+        let mut es = CmaEs::new(&SolverConfig::new(vec![0.0; 3], 1e300, 1)).unwrap();
+        let stop = StopCriteria::default();
+        let mut reason = None;
+        for _ in 0..1000 {
+            let xs = es.ask();
+            let costs: Vec<f64> = xs.iter().map(|x| x[0]).collect();
+            es.tell(&costs).unwrap();
+            reason = es.termination(&stop);
+            if reason.is_some() {
+                break;
+            }
+        }
+        assert_eq!(reason, Some(Termination::NumericalFailure));
+        assert_eq!(es.check_state(), Ok(()));
+        // JSON has no NaN or ∞ (serde_json writes null): the state reads back.
+        let text = serde_json::to_string(&es).unwrap();
+        let back: CmaEs = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.sigma, es.sigma);
     }
 
     #[test]
