@@ -200,11 +200,22 @@ mod tests {
 
     #[test]
     fn qk_polynomial() {
-        let n = 30.0f64;
-        let direct = 7.65734266e-08 * n.powi(4) - 2.19500130e-05 * n.powi(3)
-            + 2.33893357e-03 * n * n
-            - 1.13320908e-01 * n
-            + 4.44727778;
-        assert!((qk(30) - direct).abs() < 1e-13);
+        // Independent values of §3.6's qk(N) = 7.65734266e-08·N⁴ − 2.19500130e-05·N³
+        // + 2.33893357e-03·N² − 1.13320908e-01·N + 4.44727778, worked out in exact decimal
+        // arithmetic (each term multiplied out by hand, checked with Python's `decimal` at 40
+        // digits), e.g. N = 30: 0.062024475546 − 0.592650351 + 2.105040213 − 3.39962724
+        // + 4.44727778 = 2.622064877546.
+        for (n, exact) in [
+            (18, 3.0453418088947616),
+            (28, 2.6732359056042496),
+            (30, 2.622064877546),
+            (56, 2.3344901821159936),
+        ] {
+            let q = qk(n);
+            assert!(
+                ((q - exact) / exact).abs() < 1e-12,
+                "qk({n}) = {q}, expected {exact}"
+            );
+        }
     }
 }
