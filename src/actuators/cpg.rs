@@ -336,4 +336,20 @@ mod tests {
             assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
         }
     }
+
+    #[test]
+    fn max_diameter_per_motor() {
+        // stage1-actuators.md §2: CPG D = f·d_mot (nothing subtracted), printed to 0.1 mm.
+        let expected = [
+            (Motor::U8, 86.8),
+            (Motor::U10, 86.8),
+            (Motor::U12, 106.8),
+            (Motor::MN8014, 87.8),
+            (Motor::VT8020, 89.4),
+            (Motor::MadM6c12, 90.0),
+        ];
+        for (motor, d) in expected {
+            close(max_diameter(motor.spec()), d, 0.05, motor.code());
+        }
+    }
 }

@@ -436,4 +436,21 @@ mod tests {
             assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
         }
     }
+
+    #[test]
+    fn max_diameter_per_motor() {
+        // stage1-actuators.md §2: WPG D = f·d_mot − 2·5, the same as SSPG (printed to 0.1 mm).
+        let expected = [
+            (Motor::U8, 76.8),
+            (Motor::U10, 76.8),
+            (Motor::U12, 96.8),
+            (Motor::MN8014, 77.8),
+            (Motor::VT8020, 79.4),
+            (Motor::MadM6c12, 80.0),
+        ];
+        for (motor, d) in expected {
+            close(max_diameter(motor.spec()), d, 0.05, motor.code());
+        }
+        assert_eq!(max_diameter(Motor::U8.spec()), 76.8);
+    }
 }
