@@ -539,6 +539,8 @@ mod tests {
         use Motor::*;
         let cases = [
             (U8, Sspg, 29, 466),
+            (U8, Cpg, 133, 127593),
+            (U8, Wpg, 491, 11642),
             (U12, Sspg, 31, 1396),
             (MN8014, Sspg, 31, 496),
             (VT8020, Sspg, 31, 552),
@@ -615,6 +617,60 @@ mod tests {
             (f64::NAN, "nan"),
         ] {
             assert_eq!(py_float(x), py, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn first_and_last_wpg_targets() {
+        // §8: WPG rows cover targets 10.9–59.9 for U8, U10 and MN8014, and start at 7.8 (U12),
+        // 10.4 (VT8020) and 10.1 (MAD); targets printed to 0.1 (±0.005).
+        for (motor, first) in [
+            (Motor::U8, 10.9),
+            (Motor::U10, 10.9),
+            (Motor::MN8014, 10.9),
+            (Motor::U12, 7.8),
+            (Motor::VT8020, 10.4),
+            (Motor::MadM6c12, 10.1),
+        ] {
+            let s = sweep(motor, GearboxType::Wpg, Variant::Reference);
+            let t0 = s.rows[0].target;
+            assert!((t0 - first).abs() < 0.005, "{motor}: first target {t0}");
+            let t1 = s.rows.last().unwrap().target;
+            assert!((t1 - 59.9).abs() < 0.005, "{motor}: last target {t1}");
+        }
+    }
+
+    #[test]
+    fn u8_cpg_planets_modules_and_repeated_top_ratio() {
+        let u8 = sweep(Motor::U8, GearboxType::Cpg, Variant::Reference);
+        // §10.3: U8 CPG always uses n = 3 and m ∈ {0.5, 0.6}.
+        for r in &u8.rows {
+            let d = &r.design;
+            assert_eq!(d.num_planets, 3, "target {}", r.target);
+            assert!(
+                d.module_mm == 0.5 || d.module_mm == 0.6,
+                "target {}: m {}",
+                r.target,
+                d.module_mm
+            );
+        }
+        // §8: GR 16.724137931034484 appears 6 times, on consecutive targets, with Cost
+        // −0.1198 … 4.397 (printed to 4 and 3 decimals), rising with every step and by
+        // 10 × 0.1 per step once the target is above the ratio.
+        let top: Vec<&TypeRow> = u8
+            .rows
+            .iter()
+            .filter(|r| r.design.gear_ratio == 16.724137931034484)
+            .collect();
+        assert_eq!(top.len(), 6);
+        assert!((top[0].cost - -0.1198).abs() < 5e-5, "{}", top[0].cost);
+        assert!((top[5].cost - 4.397).abs() < 5e-4, "{}", top[5].cost);
+        for w in top.windows(2) {
+            assert!((w[1].target - w[0].target - 0.1).abs() < 1e-9);
+            assert!(w[1].cost > w[0].cost);
+            if w[0].target > w[0].design.gear_ratio {
+                assert!((w[1].cost - w[0].cost - 1.0).abs() < 1e-9);
+            }
         }
     }
 }
