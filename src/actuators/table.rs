@@ -738,4 +738,133 @@ mod tests {
         let rows_one = select_all(&cfg, &one);
         assert_eq!(rows_one, select_all(&cfg, sweeps()));
     }
+
+    #[test]
+    fn max_ratio_error_boundary_is_an_f64_compare() {
+        // §9: 6.0 − 5.9 = 0.09999999999999964 is accepted, 5.9 − 5.8 = 0.10000000000000053 is not.
+        assert_eq!(6.0 - 5.9, 0.09999999999999964);
+        assert_eq!(5.9 - 5.8, 0.10000000000000053);
+        let base = sweeps()[0].rows[0].clone();
+        let with_ratio = |g: f64| {
+            let mut r = base.clone();
+            r.design.gear_ratio = g;
+            r
+        };
+        let accepted = [with_ratio(5.9)];
+        assert_eq!(
+            nearest(&accepted, 6.0).map(|r| r.design.gear_ratio),
+            Some(5.9)
+        );
+        assert!(nearest(&[with_ratio(5.8)], 5.9).is_none());
+    }
+
+    /// (target in tenths, selected type) of one motor's rows.
+    fn types_by_tenth(t: &ActuatorTable, motor: Motor) -> Vec<(i64, GearboxType)> {
+        t.motor_rows(motor)
+            .map(|r| ((r.target_ratio * 10.0).round() as i64, r.gearbox))
+            .collect()
+    }
+
+    /// Every row from `from` (tenths) on is WPG, the row just below is not.
+    fn wpg_solid_from(rows: &[(i64, GearboxType)], from: i64, ctx: &str) {
+        for &(k, g) in rows {
+            if k >= from {
+                assert_eq!(g, GearboxType::Wpg, "{ctx}: target {k}/10");
+            }
+        }
+        let below = rows.iter().find(|&&(k, _)| k == from - 1);
+        assert!(
+            matches!(below, Some((_, g)) if *g != GearboxType::Wpg),
+            "{ctx}: {below:?} at {}/10",
+            from - 1
+        );
+    }
+
+    #[test]
+    fn u8_full_segment_lists_both_rules() {
+        // §10.3, in tenths of the target. 4.0–7.2: SSPG at 5.2, 5.5, 5.7, 5.9–6.1 and 7.1, CPG
+        // elsewhere (both rules).
+        let sspg = |k: i64| [52, 55, 57, 59, 60, 61, 71].contains(&k);
+        let in_any = |k: i64, ranges: &[(i64, i64)]| ranges.iter().any(|&(a, b)| a <= k && k <= b);
+        // Shipped selection: WPG only at 15.2, 16.1–16.3, 16.6 and 16.9–35.0.
+        let reference_wpg = [(152, 152), (161, 163), (166, 166), (169, 350)];
+        // REGEN (minimum recorded cost): WPG at 11.4, 11.6, 11.9, 12.1–12.3, 12.7–12.9,
+        // 13.1–13.5 and from 13.7 up.
+        let min_cost_wpg = [
+            (114, 114),
+            (116, 116),
+            (119, 119),
+            (121, 123),
+            (127, 129),
+            (131, 135),
+            (137, 350),
+        ];
+        for (selection, wpg) in [
+            (Selection::Reference, &reference_wpg[..]),
+            (Selection::MinCost, &min_cost_wpg[..]),
+        ] {
+            let t = table(selection);
+            let rows = types_by_tenth(&t, Motor::U8);
+            assert_eq!(rows.len(), 303, "{selection}");
+            for (k, g) in rows {
+                let expected = if sspg(k) {
+                    GearboxType::Sspg
+                } else if in_any(k, wpg) {
+                    GearboxType::Wpg
+                } else {
+                    GearboxType::Cpg
+                };
+                assert_eq!(g, expected, "{selection} U8 at {k}/10");
+            }
+        }
+    }
+
+    #[test]
+    fn other_motors_segment_lists() {
+        // §10.3: U10 the same CPG/WPG pattern as U8 (from 7.2 up, where WPG can compete; below,
+        // SSPG/CPG costs depend on the motor); U12 CPG to 18.0, then WPG (REGEN: WPG solid from
+        // 15.7); MN8014 and VT8020 WPG solid from 17.6 (REGEN 13.7); MAD WPG solid from 17.9
+        // (REGEN 16.1).
+        let reference = table(Selection::Reference);
+        let min_cost = table(Selection::MinCost);
+        for (name, t) in [("reference", &reference), ("min-cost", &min_cost)] {
+            let u8 = types_by_tenth(t, Motor::U8);
+            let u10 = types_by_tenth(t, Motor::U10);
+            let mut compared = 0;
+            for &(k, g) in u10.iter().filter(|(k, _)| *k >= 72) {
+                if let Some(&(_, g8)) = u8.iter().find(|(k8, _)| *k8 == k) {
+                    let is_wpg = |g: GearboxType| g == GearboxType::Wpg;
+                    assert_eq!(is_wpg(g), is_wpg(g8), "{name} U10 vs U8 at {k}/10");
+                    compared += 1;
+                }
+            }
+            assert!(compared > 250, "{name}: {compared}");
+        }
+        let u12 = types_by_tenth(&reference, Motor::U12);
+        for &(k, g) in &u12 {
+            if k <= 180 {
+                assert_ne!(g, GearboxType::Wpg, "U12 at {k}/10");
+            }
+        }
+        assert!(u12.contains(&(180, GearboxType::Cpg)));
+        wpg_solid_from(&u12, 181, "U12 reference");
+        wpg_solid_from(&types_by_tenth(&min_cost, Motor::U12), 157, "U12 min-cost");
+        for (motor, from_ref, from_min) in [
+            (Motor::MN8014, 176, 137),
+            (Motor::VT8020, 176, 137),
+            (Motor::MadM6c12, 179, 161),
+        ] {
+            let ctx = |s: &str| format!("{motor} {s}");
+            wpg_solid_from(
+                &types_by_tenth(&reference, motor),
+                from_ref,
+                &ctx("reference"),
+            );
+            wpg_solid_from(
+                &types_by_tenth(&min_cost, motor),
+                from_min,
+                &ctx("min-cost"),
+            );
+        }
+    }
 }
