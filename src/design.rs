@@ -684,4 +684,20 @@ mod tests {
         assert_eq!(Design::from_json_str(&json).unwrap(), d);
         assert_eq!(Design::from_toml_str(&d.to_toml_string()).unwrap(), d);
     }
+
+    #[test]
+    fn stage2_continuous_torques_kt_times_current() {
+        // stage2-jump.md §4.2: τ_cont = Kt·I_cont, Kt = 60/(2π·Kv), printed to 10 decimals.
+        for (motor, tau) in [
+            (Motor::U8, 2.2918311805),
+            (Motor::U10, 3.4377467708),
+            (Motor::U12, 7.5598597969),
+            (Motor::MN8014, 4.9656342245),
+            (Motor::VT8020, 3.8197186342),
+            (Motor::MadM6c12, 2.3045635760),
+        ] {
+            let t = torque_limit(motor, 1.0);
+            assert!((t - tau).abs() < 5e-11, "{motor}: {t}");
+        }
+    }
 }
