@@ -93,4 +93,40 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn least_squares_fit_of_the_table() {
+        // stage2-jump.md §2: over all 201 rows m(L) ≈ 0.827944·L + 0.235012 (6 decimals), max
+        // |residual| 1.50 g at the ends and RMS 0.51 g (2 decimals of a gram).
+        let t = table();
+        let n = t.len_m.len() as f64;
+        let mx = t.len_m.iter().sum::<f64>() / n;
+        let my = t.mass_kg.iter().sum::<f64>() / n;
+        let sxy: f64 = t
+            .len_m
+            .iter()
+            .zip(&t.mass_kg)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum();
+        let sxx: f64 = t.len_m.iter().map(|x| (x - mx) * (x - mx)).sum();
+        let slope = sxy / sxx;
+        let intercept = my - slope * mx;
+        assert!((slope - 0.827944).abs() < 5e-7, "slope {slope}");
+        assert!((intercept - 0.235012).abs() < 5e-7, "intercept {intercept}");
+        let res_g: Vec<f64> = t
+            .len_m
+            .iter()
+            .zip(&t.mass_kg)
+            .map(|(x, y)| 1000.0 * (y - (slope * x + intercept)))
+            .collect();
+        let (imax, max) = res_g
+            .iter()
+            .map(|r| r.abs())
+            .enumerate()
+            .fold((0, 0.0), |a, (i, r)| if r > a.1 { (i, r) } else { a });
+        let rms = (res_g.iter().map(|r| r * r).sum::<f64>() / n).sqrt();
+        assert!((max - 1.50).abs() < 0.005, "max |residual| {max} g");
+        assert!(imax == 0 || imax == res_g.len() - 1, "max at row {imax}");
+        assert!((rms - 0.51).abs() < 0.005, "RMS {rms} g");
+    }
 }
