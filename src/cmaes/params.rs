@@ -320,4 +320,17 @@ mod tests {
         assert!(StrategyParams::new(0, 10).is_err());
         assert!(StrategyParams::new(3, 1).is_err());
     }
+
+    #[test]
+    fn co_design_recombination_weights() {
+        // stage2-jump.md §8.3: n = 13, λ = 8 gives μ = 4 with weights 0.530, 0.286, 0.143,
+        // 0.041 (3 decimals, ±0.0005), plus active negative weights.
+        let p = StrategyParams::new(13, 8).unwrap();
+        assert_eq!(p.mu, 4);
+        assert_eq!(p.weights.len(), 8);
+        for (w, expected) in p.weights.iter().zip([0.530, 0.286, 0.143, 0.041]) {
+            assert!((w - expected).abs() < 5e-4, "{w} vs {expected}");
+        }
+        assert!(p.weights[4..].iter().all(|&w| w < 0.0), "{:?}", p.weights);
+    }
 }

@@ -819,13 +819,20 @@ impl CmaEs {
         }
     }
 
+    /// pycma's default `tolstagnation` T = int(100 + 100 n^1.5/λ) [generations], evaluated once
+    /// per run as pycma does for its default.
+    fn stagnation_limit(&self) -> f64 {
+        let n = self.params.n as f64;
+        let lambda = self.params.lambda as f64;
+        (100.0 + 100.0 * n.powf(1.5) / lambda).floor()
+    }
+
     /// pycma's `tolstagnation` test (see [`StopCriteria::stagnation`]).
     fn stagnated(&self) -> bool {
         let n = self.params.n as f64;
         let lambda = self.params.lambda as f64;
         let g = self.generation as f64;
-        // T = int(100 + 100 n^1.5/λ), evaluated once per run as pycma does for its default.
-        let t = (100.0 + 100.0 * n.powf(1.5) / lambda).floor();
+        let t = self.stagnation_limit();
         let entries = self.stag_best.len();
         let l = (t / 10.0).max(entries as f64 / 10.0);
         if l > g {
@@ -1120,5 +1127,23 @@ mod tests {
     fn median_of_even_and_odd_lists() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
+
+    #[test]
+    fn termination_defaults_are_pycmas() {
+        // stage2-jump.md §8.3: tolfun 1e-11, tolx 1e-11, tolfunhist 1e-12, tolconditioncov
+        // 1e14, tolstagnation int(100 + 100·13^1.5/8) = 685, tolflatfitness 1.
+        let stop = StopCriteria::default();
+        assert_eq!(stop.tol_fun, 1e-11);
+        assert_eq!(stop.tol_x, 1e-11);
+        assert_eq!(stop.tol_fun_hist, 1e-12);
+        assert_eq!(stop.tol_condition, 1e14);
+        assert!(stop.stagnation && stop.flat_fitness);
+        let mut cfg = SolverConfig::new(vec![0.5; 13], 0.1, 5);
+        cfg.popsize = Some(8);
+        cfg.bounds = Some((vec![0.0; 13], vec![1.0; 13]));
+        let es = CmaEs::new(&cfg).unwrap();
+        assert_eq!(es.stagnation_limit(), 685.0);
+        assert_eq!(es.flat_fitness_limit(), 1.0);
     }
 }
