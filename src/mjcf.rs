@@ -589,4 +589,53 @@ mod tests {
         let fixed = Model::from_xml_str_patched(&xml, &anchor_patch(0.302)).unwrap();
         assert_eq!(&fixed.eq_data(0)[..6], &[0.302, 0.0, 0.0, 0.302, 0.0, 0.0]);
     }
+
+    #[test]
+    fn compiled_nominal_ids_and_orders_match_spec() {
+        // stage2-jump.md §1.2: nq = nv = 6 in the order [slide_x, slide_z, hip_left, knee_left,
+        // hip_right, knee_right] (dof addresses 0..5); bodies world, root, base, l1_left,
+        // l2_left, l1_right, l2_right = 0..6; geoms floor, torso, thigh_left, shank_left,
+        // foot_left, thigh_right, shank_right, foot_right = 0..7; 2 sites, 2 actuators, and the
+        // connect equality is id 0.
+        let xml = five_bar("nominal", &nominal()).to_xml();
+        let m = Model::from_xml_str_patched(&xml, &anchor_patch(0.302)).unwrap();
+        assert_eq!(
+            (m.nq(), m.nv(), m.nsite(), m.nu(), m.neq()),
+            (6, 6, 2, 2, 1)
+        );
+        let joints = [
+            "slide_x",
+            "slide_z",
+            "hip_left",
+            "knee_left",
+            "hip_right",
+            "knee_right",
+        ];
+        for (k, name) in joints.iter().enumerate() {
+            let j = m.id(ObjType::Joint, name).unwrap();
+            assert_eq!((m.joint_qpos_adr(j), m.joint_dof_adr(j)), (k, k), "{name}");
+        }
+        let bodies = [
+            "world", "root", "base", "l1_left", "l2_left", "l1_right", "l2_right",
+        ];
+        for (k, name) in bodies.iter().enumerate() {
+            assert_eq!(m.id(ObjType::Body, name).unwrap(), k, "{name}");
+        }
+        let geoms = [
+            "floor",
+            "torso",
+            "thigh_left",
+            "shank_left",
+            "foot_left",
+            "thigh_right",
+            "shank_right",
+            "foot_right",
+        ];
+        assert_eq!(m.ngeom(), geoms.len());
+        for (k, name) in geoms.iter().enumerate() {
+            assert_eq!(m.id(ObjType::Geom, name).unwrap(), k, "{name}");
+        }
+        assert_eq!(m.id(ObjType::Actuator, "motor_left").unwrap(), 0);
+        assert_eq!(m.id(ObjType::Actuator, "motor_right").unwrap(), 1);
+    }
 }

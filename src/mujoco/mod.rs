@@ -337,6 +337,11 @@ impl Model {
     pub fn ngeom(&self) -> usize {
         self.raw().ngeom as usize
     }
+    /// Number of sites.
+    #[cfg(test)]
+    pub(crate) fn nsite(&self) -> usize {
+        self.raw().nsite as usize
+    }
 
     fn slice_f64(&self, p: *const f64, n: usize) -> &[f64] {
         if n == 0 || p.is_null() {
