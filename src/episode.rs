@@ -623,4 +623,35 @@ mod tests {
         close(rec.tau[1], -19.6364095547, "ctrl r");
         assert_eq!(rec.phase, Phase::GroundContact);
     }
+
+    #[test]
+    fn controller_check_values_lateral_and_x_components() {
+        // stage2-jump.md §6.4 (nominal, iteration 16): qpos[slide_x] = −5.776e−18 and
+        // b = (−5.25e−18, 0, …), both to the digits printed; the y components of b, of F and of
+        // the hip columns of J are 0.
+        let (b, _) = BuiltModel::new("nominal", &nominal()).unwrap();
+        let probe = Probe {
+            inner: b.controller,
+            first: std::sync::Mutex::new(None),
+        };
+        let mut data = Data::new(&b.model).unwrap();
+        let mut trace = Vec::new();
+        run_episode(&mut data, &b.ids, &b.setup, &probe, Some(&mut trace)).unwrap();
+        let seen = probe.first.lock().unwrap().clone().unwrap();
+        let rec = &trace[15];
+        assert_eq!(rec.step, 16);
+        assert!((rec.x - -5.776e-18).abs() < 5e-22, "slide_x {:e}", rec.x);
+        assert!(
+            (seen.base[0] - -5.25e-18).abs() < 5e-21,
+            "b_x {:e}",
+            seen.base[0]
+        );
+        assert_eq!(seen.base[1], 0.0);
+        assert_eq!(seen.terms.force[1], 0.0);
+        let nv = seen.qvel.len();
+        for c in [2, 4] {
+            let jy = (seen.jac_left[nv + c] + seen.jac_right[nv + c]) / 2.0;
+            assert_eq!(jy, 0.0, "J_y at dof {c}");
+        }
+    }
 }
