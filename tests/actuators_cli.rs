@@ -65,20 +65,20 @@ fn default_run_writes_every_output_and_reproduces_the_acceptance_rows() {
     assert_eq!(field(&h, r, "mass"), "0.853");
     assert_eq!(field(&h, r, "eff"), "0.952");
     assert_eq!(field(&h, r, "peakTorque"), "20.626");
-    assert!((num(field(&h, r, "Cost")) - -0.3562969814254954).abs() < 1e-12);
+    assert!((num(field(&h, r, "Cost")) - -0.3562969814254954).abs() < 4.4e-16);
     let (h, rows) = read_csv(&out.join("WPG_U8.csv"));
     assert_eq!(rows.len(), 491);
     let r = &rows[55 - 2];
     assert_eq!(field(&h, r, "gearRatio"), "16.2");
     assert_eq!(field(&h, r, "fwRingSmallMM"), "24.976");
     assert_eq!(field(&h, r, "mass"), "0.713");
-    assert!((num(field(&h, r, "Cost")) - -0.36278800235238506).abs() < 1e-12);
+    assert!((num(field(&h, r, "Cost")) - -0.36278800235238506).abs() < 4.4e-16);
     assert!((num(field(&h, r, "Actuator_width")) - 107.22324851431574).abs() < 1e-12);
     let (h, rows) = read_csv(&out.join("CPG_U8.csv"));
     assert_eq!(rows.len(), 133);
     let r = &rows[129 - 2];
     assert_eq!(field(&h, r, "gearRatio"), "16.724137931034484");
-    assert!((num(field(&h, r, "Cost")) - -0.11975699083634728).abs() < 1e-12);
+    assert!((num(field(&h, r, "Cost")) - -0.11975699083634728).abs() < 4.4e-16);
 
     // Selection table (§10.2) and the paper's Table II pairs.
     let (h, rows) = read_csv(&out.join("actuator_table.csv"));

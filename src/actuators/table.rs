@@ -634,9 +634,9 @@ mod tests {
         assert_eq!(changed, 282);
         let r = row(&min_cost, Motor::U8, 16.2);
         assert_eq!(r.gearbox, GearboxType::Wpg);
-        assert!((r.cost - -0.36278800235238506).abs() < 1e-12);
+        assert!((r.cost - -0.36278800235238506).abs() < 4.4e-16);
         let r = row(&min_cost, Motor::MadM6c12, 21.4);
-        assert!((r.cost - -0.3300559083974611).abs() < 1e-12);
+        assert!((r.cost - -0.3300559083974611).abs() < 4.4e-16);
         // U8 REGEN: WPG cheaper from 13.7 on, CPG at 13.6 and 12.0, SSPG at 6.0.
         assert_eq!(row(&min_cost, Motor::U8, 13.6).gearbox, GearboxType::Cpg);
         assert_eq!(row(&min_cost, Motor::U8, 13.7).gearbox, GearboxType::Wpg);
