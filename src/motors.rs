@@ -8,7 +8,11 @@ use serde::{Deserialize, Serialize};
 
 /// One of the six motors. The declaration order is the optimizer's motor index 1..6
 /// (stage2-jump.md §4.1).
+///
+/// Codes are written as [`Motor::code`] gives them and read case-insensitively, in files as on
+/// the command line (`u10` is `U10`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(try_from = "String")]
 pub enum Motor {
     U8,
     U10,
@@ -80,6 +84,13 @@ impl FromStr for Motor {
     }
 }
 
+impl TryFrom<String> for Motor {
+    type Error = UnknownMotor;
+    fn try_from(s: String) -> Result<Self, Self::Error> {
+        s.parse()
+    }
+}
+
 /// Data of one motor, in the units of `models/motors.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotorSpec {
@@ -138,6 +149,26 @@ fn database() -> &'static [MotorSpec] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn codes_are_read_case_insensitively_and_written_canonically() {
+        for m in Motor::ALL {
+            let lower: Motor =
+                serde_json::from_str(&format!("\"{}\"", m.code().to_lowercase())).unwrap();
+            assert_eq!(lower, m);
+            assert_eq!(
+                serde_json::to_string(&m).unwrap(),
+                format!("\"{}\"", m.code())
+            );
+        }
+        let err = serde_json::from_str::<Motor>("\"U9\"")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("unknown motor 'U9' (expected one of U8,"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn database_matches_enum_order() {

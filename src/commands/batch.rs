@@ -359,10 +359,9 @@ fn design_from_row(
     let actuator = |side: &str| -> Result<ActuatorSpec, String> {
         let field = format!("actuator.{side}.motor");
         let (h, code) = cell(&field).ok_or_else(|| format!("no value for {field}"))?;
-        let motor = Motor::ALL
-            .into_iter()
-            .find(|m| m.code() == code)
-            .ok_or_else(|| format!("column '{h}': {}", UnknownMotor(code.to_string())))?;
+        let motor: Motor = code
+            .parse()
+            .map_err(|e: UnknownMotor| format!("column '{h}': {e}"))?;
         Ok(ActuatorSpec {
             motor,
             gear_ratio: required(&format!("actuator.{side}.gear_ratio"))?,
