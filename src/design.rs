@@ -235,14 +235,17 @@ impl Design {
         positive("legs.z0", l.z0)?;
         let reach = l.l1 + l.l2;
         let fold = (l.l1 - l.l2).abs();
-        if l.z0 > reach {
+        // Both bounds are inclusive up to rounding: 0.302 − 0.297 is 0.0050000000000000044, and
+        // z0 = 0.005 must pass (the clip then lifts it onto the bound).
+        let slack = 1e-12;
+        if l.z0 > reach + slack {
             return Err(DesignError::Invalid(format!(
                 "legs.z0 = {} is out of reach: it exceeds l1 + l2 = {}",
                 num(l.z0),
                 num(reach)
             )));
         }
-        if l.z0 < fold {
+        if l.z0 < fold - slack {
             return Err(DesignError::Invalid(format!(
                 "legs.z0 = {} is out of reach: it is below |l1 - l2| = {}",
                 num(l.z0),
@@ -570,6 +573,17 @@ mod tests {
                 .to_string();
             assert!(e.contains(needle), "{to}: {e}");
         }
+    }
+
+    #[test]
+    fn the_z0_bounds_are_inclusive_despite_rounding() {
+        // |0.297 − 0.302| is 0.0050000000000000044 in f64; l1 + l2 is 0.599.
+        for z0 in ["0.005", "0.599"] {
+            let text = NOMINAL.replace("z0 = 0.3000163232768618", &format!("z0 = {z0}"));
+            assert!(Design::from_toml_str(&text).is_ok(), "z0 = {z0}");
+        }
+        let text = NOMINAL.replace("z0 = 0.3000163232768618", "z0 = 0.004999999");
+        assert!(Design::from_toml_str(&text).is_err());
     }
 
     #[test]

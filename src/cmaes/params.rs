@@ -59,9 +59,10 @@ const DAMP_ATTENUATION_DIM: f64 = 9.0;
 /// BIPOP restarts and explicit large `popsize`s see a difference.
 ///
 /// The default is the tutorial's. The decision was measured, not assumed: on 10-D Rastrigin with
-/// IPOP (x0 = 3·1, σ0 = 2, target 1e-8), over seeds 11–1010 in blocks of ten, the tutorial's
-/// damping gives a median of 57002 evaluations per block against 63431 with pycma 4.6's (pycma
-/// 4.6 itself: 65157 over seeds 1–160). Its runs end sooner at the same success rate per
+/// IPOP (x0 = 3·1, σ0 = 2, target 1e-8), over seeds 11–1010, the tutorial's damping needs a
+/// median of 56109 evaluations against 62972 with pycma 4.6's (`fivebar cmaes-bench --function
+/// rastrigin --dim 10 --runs 1000 --seed 11 [--damping pycma]`; pycma 4.6 itself: 65157 over
+/// seeds 1–160). Its runs end sooner at the same success rate per
 /// population size. With the default population of dimensions up to 20 both formulas give
 /// d_σ = 1 + c_σ, so sphere, ellipsoid, Rosenbrock and the co-design search are unaffected.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -25,7 +25,8 @@ pub struct Args {
     /// Design to benchmark (default: the published nominal design).
     #[arg(long)]
     pub design: Option<PathBuf>,
-    /// Episodes per measurement.
+    /// Episodes per measurement; the candidate measurements (MJCF + load + episode) use half as
+    /// many.
     #[arg(long, default_value_t = 200)]
     pub episodes: usize,
     /// Threads for the parallel measurements (default: one per core).

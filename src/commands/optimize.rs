@@ -21,8 +21,8 @@ pub struct Args {
     /// l0 0–10).
     #[arg(long, value_enum)]
     pub bounds: Option<BoundsKind>,
-    /// Weight λ1 of distance in the cost (λ2 = 1 − λ1). The published Nominal and A runs behave
-    /// as if λ1 ≈ 0.99 (see the README).
+    /// Weight λ1 of distance in the cost (λ2 = 1 − λ1) [default: 0.55]. The published Nominal
+    /// and A runs behave as if λ1 ≈ 0.99 (see the README).
     #[arg(long, allow_negative_numbers = true)]
     pub lambda_distance: Option<f64>,
     /// Random seed (default 5, as the reference).
