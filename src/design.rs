@@ -252,6 +252,13 @@ impl Design {
                 num(fold)
             )));
         }
+        if reach - 0.01 <= 0.0 {
+            return Err(DesignError::Invalid(format!(
+                "legs: l1 + l2 = {} leaves no start height: the reference clips z0 to at most \
+                 l1 + l2 - 0.01",
+                num(reach)
+            )));
+        }
         // The episode's start pose puts each foot l3/2 sideways from its hip and the clipped z0
         // below it; ask the same inverse kinematics, so that a design that validates never
         // fails with "start pose out of reach".
@@ -573,6 +580,17 @@ mod tests {
                 .to_string();
             assert!(e.contains(needle), "{to}: {e}");
         }
+    }
+
+    #[test]
+    fn legs_too_short_for_any_start_height_are_refused() {
+        let text = NOMINAL
+            .replace("l1 = 0.297", "l1 = 0.004")
+            .replace("l2 = 0.302", "l2 = 0.004")
+            .replace("l3 = 0.125", "l3 = 0.001")
+            .replace("z0 = 0.3000163232768618", "z0 = 0.004");
+        let e = Design::from_toml_str(&text).unwrap_err().to_string();
+        assert!(e.contains("leaves no start height"), "{e}");
     }
 
     #[test]

@@ -196,7 +196,8 @@ fn interrupted_run_writes_outputs_and_resumes() {
     let tmp = tempfile::tempdir().unwrap();
     let whole = tmp.path().join("whole");
     let stopped = tmp.path().join("stopped");
-    let args = ["--max-generations", "40", "--seed", "12", "--threads", "2"];
+    // 200 generations leave the Ctrl-C several seconds to arrive before the run would end.
+    let args = ["--max-generations", "200", "--seed", "12", "--threads", "2"];
     optimize(&whole, &args);
     let mut child = spawn_until_generation(&stopped, &args, 3);
     let status = Command::new("kill")
@@ -226,7 +227,7 @@ fn interrupted_run_writes_outputs_and_resumes() {
         .lines()
         .count();
     assert!(
-        partial_rows < 1 + 40 * 8,
+        partial_rows < 1 + 200 * 8,
         "stopped early ({partial_rows} rows)"
     );
     resume(&stopped);
@@ -404,8 +405,10 @@ fn a_resume_checks_the_configuration_and_the_checkpoint() {
         &["--quiet", "--resume", &dir.display().to_string()],
         "is shorter",
     );
-    // Unchanged, the copy resumes.
+    // Unchanged, the copy resumes: its generation log grows.
     let dir = copy("fine");
+    let log = dir.join(".generations.partial.csv");
+    let before = fs::metadata(&log).unwrap().len();
     let mut again = fivebar()
         .args(["optimize", "--quiet", "--resume"])
         .arg(&dir)
@@ -413,10 +416,17 @@ fn a_resume_checks_the_configuration_and_the_checkpoint() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(300));
+    let t0 = Instant::now();
+    while fs::metadata(&log).unwrap().len() <= before && t0.elapsed() < Duration::from_secs(60) {
+        assert!(
+            again.try_wait().unwrap().is_none(),
+            "the resume ended early"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     assert!(
-        again.try_wait().unwrap().is_none(),
-        "the resume must be running"
+        fs::metadata(&log).unwrap().len() > before,
+        "no generation after the resume"
     );
     again.kill().unwrap();
     again.wait().unwrap();
@@ -453,4 +463,54 @@ fn a_directory_whose_run_never_finished_a_generation_can_be_reused() {
     let out = optimize(&dir, &["--max-generations", "2"]);
     assert!(out.status.success());
     assert!(dir.join("best.json").is_file());
+}
+
+#[test]
+fn runs_started_together_without_out_get_their_own_directories() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut first = fivebar()
+        .current_dir(tmp.path())
+        .args(["optimize", "--quiet", "--max-generations", "100000"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // The first process holds results/C-5 from its first line of config on.
+    let config = tmp.path().join("results/C-5/config.toml");
+    let t0 = Instant::now();
+    while !config.exists() && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let second = fivebar()
+        .current_dir(tmp.path())
+        .args(["optimize", "--quiet", "--max-generations", "2"])
+        .output()
+        .unwrap();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    assert!(tmp.path().join("results/C-5-2/best.json").is_file());
+}
+
+#[test]
+fn the_lock_leaves_other_files_and_live_temporaries_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("shared");
+    fs::create_dir(&dir).unwrap();
+    let live = format!(".checkpoint.json.tmp-{}", std::process::id());
+    let keep = [".mydata.tmp-1", ".report.md.tmp-4194999", live.as_str()];
+    for f in keep {
+        fs::write(dir.join(f), "x").unwrap();
+    }
+    let dead = dir.join(".summary.md.tmp-4194999");
+    fs::write(&dead, "x").unwrap();
+    optimize(&dir, &["--case", "nominal", "--max-generations", "1"]);
+    for f in keep {
+        assert!(dir.join(f).exists(), "{f} was removed");
+    }
+    assert!(!dead.exists(), "a dead process's temporary was left");
 }

@@ -508,9 +508,33 @@ impl CmaEs {
         if !(finite(&self.mean) && finite(&self.p_sigma) && finite(&self.p_c) && finite(&self.a)) {
             return Err("the mean or an evolution path is not finite or has the wrong size".into());
         }
+        let square = |m: &DMatrix<f64>| m.nrows() == n && m.ncols() == n;
         let c = &self.c;
-        if c.nrows() != n || c.ncols() != n || c.iter().any(|x| !x.is_finite()) {
-            return Err("the covariance matrix is not finite or has the wrong size".into());
+        if !(square(c) && square(&self.b) && square(&self.inv_sqrt_c) && finite(&self.d))
+            || c.iter().any(|x| !x.is_finite())
+        {
+            return Err(
+                "the covariance matrix or its decomposition is not finite or has the wrong size"
+                    .into(),
+            );
+        }
+        if self.discrete_of.len() != n
+            || self.discrete.iter().enumerate().any(|(k, d)| {
+                d.index >= n || self.discrete_of[d.index] != Some(k) || d.levels.is_empty()
+            })
+            || self.discrete_of.iter().flatten().count() != self.discrete.len()
+        {
+            return Err("the discrete coordinates do not match the dimension".into());
+        }
+        if self.stag_best.len() != self.stag_median.len()
+            || self.best_evaluation > self.evaluations
+            || self.pending.as_ref().is_some_and(|p| {
+                p.y.len() != self.params.lambda
+                    || p.x.len() != self.params.lambda
+                    || p.y.iter().chain(&p.x).any(|v| v.len() != n)
+            })
+        {
+            return Err("the histories or the pending population are inconsistent".into());
         }
         if (0..n).any(|i| c[(i, i)] <= 0.0 || (0..i).any(|j| c[(i, j)] != c[(j, i)])) {
             return Err("the covariance matrix is not symmetric with a positive diagonal".into());
@@ -988,6 +1012,32 @@ mod tests {
         let text = serde_json::to_string(&es).unwrap();
         let back: CmaEs = serde_json::from_str(&text).unwrap();
         assert_eq!(back.sigma, es.sigma);
+    }
+
+    #[test]
+    fn check_state_refuses_edited_states() {
+        let mut es = CmaEs::new(&SolverConfig::new(vec![0.5; 3], 0.3, 1)).unwrap();
+        for _ in 0..3 {
+            let xs = es.ask();
+            es.tell(&xs.iter().map(|x| sphere(x.as_slice())).collect::<Vec<_>>())
+                .unwrap();
+        }
+        assert_eq!(es.check_state(), Ok(()));
+        let json: serde_json::Value = serde_json::to_value(&es).unwrap();
+        let edited = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut v = json.clone();
+            edit(&mut v);
+            let es: CmaEs = serde_json::from_value(v).unwrap();
+            es.check_state()
+        };
+        // nalgebra writes a vector as [data, rows, cols]: shorten the data and the row count.
+        assert!(edited(&|v| {
+            v["d"][0].as_array_mut().unwrap().pop();
+            v["d"][1] = serde_json::json!(2);
+        })
+        .is_err());
+        assert!(edited(&|v| v["sigma"] = serde_json::json!(0.0)).is_err());
+        assert!(edited(&|v| v["best_evaluation"] = serde_json::json!(10_000)).is_err());
     }
 
     #[test]

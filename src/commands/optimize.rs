@@ -116,17 +116,27 @@ impl Args {
     }
 }
 
-/// The default run directory: `results/<case>-<seed>`, or `results/<case>-<seed>-2`, … if that
-/// already holds a run (a finished run is never overwritten).
-fn default_dir(cfg: &OptimizeConfig) -> PathBuf {
+/// Claim the default run directory: `results/<case>-<seed>`, or `results/<case>-<seed>-2`, … if
+/// that holds a run or another process is working in it (a run is never overwritten, and two
+/// runs started together get different directories). Returns the directory, locked.
+fn claim_default_dir(cfg: &OptimizeConfig) -> anyhow::Result<(PathBuf, run::RunLock)> {
     let base = format!("results/{}-{}", cfg.case, cfg.seed);
-    let mut dir = PathBuf::from(&base);
-    let mut k = 2;
-    while run::is_run_dir(&dir) {
-        dir = PathBuf::from(format!("{base}-{k}"));
-        k += 1;
+    for k in 1.. {
+        let dir = match k {
+            1 => PathBuf::from(&base),
+            _ => PathBuf::from(format!("{base}-{k}")),
+        };
+        if run::is_run_dir(&dir) {
+            continue;
+        }
+        common::check_output_dir(&dir, "--out")?;
+        if let Some(lock) = run::try_lock_run_dir(&dir)? {
+            if !run::is_run_dir(&dir) {
+                return Ok((dir, lock));
+            }
+        }
     }
-    dir
+    unreachable!("the directory numbers are unbounded")
 }
 
 fn stop_flag() -> Arc<AtomicBool> {
@@ -174,27 +184,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => {
             let cfg = args.config();
             cfg.validate().map_err(bad_input)?;
-            let dir = match &args.out {
+            let (dir, lock) = match &args.out {
                 Some(d) => {
-                    if run::is_run_dir(d) {
-                        return Err(bad_input(format!(
+                    let taken = || {
+                        bad_input(format!(
                             "--out {}: already holds a run (use --resume {0} or another directory)",
                             d.display()
-                        )));
+                        ))
+                    };
+                    if run::is_run_dir(d) {
+                        return Err(taken());
                     }
-                    d.clone()
+                    common::check_output_dir(d, "--out")?;
+                    let lock = run::lock_run_dir(d)?;
+                    // Checked again under the lock: another process may have started a run here.
+                    if run::is_run_dir(d) {
+                        return Err(taken());
+                    }
+                    (d.clone(), lock)
                 }
-                None => default_dir(&cfg),
+                None => claim_default_dir(&cfg)?,
             };
-            common::check_output_dir(&dir, "--out")?;
-            let lock = run::lock_run_dir(&dir)?;
-            // Checked again under the lock: another process may have started a run here.
-            if run::is_run_dir(&dir) {
-                return Err(bad_input(format!(
-                    "--out {}: already holds a run (use --resume {0} or another directory)",
-                    dir.display()
-                )));
-            }
             (cfg, dir, false, lock)
         }
     };

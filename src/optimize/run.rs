@@ -276,6 +276,26 @@ pub mod files {
     pub const BEST_JSON: &str = "best.json";
     pub const BEST_TRAJECTORY: &str = "best_trajectory.csv";
     pub const SUMMARY: &str = "summary.md";
+
+    /// Every file a run writes (atomically, through `.<name>.tmp-<pid>` temporaries).
+    pub const WRITTEN: &[&str] = &[
+        CONFIG,
+        CHECKPOINT,
+        SAMPLES,
+        GENERATIONS,
+        SAMPLES_PARTIAL,
+        GENERATIONS_PARTIAL,
+        BEST_TOML,
+        BEST_JSON,
+        BEST_TRAJECTORY,
+        SUMMARY,
+        "best.xml",
+        "best.mjb",
+        "convergence.svg",
+        "convergence.png",
+        "trajectory.svg",
+        "trajectory.png",
+    ];
 }
 
 const GENERATIONS_HEADER: &str = "generation,run,popsize,evaluations,best_cost,median_cost,sigma,best_so_far_cost,best_so_far_distance_m,best_so_far_energy_j,feasible,elapsed_s";
@@ -330,6 +350,16 @@ pub struct RunLock {
 /// process holding the lock is bad input (exit 2), as two processes on one run would interleave
 /// their logs.
 pub fn lock_run_dir(dir: &Path) -> anyhow::Result<RunLock> {
+    try_lock_run_dir(dir)?.ok_or_else(|| {
+        bad_input(format!(
+            "{}: another fivebar process is working on this run",
+            dir.display()
+        ))
+    })
+}
+
+/// As [`lock_run_dir`], with `None` when another process holds the lock.
+pub fn try_lock_run_dir(dir: &Path) -> anyhow::Result<Option<RunLock>> {
     use fs4::fs_std::FileExt;
     let path = dir.join(files::LOCK);
     let file = OpenOptions::new()
@@ -341,17 +371,15 @@ pub fn lock_run_dir(dir: &Path) -> anyhow::Result<RunLock> {
     let locked = FileExt::try_lock_exclusive(&file)
         .with_context(|| format!("cannot lock {}", path.display()))?;
     if !locked {
-        return Err(bad_input(format!(
-            "{}: another fivebar process is working on this run",
-            dir.display()
-        )));
+        return Ok(None);
     }
     remove_stale_temporaries(dir);
-    Ok(RunLock { _file: file })
+    Ok(Some(RunLock { _file: file }))
 }
 
-/// Remove the `.<name>.tmp-<pid>` files that a killed process left behind (safe under the lock:
-/// no other process writes in the directory).
+/// Remove the `.<name>.tmp-<pid>` temporaries of the run's own files ([`files::WRITTEN`]) that a
+/// process which no longer runs left behind (it was killed between writing and renaming). Other
+/// files, and temporaries of live processes, are left alone: `--out` may be a shared directory.
 fn remove_stale_temporaries(dir: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
@@ -359,10 +387,20 @@ fn remove_stale_temporaries(dir: &Path) {
     for entry in entries.flatten() {
         let name = entry.file_name();
         let name = name.to_string_lossy();
-        if name.starts_with('.') && name.contains(".tmp-") {
+        let stale = files::WRITTEN.iter().any(|f| {
+            name.strip_prefix(&format!(".{f}.tmp-"))
+                .and_then(|pid| pid.parse::<u32>().ok())
+                .is_some_and(|pid| !process_alive(pid))
+        });
+        if stale {
             let _ = fs::remove_file(entry.path());
         }
     }
+}
+
+/// Whether a process with this id runs (Linux: `/proc/<pid>` exists).
+fn process_alive(pid: u32) -> bool {
+    Path::new(&format!("/proc/{pid}")).exists()
 }
 
 /// Start a new run in `dir` (which must not hold a run).
@@ -437,6 +475,14 @@ pub fn check_resumable(dir: &Path) -> Result<(), String> {
     }
     cfg.validate()
         .map_err(|e| format!("--resume {}: {}: {e}", dir.display(), files::CONFIG))?;
+    if cp.state.config() != &cfg.executor_config() {
+        return Err(format!(
+            "--resume {}: {}: its optimiser configuration does not follow from {}",
+            dir.display(),
+            files::CHECKPOINT,
+            files::CONFIG
+        ));
+    }
     cp.state
         .check()
         .map_err(|e| format!("--resume {}: {}: {e}", dir.display(), files::CHECKPOINT))?;
