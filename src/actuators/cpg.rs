@@ -320,36 +320,4 @@ mod tests {
             .iter()
             .all(|d| d.module_mm == d.module_small_mm));
     }
-
-    #[test]
-    fn feasible_set_sizes() {
-        // §8 checksums.
-        let expected = [
-            (Motor::U8, 40607),
-            (Motor::U10, 40607),
-            (Motor::U12, 128019),
-            (Motor::MN8014, 43230),
-            (Motor::VT8020, 48195),
-            (Motor::MadM6c12, 51382),
-        ];
-        for (motor, n) in expected {
-            assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
-        }
-    }
-
-    #[test]
-    fn max_diameter_per_motor() {
-        // stage1-actuators.md §2: CPG D = f·d_mot (nothing subtracted), printed to 0.1 mm.
-        let expected = [
-            (Motor::U8, 86.8),
-            (Motor::U10, 86.8),
-            (Motor::U12, 106.8),
-            (Motor::MN8014, 87.8),
-            (Motor::VT8020, 89.4),
-            (Motor::MadM6c12, 90.0),
-        ];
-        for (motor, d) in expected {
-            close(max_diameter(motor.spec()), d, 0.05, motor.code());
-        }
-    }
 }

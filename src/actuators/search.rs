@@ -434,6 +434,58 @@ pub fn per_type_csv(sweep: &TypeSweep) -> String {
 mod tests {
     use super::*;
 
+    /// (motor, SSPG, CPG, WPG) per row of the spec's tables.
+    type PerType<T> = [(Motor, T, T, T); 6];
+
+    fn for_each_type<T: Copy>(rows: &PerType<T>, check: impl Fn(Motor, GearboxType, T)) {
+        for &(motor, s, c, w) in rows {
+            check(motor, GearboxType::Sspg, s);
+            check(motor, GearboxType::Cpg, c);
+            check(motor, GearboxType::Wpg, w);
+        }
+    }
+
+    #[test]
+    fn feasible_set_sizes() {
+        // §8 checksums.
+        let rows: PerType<usize> = [
+            (Motor::U8, 1628, 40607, 1535),
+            (Motor::U10, 1628, 40607, 1535),
+            (Motor::U12, 5585, 128019, 6331),
+            (Motor::MN8014, 1749, 43230, 1608),
+            (Motor::VT8020, 1969, 48195, 1857),
+            (Motor::MadM6c12, 2087, 51382, 2050),
+        ];
+        for_each_type(&rows, |motor, g, n| {
+            assert_eq!(feasible(g, motor.spec()).len(), n, "{motor} {g}");
+        });
+    }
+
+    #[test]
+    fn max_diameter_per_motor() {
+        // §2, printed to 0.1 mm (±0.05): SSPG and WPG D = f·d_mot − 2·5, CPG D = f·d_mot.
+        let rows: PerType<f64> = [
+            (Motor::U8, 76.8, 86.8, 76.8),
+            (Motor::U10, 76.8, 86.8, 76.8),
+            (Motor::U12, 96.8, 106.8, 96.8),
+            (Motor::MN8014, 77.8, 87.8, 77.8),
+            (Motor::VT8020, 79.4, 89.4, 79.4),
+            (Motor::MadM6c12, 80.0, 90.0, 80.0),
+        ];
+        for_each_type(&rows, |motor, g, d| {
+            let spec = motor.spec();
+            let got = match g {
+                GearboxType::Sspg => sspg::max_diameter(spec),
+                GearboxType::Cpg => cpg::max_diameter(spec),
+                GearboxType::Wpg => wpg::max_diameter(spec),
+            };
+            assert!((got - d).abs() <= 0.05, "{motor} {g}: {got} vs {d}");
+        });
+        // [FP] 86.8 − 10 is exactly the double nearest 76.8.
+        assert_eq!(sspg::max_diameter(Motor::U8.spec()), 76.8);
+        assert_eq!(wpg::max_diameter(Motor::U8.spec()), 76.8);
+    }
+
     #[test]
     fn sweep_targets_are_accumulated() {
         let t = sweep_targets(60.0);

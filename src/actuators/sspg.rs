@@ -279,40 +279,6 @@ mod tests {
     }
 
     #[test]
-    fn feasible_set_sizes() {
-        // §8 checksums.
-        let expected = [
-            (Motor::U8, 1628),
-            (Motor::U10, 1628),
-            (Motor::U12, 5585),
-            (Motor::MN8014, 1749),
-            (Motor::VT8020, 1969),
-            (Motor::MadM6c12, 2087),
-        ];
-        for (motor, n) in expected {
-            assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
-        }
-    }
-
-    #[test]
-    fn max_diameter_per_motor() {
-        // stage1-actuators.md §2: SSPG D = f·d_mot − 2·5, printed to 0.1 mm (±0.05); [FP]
-        // 86.8 − 10 is exactly the double nearest 76.8.
-        let expected = [
-            (Motor::U8, 76.8),
-            (Motor::U10, 76.8),
-            (Motor::U12, 96.8),
-            (Motor::MN8014, 77.8),
-            (Motor::VT8020, 79.4),
-            (Motor::MadM6c12, 80.0),
-        ];
-        for (motor, d) in expected {
-            close(max_diameter(motor.spec()), d, 0.05, motor.code());
-        }
-        assert_eq!(max_diameter(Motor::U8.spec()), 76.8);
-    }
-
-    #[test]
     fn largest_feasible_ratios_of_u12_and_mad() {
         // §8: a full enumeration finds SSPG designs up to GR 8.667 (U12) and 7.333 (MAD),
         // beyond the 7.2 sweep (printed to 3 decimals, ±0.0005).

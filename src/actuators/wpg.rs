@@ -420,37 +420,4 @@ mod tests {
         close(stale.mass_kg, 0.687284151508058, 1e-14, "mass (S = 5)");
         close(own.width_mm, 107.22324851431574, 1e-12, "width");
     }
-
-    #[test]
-    fn feasible_set_sizes() {
-        // §8 checksums.
-        let expected = [
-            (Motor::U8, 1535),
-            (Motor::U10, 1535),
-            (Motor::U12, 6331),
-            (Motor::MN8014, 1608),
-            (Motor::VT8020, 1857),
-            (Motor::MadM6c12, 2050),
-        ];
-        for (motor, n) in expected {
-            assert_eq!(feasible(motor.spec()).len(), n, "{motor}");
-        }
-    }
-
-    #[test]
-    fn max_diameter_per_motor() {
-        // stage1-actuators.md §2: WPG D = f·d_mot − 2·5, the same as SSPG (printed to 0.1 mm).
-        let expected = [
-            (Motor::U8, 76.8),
-            (Motor::U10, 76.8),
-            (Motor::U12, 96.8),
-            (Motor::MN8014, 77.8),
-            (Motor::VT8020, 79.4),
-            (Motor::MadM6c12, 80.0),
-        ];
-        for (motor, d) in expected {
-            close(max_diameter(motor.spec()), d, 0.05, motor.code());
-        }
-        assert_eq!(max_diameter(Motor::U8.spec()), 76.8);
-    }
 }
