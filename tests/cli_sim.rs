@@ -1,24 +1,17 @@
 //! End-to-end tests of the simulation commands (`evaluate`, `mjcf`, `batch`) through the real
 //! binary.
 
+mod common;
+
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use assert_cmd::prelude::*;
+use common::{fivebar, succeeded, write};
 use serde_json::Value;
 
 const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
-
-fn fivebar() -> Command {
-    Command::cargo_bin("fivebar").unwrap()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    fs::write(&p, text).unwrap();
-    p
-}
 
 fn eval_json(path: &Path) -> Value {
     let out = fivebar()
@@ -26,11 +19,7 @@ fn eval_json(path: &Path) -> Value {
         .arg(path)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 

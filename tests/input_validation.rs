@@ -1,33 +1,15 @@
 //! Bad input through the real binary: exit code 2, one line on stderr naming the problem, no
 //! panic, and no output file or directory left behind.
 
+mod common;
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 use assert_cmd::prelude::*;
+use common::{fivebar, refused, succeeded, write};
 
 const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
-
-fn fivebar() -> Command {
-    Command::cargo_bin("fivebar").unwrap()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    fs::write(&p, text).unwrap();
-    p
-}
-
-/// Assert exit code 2 and exactly one stderr line containing `needle`; returns the line.
-fn refused(out: &Output, needle: &str) -> String {
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains(needle), "wanted {needle:?} in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    err
-}
 
 #[test]
 fn hips_too_wide_for_the_start_pose_are_bad_input() {
@@ -185,11 +167,7 @@ fn batch_row_errors_give_the_file_line_and_a_readable_reason() {
         .arg(&p)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let mut rows = csv::Reader::from_reader(&out.stdout[..]);
     let rows: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
     let reason = |i: usize| rows[i][13].to_string();
@@ -297,11 +275,7 @@ fn best_toml_header_gives_the_command_that_reproduces_its_cost() {
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let again: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let best: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(dir.join("best.json")).unwrap()).unwrap();

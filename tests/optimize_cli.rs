@@ -1,16 +1,14 @@
 //! End-to-end tests of `fivebar optimize` and `fivebar report` on short runs.
 
+mod common;
+
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use assert_cmd::prelude::*;
+use common::{fivebar, refused, succeeded};
 use serde_json::Value;
-
-fn fivebar() -> Command {
-    Command::cargo_bin("fivebar").unwrap()
-}
 
 fn optimize(dir: &Path, extra: &[&str]) -> std::process::Output {
     let out = fivebar()
@@ -19,11 +17,7 @@ fn optimize(dir: &Path, extra: &[&str]) -> std::process::Output {
         .args(extra)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     out
 }
 
@@ -58,11 +52,7 @@ fn resume(dir: &Path) {
         .arg(dir)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
 }
 
 fn json(path: &Path) -> Value {
@@ -132,11 +122,7 @@ fn best_toml_reproduces_the_recorded_jump_exactly() {
         .arg(dir.join("best.toml"))
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let again: Value = serde_json::from_slice(&out.stdout).unwrap();
     for k in ["distance_m", "energy_j", "height_m", "cost"] {
         assert_eq!(
@@ -263,11 +249,10 @@ fn bad_input_exits_2_with_one_line() {
         (vec!["--threads".into(), "0".into()], "--threads"),
     ];
     for (args, needle) in cases {
-        let out = fivebar().arg("optimize").args(&args).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        refused(
+            &fivebar().arg("optimize").args(&args).output().unwrap(),
+            needle,
+        );
     }
     assert_eq!(
         fs::read_dir(&not_a_run).unwrap().count(),
@@ -292,11 +277,7 @@ fn report_compares_runs_against_nominal() {
         .arg(&out_md)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text, fs::read_to_string(&out_md).unwrap());
     let rows: Vec<&str> = text
@@ -314,12 +295,11 @@ fn report_compares_runs_against_nominal() {
 }
 
 /// `fivebar optimize ARGS`, which must fail with exit 2 and one line containing `needle`.
-fn refused(args: &[&str], needle: &str) {
-    let out = fivebar().arg("optimize").args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: {err}");
+fn optimize_refused(args: &[&str], needle: &str) {
+    refused(
+        &fivebar().arg("optimize").args(args).output().unwrap(),
+        needle,
+    );
 }
 
 #[test]
@@ -328,8 +308,8 @@ fn a_run_in_progress_is_locked_against_a_second_process() {
     let dir = tmp.path().join("live");
     let mut child = spawn_until_generation(&dir, &["--max-generations", "100000"], 2);
     let d = dir.display().to_string();
-    refused(&["--quiet", "--resume", &d], "another fivebar process");
-    refused(&["--quiet", "--out", &d], "already holds a run");
+    optimize_refused(&["--quiet", "--resume", &d], "another fivebar process");
+    optimize_refused(&["--quiet", "--out", &d], "already holds a run");
     child.kill().unwrap();
     child.wait().unwrap();
     // The lock died with the process: the run resumes, and the resume removes what a killed
@@ -382,7 +362,7 @@ fn a_resume_checks_the_configuration_and_the_checkpoint() {
         let text = fs::read_to_string(&path).unwrap();
         assert!(text.contains(from), "{from} not in config.toml");
         fs::write(&path, text.replace(from, to)).unwrap();
-        refused(
+        optimize_refused(
             &["--quiet", "--resume", &dir.display().to_string()],
             "differs from the configuration the run was started with",
         );
@@ -394,14 +374,14 @@ fn a_resume_checks_the_configuration_and_the_checkpoint() {
     let mut cp: Value = serde_json::from_str(&fs::read_to_string(&path).unwrap()).unwrap();
     cp["state"]["solver"]["sigma"] = serde_json::json!(-1.0);
     fs::write(&path, serde_json::to_string(&cp).unwrap()).unwrap();
-    refused(
+    optimize_refused(
         &["--quiet", "--resume", &dir.display().to_string()],
         "step size σ = -1 is not positive",
     );
     // A sample log shorter than the checkpoint records.
     let dir = copy("short");
     fs::write(dir.join(".samples.partial.csv"), "x\n").unwrap();
-    refused(
+    optimize_refused(
         &["--quiet", "--resume", &dir.display().to_string()],
         "is shorter",
     );
@@ -437,16 +417,16 @@ fn out_of_range_sizes_are_refused_before_any_work() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let o = out.display().to_string();
-    refused(
+    optimize_refused(
         &["--out", &o, "--threads", "100000"],
         "--threads must be between 1 and 1024",
     );
-    refused(
+    optimize_refused(
         &["--out", &o, "--popsize", "100000000"],
         "--popsize 100000000",
     );
-    refused(&["--out", &o, "--sigma0", "1e308"], "--sigma0");
-    refused(&["--out", &o, "--sigma0", "0"], "--sigma0");
+    optimize_refused(&["--out", &o, "--sigma0", "1e308"], "--sigma0");
+    optimize_refused(&["--out", &o, "--sigma0", "0"], "--sigma0");
     assert!(!out.exists(), "nothing may be created");
 }
 
@@ -456,7 +436,7 @@ fn a_directory_whose_run_never_finished_a_generation_can_be_reused() {
     let dir = tmp.path().join("stillborn");
     fs::create_dir(&dir).unwrap();
     fs::write(dir.join("config.toml"), "# left by a crash\n").unwrap();
-    refused(
+    optimize_refused(
         &["--resume", &dir.display().to_string()],
         "never finished a generation",
     );
@@ -488,11 +468,7 @@ fn runs_started_together_without_out_get_their_own_directories() {
         .unwrap();
     first.kill().unwrap();
     first.wait().unwrap();
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    succeeded(&second);
     assert!(tmp.path().join("results/C-5-2/best.json").is_file());
 }
 
