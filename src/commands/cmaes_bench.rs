@@ -6,6 +6,7 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::common;
 use crate::cmaes::testfns::BenchFunction;
 use crate::cmaes::{
     Executor, ExecutorConfig, Problem, Restarts, RunResult, SolverConfig, StepSizeDamping,
@@ -60,8 +61,6 @@ pub struct Args {
 
 /// Largest `--dim`: C has n² entries and each eigendecomposition costs O(n³).
 const MAX_DIM: usize = 2000;
-/// Largest `--popsize`.
-const MAX_POPSIZE: usize = 100_000;
 /// Largest |x0| and σ0: beyond that, squares of the test functions leave the f64 range.
 const MAX_MAGNITUDE: f64 = 1e100;
 
@@ -112,9 +111,10 @@ fn validate(a: &Args) -> anyhow::Result<Bench> {
         )));
     }
     if let Some(p) = a.popsize {
-        if !(2..=MAX_POPSIZE).contains(&p) {
+        if !(2..=common::MAX_POPSIZE).contains(&p) {
             return Err(bad_input(format!(
-                "--popsize must be between 2 and {MAX_POPSIZE}, got {p}"
+                "--popsize must be between 2 and {}, got {p}",
+                common::MAX_POPSIZE
             )));
         }
     }

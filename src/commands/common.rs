@@ -51,6 +51,10 @@ pub fn load_design(path: &Path, source: &dyn ActuatorSource) -> anyhow::Result<R
 /// low enough that the operating system can always start them.
 pub const MAX_THREADS: usize = 1024;
 
+/// The largest `--popsize` accepted (optimize, cmaes-bench): far above useful values (IPOP from
+/// λ = 8 reaches 8·2⁹ = 4096), low enough that a population always fits in memory.
+pub const MAX_POPSIZE: usize = 100_000;
+
 /// Check a `--threads` value: 1 to [`MAX_THREADS`], or `None` for one per core.
 pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
     match threads {

@@ -58,10 +58,6 @@ pub enum RestartChoice {
     Bipop,
 }
 
-/// The largest population size accepted: far above useful values for 13 variables (IPOP reaches
-/// 8·2⁹ = 4096), low enough that a population always fits in memory.
-pub const MAX_POPSIZE: usize = 100_000;
-
 /// The resolved configuration of a run (written as `config.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimizeConfig {
@@ -159,10 +155,11 @@ impl OptimizeConfig {
                 self.sigma0
             ));
         }
-        if !(2..=MAX_POPSIZE).contains(&self.popsize) {
+        if !(2..=crate::commands::common::MAX_POPSIZE).contains(&self.popsize) {
             return Err(format!(
-                "--popsize {} must be between 2 and {MAX_POPSIZE}",
-                self.popsize
+                "--popsize {} must be between 2 and {}",
+                self.popsize,
+                crate::commands::common::MAX_POPSIZE
             ));
         }
         if self.max_generations == 0 {
