@@ -636,15 +636,10 @@ impl CmaEs {
             self.best_evaluation = self.evaluations - lambda as u64 + ib as u64 + 1;
         }
 
-        // The distribution before the update, restored if the update leaves the finite range
-        // (extreme σ0 or costs): the state must stay finite to be checkpointed and resumed.
-        let before = (
-            self.mean.clone(),
-            self.sigma,
-            self.c.clone(),
-            self.p_sigma.clone(),
-            self.p_c.clone(),
-        );
+        // The mean and paths before the update, restored if the update leaves the finite range
+        // (extreme σ0 or costs): the state must stay finite to be checkpointed and resumed. C and
+        // σ are only replaced once the new values are known to be finite.
+        let before = (self.mean.clone(), self.p_sigma.clone(), self.p_c.clone());
 
         // Weighted recombination of the μ best steps (tutorial, eq. 41): ⟨y⟩_w = Σ w_i y_{i:λ}.
         let mut y_w = DVector::zeros(n);
@@ -696,23 +691,24 @@ impl CmaEs {
             c_new.ger(p.c_mu * w_o, y, y, 1.0);
         }
         // Enforce symmetry.
-        self.c = 0.5 * (&c_new + c_new.transpose());
+        let c_new = 0.5 * (&c_new + c_new.transpose());
 
         // Cumulative step-size adaptation (eq. 44), log change clipped to ±1 as in pycma.
         let ds = (cs / p.d_sigma) * (ps_norm / p.chi_n - 1.0);
-        self.sigma *= ds.clamp(-MAX_DELTA_LOG_SIGMA, MAX_DELTA_LOG_SIGMA).exp();
-        self.sigma = self
-            .sigma
+        let sigma = (self.sigma * ds.clamp(-MAX_DELTA_LOG_SIGMA, MAX_DELTA_LOG_SIGMA).exp())
             .clamp(self.sigma0 / SIGMA_RANGE, self.sigma0 * SIGMA_RANGE);
 
         let finite = |v: &DVector<f64>| v.iter().all(|x| x.is_finite());
-        if !(self.sigma.is_finite()
+        if sigma.is_finite()
             && finite(&self.mean)
             && finite(&self.p_sigma)
             && finite(&self.p_c)
-            && self.c.iter().all(|x| x.is_finite()))
+            && c_new.iter().all(|x| x.is_finite())
         {
-            (self.mean, self.sigma, self.c, self.p_sigma, self.p_c) = before;
+            self.c = c_new;
+            self.sigma = sigma;
+        } else {
+            (self.mean, self.p_sigma, self.p_c) = before;
             self.numerical_failure = true;
         }
         if self.generation - self.eigen_generation >= self.params.eigen_interval {
