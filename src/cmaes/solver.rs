@@ -539,14 +539,10 @@ impl CmaEs {
         if (0..n).any(|i| c[(i, i)] <= 0.0 || (0..i).any(|j| c[(i, j)] != c[(j, i)])) {
             return Err("the covariance matrix is not symmetric with a positive diagonal".into());
         }
-        if StrategyParams::with_damping(n, self.params.lambda, StepSizeDamping::Tutorial)
-            .ok()
-            .as_ref()
-            != Some(&self.params)
-            && StrategyParams::with_damping(n, self.params.lambda, StepSizeDamping::Pycma46)
-                .ok()
-                .as_ref()
-                != Some(&self.params)
+        let derived = |d| StrategyParams::with_damping(n, self.params.lambda, d).ok();
+        if ![StepSizeDamping::Tutorial, StepSizeDamping::Pycma46]
+            .into_iter()
+            .any(|d| derived(d).as_ref() == Some(&self.params))
         {
             return Err("the strategy parameters do not match its dimension and population".into());
         }
