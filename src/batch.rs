@@ -23,7 +23,7 @@ pub struct Item {
     pub design: Result<Design, String>,
 }
 
-/// Columns of the result CSV (followed by the audit's, [`crate::sim::audit::CSV_COLUMNS`]).
+/// Columns of the result CSV (followed by the audit's, [`crate::sim::audit::Audit::csv_columns`]).
 pub const HEADER: [&str; 14] = [
     "index",
     "name",
@@ -98,8 +98,8 @@ pub fn results_csv(items: &[Item], results: &[Evaluation]) -> String {
     let header = std::iter::once(
         HEADER
             .iter()
-            .chain(&crate::sim::audit::CSV_COLUMNS)
             .map(|h| h.to_string())
+            .chain(crate::sim::audit::Audit::csv_columns())
             .collect::<Vec<_>>(),
     );
     let rows = items.iter().zip(results).enumerate().map(|(i, (it, r))| {

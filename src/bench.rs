@@ -15,8 +15,7 @@ use crate::design::ResolvedDesign;
 use crate::mjcf::names;
 use crate::mujoco::{Data, ObjType};
 use crate::sim::cost::CostWeights;
-use crate::sim::episode::run_episode;
-use crate::sim::model::BuiltModel;
+use crate::sim::episode::{run_episode, Episode};
 use crate::sim::{evaluate, Scoring};
 
 /// One measurement.
@@ -71,13 +70,14 @@ pub fn measure(
     episodes: usize,
     pool: &rayon::ThreadPool,
 ) -> anyhow::Result<Report> {
-    let (built, _) = BuiltModel::new(name, design)?;
+    let (episode, _) = Episode::new(name, design)?;
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
-    let result = built.run(Some(&mut trace))?;
+    let result = episode.run(Some(&mut trace))?;
     let steps = result.jump.steps;
     let controls: Vec<[f64; 2]> = trace.iter().map(|r| r.tau).collect();
-    let pose = built.setup.pose;
+    let pose = episode.setup.pose;
+    let built = &episode.built;
     let ids = built.ids;
 
     let raw_chunk = |n: usize| -> anyhow::Result<()> {
@@ -114,7 +114,7 @@ pub fn measure(
     let episode_chunk = |n: usize| -> anyhow::Result<()> {
         let mut d = Data::new(&built.model)?;
         for _ in 0..n {
-            let r = run_episode(&mut d, &ids, &built.setup, &built.controller, None)?;
+            let r = run_episode(&mut d, &ids, &episode.setup, &episode.controller, None)?;
             anyhow::ensure!(r.jump.steps == steps, "episode is not deterministic");
         }
         Ok(())

@@ -139,25 +139,5 @@ fn print_summary(name: &str, d: &crate::design::ResolvedDesign, e: &Evaluation) 
         j.steps, j.start_step, j.takeoff_step, j.landing_step, j.done_step
     );
     println!("cost     {:.6}", e.cost);
-    let a = &e.audit;
-    let opt = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |v| format!("{v:.d$}"));
-    println!(
-        "audit    COM x'' {} z'' {} m/s² in flight, ballistic error {} m, loop gap {:.4} m, energy balance {} J, total work {:.3} J",
-        opt(a.com_accel_x_mps2, 2),
-        opt(a.com_accel_z_mps2, 2),
-        opt(a.ballistic_error_m, 4),
-        a.loop_gap_max_m,
-        opt(a.energy_balance_j, 3),
-        a.energy_total_j
-    );
-    if let Some(c) = &a.timestep {
-        println!(
-            "timestep at 1/4 of the step: distance {:+.6} m ({:+.4}), energy {:.6} J ({:+.4})",
-            c.distance_m, c.distance_change_m, c.energy_j, c.energy_change_j
-        );
-    }
-    match crate::sim::audit::verdict(a, &e.jump) {
-        None => println!("physics  the audit passes"),
-        Some(why) => println!("physics  the audit fails: {why}"),
-    }
+    print!("{}", crate::sim::audit::report::text(&e.audit, &e.jump));
 }

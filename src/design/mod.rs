@@ -455,6 +455,14 @@ pub struct ResolvedDesign {
 }
 
 impl ResolvedDesign {
+    /// The start pose [q1_l, q2_l, q1_r, q2_r]: both feet l3/2 beside their hips and the clipped
+    /// z0 below them (stage2-jump.md §5.2). The episode starts from it and the model's `start`
+    /// keyframe shows it.
+    pub fn start_pose(&self) -> Result<[f64; 4], kinematics::OutOfReach> {
+        let l = &self.design.legs;
+        kinematics::initial_pose(l.l1, l.l2, l.l3, self.z0)
+    }
+
     /// Torso mass = 0.0 + M_act,l + M_act,r [kg] (stage2-jump.md §4.4).
     pub fn torso_mass(&self) -> f64 {
         0.0 + self.left.mass_kg + self.right.mass_kg

@@ -148,7 +148,7 @@ mod tests {
 
     #[test]
     fn violations_order_the_failures() {
-        use crate::sim::episode::Jump;
+        use crate::sim::jump::Jump;
         let mut e = Evaluation::failed("no such motor");
         assert_eq!(violation(&e), 3.0);
         e.jump = Jump {
@@ -160,7 +160,7 @@ mod tests {
         e.jump.height_m = 0.004;
         assert!((violation(&e) - 1.6).abs() < 1e-12);
         e.jump.height_m = 0.1;
-        e.audit.com_accel_z_mps2 = Some(-9.81 + 0.6); // twice the tolerance
+        e.audit.set("com_accel_z_mps2", Some(-9.81 + 0.6)); // twice the tolerance
         assert!((violation(&e) - 0.5).abs() < 1e-12);
     }
 }

@@ -74,8 +74,8 @@ pub fn checked_front(
                 .context("a front member has no resolved actuators")?;
             let check = crate::sim::timestep_check("front", resolved, &m.sample.eval.jump)
                 .context("cannot re-simulate a front design at a quarter of the time step")?;
-            m.sample.eval.audit.timestep = Some(check);
             let why = timestep_verdict(&check);
+            m.sample.eval.audit.timestep = Some(check);
             Ok((m, why))
         })
         .collect();

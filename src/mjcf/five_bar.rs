@@ -8,7 +8,6 @@
 //! changes `body_invweight0` and so the published numbers; that is why this layout is kept.
 
 use super::{Body, Connect, Defaults, Geom, Joint, Keyframe, Mjcf, Motor, Options, Shape, Site};
-use crate::design::kinematics::initial_pose;
 use crate::design::ResolvedDesign;
 use crate::linkmass::link_mass;
 use crate::mujoco::{ModelPatch, SolverOverrides};
@@ -217,7 +216,8 @@ pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
         // The start pose (slides at 0, hips and knees from the inverse kinematics), so that a
         // viewer shows where the jump begins; a pose out of reach has none (such a design is
         // refused before it is built).
-        keyframes: initial_pose(l1, l2, l3, d.z0)
+        keyframes: d
+            .start_pose()
             .map(|q| Keyframe {
                 name: names::START_KEY.into(),
                 qpos: vec![0.0, 0.0, q[0], q[1], q[2], q[3]],

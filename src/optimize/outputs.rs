@@ -18,7 +18,6 @@ use crate::actuators::{ActuatorTable, Selection, TableRow, Variant};
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
 use crate::fsutil::write_atomic_str;
 use crate::plot::{Figure, Panel, Series, Style};
-use crate::sim::audit::Physics;
 use crate::sim::Evaluation;
 use crate::stats::median;
 
@@ -176,7 +175,11 @@ pub fn write_all(
     crate::sim::model::write_model_files("best", resolved, dir)?;
 
     summary.push_str(&tables(resolved, &eval, |m, g| table.lookup(m, g).cloned()));
-    summary.push_str(&audit_section(&eval, cfg.physics));
+    summary.push_str(&crate::sim::audit::report::markdown(
+        &eval.audit,
+        &eval.jump,
+        cfg.physics,
+    ));
     if let Some(r) = &s.robust {
         let _ = writeln!(
             summary,
@@ -275,48 +278,6 @@ pub fn instances_section(runs: &[crate::cmaes::RunSummary]) -> String {
         );
     }
     s.push('\n');
-    s
-}
-
-/// The physics audit of the best design, in words: its figures, the re-simulation at a quarter
-/// of the time step, and the verdict of strict physics.
-pub fn audit_section(e: &Evaluation, physics: Physics) -> String {
-    let a = &e.audit;
-    let opt = |v: Option<f64>, digits: usize| match v {
-        Some(v) => format!("{v:.digits$}"),
-        None => "–".into(),
-    };
-    let mut s = String::from("\n## Physics audit\n\n");
-    s.push_str("| COM x'' (m/s²) | COM z'' (m/s²) | ballistic error (m) | loop gap (m) | energy balance (J) | total work (J) |\n");
-    s.push_str("|---|---|---|---|---|---|\n");
-    let _ = writeln!(
-        s,
-        "| {} | {} | {} | {:.4} | {} | {:.3} |\n",
-        opt(a.com_accel_x_mps2, 2),
-        opt(a.com_accel_z_mps2, 2),
-        opt(a.ballistic_error_m, 4),
-        a.loop_gap_max_m,
-        opt(a.energy_balance_j, 3),
-        a.energy_total_j
-    );
-    if let Some(c) = &a.timestep {
-        let _ = writeln!(
-            s,
-            "At a quarter of the time step (control held over 4 substeps) the jump is {:+.4} m on {:.3} J ({:+.4} m, {:+.3} J).\n",
-            c.distance_m, c.energy_j, c.distance_change_m, c.energy_change_j
-        );
-    }
-    let mode = match physics {
-        Physics::Strict => "strict",
-        Physics::Reference => "reference",
-    };
-    let _ = match crate::sim::audit::verdict(a, &e.jump) {
-        None => writeln!(
-            s,
-            "The audit passes ({mode} physics): the jump is physical."
-        ),
-        Some(why) => writeln!(s, "**The audit fails** ({mode} physics): {why}."),
-    };
     s
 }
 

@@ -196,19 +196,12 @@ pub fn samples_header() -> Vec<String> {
             "efficiency_r",
             "torque_limit_l_nm",
             "torque_limit_r_nm",
-            "distance_m",
-            "energy_j",
-            "height_m",
-            "steps",
-            "cost",
-            "feasible",
-            "reason",
         ]
         .iter()
-        .chain(&crate::sim::audit::CSV_COLUMNS)
-        .chain(&ROBUST_COLUMNS)
         .map(|s| s.to_string()),
     );
+    cols.extend(Evaluation::csv_columns());
+    cols.extend(ROBUST_COLUMNS.iter().map(|s| s.to_string()));
     cols
 }
 
@@ -247,15 +240,7 @@ pub fn sample_row(generation: u64, index: usize, run: u32, s: &Sample) -> Vec<St
         }
         None => f.extend(std::iter::repeat_n(String::new(), 8)),
     }
-    let e = &s.eval;
-    f.push(e.jump.distance_m.to_string());
-    f.push(e.jump.energy_j.to_string());
-    f.push(e.jump.height_m.to_string());
-    f.push(e.jump.steps.to_string());
-    f.push(e.cost.to_string());
-    f.push(e.feasible.to_string());
-    f.push(e.reason.clone());
-    f.extend(e.audit.csv_fields());
+    f.extend(s.eval.csv_fields());
     match &s.robust {
         Some(r) => f.extend(
             [

@@ -346,8 +346,9 @@ fn checked_best(
         let check = crate::sim::timestep_check("best", resolved, &rec.sample.eval.jump)
             .context("cannot re-simulate a best design at a quarter of the time step")?;
         // The check goes with the record (best.json reports it; it is not run again).
+        let verdict = crate::sim::audit::timestep_verdict(&check);
         rec.sample.eval.audit.timestep = Some(check);
-        match crate::sim::audit::timestep_verdict(&check) {
+        match verdict {
             None => return Ok((Some(rec), passed_over)),
             Some(why) => passed_over.push((rec, why)),
         }

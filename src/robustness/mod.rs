@@ -35,9 +35,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::design::ResolvedDesign;
-use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
-use crate::sim::model::{BuiltModel, ModelVariation};
+use crate::sim::model::ModelVariation;
 use crate::sim::{Evaluation, Scoring};
 
 /// The contact time constant MuJoCo uses when a model gives none [s].
@@ -305,19 +304,12 @@ pub fn evaluate_perturbed(
     p: &Perturbation,
     weights: &CostWeights,
 ) -> Evaluation {
-    let scoring = Scoring {
-        weights: *weights,
-        physics: Physics::Strict,
-        timestep_audit: false,
-    };
-    let built = p.apply_to(d);
-    match BuiltModel::with_variation(name, &built, &p.variation()) {
-        Ok((b, _)) => match b.run(None) {
-            Ok(r) => Evaluation::from_episode(&r, &scoring),
-            Err(e) => Evaluation::failed(e.to_string()),
-        },
-        Err(e) => Evaluation::failed(e.to_string()),
-    }
+    crate::sim::evaluate_varied(
+        name,
+        &p.apply_to(d),
+        &p.variation(),
+        &Scoring::strict(*weights),
+    )
 }
 
 #[cfg(test)]

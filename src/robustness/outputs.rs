@@ -116,20 +116,7 @@ pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
 fn header() -> Vec<String> {
     let mut h: Vec<String> = ["design", "sample"].iter().map(|s| s.to_string()).collect();
     h.extend(INPUTS.iter().map(|s| s.to_string()));
-    h.extend(
-        [
-            "distance_m",
-            "energy_j",
-            "height_m",
-            "steps",
-            "cost",
-            "feasible",
-            "reason",
-        ]
-        .iter()
-        .chain(&crate::sim::audit::CSV_COLUMNS)
-        .map(|s| s.to_string()),
-    );
+    h.extend(Evaluation::csv_columns());
     h
 }
 
@@ -147,16 +134,7 @@ pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<
             .map(move |(k, (e, p))| {
                 let mut r = vec![name.clone(), k.to_string()];
                 r.extend(p.inputs().iter().map(|v| v.to_string()));
-                r.extend([
-                    e.jump.distance_m.to_string(),
-                    e.jump.energy_j.to_string(),
-                    e.jump.height_m.to_string(),
-                    e.jump.steps.to_string(),
-                    e.cost.to_string(),
-                    e.feasible.to_string(),
-                    e.reason.clone(),
-                ]);
-                r.extend(e.audit.csv_fields());
+                r.extend(e.csv_fields());
                 r
             })
     });

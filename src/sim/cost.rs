@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::episode::{EpisodeResult, MAX_STEPS};
+use super::jump::{Jump, MAX_STEPS};
 
 /// Cost weight of distance, λ1 (reference value).
 pub const LAMBDA_DISTANCE: f64 = 0.55;
@@ -51,13 +51,12 @@ impl CostWeights {
         })
     }
 
-    /// Cost of an episode, or `Err(reason)` if it is infeasible (no completed jump, or apex
-    /// below 1 cm; stage2-jump.md §7).
-    pub fn cost(&self, r: &EpisodeResult) -> Result<f64, String> {
-        if !r.completed {
+    /// Cost of a jump, or `Err(reason)` if it is infeasible (no completed jump, or apex below
+    /// 1 cm; stage2-jump.md §7).
+    pub fn cost(&self, j: &Jump) -> Result<f64, String> {
+        if !j.completed() {
             return Err(format!("no jump completed within {MAX_STEPS} steps"));
         }
-        let j = &r.jump;
         if j.height_m < MIN_HEIGHT {
             return Err(format!(
                 "jump height {:.4} m is below {MIN_HEIGHT} m",
@@ -84,20 +83,16 @@ mod tests {
         }
     }
 
-    fn jump(distance_m: f64, energy_j: f64, height_m: f64) -> EpisodeResult {
-        EpisodeResult {
-            completed: true,
-            audit: crate::sim::audit::Audit::NONE,
-            jump: crate::sim::episode::Jump {
-                distance_m,
-                energy_j,
-                height_m,
-                steps: 500,
-                start_step: 10,
-                takeoff_step: 100,
-                landing_step: 499,
-                done_step: 500,
-            },
+    fn jump(distance_m: f64, energy_j: f64, height_m: f64) -> Jump {
+        Jump {
+            distance_m,
+            energy_j,
+            height_m,
+            steps: 500,
+            start_step: 10,
+            takeoff_step: 100,
+            landing_step: 499,
+            done_step: 500,
         }
     }
 
@@ -123,13 +118,8 @@ mod tests {
         let low = w.cost(&jump(0.3, 1.0, 0.0099)).unwrap_err();
         assert_eq!(low, "jump height 0.0099 m is below 0.01 m");
         assert!(w.cost(&jump(0.3, 1.0, 0.01)).is_ok());
-        let none = EpisodeResult {
-            completed: false,
-            jump: crate::sim::episode::Jump::NONE,
-            audit: crate::sim::audit::Audit::NONE,
-        };
         assert_eq!(
-            w.cost(&none).unwrap_err(),
+            w.cost(&Jump::NONE).unwrap_err(),
             "no jump completed within 2000 steps"
         );
     }

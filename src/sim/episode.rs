@@ -1,51 +1,18 @@
 //! One jump episode (stage2-jump.md §6): the loop with the reference's data-staleness rules,
 //! the ground-contact flag, the phase state machine, the controllers, saturation and efficiency,
-//! and the positive-power energy. The model and its ids come from [`super::model`], the start
-//! pose from [`crate::design::kinematics`], the cost of the result from [`super::cost`].
+//! and the positive-power energy, audited as it runs ([`super::audit`]). The model and its ids
+//! come from [`super::model`], the start pose from the design; what the episode produces is in
+//! [`super::jump`]. The cost of the result is [`super::cost`]'s business, above this file.
 
 use serde::{Deserialize, Serialize};
 
-use super::audit::{Audit, AuditStep, Auditor};
-use super::controller::{PdHold, StanceController, StanceInput};
-use super::cost::INFEASIBLE_COST;
-use super::model::{ModelIds, SimError};
-use crate::design::kinematics::initial_pose;
+use super::audit::{Audit, AuditEvent, AuditStep, Auditor};
+use super::controller::{PdHold, StanceController, StanceInput, VirtualSpringDamper};
+use super::error::SimError;
+use super::jump::{Frame, Jump, Phase, StepRecord, MAX_STEPS};
+use super::model::{BuiltModel, ModelIds, ModelVariation};
 use crate::design::ResolvedDesign;
 use crate::mujoco::{self, Data};
-
-/// Maximum number of control iterations of one episode: 2 s at 1 ms.
-pub const MAX_STEPS: usize = 2000;
-
-/// Jump phase (stage2-jump.md §6.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Phase {
-    /// Standing, before the start or after completion.
-    Ground,
-    /// Pushing off.
-    GroundContact,
-    /// Airborne.
-    Air,
-    /// Touching down.
-    Landing,
-}
-
-impl Phase {
-    /// Name used in trajectory files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Ground => "ground",
-            Phase::GroundContact => "ground_contact",
-            Phase::Air => "air",
-            Phase::Landing => "landing",
-        }
-    }
-
-    /// Numeric code used in plots (0..3).
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-}
 
 /// Per-side actuator limits used by the episode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,9 +44,8 @@ pub struct EpisodeSetup {
 impl EpisodeSetup {
     /// The reference set-up for a resolved design (IK start pose, PD 300/30 everywhere).
     pub fn for_design(d: &ResolvedDesign) -> Result<EpisodeSetup, SimError> {
-        let l = &d.design.legs;
         Ok(EpisodeSetup {
-            pose: initial_pose(l.l1, l.l2, l.l3, d.z0)?,
+            pose: d.start_pose()?,
             limits: HipLimits {
                 torque_limit: [d.left.torque_limit_nm, d.right.torque_limit_nm],
                 efficiency: [d.left.efficiency, d.right.efficiency],
@@ -92,91 +58,70 @@ impl EpisodeSetup {
     }
 }
 
-/// One row of a trajectory: the state read at the start of an iteration and what was applied.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StepRecord {
-    /// Iteration number (1-based).
-    pub step: usize,
-    /// Time at the start of the iteration [s].
-    pub time: f64,
-    /// Base x (slide_x) [m].
-    pub x: f64,
-    /// Base z relative to the start height (slide_z) [m].
-    pub z: f64,
-    /// Joint angles hip_left, knee_left, hip_right, knee_right [rad].
-    pub q: [f64; 4],
-    /// Applied hip torques η·τ (left, right) [N·m].
-    pub tau: [f64; 2],
-    /// Phase after this iteration's update.
-    pub phase: Phase,
-    /// Foot-floor contact flag.
-    pub on_ground: bool,
-    /// Energy accumulated so far [J].
-    pub energy: f64,
-    /// Where the bodies were, from the forward pass this iteration reads (world x, z) [m].
-    pub frame: Frame,
-}
-
-/// Positions of the robot's parts in the side view (world x, z) [m].
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Frame {
-    /// Hips (left, right).
-    pub hips: [[f64; 2]; 2],
-    /// Knees (left, right).
-    pub knees: [[f64; 2]; 2],
-    /// Shank tips (left, right).
-    pub tips: [[f64; 2]; 2],
-    /// Centre of mass of the whole robot.
-    pub com: [f64; 2],
-}
-
-/// The figures of one jump, as every output reports them (`evaluate --json`, `batch`,
-/// `samples.csv`, `best.json`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Jump {
-    /// Signed distance x_end − x_start [m] (0 if no jump).
-    pub distance_m: f64,
-    /// Positive mechanical energy [J] (1e6 if no jump).
-    pub energy_j: f64,
-    /// Apex height relative to the start pose [m] (−1e6 if no jump).
-    pub height_m: f64,
-    /// Number of mj_step calls.
-    pub steps: usize,
-    /// Iteration of the start of the push-off (0: none).
-    pub start_step: usize,
-    /// Iteration of takeoff (0: none).
-    pub takeoff_step: usize,
-    /// Iteration of touch-down (0: none).
-    pub landing_step: usize,
-    /// Iteration in which the jump completed (0: none).
-    pub done_step: usize,
-}
-
-impl Jump {
-    /// The figures of a candidate with no jump at all (never simulated, or no step taken):
-    /// distance 0, energy 1e6, height −1e6, as the reference records them.
-    pub const NONE: Jump = Jump {
-        distance_m: 0.0,
-        energy_j: INFEASIBLE_COST,
-        height_m: -1e6,
-        steps: 0,
-        start_step: 0,
-        takeoff_step: 0,
-        landing_step: 0,
-        done_step: 0,
-    };
-}
-
 /// Result of one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeResult {
-    /// True if one jump was completed.
-    pub completed: bool,
-    /// Its figures (distance, energy and height as [`Jump::NONE`] if not completed).
+    /// The figures of the jump (distance, energy and height as [`Jump::NONE`] if none was
+    /// completed: [`Jump::completed`]).
     #[serde(flatten)]
     pub jump: Jump,
     /// The physics audit.
     pub audit: Audit,
+}
+
+/// A design ready to jump: its built model, the episode set-up and its stance controller.
+pub struct Episode {
+    /// The compiled (patched) model and its ids.
+    pub built: BuiltModel,
+    /// Episode set-up.
+    pub setup: EpisodeSetup,
+    /// The stance controller of the design.
+    pub controller: VirtualSpringDamper,
+}
+
+impl Episode {
+    /// The reference model and episode of `d` (stage2-jump.md). Returns the episode and the MJCF
+    /// text it was built from.
+    pub fn new(name: &str, d: &ResolvedDesign) -> Result<(Episode, String), SimError> {
+        Self::with_variation(name, d, &ModelVariation::REFERENCE)
+    }
+
+    /// The model and the episode of `d` varied by `v` (the reference's when `v` is
+    /// [`ModelVariation::REFERENCE`], bit for bit): a time step `v.substeps` times finer with the
+    /// control held over as many steps, a control delay, and the model-side changes of
+    /// [`ModelVariation::apply`].
+    pub fn with_variation(
+        name: &str,
+        d: &ResolvedDesign,
+        v: &ModelVariation,
+    ) -> Result<(Episode, String), SimError> {
+        let mut setup = EpisodeSetup::for_design(d)?;
+        setup.substeps = v.substeps.max(1);
+        setup.control_delay = v.control_delay;
+        let (built, xml) = BuiltModel::with_variation(name, d, v)?;
+        Ok((
+            Episode {
+                built,
+                setup,
+                controller: VirtualSpringDamper {
+                    gains: d.design.controller,
+                },
+            },
+            xml,
+        ))
+    }
+
+    /// Run one episode on fresh data.
+    pub fn run(&self, trace: Option<&mut Vec<StepRecord>>) -> Result<EpisodeResult, SimError> {
+        let mut data = Data::new(&self.built.model)?;
+        run_episode(
+            &mut data,
+            &self.built.ids,
+            &self.setup,
+            &self.controller,
+            trace,
+        )
+    }
 }
 
 /// Foot-floor contact flag (stage2-jump.md §6.2): the first contact between the floor and a
@@ -246,7 +191,12 @@ pub fn run_episode(
     // The control period: the reference's 1 ms step, or the substeps of a finer model.
     let dt = data.model().timestep() * substeps as f64;
     let step_dt = data.model().timestep();
-    let mut auditor = Auditor::new(data.model().gravity(), nv);
+    let mut auditor = Auditor::new(data.model().gravity());
+    // The velocities of the state the stale kinematics describe (the previous iteration's), for
+    // the mechanical energy at the start and at takeoff.
+    let mut prev_qvel = vec![0.0; nv];
+    // Whether the last iteration was a contact-free flight step.
+    let mut was_free = false;
     let mut delayed: std::collections::VecDeque<[f64; 2]> =
         std::iter::repeat_n([0.0; 2], setup.control_delay).collect();
     data.reset();
@@ -277,6 +227,7 @@ pub fn run_episode(
     let mut iter = 0;
     while !completed && iter < MAX_STEPS {
         iter += 1;
+        let mut event = None;
         // a. read (contacts, positions and Jacobians are from the previous step's forward pass)
         let ground = on_ground(data, ids)?;
         let vz = data.qvel()[vz_dof];
@@ -291,7 +242,9 @@ pub fn run_episode(
                 x_start = x;
                 z_max = z;
                 jump.start_step = iter;
-                auditor.start(mechanical_energy(data, auditor.prev_qvel())?);
+                event = Some(AuditEvent::Start {
+                    energy_j: mechanical_energy(data, &prev_qvel)?,
+                });
             } else if started && phase == Phase::Air && vz < 0.0 {
                 phase = Phase::Landing;
                 jump.landing_step = iter;
@@ -307,7 +260,9 @@ pub fn run_episode(
         } else if started && phase == Phase::GroundContact {
             phase = Phase::Air;
             jump.takeoff_step = iter;
-            auditor.takeoff(mechanical_energy(data, auditor.prev_qvel())?);
+            event = Some(AuditEvent::Takeoff {
+                energy_j: mechanical_energy(data, &prev_qvel)?,
+            });
         } else if started && phase == Phase::Air {
             z_max = z_max.max(z);
         }
@@ -359,23 +314,29 @@ pub fn run_episode(
         // e. audit: the stale forward pass describes the state one step back
         let in_air = started && phase == Phase::Air;
         let floor = in_air && floor_contact(data, ids);
-        if in_air && !floor && auditor.needs_takeoff_velocity() {
-            auditor.set_takeoff_velocity(data.subtree_linvel(0)?);
-        }
-        auditor.step(
-            &AuditStep {
-                time: data.time() - step_dt,
-                com: data.subtree_com(0),
-                tips: ids.tips.map(|s| data.site_xpos(s)),
-                floor_contact: floor,
-                in_air,
-                work,
-                hip_q: hip_q.map(|a| data.qpos()[a]),
-                ctrl,
-                qvel: data.qvel(),
-            },
-            started && phase == Phase::GroundContact,
-        );
+        let free = in_air && !floor;
+        // A contact-free run of the flight starts: its COM velocity starts the ballistic flight.
+        let com_velocity = if free && !was_free {
+            Some(data.subtree_linvel(0)?)
+        } else {
+            None
+        };
+        was_free = free;
+        auditor.step(&AuditStep {
+            time: data.time() - step_dt,
+            com: data.subtree_com(0),
+            tips: ids.tips.map(|s| data.site_xpos(s)),
+            floor_contact: floor,
+            in_air,
+            stance: started && phase == Phase::GroundContact,
+            work,
+            hip_q: hip_q.map(|a| data.qpos()[a]),
+            ctrl,
+            com_velocity,
+            event,
+            qvel: data.qvel(),
+        });
+        prev_qvel.copy_from_slice(data.qvel());
         if let Some(t) = trace.as_deref_mut() {
             let q = data.qpos();
             t.push(StepRecord {
@@ -404,7 +365,6 @@ pub fn run_episode(
         jump.height_m = Jump::NONE.height_m;
     }
     Ok(EpisodeResult {
-        completed,
         jump,
         audit: auditor.finish(),
     })
@@ -414,16 +374,14 @@ pub fn run_episode(
 mod tests {
     use super::*;
     use crate::mujoco::Model;
-    use crate::sim::controller::VirtualSpringDamper;
     use crate::sim::cost::CostWeights;
-    use crate::sim::model::BuiltModel;
 
     use crate::test_support::nominal;
 
     #[test]
     fn nominal_jump_matches_spec() {
         // stage2-jump.md §10.
-        let (b, _) = BuiltModel::new("nominal", &nominal()).unwrap();
+        let (b, _) = Episode::new("nominal", &nominal()).unwrap();
         let r = b.run(None).unwrap().jump;
         // The spec's values agree to 4e-16 m and 3e-14 J; 1e-12 leaves room for libm only.
         assert!((r.distance_m - 0.726028061498637).abs() < 1e-12, "{r:?}");
@@ -439,7 +397,9 @@ mod tests {
             ),
             (590, 16, 304, 589, 590)
         );
-        let cost = CostWeights::default().cost(&b.run(None).unwrap()).unwrap();
+        let cost = CostWeights::default()
+            .cost(&b.run(None).unwrap().jump)
+            .unwrap();
         assert!((cost - 4.029869).abs() < 1e-6, "{cost}");
     }
 
@@ -448,13 +408,13 @@ mod tests {
         // stage2-jump.md §1.7.3: with 2.2's compiled anchor the loop is not closed at the
         // tips and the nominal design "jumps" −0.024 m with 0.91 J (figures to the digits
         // the spec gives).
-        let (mut b, xml) = BuiltModel::new("nominal", &nominal()).unwrap();
+        let (mut b, xml) = Episode::new("nominal", &nominal()).unwrap();
         let patch = crate::mujoco::ModelPatch {
             solver: Some(crate::mjcf::SOLVER),
             eq_data: Vec::new(),
         };
-        b.model = Model::from_xml_str_patched(&xml, &patch).unwrap();
-        b.ids = ModelIds::new(&b.model).unwrap();
+        b.built.model = Model::from_xml_str_patched(&xml, &patch).unwrap();
+        b.built.ids = ModelIds::new(&b.built.model).unwrap();
         let r = b.run(None).unwrap().jump;
         assert!((r.distance_m - -0.024).abs() < 5e-4, "{r:?}");
         assert!((r.energy_j - 0.91).abs() < 5e-3, "{r:?}");
@@ -500,14 +460,14 @@ mod tests {
     /// The nominal episode with a probe: what the controller saw at its first stance call, and
     /// the trajectory.
     fn first_stance_call() -> (Seen, Vec<StepRecord>) {
-        let (b, _) = BuiltModel::new("nominal", &nominal()).unwrap();
+        let (b, _) = Episode::new("nominal", &nominal()).unwrap();
         let probe = Probe {
             inner: b.controller,
             first: std::sync::Mutex::new(None),
         };
-        let mut data = Data::new(&b.model).unwrap();
+        let mut data = Data::new(&b.built.model).unwrap();
         let mut trace = Vec::new();
-        run_episode(&mut data, &b.ids, &b.setup, &probe, Some(&mut trace)).unwrap();
+        run_episode(&mut data, &b.built.ids, &b.setup, &probe, Some(&mut trace)).unwrap();
         let seen = probe.first.lock().unwrap().clone().unwrap();
         (seen, trace)
     }

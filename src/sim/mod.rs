@@ -1,16 +1,26 @@
 //! The simulation stage: a resolved design becomes a MuJoCo model ([`model`]), runs one jump
-//! ([`episode`], with the controllers of [`controller`]), and is scored ([`cost`]);
-//! [`trajectory`] writes and plots the per-step records.
+//! ([`episode`], with the controllers of [`controller`], audited by [`audit`] as it runs) and is
+//! scored ([`cost`]); [`jump`] holds what an episode produces and [`trajectory`] writes and
+//! plots its per-step records.
 //!
-//! [`evaluate_design`] is the one path from a design to its [`Evaluation`], used by `evaluate`,
-//! `batch` and the optimizer alike: design → Stage-1 lookup → MJCF in memory → model → one
-//! episode → cost. Every failure on the way becomes an infeasible evaluation with its reason;
-//! nothing panics and nothing is retried (MuJoCo is deterministic: the episode runs once).
+//! The files depend on each other in one direction, from the bottom: [`jump`] and [`error`]
+//! (shared types), [`controller`], [`model`], [`audit`], [`episode`] (model and audit), [`cost`]
+//! (the jump's figures), [`trajectory`], and this file on top.
+//!
+//! [`simulate`] is the one path from a resolved design to its episode, and [`evaluate_design`]
+//! the one path from a design to its [`Evaluation`]: design → Stage-1 lookup → MJCF in memory →
+//! model → one episode → audit → cost. `evaluate`, `batch`, the searches, the quarter-step
+//! re-simulation ([`timestep_check`]) and the robustness samples ([`evaluate_varied`]) all take
+//! it; the last two vary the model ([`model::ModelVariation`]). Every failure on the way becomes
+//! an infeasible evaluation with its reason; nothing panics and nothing is retried (MuJoCo is
+//! deterministic: the episode runs once).
 
 pub mod audit;
 pub mod controller;
 pub mod cost;
 pub mod episode;
+pub mod error;
+pub mod jump;
 pub mod model;
 pub mod trajectory;
 
@@ -20,8 +30,10 @@ use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::one_line;
 use audit::{Audit, Physics, TimestepCheck};
 use cost::{CostWeights, INFEASIBLE_COST};
-use episode::{EpisodeResult, Jump, StepRecord};
-use model::BuiltModel;
+use episode::{Episode, EpisodeResult};
+use error::SimError;
+use jump::{Jump, StepRecord};
+use model::ModelVariation;
 
 /// How candidates are scored: the cost weights, the physics mode, and whether every jump is
 /// also re-simulated at a quarter of the time step.
@@ -71,21 +83,59 @@ impl Evaluation {
             cost: INFEASIBLE_COST,
             feasible: false,
             reason: one_line(&reason.into()),
-            audit: Audit::NONE,
+            audit: Audit::unmeasured(),
         }
+    }
+
+    /// The columns of an evaluation in `samples.csv` and `robustness.csv`: the jump's distance,
+    /// energy, height and steps, the cost, feasibility and reason, then the audit's
+    /// ([`Audit::csv_columns`]).
+    pub fn csv_columns() -> Vec<String> {
+        [
+            "distance_m",
+            "energy_j",
+            "height_m",
+            "steps",
+            "cost",
+            "feasible",
+            "reason",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(Audit::csv_columns())
+        .collect()
+    }
+
+    /// The fields of [`Evaluation::csv_columns`] (numbers as shortest round-trip decimals).
+    pub fn csv_fields(&self) -> Vec<String> {
+        let j = &self.jump;
+        let mut f = vec![
+            j.distance_m.to_string(),
+            j.energy_j.to_string(),
+            j.height_m.to_string(),
+            j.steps.to_string(),
+            self.cost.to_string(),
+            self.feasible.to_string(),
+            self.reason.clone(),
+        ];
+        f.extend(self.audit.csv_fields());
+        f
     }
 
     /// Evaluation of a finished episode (its audit, the re-simulation included, already done):
     /// the cost, or the reason it is infeasible; under strict physics a jump the audit rejects
     /// is infeasible.
     pub fn from_episode(r: &EpisodeResult, scoring: &Scoring) -> Evaluation {
-        let verdict = scoring.weights.cost(r).and_then(|c| match scoring.physics {
-            Physics::Strict => match audit::verdict(&r.audit, &r.jump) {
-                Some(why) => Err(why),
-                None => Ok(c),
-            },
-            Physics::Reference => Ok(c),
-        });
+        let verdict = scoring
+            .weights
+            .cost(&r.jump)
+            .and_then(|c| match scoring.physics {
+                Physics::Strict => match audit::verdict(&r.audit, &r.jump) {
+                    Some(why) => Err(why),
+                    None => Ok(c),
+                },
+                Physics::Reference => Ok(c),
+            });
         let (cost, feasible, reason) = match verdict {
             Ok(c) => (c, true, String::new()),
             Err(why) => (INFEASIBLE_COST, false, why),
@@ -95,7 +145,7 @@ impl Evaluation {
             cost,
             feasible,
             reason,
-            audit: r.audit,
+            audit: r.audit.clone(),
         }
     }
 }
@@ -133,6 +183,18 @@ pub fn evaluate_design(
     }
 }
 
+/// Build the model of `design`, varied by `v`, and run one episode: the one path from a
+/// resolved design to its jump. `trace` receives the per-step records.
+pub fn simulate(
+    name: &str,
+    design: &ResolvedDesign,
+    v: &ModelVariation,
+    trace: Option<&mut Vec<StepRecord>>,
+) -> Result<EpisodeResult, SimError> {
+    let (episode, _xml) = Episode::with_variation(name, design, v)?;
+    episode.run(trace)
+}
+
 /// Build the model of `design` and run one episode (and, if asked, its re-simulation at a
 /// quarter of the time step). `trace` receives the per-step records of the 1 ms episode.
 pub fn evaluate(
@@ -141,11 +203,7 @@ pub fn evaluate(
     scoring: &Scoring,
     trace: Option<&mut Vec<StepRecord>>,
 ) -> Evaluation {
-    let built = match BuiltModel::new(name, design) {
-        Ok((b, _xml)) => b,
-        Err(e) => return Evaluation::failed(e.to_string()),
-    };
-    let mut r = match built.run(trace) {
+    let mut r = match simulate(name, design, &ModelVariation::REFERENCE, trace) {
         Ok(r) => r,
         Err(e) => return Evaluation::failed(e.to_string()),
     };
@@ -158,6 +216,19 @@ pub fn evaluate(
     Evaluation::from_episode(&r, scoring)
 }
 
+/// One jump of `design` on the model varied by `v` (a robustness sample), scored by `scoring`.
+pub fn evaluate_varied(
+    name: &str,
+    design: &ResolvedDesign,
+    v: &ModelVariation,
+    scoring: &Scoring,
+) -> Evaluation {
+    match simulate(name, design, v, None) {
+        Ok(r) => Evaluation::from_episode(&r, scoring),
+        Err(e) => Evaluation::failed(e.to_string()),
+    }
+}
+
 /// Substeps of the timestep audit: the model's step divided by this, the control held over
 /// this many steps.
 pub const TIMESTEP_AUDIT_SUBSTEPS: usize = 4;
@@ -168,16 +239,22 @@ pub fn timestep_check(
     name: &str,
     design: &ResolvedDesign,
     jump: &Jump,
-) -> Result<TimestepCheck, model::SimError> {
-    let (fine, _) = BuiltModel::with_substeps(name, design, TIMESTEP_AUDIT_SUBSTEPS)?;
-    let f = fine.run(None)?;
+) -> Result<TimestepCheck, SimError> {
+    let fine = ModelVariation {
+        substeps: TIMESTEP_AUDIT_SUBSTEPS,
+        ..ModelVariation::REFERENCE
+    };
+    let f = simulate(name, design, &fine, None)?;
     Ok(TimestepCheck {
         distance_m: f.jump.distance_m,
         energy_j: f.jump.energy_j,
         distance_change_m: f.jump.distance_m - jump.distance_m,
         energy_change_j: f.jump.energy_j - jump.energy_j,
-        com_accel_x_mps2: f.audit.com_accel_x_mps2,
-        com_accel_z_mps2: f.audit.com_accel_z_mps2,
-        ballistic_error_m: f.audit.ballistic_error_m,
+        figures: f
+            .audit
+            .figures
+            .into_iter()
+            .filter(|g| g.check.resimulated())
+            .collect(),
     })
 }

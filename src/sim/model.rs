@@ -1,29 +1,13 @@
-//! A design built into a MuJoCo model: the generated MJCF, loaded from memory and patched
-//! (stage2-jump.md §1.7.3), the element ids the episode needs (looked up by name, once), the
-//! episode set-up and the controller.
+//! A design built into a MuJoCo model: the generated MJCF (varied by a [`ModelVariation`]),
+//! loaded from memory and patched (stage2-jump.md §1.7.3), and the element ids the episode needs
+//! (looked up by name, once).
 
 use serde::{Deserialize, Serialize};
 
-use super::controller::VirtualSpringDamper;
-use super::episode::{run_episode, EpisodeResult, EpisodeSetup, StepRecord};
-use crate::design::kinematics::OutOfReach;
+use super::error::SimError;
 use crate::design::ResolvedDesign;
 use crate::mjcf::names;
-use crate::mujoco::{self, Data, Model, ObjType};
-
-/// Errors while building or running a model.
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    /// The start pose cannot be reached.
-    #[error("start pose out of reach: {0}")]
-    OutOfReach(#[from] OutOfReach),
-    /// The model lacks an element the episode needs, or uses RK4.
-    #[error("model unsuitable for the episode: {0}")]
-    Model(String),
-    /// MuJoCo failed or the simulation diverged.
-    #[error(transparent)]
-    Mujoco(#[from] mujoco::Error),
-}
+use crate::mujoco::{self, Model, ObjType};
 
 /// How a simulated model departs from the reference's (robustness samples, the time-step
 /// audit). [`ModelVariation::REFERENCE`] changes nothing.
@@ -141,72 +125,35 @@ impl ModelIds {
     }
 }
 
-/// A design built into a model, ready to run episodes: the compiled (patched) model and the ids.
+/// A design built into a model: the compiled (patched) model and the ids the episode needs.
 pub struct BuiltModel {
     /// The compiled model, anchor fix included.
     pub model: Model,
     /// Ids the episode needs.
     pub ids: ModelIds,
-    /// Episode set-up.
-    pub setup: EpisodeSetup,
-    /// Controller.
-    pub controller: VirtualSpringDamper,
 }
 
 impl BuiltModel {
     /// Generate the MJCF, load it from memory, apply the post-load patch, look up the ids.
     /// Returns the model and the MJCF text it was built from.
     pub fn new(name: &str, d: &ResolvedDesign) -> Result<(BuiltModel, String), SimError> {
-        Self::with_substeps(name, d, 1)
+        Self::with_variation(name, d, &ModelVariation::REFERENCE)
     }
 
-    /// As [`BuiltModel::new`], with a time step `substeps` times finer than the reference's and
-    /// the control held over `substeps` steps (the same 1 ms control period).
-    pub fn with_substeps(
-        name: &str,
-        d: &ResolvedDesign,
-        substeps: usize,
-    ) -> Result<(BuiltModel, String), SimError> {
-        let v = ModelVariation {
-            substeps,
-            ..ModelVariation::REFERENCE
-        };
-        Self::with_variation(name, d, &v)
-    }
-
-    /// As [`BuiltModel::new`], with the model and the episode varied by `v` (the reference's when
-    /// `v` is [`ModelVariation::REFERENCE`], bit for bit).
+    /// As [`BuiltModel::new`], with the model-side changes of `v` applied to the MJCF (the
+    /// reference's model when `v` is [`ModelVariation::REFERENCE`], bit for bit).
     pub fn with_variation(
         name: &str,
         d: &ResolvedDesign,
         v: &ModelVariation,
     ) -> Result<(BuiltModel, String), SimError> {
-        let mut setup = EpisodeSetup::for_design(d)?;
-        setup.substeps = v.substeps.max(1);
-        setup.control_delay = v.control_delay;
         let mut mjcf = crate::mjcf::five_bar(name, d);
         v.apply(&mut mjcf);
         let xml = mjcf.to_xml();
         let model =
             Model::from_xml_str_patched(&xml, &crate::mjcf::anchor_patch(d.design.legs.l2))?;
         let ids = ModelIds::new(&model)?;
-        Ok((
-            BuiltModel {
-                model,
-                ids,
-                setup,
-                controller: VirtualSpringDamper {
-                    gains: d.design.controller,
-                },
-            },
-            xml,
-        ))
-    }
-
-    /// Run one episode on fresh data.
-    pub fn run(&self, trace: Option<&mut Vec<StepRecord>>) -> Result<EpisodeResult, SimError> {
-        let mut data = Data::new(&self.model)?;
-        run_episode(&mut data, &self.ids, &self.setup, &self.controller, trace)
+        Ok((BuiltModel { model, ids }, xml))
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::episode::StepRecord;
+use super::jump::StepRecord;
 
 /// CSV header of a trajectory file.
 pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m";
@@ -86,7 +86,7 @@ pub const ANIMATION_STRIDE: usize = 20;
 /// The side-view scene of a jump from its records (the first record, read before any forward
 /// pass, holds no positions and is left out).
 pub fn scene(records: &[StepRecord], title: &str) -> crate::plot::animation::Scene {
-    use super::episode::Phase;
+    use super::jump::Phase;
     use crate::plot::animation::{Scene, SceneFrame};
     let recs: Vec<&StepRecord> = records.iter().filter(|r| r.step > 1).collect();
     let p = |v: [f64; 2]| (v[0], v[1]);

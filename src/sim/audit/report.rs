@@ -1,0 +1,81 @@
+//! The one printer of an audit: its figures with their labels, units and digits (from the
+//! checks), the quarter-step re-simulation and the verdict, as terminal lines (`fivebar
+//! evaluate`) and as the Markdown section of every run's `summary.md`.
+
+use std::fmt::Write as _;
+
+use super::check::Figure;
+use super::{verdict, Audit, Physics, TimestepCheck};
+use crate::sim::jump::Jump;
+
+/// A figure's value with its check's digits, or `–` when it does not exist.
+pub fn value(f: &Figure) -> String {
+    match f.value {
+        Some(v) => format!("{v:.*}", f.check.digits()),
+        None => "–".into(),
+    }
+}
+
+/// The re-simulation in words.
+fn timestep_sentence(c: &TimestepCheck) -> String {
+    format!(
+        "At a quarter of the time step (control held over {} substeps) the jump is {:+.4} m on {:.3} J ({:+.4} m, {:+.3} J).",
+        crate::sim::TIMESTEP_AUDIT_SUBSTEPS,
+        c.distance_m,
+        c.energy_j,
+        c.distance_change_m,
+        c.energy_change_j
+    )
+}
+
+/// The audit of a jump as terminal lines: the figures, the re-simulation if there is one, and
+/// the verdict of strict physics.
+pub fn text(a: &Audit, jump: &Jump) -> String {
+    let figures: Vec<String> = a
+        .figures
+        .iter()
+        .map(|f| format!("{} {} {}", f.check.label(), value(f), f.check.unit()))
+        .collect();
+    let mut s = format!("audit    {}\n", figures.join(", "));
+    if let Some(c) = &a.timestep {
+        let _ = writeln!(s, "timestep {}", timestep_sentence(c));
+    }
+    match verdict(a, jump) {
+        None => s.push_str("physics  the audit passes\n"),
+        Some(why) => {
+            let _ = writeln!(s, "physics  the audit fails: {why}");
+        }
+    }
+    s
+}
+
+/// The physics audit of a run's best design as a Markdown section: a table of its figures, the
+/// re-simulation at a quarter of the time step, and the verdict under `physics`.
+pub fn markdown(a: &Audit, jump: &Jump, physics: Physics) -> String {
+    let mut s = String::from("\n## Physics audit\n\n");
+    let cols: Vec<String> = a
+        .figures
+        .iter()
+        .map(|f| format!(" {} ({}) |", f.check.label(), f.check.unit()))
+        .collect();
+    let _ = writeln!(s, "|{}", cols.concat());
+    let _ = writeln!(s, "|{}", "---|".repeat(a.figures.len()));
+    let vals: Vec<String> = a
+        .figures
+        .iter()
+        .map(|f| format!(" {} |", value(f)))
+        .collect();
+    let _ = writeln!(s, "|{}\n", vals.concat());
+    if let Some(c) = &a.timestep {
+        let _ = writeln!(s, "{}\n", timestep_sentence(c));
+    }
+    let mode = physics.name();
+    let _ = match verdict(a, jump) {
+        None => writeln!(
+            s,
+            "The audit passes ({mode} physics): the jump is physical."
+        ),
+        Some(why) => writeln!(s, "**The audit fails** ({mode} physics): {why}."),
+    };
+    s
+}
