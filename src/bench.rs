@@ -114,7 +114,13 @@ pub fn measure(
     let episode_chunk = |n: usize| -> anyhow::Result<()> {
         let mut d = Data::new(&built.model)?;
         for _ in 0..n {
-            let r = run_episode(&mut d, &ids, &episode.setup, &episode.controller, None)?;
+            let r = run_episode(
+                &mut d,
+                &ids,
+                &episode.setup,
+                episode.controller.as_ref(),
+                None,
+            )?;
             anyhow::ensure!(r.jump.steps == steps, "episode is not deterministic");
         }
         Ok(())

@@ -26,6 +26,7 @@ pub mod bench;
 pub mod cli;
 pub mod cmaes;
 pub mod commands;
+pub mod controller;
 pub mod design;
 pub mod error;
 pub mod front;

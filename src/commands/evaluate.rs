@@ -109,10 +109,8 @@ fn print_summary(name: &str, d: &crate::design::ResolvedDesign, e: &Evaluation) 
         "legs     l1 {:.4} m  l2 {:.4} m  l3 {:.4} m  z0 {:.4} m (clipped from {})",
         l.l1, l.l2, l.l3, d.z0, l.z0
     );
-    println!(
-        "control  K {}  C {}  T {}  l0 {:.4}  alpha0 {:.4}",
-        c.k, c.c, c.t, c.l0, c.alpha0
-    );
+    let params: Vec<String> = c.iter().map(|(p, v)| format!("{} {v}", p.key)).collect();
+    println!("control  {} ({})", params.join("  "), c.kind.name());
     for (side, a) in [("left", &d.left), ("right", &d.right)] {
         println!(
             "{side:<8} {} @ {} ({}): mass {:.3} kg, efficiency {:.3}, torque limit {:.3} N·m (applied ≤ {:.3})",

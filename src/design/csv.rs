@@ -12,7 +12,10 @@
 
 use std::path::Path;
 
-use super::{ActuatorSpec, Actuators, ControllerGains, Design, Legs};
+use std::sync::OnceLock;
+
+use super::{ActuatorSpec, Actuators, ControllerParams, Design, Legs};
+use crate::controller::{controller_named, default_controller, CONTROLLERS};
 use crate::motors::{Motor, UnknownMotor};
 
 /// A designs CSV that cannot be read as a whole.
@@ -80,38 +83,67 @@ pub fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
     Ok(rows)
 }
 
-/// The design values a CSV column can hold, by full dotted name (the design file's keys).
-const FIELDS: [&str; 19] = [
-    "legs.l1",
-    "legs.l2",
-    "legs.l3",
-    "legs.z0",
-    "controller.K",
-    "controller.C",
-    "controller.T",
-    "controller.l0",
-    "controller.alpha0",
-    "actuator.left.motor",
-    "actuator.left.gear_ratio",
-    "actuator.left.mass_kg",
-    "actuator.left.efficiency",
-    "actuator.left.torque_limit_nm",
-    "actuator.right.motor",
-    "actuator.right.gear_ratio",
-    "actuator.right.mass_kg",
-    "actuator.right.efficiency",
-    "actuator.right.torque_limit_nm",
+/// The design values a CSV column can hold, by full dotted name (the design file's keys): the
+/// legs, `controller.kind` and every registered controller's parameters
+/// ([`crate::controller::CONTROLLERS`]), and the actuators.
+fn fields() -> &'static [String] {
+    static FIELDS: OnceLock<Vec<String>> = OnceLock::new();
+    FIELDS.get_or_init(|| {
+        let mut f: Vec<String> = ["legs.l1", "legs.l2", "legs.l3", "legs.z0"]
+            .map(String::from)
+            .to_vec();
+        f.push(KIND.to_string());
+        for c in CONTROLLERS {
+            for p in c.params() {
+                let k = format!("controller.{}", p.key);
+                if !f.contains(&k) {
+                    f.push(k);
+                }
+            }
+        }
+        for side in ["left", "right"] {
+            for key in ACTUATOR_KEYS {
+                f.push(format!("actuator.{side}.{key}"));
+            }
+        }
+        f
+    })
+}
+
+/// The field naming a row's controller (optional: the default controller without it).
+const KIND: &str = "controller.kind";
+
+/// The keys of an actuator.
+const ACTUATOR_KEYS: [&str; 5] = [
+    "motor",
+    "gear_ratio",
+    "mass_kg",
+    "efficiency",
+    "torque_limit_nm",
 ];
 
-/// The optional fields: a column may be missing or a cell empty.
-const OPTIONAL: [&str; 6] = [
-    "actuator.left.mass_kg",
-    "actuator.left.efficiency",
-    "actuator.left.torque_limit_nm",
-    "actuator.right.mass_kg",
-    "actuator.right.efficiency",
-    "actuator.right.torque_limit_nm",
-];
+/// Whether a field must have a column: the legs, the default controller's parameters (unless a
+/// `controller.kind` column names each row's controller) and each actuator's motor and gear
+/// ratio.
+fn required_field(f: &str, has_kind: bool) -> bool {
+    if let Some(key) = f.strip_prefix("controller.") {
+        return !has_kind && default_controller().params().iter().any(|p| p.key == key);
+    }
+    !(f == KIND
+        || f.ends_with(".mass_kg")
+        || f.ends_with(".efficiency")
+        || f.ends_with(".torque_limit_nm"))
+}
+
+/// The short column names, for messages: `l1, l2, l3, z0, K, C, T, l0, alpha0`.
+fn short_names() -> String {
+    fields()
+        .iter()
+        .filter(|f| !f.starts_with("actuator.") && f.as_str() != KIND)
+        .map(|f| f.split_once('.').expect("dotted").1)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// The column name `name`, or the field a header names: the full dotted name (`legs.l1`,
 /// `actuator.left.motor`), the key without its section (`l1`, `left.motor`), and for the
@@ -121,7 +153,7 @@ fn column_field(h: &str) -> Option<&'static str> {
     if h == "name" {
         return Some("name");
     }
-    FIELDS.into_iter().find(|f| {
+    fields().iter().map(String::as_str).find(|f| {
         let (section, short) = f.split_once('.').expect("dotted");
         if h == *f || h == short {
             return true;
@@ -141,7 +173,7 @@ struct Column {
 /// required field has a column.
 fn check_header(headers: &::csv::StringRecord) -> Result<Vec<Column>, String> {
     if headers.iter().all(str::is_empty) {
-        return Err("no header row: the first line must name the columns (l1, l2, l3, z0, K, C, T, l0, alpha0, left.motor, left.gear_ratio, right.motor, right.gear_ratio, ...)".into());
+        return Err(format!("no header row: the first line must name the columns ({}, left.motor, left.gear_ratio, right.motor, right.gear_ratio, ...)", short_names()));
     }
     let mut columns: Vec<Column> = Vec::new();
     for h in headers {
@@ -152,7 +184,8 @@ fn check_header(headers: &::csv::StringRecord) -> Result<Vec<Column>, String> {
                 ""
             };
             format!(
-                "unknown column '{h}' (columns are name, l1, l2, l3, z0, K, C, T, l0, alpha0 and left./right. motor, gear_ratio, mass_kg, efficiency, torque_limit_nm{hint})"
+                "unknown column '{h}' (columns are name, {} and left./right. motor, gear_ratio, mass_kg, efficiency, torque_limit_nm{hint})",
+                short_names()
             )
         })?;
         if let Some(c) = columns.iter().find(|c| c.field == field) {
@@ -166,9 +199,10 @@ fn check_header(headers: &::csv::StringRecord) -> Result<Vec<Column>, String> {
             field,
         });
     }
-    if let Some(f) = FIELDS
+    let has_kind = columns.iter().any(|c| c.field == KIND);
+    if let Some(f) = fields()
         .iter()
-        .find(|f| !OPTIONAL.contains(f) && columns.iter().all(|c| c.field != **f))
+        .find(|f| required_field(f, has_kind) && columns.iter().all(|c| c.field != f.as_str()))
     {
         return Err(format!("no column for {f}"));
     }
@@ -225,12 +259,38 @@ fn design_from_row(columns: &[Column], rec: &::csv::StringRecord) -> Result<Desi
             l3: required("legs.l3")?,
             z0: required("legs.z0")?,
         },
-        controller: ControllerGains {
-            k: required("controller.K")?,
-            c: required("controller.C")?,
-            t: required("controller.T")?,
-            l0: required("controller.l0")?,
-            alpha0: required("controller.alpha0")?,
+        controller: {
+            let kind = match cell(KIND) {
+                None => default_controller(),
+                Some((h, name)) => controller_named(name, CONTROLLERS).ok_or_else(|| {
+                    format!(
+                        "column '{h}': unknown controller `{name}` (expected one of {})",
+                        CONTROLLERS
+                            .iter()
+                            .map(|c| c.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })?,
+            };
+            // A value for another controller's parameter is a mistake, not a default.
+            if let Some((c, _)) = columns.iter().zip(rec.iter()).find(|(c, v)| {
+                c.field.strip_prefix("controller.").is_some_and(|k| {
+                    c.field != KIND && !v.is_empty() && kind.params().iter().all(|p| p.key != k)
+                })
+            }) {
+                return Err(format!(
+                    "column '{}' is not a parameter of the {} controller",
+                    c.header,
+                    kind.name()
+                ));
+            }
+            let values = kind
+                .params()
+                .iter()
+                .map(|p| required(&format!("controller.{}", p.key)))
+                .collect::<Result<Vec<f64>, String>>()?;
+            ControllerParams::new(kind, values)
         },
         actuator: Actuators {
             left: actuator("left")?,

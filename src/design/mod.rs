@@ -11,7 +11,9 @@
 //!                     # clipped to [|l1-l2|, l1+l2-0.01] as the reference does; the feet,
 //!                     # l3/2 beside the hips and that far below, must be within l1+l2
 //!
-//! [controller]        # virtual spring-damper (stage2-jump.md §6.4); K, C, T, l0 ≥ 0
+//! [controller]        # virtual spring-damper (stage2-jump.md §6.4); K, C, T, l0 ≥ 0; the
+//!                     # parameters are the controller's (crate::controller), `kind = "…"`
+//!                     # names another controller
 //! K = 197.4           # leg spring stiffness [N/m]
 //! C = 7.7             # leg damping [N·s/m]
 //! T = 11.0            # torsional stiffness of the leg angle [N·m/rad]
@@ -33,6 +35,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::controller::ControllerParams;
 use crate::error::{num, one_line};
 use crate::motors::Motor;
 
@@ -74,25 +77,6 @@ pub struct Legs {
     pub z0: f64,
 }
 
-/// Gains of the virtual spring-damper controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerGains {
-    /// Leg spring stiffness [N/m].
-    #[serde(rename = "K")]
-    pub k: f64,
-    /// Leg damping [N·s/m].
-    #[serde(rename = "C")]
-    pub c: f64,
-    /// Torsional stiffness on the leg angle [N·m/rad].
-    #[serde(rename = "T")]
-    pub t: f64,
-    /// Spring rest length [m].
-    pub l0: f64,
-    /// Leg-angle set point [rad], from the downward vertical, positive with the foot ahead.
-    pub alpha0: f64,
-}
-
 /// One hip actuator: a motor, a gear ratio and optional overrides of the Stage-1 values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -128,8 +112,8 @@ pub struct Actuators {
 pub struct Design {
     /// Leg geometry.
     pub legs: Legs,
-    /// Controller gains.
-    pub controller: ControllerGains,
+    /// The controller and its parameters.
+    pub controller: ControllerParams,
     /// Hip actuators.
     pub actuator: Actuators,
 }
@@ -152,18 +136,6 @@ fn positive(name: &str, v: f64) -> Result<f64, DesignError> {
     } else {
         Err(DesignError::Invalid(format!(
             "{name} = {} must be positive",
-            num(v)
-        )))
-    }
-}
-
-fn non_negative(name: &str, v: f64) -> Result<f64, DesignError> {
-    finite(name, v)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(DesignError::Invalid(format!(
-            "{name} = {} must not be negative",
             num(v)
         )))
     }
@@ -295,12 +267,7 @@ impl Design {
                 num(foot)
             )));
         }
-        let c = &self.controller;
-        non_negative("controller.K", c.k)?;
-        non_negative("controller.C", c.c)?;
-        non_negative("controller.T", c.t)?;
-        non_negative("controller.l0", c.l0)?;
-        finite("controller.alpha0", c.alpha0)?;
+        self.controller.validate().map_err(DesignError::Invalid)?;
         for (side, a) in [
             ("left", &self.actuator.left),
             ("right", &self.actuator.right),
@@ -534,19 +501,19 @@ impl Design {
 impl fmt::Display for Design {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let l = &self.legs;
-        let c = &self.controller;
+        let c: Vec<String> = self
+            .controller
+            .iter()
+            .map(|(p, v)| format!("{} {v}", p.key))
+            .collect();
         write!(
             f,
-            "l1 {} l2 {} l3 {} z0 {} | K {} C {} T {} l0 {} alpha0 {} | {} @{} / {} @{}",
+            "l1 {} l2 {} l3 {} z0 {} | {} | {} @{} / {} @{}",
             l.l1,
             l.l2,
             l.l3,
             l.z0,
-            c.k,
-            c.c,
-            c.t,
-            c.l0,
-            c.alpha0,
+            c.join(" "),
             self.actuator.left.motor,
             self.actuator.left.gear_ratio,
             self.actuator.right.motor,

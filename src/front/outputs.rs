@@ -452,9 +452,12 @@ fn summary(
         s.push('\n');
     }
     // About ten rows spread over the front, its two ends included.
+    let params = crate::controller::default_controller().params();
+    let heads: String = params.iter().map(|p| format!(" {} |", p.symbol)).collect();
     let _ = writeln!(
         s,
-        "## Along the front\n\n| k | \\|X\\| (m) | E (J) | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r | K | C | T | l0 | α0 | cost |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "## Along the front\n\n| k | \\|X\\| (m) | E (J) | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r |{heads} cost |\n|{}",
+        "---|".repeat(11 + params.len())
     );
     let n = front.len();
     let picks: Vec<usize> = if n <= 12 {
@@ -467,28 +470,30 @@ fn summary(
     for k in picks {
         let m = &front[k];
         let e = &m.sample.eval;
-        let y = &m.sample.y;
         let d = &m.sample.design;
+        let l = &d.legs;
+        let cells: String = params
+            .iter()
+            .map(|p| match d.controller.get(p.key) {
+                Some(v) => format!(" {v:.*} |", p.digits),
+                None => " – |".to_string(),
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}/{} | {:.1} / {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.4} |",
+            "| {} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}/{} | {:.1} / {:.1} |{cells} {:.4} |",
             k + 1,
             e.jump.distance_m.abs(),
             e.jump.energy_j,
             e.jump.height_m,
-            y[0],
-            y[1],
-            y[2],
-            y[3],
+            l.l1,
+            l.l2,
+            l.l3,
+            l.z0,
             d.actuator.left.motor,
             d.actuator.right.motor,
             d.actuator.left.gear_ratio,
             d.actuator.right.gear_ratio,
-            y[10],
-            y[11],
-            y[12],
-            y[4],
-            y[5],
             e.cost
         );
     }

@@ -298,12 +298,24 @@ pub fn tables(
     let l = &d.design.legs;
     let c = &d.design.controller;
     let mut s = String::new();
+    // The controller's columns come from its parameters (the paper's: K, C, T, l0, α0).
+    let heads: String = c
+        .iter()
+        .map(|(p, _)| format!(" {} |", p.table_head))
+        .collect();
+    let cells: String = c
+        .iter()
+        .map(|(p, v)| format!(" {v:.*} |", p.digits))
+        .collect();
     s.push_str("## Design (Table I layout)\n\n");
-    s.push_str("| l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r | K | C | T | l0 (m) | α0 (rad) | X (m) | E (J) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let _ = writeln!(
         s,
-        "| {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.3} | {:.2} |\n",
+        "| l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r |{heads} X (m) | E (J) |"
+    );
+    let _ = writeln!(s, "|{}", "---|".repeat(8 + c.values.len()));
+    let _ = writeln!(
+        s,
+        "| {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} |{cells} {:.3} | {:.2} |\n",
         l.l1,
         l.l2,
         l.l3,
@@ -312,11 +324,6 @@ pub fn tables(
         d.right.motor,
         d.left.gear_ratio,
         d.right.gear_ratio,
-        c.k,
-        c.c,
-        c.t,
-        c.l0,
-        c.alpha0,
         e.jump.distance_m.abs(),
         e.jump.energy_j
     );

@@ -110,12 +110,29 @@ pub fn warnings(runs: &[Run]) -> Vec<String> {
 pub fn table(runs: &[Run]) -> String {
     let nominal = runs.iter().find(|r| r.cfg.case == Case::Nominal);
     let mut s = String::new();
-    s.push_str("| case | l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r | gearboxes | K | C | T | l0 (m) | α0 (rad) | X (m) | E (J) | ΔX | ΔE | cost | run |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    // The default controller's columns (K, C, T, l0, α0); a run of another controller shows
+    // "–" in those it does not have.
+    let params = crate::controller::default_controller().params();
+    let heads: String = params
+        .iter()
+        .map(|p| format!(" {} |", p.table_head))
+        .collect();
+    let _ = writeln!(
+        s,
+        "| case | l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r | gearboxes |{heads} X (m) | E (J) | ΔX | ΔE | cost | run |"
+    );
+    let _ = writeln!(s, "|{}", "---|".repeat(14 + params.len()));
     for r in runs {
         let b = &r.best;
         let l = &b.design.legs;
         let c = &b.design.controller;
+        let cells: String = params
+            .iter()
+            .map(|p| match c.get(p.key) {
+                Some(v) => format!(" {v:.*} |", p.digits),
+                None => " – |".to_string(),
+            })
+            .collect();
         let (dx, de) = match nominal {
             Some(n) => (
                 pct(
@@ -128,7 +145,7 @@ pub fn table(runs: &[Run]) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {} / {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.3} | {:.2} | {dx} | {de} | {:.4} | {} (seed {}, λ1 {}, {}) |",
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} | {} / {} |{cells} {:.3} | {:.2} | {dx} | {de} | {:.4} | {} (seed {}, λ1 {}, {}) |",
             r.cfg.case,
             l.l1,
             l.l2,
@@ -140,11 +157,6 @@ pub fn table(runs: &[Run]) -> String {
             b.right.gear_ratio,
             b.left.gearbox,
             b.right.gearbox,
-            c.k,
-            c.c,
-            c.t,
-            c.l0,
-            c.alpha0,
             b.eval.jump.distance_m.abs(),
             b.eval.jump.energy_j,
             b.eval.cost,

@@ -1,39 +1,28 @@
-//! The 13-variable co-design search space (stage2-jump.md §8): bounds, normalisation to
-//! [0, 1], decoding into a design, and the cases that fix some variables.
+//! The co-design search space (stage2-jump.md §8): its variables, their bounds, normalisation
+//! to [0, 1], decoding into a design, and the cases that fix some variables.
 //!
-//! Variable order is the reference code's:
-//! y = [l1, l2, l3, z0, l0, α0, M_l, M_r, g_l, g_r, K, C, T].
+//! The variables are the reference code's, in its order, for the paper's controller:
+//! y = [l1, l2, l3, z0, l0, α0, M_l, M_r, g_l, g_r, K, C, T]. The controller's part comes from
+//! the controller ([`crate::controller::Param`]): its set points before the actuators, its
+//! gains after them, so another controller brings its own.
 
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::design::{ActuatorSpec, Actuators, ControllerGains, Design, Legs};
+use crate::controller::{default_controller, Controller, ControllerParams, Role};
+use crate::design::{ActuatorSpec, Actuators, Design, Legs};
 use crate::motors::Motor;
 
-/// Number of design variables.
+/// Number of design variables of the default controller.
 pub const DIM: usize = 13;
 
-/// Variable names in order.
-pub const NAMES: [&str; DIM] = [
-    "l1", "l2", "l3", "z0", "l0", "alpha0", "M_l", "M_r", "g_l", "g_r", "K", "C", "T",
-];
-
-/// Index of each variable.
+/// Indices of the leg variables (the first four of every space).
 pub mod var {
     pub const L1: usize = 0;
     pub const L2: usize = 1;
     pub const L3: usize = 2;
     pub const Z0: usize = 3;
-    pub const L0: usize = 4;
-    pub const ALPHA0: usize = 5;
-    pub const M_L: usize = 6;
-    pub const M_R: usize = 7;
-    pub const G_L: usize = 8;
-    pub const G_R: usize = 9;
-    pub const K: usize = 10;
-    pub const C: usize = 11;
-    pub const T: usize = 12;
 }
 
 /// Which bounds to use.
@@ -46,32 +35,96 @@ pub enum BoundsKind {
     Reference,
 }
 
-/// Lower and upper bounds of the 13 variables.
-pub fn bounds(kind: BoundsKind) -> [(f64, f64); DIM] {
-    let (l0, g) = match kind {
-        BoundsKind::Paper => ((0.2, 7.0), (4.0, 25.0)),
-        BoundsKind::Reference => ((0.0, 10.0), (4.0, 35.0)),
-    };
-    [
-        (0.15, 0.35),
-        (0.15, 0.35),
-        (0.05, 0.15),
-        (0.3, 0.6),
-        l0,
-        (-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
-        (1.0, 6.0),
-        (1.0, 6.0),
-        g,
-        g,
-        (50.0, 1000.0),
-        (0.0, 10.0),
-        (10.0, 50.0),
-    ]
+/// What a variable stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarKind {
+    /// A leg length or the start height (index into l1, l2, l3, z0).
+    Leg(usize),
+    /// A motor index 1..6 (0 left, 1 right).
+    Motor(usize),
+    /// A gear ratio (0 left, 1 right).
+    GearRatio(usize),
+    /// A controller parameter (index into its parameters).
+    Controller(usize),
 }
 
-/// The reference starting point in design units (stage2-jump.md §8.3): U12/MN8014 at 10:1.
-pub const X0_DESIGN: [f64; DIM] = [
-    0.25, 0.25, 0.1, 0.35, 5.0, 0.0, 3.0, 4.0, 10.0, 10.0, 550.0, 5.0, 30.0,
+/// One search variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    /// Its name (`samples.csv` column).
+    pub name: &'static str,
+    /// What it stands for.
+    pub role: VarKind,
+    /// The paper's bounds.
+    pub paper: (f64, f64),
+    /// The published code's bounds.
+    pub reference: (f64, f64),
+    /// The reference's starting value (stage2-jump.md §8.3).
+    pub x0: f64,
+}
+
+impl Variable {
+    /// Its bounds of `kind`.
+    pub fn bounds(&self, kind: BoundsKind) -> (f64, f64) {
+        match kind {
+            BoundsKind::Paper => self.paper,
+            BoundsKind::Reference => self.reference,
+        }
+    }
+}
+
+/// The variables of the search with `controller`, in the reference's order: the legs, the
+/// controller's set points, the motors and gear ratios, the controller's gains. The reference
+/// x0 is U12/MN8014 at 10:1.
+pub fn variables(controller: &'static dyn Controller) -> Vec<Variable> {
+    let same = |name, b: (f64, f64), x0, role| Variable {
+        name,
+        role,
+        paper: b,
+        reference: b,
+        x0,
+    };
+    let mut v = vec![
+        same("l1", (0.15, 0.35), 0.25, VarKind::Leg(0)),
+        same("l2", (0.15, 0.35), 0.25, VarKind::Leg(1)),
+        same("l3", (0.05, 0.15), 0.1, VarKind::Leg(2)),
+        same("z0", (0.3, 0.6), 0.35, VarKind::Leg(3)),
+    ];
+    let params = controller.params();
+    let of_role = |role: Role| {
+        params
+            .iter()
+            .enumerate()
+            .filter(move |(_, p)| p.role == role)
+            .map(|(i, p)| Variable {
+                name: p.key,
+                role: VarKind::Controller(i),
+                paper: p.bounds_paper,
+                reference: p.bounds_reference,
+                x0: p.x0,
+            })
+    };
+    v.extend(of_role(Role::SetPoint));
+    let gear = |name, side| Variable {
+        name,
+        role: VarKind::GearRatio(side),
+        paper: (4.0, 25.0),
+        reference: (4.0, 35.0),
+        x0: 10.0,
+    };
+    v.extend([
+        same("M_l", (1.0, 6.0), 3.0, VarKind::Motor(0)),
+        same("M_r", (1.0, 6.0), 4.0, VarKind::Motor(1)),
+        gear("g_l", 0),
+        gear("g_r", 1),
+    ]);
+    v.extend(of_role(Role::Gain));
+    v
+}
+
+/// Variable names of the default controller's space, in order.
+pub const NAMES: [&str; DIM] = [
+    "l1", "l2", "l3", "z0", "l0", "alpha0", "M_l", "M_r", "g_l", "g_r", "K", "C", "T",
 ];
 
 /// The paper's four cases (stage2-jump.md §8.4).
@@ -93,15 +146,10 @@ pub enum Case {
 }
 
 impl Case {
-    /// Fixed variables: (index, value in design units).
-    pub fn fixed(self) -> Vec<(usize, f64)> {
-        let legs = [(var::L1, 0.297), (var::L2, 0.302), (var::L3, 0.125)];
-        let acts = [
-            (var::M_L, 2.0),
-            (var::M_R, 2.0),
-            (var::G_L, 6.0),
-            (var::G_R, 6.0),
-        ];
+    /// Fixed variables: (name, value in design units).
+    pub fn fixed(self) -> Vec<(&'static str, f64)> {
+        let legs = [("l1", 0.297), ("l2", 0.302), ("l3", 0.125)];
+        let acts = [("M_l", 2.0), ("M_r", 2.0), ("g_l", 6.0), ("g_r", 6.0)];
         match self {
             Case::Nominal => legs.iter().chain(acts.iter()).copied().collect(),
             Case::A => acts.to_vec(),
@@ -149,13 +197,17 @@ pub fn motor_from_index(m: f64) -> Motor {
 }
 
 /// The search space of one case: which variables are free, their bounds, and the decoding.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct Space {
     /// Case.
     pub case: Case,
     /// Bounds kind.
     pub bounds_kind: BoundsKind,
-    /// Bounds of all 13 variables.
+    /// The controller whose parameters are searched.
+    pub controller: &'static dyn Controller,
+    /// All variables, in order.
+    pub variables: Vec<Variable>,
+    /// Bounds of all variables.
     pub bounds: Vec<(f64, f64)>,
     /// Indices of the free variables (searched by CMA-ES, in this order).
     pub free: Vec<usize>,
@@ -166,23 +218,45 @@ pub struct Space {
 /// A decoded candidate: every variable in design units, after the clip and the roundings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Decoded {
-    /// All 13 values as used (z0 clipped, gains rounded, motors as indices 1..6, ratios raw).
+    /// All values as used (z0 clipped, gains rounded, motors as indices 1..6, ratios raw).
     pub y: Vec<f64>,
     /// The design file equivalent.
     pub design: Design,
 }
 
 impl Space {
-    /// Space of `case` with the given bounds.
+    /// Space of `case` with the given bounds, for the default controller.
     pub fn new(case: Case, bounds_kind: BoundsKind) -> Space {
-        let fixed = case.fixed();
-        let free = (0..DIM)
+        Space::with_controller(case, bounds_kind, default_controller())
+    }
+
+    /// Space of `case` with the given bounds, searching the parameters of `controller`.
+    pub fn with_controller(
+        case: Case,
+        bounds_kind: BoundsKind,
+        controller: &'static dyn Controller,
+    ) -> Space {
+        let variables = variables(controller);
+        let index = |name: &str| {
+            variables
+                .iter()
+                .position(|v| v.name == name)
+                .expect("a case fixes variables of the space")
+        };
+        let fixed: Vec<(usize, f64)> = case
+            .fixed()
+            .into_iter()
+            .map(|(n, v)| (index(n), v))
+            .collect();
+        let free = (0..variables.len())
             .filter(|i| fixed.iter().all(|f| f.0 != *i))
             .collect();
         Space {
             case,
             bounds_kind,
-            bounds: bounds(bounds_kind).to_vec(),
+            controller,
+            bounds: variables.iter().map(|v| v.bounds(bounds_kind)).collect(),
+            variables,
             free,
             fixed,
         }
@@ -191,6 +265,16 @@ impl Space {
     /// Dimension of the search (number of free variables).
     pub fn dim(&self) -> usize {
         self.free.len()
+    }
+
+    /// The names of all variables, in order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.variables.iter().map(|v| v.name).collect()
+    }
+
+    /// The index of the variable `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
     }
 
     /// Normalise design value `v` of variable `i` to [0, 1].
@@ -203,7 +287,7 @@ impl Space {
     pub fn x0(&self) -> Vec<f64> {
         self.free
             .iter()
-            .map(|&i| self.normalize(i, X0_DESIGN[i]))
+            .map(|&i| self.normalize(i, self.variables[i].x0))
             .collect()
     }
 
@@ -213,9 +297,9 @@ impl Space {
         let mut out = Vec::new();
         for (pos, &i) in self.free.iter().enumerate() {
             let (lo, hi) = self.bounds[i];
-            let levels: Vec<f64> = match i {
-                var::M_L | var::M_R => (1..=6).map(|m| self.normalize(i, m as f64)).collect(),
-                var::G_L | var::G_R => {
+            let levels: Vec<f64> = match self.variables[i].role {
+                VarKind::Motor(_) => (1..=6).map(|m| self.normalize(i, m as f64)).collect(),
+                VarKind::GearRatio(_) => {
                     let n = ((hi - lo) * 10.0).round() as usize;
                     (0..=n)
                         .map(|k| self.normalize(i, round1(lo + k as f64 / 10.0)))
@@ -229,11 +313,13 @@ impl Space {
     }
 
     /// Decode a normalised free vector: clip to [0, 1], scale, insert the fixed values, clip z0
-    /// to [|l1 − l2|, l1 + l2 − 0.01], round K, C, T to 0.1; l0 and α0 are not rounded; motor
-    /// indices are rounded half-to-even and clamped; gear ratios stay raw.
+    /// to [|l1 − l2|, l1 + l2 − 0.01], round the controller's gains (K, C, T) to 0.1; its set
+    /// points (l0, α0) are not rounded; motor indices are rounded half-to-even and clamped; gear
+    /// ratios stay raw.
     pub fn decode(&self, x: &[f64]) -> Decoded {
         assert_eq!(x.len(), self.free.len(), "free vector length");
-        let mut y = [0.0; DIM];
+        let n = self.variables.len();
+        let mut y = vec![0.0; n];
         for (&i, &xi) in self.free.iter().zip(x) {
             let (lo, hi) = self.bounds[i];
             y[i] = lo + xi.clamp(0.0, 1.0) * (hi - lo);
@@ -243,13 +329,26 @@ impl Space {
         }
         let (l1, l2) = (y[var::L1], y[var::L2]);
         y[var::Z0] = y[var::Z0].max((l1 - l2).abs()).min(l1 + l2 - 0.01);
-        for i in [var::K, var::C, var::T] {
-            y[i] = round1(y[i]);
+        let params = self.controller.params();
+        let mut values = vec![0.0; params.len()];
+        let mut motors = [Motor::U8; 2];
+        let mut ratios = [0.0; 2];
+        for (i, v) in self.variables.iter().enumerate() {
+            match v.role {
+                VarKind::Controller(k) => {
+                    if params[k].role == Role::Gain {
+                        y[i] = round1(y[i]);
+                    }
+                    values[k] = y[i];
+                }
+                VarKind::Motor(s) => {
+                    motors[s] = motor_from_index(y[i]);
+                    y[i] = motors[s].index() as f64;
+                }
+                VarKind::GearRatio(s) => ratios[s] = y[i],
+                VarKind::Leg(_) => {}
+            }
         }
-        let ml = motor_from_index(y[var::M_L]);
-        let mr = motor_from_index(y[var::M_R]);
-        y[var::M_L] = ml.index() as f64;
-        y[var::M_R] = mr.index() as f64;
         let act = |motor, g| ActuatorSpec {
             motor,
             gear_ratio: g,
@@ -264,22 +363,13 @@ impl Space {
                 l3: y[var::L3],
                 z0: y[var::Z0],
             },
-            controller: ControllerGains {
-                k: y[var::K],
-                c: y[var::C],
-                t: y[var::T],
-                l0: y[var::L0],
-                alpha0: y[var::ALPHA0],
-            },
+            controller: ControllerParams::new(self.controller, values),
             actuator: Actuators {
-                left: act(ml, y[var::G_L]),
-                right: act(mr, y[var::G_R]),
+                left: act(motors[0], ratios[0]),
+                right: act(motors[1], ratios[1]),
             },
         };
-        Decoded {
-            y: y.to_vec(),
-            design,
-        }
+        Decoded { y, design }
     }
 }
 
@@ -308,12 +398,14 @@ mod tests {
     fn default_x0_is_the_reference_x0_normalised_with_the_paper_bounds() {
         let cfg = crate::optimize::config::OptimizeConfig::defaults(Case::C);
         assert_eq!(cfg.bounds, BoundsKind::Paper);
-        let x0 = Space::new(Case::C, cfg.bounds).x0();
+        let s = Space::new(Case::C, cfg.bounds);
+        let x0 = s.x0();
         // l0 = 5 in [0.2, 7] and g = 10 in [4, 25]; every other coordinate as §8.3.
         let close = |i: usize, v: f64| assert!((x0[i] - v).abs() < 1e-12, "x0[{i}] = {}", x0[i]);
-        close(var::L0, 4.8 / 6.8);
-        close(var::G_L, 6.0 / 21.0);
-        close(var::G_R, 6.0 / 21.0);
+        assert_eq!(s.names(), NAMES);
+        close(s.index("l0").unwrap(), 4.8 / 6.8);
+        close(s.index("g_l").unwrap(), 6.0 / 21.0);
+        close(s.index("g_r").unwrap(), 6.0 / 21.0);
         close(var::L1, 0.5);
         close(var::Z0, 0.16666666666666666);
     }
@@ -333,12 +425,15 @@ mod tests {
         x[var::L1] = 0.0; // l1 = 0.15
         x[var::L2] = 0.0; // l2 = 0.15 → z0 ≤ 0.29
         x[var::Z0] = 1.0; // z0 = 0.6
-        x[var::K] = 0.123456;
-        x[var::L0] = 0.333;
+        x[s.index("K").unwrap()] = 0.123456;
+        x[s.index("l0").unwrap()] = 0.333;
         let d = s.decode(&x);
         assert!((d.design.legs.z0 - 0.29).abs() < 1e-15);
-        assert_eq!(d.design.controller.k, round1(50.0 + 0.123456 * 950.0));
-        assert_eq!(d.design.controller.l0, 0.2 + 0.333 * 6.8);
+        assert_eq!(
+            d.design.controller.get("K"),
+            Some(round1(50.0 + 0.123456 * 950.0))
+        );
+        assert_eq!(d.design.controller.get("l0"), Some(0.2 + 0.333 * 6.8));
         d.design.validate().unwrap();
     }
 
@@ -360,7 +455,7 @@ mod tests {
         let s = Space::new(Case::C, BoundsKind::Paper);
         let d = s.discrete_levels();
         assert_eq!(d.len(), 4);
-        assert_eq!(d[0].0, var::M_L);
+        assert_eq!(d[0].0, s.index("M_l").unwrap());
         assert_eq!(d[0].1.len(), 6);
         assert_eq!(d[2].1.len(), 211); // 4.0, 4.1, …, 25.0
         assert!((d[2].1[1] - 0.1 / 21.0).abs() < 1e-12);

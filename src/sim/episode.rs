@@ -7,12 +7,34 @@
 use serde::{Deserialize, Serialize};
 
 use super::audit::{Audit, AuditEvent, AuditStep, Auditor};
-use super::controller::{PdHold, StanceController, StanceInput, VirtualSpringDamper};
 use super::error::SimError;
 use super::jump::{Frame, Jump, Phase, StepRecord, MAX_STEPS};
 use super::model::{BuiltModel, ModelIds, ModelVariation};
+use crate::controller::{StanceController, StanceInput};
 use crate::design::ResolvedDesign;
 use crate::mujoco::{self, Data};
+
+/// PD hold of a hip angle: τ = kp·(q* − q) − kd·q̇ (stage2-jump.md §6.5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PdHold {
+    /// Proportional gain [N·m/rad].
+    pub kp: f64,
+    /// Derivative gain [N·m·s/rad].
+    pub kd: f64,
+}
+
+impl PdHold {
+    /// The reference's gains on the ground and in the air (canonical path): 300 / 30.
+    pub const REFERENCE: PdHold = PdHold {
+        kp: 300.0,
+        kd: 30.0,
+    };
+
+    /// Torque for one hip.
+    pub fn torque(&self, target: f64, q: f64, qdot: f64) -> f64 {
+        self.kp * (target - q) - self.kd * qdot
+    }
+}
 
 /// Per-side actuator limits used by the episode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -75,8 +97,8 @@ pub struct Episode {
     pub built: BuiltModel,
     /// Episode set-up.
     pub setup: EpisodeSetup,
-    /// The stance controller of the design.
-    pub controller: VirtualSpringDamper,
+    /// The stance law of the design's controller.
+    pub controller: Box<dyn StanceController>,
 }
 
 impl Episode {
@@ -103,9 +125,7 @@ impl Episode {
             Episode {
                 built,
                 setup,
-                controller: VirtualSpringDamper {
-                    gains: d.design.controller,
-                },
+                controller: d.design.controller.stance(),
             },
             xml,
         ))
@@ -118,7 +138,7 @@ impl Episode {
             &mut data,
             &self.built.ids,
             &self.setup,
-            &self.controller,
+            self.controller.as_ref(),
             trace,
         )
     }
@@ -429,12 +449,12 @@ mod tests {
         right_tip: [f64; 3],
         jac_left: Vec<f64>,
         jac_right: Vec<f64>,
-        terms: crate::sim::controller::VirtualTerms,
+        terms: crate::controller::spring_damper::VirtualTerms,
     }
 
     /// Records the inputs and terms of the first stance call.
     struct Probe {
-        inner: VirtualSpringDamper,
+        inner: crate::controller::spring_damper::VirtualSpringDamper,
         first: std::sync::Mutex<Option<Seen>>,
     }
 
@@ -462,7 +482,9 @@ mod tests {
     fn first_stance_call() -> (Seen, Vec<StepRecord>) {
         let (b, _) = Episode::new("nominal", &nominal()).unwrap();
         let probe = Probe {
-            inner: b.controller,
+            inner: crate::controller::spring_damper::VirtualSpringDamper::from_values(
+                &nominal().design.controller.values,
+            ),
             first: std::sync::Mutex::new(None),
         };
         let mut data = Data::new(&b.built.model).unwrap();

@@ -1,10 +1,11 @@
 //! The simulation stage: a resolved design becomes a MuJoCo model ([`model`]), runs one jump
-//! ([`episode`], with the controllers of [`controller`], audited by [`audit`] as it runs) and is
+//! ([`episode`], with the design's controller ([`crate::controller`]), audited by [`audit`] as
+//! it runs) and is
 //! scored ([`cost`]); [`jump`] holds what an episode produces and [`trajectory`] writes and
 //! plots its per-step records.
 //!
 //! The files depend on each other in one direction, from the bottom: [`jump`] and [`error`]
-//! (shared types), [`controller`], [`model`], [`audit`], [`episode`] (model and audit), [`cost`]
+//! (shared types), [`model`], [`audit`], [`episode`] (model and audit), [`cost`]
 //! (the jump's figures), [`trajectory`], and this file on top.
 //!
 //! [`simulate`] is the one path from a resolved design to its episode, and [`evaluate_design`]
@@ -16,7 +17,6 @@
 //! deterministic: the episode runs once).
 
 pub mod audit;
-pub mod controller;
 pub mod cost;
 pub mod episode;
 pub mod error;
