@@ -5,10 +5,68 @@
 use std::f64::consts::PI;
 
 use super::data::{self, pick_bearing, Bearing, CLEARANCE_MM, PLANET_BEARING_WIDTH_MM};
-use super::design::{planetary_mass as mass, Design, Evaluation, FaceWidths, Volumes};
+use super::gearbox::{Design, Evaluation, FaceWidths, Gearbox, GearboxType};
+use super::mass::{planetary_mass as mass, Volumes};
 use super::mesh;
-use super::GearboxType;
+use super::pyfmt::{py_float, round3};
 use crate::motors::MotorSpec;
+
+/// The compound planetary gearbox type.
+#[derive(Debug)]
+pub struct Cpg;
+
+/// K_g of the reference's search cost for CPG (the paper's text: 1).
+pub const REFERENCE_RATIO_PENALTY: f64 = 10.0;
+
+impl Gearbox for Cpg {
+    fn code(&self) -> &'static str {
+        "CPG"
+    }
+    fn window_width(&self) -> f64 {
+        1.0
+    }
+    fn reference_ratio_penalty(&self) -> f64 {
+        REFERENCE_RATIO_PENALTY
+    }
+    fn reference_sweep_max(&self) -> f64 {
+        18.0
+    }
+    fn max_diameter(&self, spec: &MotorSpec) -> f64 {
+        max_diameter(spec)
+    }
+    fn feasible(&self, spec: &MotorSpec) -> Vec<Design> {
+        feasible(spec)
+    }
+    fn evaluate(&self, d: &Design, spec: &MotorSpec) -> Evaluation {
+        evaluate(d, spec)
+    }
+    fn csv_columns(&self) -> &'static [&'static str] {
+        // The reference's spelling, typo included.
+        &[
+            "moduleBig",
+            "moduleSmall",
+            "Ns",
+            "NpBig",
+            "NpSmall",
+            "Nr",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetBigMM",
+            "fwPanetSmallMM",
+            "fwRingMM",
+        ]
+    }
+    fn csv_values(&self, d: &Design, fw: &FaceWidths) -> Vec<String> {
+        let mut out = vec![py_float(d.module_mm), py_float(d.module_small_mm)];
+        out.extend([d.ns, d.np, d.np_small, d.nr, d.num_planets].map(|v| v.to_string()));
+        let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
+        out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm].map(|v| py_float(round3(v))));
+        out
+    }
+    fn teeth_names(&self) -> &'static str {
+        "sun, planet big, planet small, ring"
+    }
+}
 
 /// Maximum gearbox diameter D = f·d_mot [mm] (nothing subtracted for CPG).
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
@@ -64,7 +122,7 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
                                 }
                                 let (rs2, rpb2, rps2) = (nsf * mb, npbf * mb, nps as f64 * ms);
                                 out.push(Design {
-                                    gearbox: GearboxType::Cpg,
+                                    gearbox: GearboxType(&Cpg),
                                     module_mm: mb,
                                     module_small_mm: ms,
                                     ns,

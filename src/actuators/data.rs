@@ -1,5 +1,7 @@
 //! Stage-1 constants: the gear-mesh, material and cost data of `models/gearbox.toml` (embedded at
-//! compile time) and the fixed 3D-printing design constants of stage1-actuators.md §3.8.
+//! compile time) and the fixed 3D-printing design constants of stage1-actuators.md §3.8, shared
+//! by every gearbox type (a type's own constants, such as its ratio penalty K_g, are in its
+//! file).
 
 use std::sync::OnceLock;
 
@@ -40,8 +42,6 @@ pub struct GearboxData {
     pub k_mass: f64,
     /// Cost weight of the efficiency (negative) [-].
     pub k_eff: f64,
-    /// Reference ratio penalties K_g for SSPG, CPG, WPG [-].
-    pub k_ratio: [f64; 3],
     /// Main bearing table, in selection order.
     pub bearings: Vec<Bearing>,
 }
@@ -73,9 +73,6 @@ struct MaterialSection {
 struct CostSection {
     k_mass: f64,
     k_eff: f64,
-    k_ratio_sspg: f64,
-    k_ratio_cpg: f64,
-    k_ratio_wpg: f64,
 }
 #[derive(Deserialize)]
 struct BearingSection {
@@ -97,7 +94,6 @@ pub fn data() -> &'static GearboxData {
             allowable_stress: f.material.allowable_stress,
             k_mass: f.cost.k_mass,
             k_eff: f.cost.k_eff,
-            k_ratio: [f.cost.k_ratio_sspg, f.cost.k_ratio_cpg, f.cost.k_ratio_wpg],
             bearings: f
                 .bearings
                 .rows
@@ -147,7 +143,6 @@ mod tests {
     fn embedded_data_parses() {
         let d = data();
         assert_eq!(d.bearings.len(), 30);
-        assert_eq!(d.k_ratio, [10.0, 10.0, 1.0]);
         assert!((d.allowable_stress - 70.0e6).abs() < 1e-6);
     }
 

@@ -1,12 +1,13 @@
 //! Stage 1: planetary-gearbox brute force and the gear-ratio → actuator table
 //! (stage1-actuators.md).
 //!
-//! Flow: [`sspg`], [`cpg`], [`wpg`] enumerate each type's feasible designs once per motor (in the
-//! reference's nested loop order) and size them with the common mesh model of [`mesh`] and the
-//! data of [`data`] (`models/gearbox.toml`, embedded); [`search`] scans the feasible set for
-//! every sweep target (window, cost, tie-breaking, WPG stale spacer state) and gives the per-type
-//! rows; [`table`] selects one gearbox per target ratio and motor and serves the Stage-2
-//! [`ActuatorTable::lookup`].
+//! Flow: each gearbox type ([`Gearbox`], in [`gearbox`]) is a file, [`sspg`], [`cpg`], [`wpg`],
+//! listed in [`gearboxes`]. A type enumerates its feasible designs once per motor (in the
+//! reference's nested loop order) and sizes them with the common mesh model of [`mesh`], the
+//! data of [`data`] (`models/gearbox.toml`, embedded) and its own constants; [`search`] scans
+//! the feasible set for every sweep target (window, cost, tie-breaking, the type's scan state
+//! such as WPG's stale spacer) and gives the per-type rows; [`table`] selects one gearbox per
+//! target ratio and motor and serves the Stage-2 [`ActuatorTable::lookup`].
 //!
 //! Decisions and conventions:
 //! - Per-type CSVs are plain comma-separated (not the reference's `" , "`), with the §8 column
@@ -34,133 +35,24 @@
 
 pub mod cpg;
 pub mod data;
-pub mod design;
+pub mod error;
+pub mod gearbox;
+pub mod gearboxes;
+pub mod mass;
 pub mod mesh;
 pub mod outputs;
+pub mod pyfmt;
 pub mod search;
 pub mod sspg;
 pub mod table;
+pub mod variant;
 pub mod wpg;
 
+pub use error::Stage1Error;
+pub use gearbox::{Gearbox, GearboxType};
+pub use gearboxes::{UnknownGearbox, GEARBOXES};
 pub use table::{ActuatorTable, BuildConfig, CacheStatus, TableRow, TargetGrid};
+pub use variant::{Selection, Variant};
 
 /// Default cache directory of the Stage-1 table used by Stage 2 ([`ActuatorTable::load_or_build`]).
 pub const DEFAULT_CACHE_DIR: &str = "results/cache";
-
-use std::fmt;
-use std::str::FromStr;
-
-use serde::{Deserialize, Serialize};
-
-/// Gearbox type.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "UPPERCASE")]
-pub enum GearboxType {
-    /// Single-stage planetary.
-    Sspg,
-    /// Compound planetary.
-    Cpg,
-    /// Wolfrom (3K) planetary.
-    Wpg,
-}
-
-impl GearboxType {
-    /// All types in the order of the selection (SSPG, CPG, WPG).
-    pub const ALL: [GearboxType; 3] = [GearboxType::Sspg, GearboxType::Cpg, GearboxType::Wpg];
-
-    /// Upper-case code used in file names and tables.
-    pub fn code(self) -> &'static str {
-        match self {
-            GearboxType::Sspg => "SSPG",
-            GearboxType::Cpg => "CPG",
-            GearboxType::Wpg => "WPG",
-        }
-    }
-}
-
-impl fmt::Display for GearboxType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.code())
-    }
-}
-
-/// Error for an unknown gearbox type.
-#[derive(Debug, Clone, thiserror::Error)]
-#[error("unknown gearbox type '{0}' (expected one of sspg, cpg, wpg)")]
-pub struct UnknownGearbox(pub String);
-
-impl FromStr for GearboxType {
-    type Err = UnknownGearbox;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        GearboxType::ALL
-            .iter()
-            .copied()
-            .find(|g| g.code().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| UnknownGearbox(s.to_string()))
-    }
-}
-
-/// Which rule picks the gearbox type for a target ratio (§9).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum, Default,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Selection {
-    /// The published table's rule: the lowest-cost SSPG/CPG candidate within 0.1, WPG only as a
-    /// fallback.
-    #[default]
-    Reference,
-    /// The lowest recorded cost among all candidates within 0.1.
-    MinCost,
-}
-
-/// Which model variant the searches follow.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum, Default,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Variant {
-    /// The reference code, quirks included (K_g = 10/10/1, stale WPG spacer state).
-    #[default]
-    Reference,
-    /// The paper's text: K_g = 1 for every type, WPG sized with its own face width, every type
-    /// swept over 4.0–60.
-    Paper,
-}
-
-impl fmt::Display for Selection {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Selection::Reference => "reference",
-            Selection::MinCost => "min-cost",
-        })
-    }
-}
-
-impl fmt::Display for Variant {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Variant::Reference => "reference",
-            Variant::Paper => "paper",
-        })
-    }
-}
-
-/// Errors of Stage 1.
-#[derive(Debug, thiserror::Error)]
-pub enum Stage1Error {
-    /// The selection grid is invalid (bad input).
-    #[error("{0}")]
-    InvalidGrid(String),
-    /// A file could not be written.
-    #[error("cannot write {path}: {source}")]
-    Write {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The table could not be serialised.
-    #[error("cannot serialise the actuator table: {0}")]
-    Serialize(String),
-}

@@ -8,9 +8,11 @@ use std::path::Path;
 use anyhow::Context;
 use serde::Serialize;
 
+use super::error::Stage1Error;
+use super::gearbox::GearboxType;
 use super::search::{per_type_csv, TypeSweep};
 use super::table::selected_segments;
-use super::{ActuatorTable, BuildConfig, GearboxType, Stage1Error, TableRow};
+use super::table::{ActuatorTable, BuildConfig, TableRow};
 use crate::fsutil::{write_atomic, write_atomic_str};
 
 fn write(path: &Path, text: &str) -> anyhow::Result<()> {

@@ -1,46 +1,34 @@
 //! The per-type search of stage1-actuators.md §4: for every target ratio of a sweep, the
 //! lowest-cost feasible design inside the ratio window, with the reference's tie-breaking and
-//! (for WPG) its carried-over spacer state (§7.8).
+//! the type's scan state (WPG's carried-over spacer, §7.8).
 //!
 //! The feasible set is enumerated once per motor and type and then scanned for every target, in
 //! enumeration order (allowed by §4: only the relative order of in-window candidates matters).
 
-use super::data::data;
-use super::design::{Design, Evaluation};
-use super::wpg::Spacer;
-use super::{cpg, sspg, wpg, GearboxType, Variant};
+use super::gearbox::{base_cost, Design, Evaluation, GearboxType, Scan};
+use super::pyfmt::{py_float, round3};
+use super::variant::Variant;
 use crate::motors::{Motor, MotorSpec};
 
 /// Initial value of the running minimum cost (`MinCost = 100000`).
 const INITIAL_MIN_COST: f64 = 100000.0;
 
-/// Initial carried-over WPG spacer face width S [mm]: the default gearbox face width.
-const INITIAL_STALE_FW_MM: f64 = 5.0;
-
-/// Window width W of the accepted ratio band around a target [-].
-pub fn window_width(g: GearboxType) -> f64 {
-    match g {
-        GearboxType::Sspg => 0.1,
-        GearboxType::Cpg | GearboxType::Wpg => 1.0,
-    }
-}
-
-/// Ratio penalty K_g of the search cost: the reference's 10/10/1, or 1 for every type in the
-/// paper variant.
+/// Ratio penalty K_g of the search cost: the type's reference value (10/10/1 for SSPG, CPG,
+/// WPG), or 1 for every type in the paper variant.
 pub fn ratio_penalty(g: GearboxType, variant: Variant) -> f64 {
     match variant {
-        Variant::Reference => data().k_ratio[g as usize],
+        Variant::Reference => g.reference_ratio_penalty(),
         Variant::Paper => 1.0,
     }
 }
 
-/// Last target of the per-type sweep: SSPG 7.2, CPG 18.0, WPG 60 (reference); 60 for every
-/// type in the paper variant, so that each type competes over the whole selection grid.
+/// Last target of the per-type sweep: the type's reference value (SSPG 7.2, CPG 18.0, WPG 60);
+/// 60 for every type in the paper variant, so that each type competes over the whole selection
+/// grid.
 pub fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
-    match (variant, g) {
-        (Variant::Reference, GearboxType::Sspg) => 7.2,
-        (Variant::Reference, GearboxType::Cpg) => 18.0,
-        _ => 60.0,
+    match variant {
+        Variant::Reference => g.reference_sweep_max(),
+        Variant::Paper => 60.0,
     }
 }
 
@@ -54,35 +42,6 @@ pub fn sweep_targets(max: f64) -> Vec<f64> {
         r += 0.1;
     }
     out
-}
-
-/// The feasible designs of one type for one motor, in enumeration order.
-pub fn feasible(g: GearboxType, spec: &MotorSpec) -> Vec<Design> {
-    match g {
-        GearboxType::Sspg => sspg::feasible(spec),
-        GearboxType::Cpg => cpg::feasible(spec),
-        GearboxType::Wpg => wpg::feasible(spec),
-    }
-}
-
-/// Evaluate a design with its own face widths (for WPG: the spacer sized with its own fw_RS).
-pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
-    match d.gearbox {
-        GearboxType::Sspg => sspg::evaluate(d, spec),
-        GearboxType::Cpg => cpg::evaluate(d, spec),
-        GearboxType::Wpg => wpg::evaluate(d, spec, Spacer::Own),
-    }
-}
-
-/// 0.33·M + (−0.67)·η, the ratio-free part of the cost (K_width = 0 adds nothing).
-fn base_cost(mass_kg: f64, efficiency: f64) -> f64 {
-    let d = data();
-    d.k_mass * mass_kg + d.k_eff * efficiency
-}
-
-/// Python's `round(x, 3)`: the double nearest to x rounded to 3 decimals.
-pub fn round3(x: f64) -> f64 {
-    format!("{x:.3}").parse().expect("formatted float parses")
 }
 
 /// One per-type result row (one target of a sweep), §8.
@@ -118,9 +77,10 @@ impl TypeRow {
     /// rounded to 3 decimals for CPG and WPG but not for SSPG.
     pub fn torque_density(&self, spec: &MotorSpec) -> f64 {
         let q = self.peak_torque(spec) / self.mass_rounded();
-        match self.design.gearbox {
-            GearboxType::Sspg => q,
-            _ => round3(q),
+        if self.design.gearbox.rounds_torque_density() {
+            round3(q)
+        } else {
+            q
         }
     }
 }
@@ -144,37 +104,26 @@ pub struct TypeSweep {
     pub elapsed_s: f64,
 }
 
-/// Which WPG spacer height the search uses while ranking candidates (§7.8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum SpacerRule {
-    /// The reference: one stale value S per motor sweep, refreshed on acceptance only.
-    Stale,
-    /// As `Stale`, but S reset to its initial value at every target (§7.8's second variant).
-    StaleResetPerTarget,
-    /// The candidate's own fw_RS (the consistent model; `Variant::Paper`).
-    Own,
-}
-
 /// Run the sweep of one type for one motor (§4), reproducing the reference in
 /// [`Variant::Reference`].
 pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
-    let rule = match variant {
-        Variant::Reference => SpacerRule::Stale,
-        Variant::Paper => SpacerRule::Own,
-    };
-    sweep_with_spacer(motor, g, variant, rule)
+    let start = std::time::Instant::now();
+    let spec = motor.spec();
+    let designs = g.feasible(spec);
+    let scan = g.scan(&designs, spec, variant);
+    sweep_scanned(motor, g, variant, &designs, scan, start)
 }
 
-/// [`sweep`] with the WPG spacer rule chosen.
-pub(crate) fn sweep_with_spacer(
+/// [`sweep`] over the feasible designs `designs` of `g` with the scan `scan` (a test may pass
+/// another scan rule); `start` is when the sweep began.
+pub(crate) fn sweep_scanned(
     motor: Motor,
     g: GearboxType,
     variant: Variant,
-    rule: SpacerRule,
+    designs: &[Design],
+    mut scan: Box<dyn Scan + '_>,
+    start: std::time::Instant,
 ) -> TypeSweep {
-    let start = std::time::Instant::now();
-    let spec = motor.spec();
-    let designs = feasible(g, spec);
     let feasible_ratio_range =
         designs
             .iter()
@@ -183,30 +132,15 @@ pub(crate) fn sweep_with_spacer(
                 None => Some((r, r)),
                 Some((lo, hi)) => Some((f64::min(lo, r), f64::max(hi, r))),
             });
-    let w = window_width(g);
+    let w = g.window_width();
     let k = ratio_penalty(g, variant);
-    // SSPG and CPG costs do not depend on the search state: evaluate every design once.
-    let base: Vec<(Evaluation, f64)> = match g {
-        GearboxType::Wpg => Vec::new(),
-        _ => designs
-            .iter()
-            .map(|d| {
-                let e = evaluate(d, spec);
-                let c = base_cost(e.mass_kg, e.efficiency);
-                (e, c)
-            })
-            .collect(),
-    };
-    let mut stale_fw = INITIAL_STALE_FW_MM;
     let mut evaluated = 0usize;
     let mut rows = Vec::new();
     for r in sweep_targets(sweep_max(g, variant)) {
         // [FP] lo = r − W/2, hi = lo + W.
         let lo = r - w / 2.0;
         let hi = lo + w;
-        if rule == SpacerRule::StaleResetPerTarget {
-            stale_fw = INITIAL_STALE_FW_MM;
-        }
+        scan.new_target();
         let mut min_cost = INITIAL_MIN_COST;
         let mut best: Option<usize> = None;
         let mut iter = 0u32;
@@ -217,50 +151,26 @@ pub(crate) fn sweep_with_spacer(
             }
             evaluated += 1;
             let penalty = k * ((gr - r) * (gr - r)).sqrt();
-            let cost = match g {
-                GearboxType::Wpg => {
-                    let spacer = match rule {
-                        SpacerRule::Stale | SpacerRule::StaleResetPerTarget => {
-                            Spacer::Stale(stale_fw)
-                        }
-                        SpacerRule::Own => Spacer::Own,
-                    };
-                    let e = wpg::evaluate(d, spec, spacer);
-                    base_cost(e.mass_kg, e.efficiency) + penalty
-                }
-                _ => base[i].1 + penalty,
-            };
-            let accept = match g {
-                GearboxType::Sspg => cost <= min_cost,
-                _ => cost < min_cost,
+            let cost = scan.base_cost(i) + penalty;
+            let accept = if g.accepts_ties() {
+                cost <= min_cost
+            } else {
+                cost < min_cost
             };
             if accept {
                 min_cost = cost;
                 best = Some(i);
                 iter += 1;
-                if g == GearboxType::Wpg {
-                    // §7.8: the state is refreshed only on acceptance, after the cost.
-                    let s = wpg::sizing(d, spec.torque_cont());
-                    stale_fw = s.fw.ring_small_mm.expect("WPG has a small ring");
-                }
+                scan.accepted(i);
             }
         }
         if let Some(i) = best {
             let d = designs[i];
-            let (eval, cost) = match g {
-                GearboxType::Wpg => {
-                    let e = wpg::evaluate(&d, spec, Spacer::Own);
-                    let c = match variant {
-                        Variant::Reference => base_cost(e.mass_kg, e.efficiency),
-                        Variant::Paper => {
-                            base_cost(e.mass_kg, e.efficiency)
-                                + k * ((d.gear_ratio - r) * (d.gear_ratio - r)).sqrt()
-                        }
-                    };
-                    (e, c)
-                }
-                _ => (base[i].0.clone(), min_cost),
-            };
+            let eval = scan.evaluation(i);
+            let mut cost = base_cost(eval.mass_kg, eval.efficiency);
+            if g.records_ratio_penalty(variant) {
+                cost += k * ((d.gear_ratio - r) * (d.gear_ratio - r)).sqrt();
+            }
             rows.push(TypeRow {
                 target: r,
                 iter,
@@ -281,99 +191,21 @@ pub(crate) fn sweep_with_spacer(
     }
 }
 
-/// Python `repr` of a float: the shortest round-trip digits, `4.0` not `4`, fixed notation
-/// for 1e-4 ≤ |x| < 1e16 and otherwise an exponent with a sign and at least two digits
-/// (`1e-05`, `1.5e+16`), `nan` and `inf`. Rust's `{:?}` has the same digits and the same fixed
-/// range, so only the exponent and NaN need rewriting.
-pub fn py_float(x: f64) -> String {
-    if x.is_nan() {
-        return "nan".to_string();
-    }
-    let s = format!("{x:?}");
-    match s.split_once('e') {
-        Some((mantissa, exp)) => {
-            let (sign, digits) = match exp.strip_prefix('-') {
-                Some(d) => ('-', d),
-                None => ('+', exp),
-            };
-            format!("{mantissa}e{sign}{digits:0>2}")
-        }
-        None => s,
-    }
-}
-
-/// The column names of the per-type CSV (§8 names, with a leading `target`).
-pub fn csv_header(g: GearboxType) -> &'static [&'static str] {
-    match g {
-        GearboxType::Sspg => &[
-            "target",
-            "iter",
-            "gearRatio",
-            "module",
-            "Ns",
-            "Np",
-            "Nr",
-            "numPlanet",
-            "fwSunMM",
-            "fwPlanetMM",
-            "fwRingMM",
-            "mass",
-            "eff",
-            "peakTorque",
-            "Cost",
-            "Torque_Density",
-            "Outer_Bearing_mass",
-            "Actuator_width",
-        ],
-        GearboxType::Cpg => &[
-            "target",
-            "iter",
-            "gearRatio",
-            "moduleBig",
-            "moduleSmall",
-            "Ns",
-            "NpBig",
-            "NpSmall",
-            "Nr",
-            "numPlanet",
-            "fwSunMM",
-            "fwPlanetBigMM",
-            "fwPanetSmallMM",
-            "fwRingMM",
-            "mass",
-            "eff",
-            "peakTorque",
-            "Cost",
-            "Torque_Density",
-            "Outer_Bearing_mass",
-            "Actuator_width",
-        ],
-        GearboxType::Wpg => &[
-            "target",
-            "iter",
-            "gearRatio",
-            "moduleBig",
-            "moduleSmall",
-            "Ns",
-            "NpBig",
-            "NpSmall",
-            "NrBig",
-            "NrSmall",
-            "numPlanet",
-            "fwSunMM",
-            "fwPlanetBigMM",
-            "fwPanetSmallMM",
-            "fwRingBigMM",
-            "fwRingSmallMM",
-            "mass",
-            "eff",
-            "peakTorque",
-            "Cost",
-            "Torque_Density",
-            "Outer_Bearing_mass",
-            "Actuator_width",
-        ],
-    }
+/// The column names of the per-type CSV (§8 names, with a leading `target`): the common ones
+/// around the type's own ([`super::Gearbox::csv_columns`]).
+pub fn csv_header(g: GearboxType) -> Vec<&'static str> {
+    let mut h = vec!["target", "iter", "gearRatio"];
+    h.extend(g.csv_columns());
+    h.extend([
+        "mass",
+        "eff",
+        "peakTorque",
+        "Cost",
+        "Torque_Density",
+        "Outer_Bearing_mass",
+        "Actuator_width",
+    ]);
+    h
 }
 
 /// The fields of one per-type row, formatted as the reference prints them (Python `repr`;
@@ -381,31 +213,9 @@ pub fn csv_header(g: GearboxType) -> &'static [&'static str] {
 /// order.
 pub fn csv_fields(row: &TypeRow, spec: &MotorSpec) -> Vec<String> {
     let d = &row.design;
-    let fw = &row.eval.face_widths;
     let f = py_float;
     let mut out = vec![f(row.target), row.iter.to_string(), f(d.gear_ratio)];
-    match d.gearbox {
-        GearboxType::Sspg => {
-            out.push(f(d.module_mm));
-            out.extend([d.ns, d.np, d.nr, d.num_planets].map(|v| v.to_string()));
-            out.extend([fw.sun_mm, fw.planet_mm, fw.ring_mm].map(|v| f(round3(v))));
-        }
-        GearboxType::Cpg => {
-            out.extend([f(d.module_mm), f(d.module_small_mm)]);
-            out.extend([d.ns, d.np, d.np_small, d.nr, d.num_planets].map(|v| v.to_string()));
-            let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
-            out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm].map(|v| f(round3(v))));
-        }
-        GearboxType::Wpg => {
-            out.extend([f(d.module_mm), f(d.module_small_mm)]);
-            out.extend(
-                [d.ns, d.np, d.np_small, d.nr, d.nr_small, d.num_planets].map(|v| v.to_string()),
-            );
-            let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
-            let rs = fw.ring_small_mm.unwrap_or(f64::NAN);
-            out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm, rs].map(|v| f(round3(v))));
-        }
-    }
+    out.extend(d.gearbox.csv_values(d, &row.eval.face_widths));
     out.extend([
         f(row.mass_rounded()),
         f(row.eff_rounded()),
@@ -438,9 +248,9 @@ mod tests {
 
     fn for_each_type<T: Copy>(rows: &PerType<T>, check: impl Fn(Motor, GearboxType, T)) {
         for &(motor, s, c, w) in rows {
-            check(motor, GearboxType::Sspg, s);
-            check(motor, GearboxType::Cpg, c);
-            check(motor, GearboxType::Wpg, w);
+            check(motor, GearboxType::SSPG, s);
+            check(motor, GearboxType::CPG, c);
+            check(motor, GearboxType::WPG, w);
         }
     }
 
@@ -456,7 +266,7 @@ mod tests {
             (Motor::MadM6c12, 2087, 51382, 2050),
         ];
         for_each_type(&rows, |motor, g, n| {
-            assert_eq!(feasible(g, motor.spec()).len(), n, "{motor} {g}");
+            assert_eq!(g.feasible(motor.spec()).len(), n, "{motor} {g}");
         });
     }
 
@@ -473,16 +283,12 @@ mod tests {
         ];
         for_each_type(&rows, |motor, g, d| {
             let spec = motor.spec();
-            let got = match g {
-                GearboxType::Sspg => sspg::max_diameter(spec),
-                GearboxType::Cpg => cpg::max_diameter(spec),
-                GearboxType::Wpg => wpg::max_diameter(spec),
-            };
+            let got = g.max_diameter(spec);
             assert!((got - d).abs() <= 0.05, "{motor} {g}: {got} vs {d}");
         });
         // [FP] 86.8 − 10 is exactly the double nearest 76.8.
-        assert_eq!(sspg::max_diameter(Motor::U8.spec()), 76.8);
-        assert_eq!(wpg::max_diameter(Motor::U8.spec()), 76.8);
+        assert_eq!(GearboxType::SSPG.max_diameter(Motor::U8.spec()), 76.8);
+        assert_eq!(GearboxType::WPG.max_diameter(Motor::U8.spec()), 76.8);
     }
 
     #[test]
@@ -518,7 +324,7 @@ mod tests {
             let name = header[k + 1];
             let g = &got[k + 1];
             let full_precision = matches!(name, "Cost" | "Actuator_width")
-                || (name == "Torque_Density" && sweep.gearbox == GearboxType::Sspg);
+                || (name == "Torque_Density" && sweep.gearbox == GearboxType::SSPG);
             let ctx = format!("{} {} line {csv_line} {name}", sweep.motor, sweep.gearbox);
             if full_precision {
                 let (gv, ev): (f64, f64) = (g.parse().unwrap(), e.parse().unwrap());
@@ -531,11 +337,11 @@ mod tests {
 
     #[test]
     fn sspg_acceptance_rows() {
-        let u10 = sweep(Motor::U10, GearboxType::Sspg, Variant::Reference);
+        let u10 = sweep(Motor::U10, GearboxType::SSPG, Variant::Reference);
         check_row(&u10, 21, "3 | 6.0 | 0.6 | 22 | 44 | 110 | 3 | 12.927 | 12.927 | 12.927 | 0.853 | 0.952 | 20.626 | -0.3562969814254954 | 24.180539273153578 | 0.05 | 83.92674430140485");
-        let mn = sweep(Motor::MN8014, GearboxType::Sspg, Variant::Reference);
+        let mn = sweep(Motor::MN8014, GearboxType::SSPG, Variant::Reference);
         check_row(&mn, 2, "3 | 4.0 | 0.5 | 39 | 39 | 117 | 3 | 12.6 | 12.6 | 12.6 | 0.739 | 0.962 | 19.863 | -0.4006232460682331 | 26.878213802435724 | 0.05 | 72.10043432926071");
-        let u8 = sweep(Motor::U8, GearboxType::Sspg, Variant::Reference);
+        let u8 = sweep(Motor::U8, GearboxType::SSPG, Variant::Reference);
         check_row(&u8, 2, "1 | 4.0 | 0.5 | 30 | 30 | 90 | 3 | 8.325 | 8.325 | 8.325 | 0.524 | 0.952 | 9.167 | -0.4649708105403494 | 17.494274809160306 | 0.031 | 62.82495303825304");
         check_row(&u8, 3, "6 | 4.1 | 0.6 | 40 | 42 | 124 | 4 | 2.922 | 8.0 | 8.0 | 0.633 | 0.964 | 9.397 | -0.4367192566342315 | 14.845181674565561 | 0.103 | 65.5");
         check_row(&u8, 30, "2 | 7.0 | 0.7 | 18 | 45 | 108 | 3 | 8.328 | 8.328 | 8.328 | 0.587 | 0.946 | 16.043 | -0.4402779875531576 | 27.330494037478704 | 0.081 | 64.82783543630066");
@@ -554,7 +360,7 @@ mod tests {
 
     #[test]
     fn cpg_acceptance_rows() {
-        let u8 = sweep(Motor::U8, GearboxType::Cpg, Variant::Reference);
+        let u8 = sweep(Motor::U8, GearboxType::CPG, Variant::Reference);
         check_row(&u8, 2, "9 | 4.0 | 0.5 | 0.5 | 30 | 40 | 56 | 126 | 3 | 8.177 | 8.177 | 4.497 | 4.497 | 0.523 | 0.963 | 9.167 | -0.47284957103661107 | 17.528 | 0.038 | 68.6746804325521");
         check_row(&u8, 62, "4 | 10.0 | 0.5 | 0.5 | 24 | 56 | 28 | 108 | 3 | 10.876 | 10.876 | 18.535 | 18.535 | 0.64 | 0.943 | 22.918 | -0.4203890611152458 | 35.809 | 0.05 | 85.41177957468119");
         check_row(&u8, 129, "2 | 16.724137931034484 | 0.5 | 0.5 | 21 | 76 | 29 | 126 | 3 | 12.89 | 12.89 | 27.628 | 27.628 | 0.813 | 0.939 | 38.329 | -0.11975699083634728 | 47.145 | 0.103 | 99.51825569698838");
@@ -570,7 +376,7 @@ mod tests {
 
     #[test]
     fn wpg_acceptance_rows() {
-        let u8 = sweep(Motor::U8, GearboxType::Wpg, Variant::Reference);
+        let u8 = sweep(Motor::U8, GearboxType::WPG, Variant::Reference);
         check_row(&u8, 2, "1 | 11.314285714285715 | 0.5 | 0.5 | 56 | 48 | 28 | 152 | 132 | 4 | 2.797 | 9.918 | 14.405 | 9.918 | 14.405 | 0.757 | 0.903 | 25.93 | -0.35510822350246546 | 34.254 | 0.103 | 92.32338113475015");
         check_row(&u8, 55, "3 | 16.2 | 0.5 | 0.5 | 32 | 48 | 28 | 128 | 108 | 4 | 5.572 | 17.247 | 24.976 | 17.247 | 24.976 | 0.713 | 0.893 | 37.128 | -0.36278800235238506 | 52.073 | 0.038 | 107.22324851431574");
         check_row(&u8, 62, "3 | 16.88888888888889 | 0.5 | 0.5 | 36 | 48 | 30 | 132 | 114 | 3 | 6.369 | 23.339 | 32.217 | 23.339 | 32.217 | 0.78 | 0.887 | 38.706 | -0.3368567269708379 | 49.623 | 0.05 | 120.55620960716509");
@@ -578,7 +384,7 @@ mod tests {
         check_row(&u8, 143, "5 | 25.0 | 0.5 | 0.5 | 24 | 60 | 36 | 144 | 120 | 3 | 10.841 | 31.349 | 42.92 | 31.349 | 42.92 | 0.902 | 0.898 | 57.296 | -0.30413301288671335 | 63.521 | 0.05 | 139.2692867071487");
         assert_eq!(u8.rows.len(), 491);
         assert_eq!(u8.rows.last().unwrap().design.gear_ratio, 59.63636363636363);
-        let mad = sweep(Motor::MadM6c12, GearboxType::Wpg, Variant::Reference);
+        let mad = sweep(Motor::MadM6c12, GearboxType::WPG, Variant::Reference);
         check_row(&mad, 115, "7 | 21.357142857142858 | 0.6 | 0.6 | 28 | 46 | 30 | 120 | 104 | 4 | 4.663 | 17.295 | 23.277 | 17.295 | 23.277 | 0.769 | 0.871 | 49.219 | -0.3300559083974611 | 64.004 | 0.05 | 106.07199083903643");
         assert_eq!(mad.rows.len(), 499);
     }
@@ -586,88 +392,31 @@ mod tests {
     #[test]
     fn row_counts_and_evaluated_designs_match_the_reference() {
         // §8: rows per shipped file (first sweep only) and evaluated designs per sweep.
-        use GearboxType::*;
         use Motor::*;
+        let (sspg, cpg, wpg) = (GearboxType::SSPG, GearboxType::CPG, GearboxType::WPG);
         let cases = [
-            (U8, Sspg, 29, 466),
-            (U8, Cpg, 133, 127593),
-            (U8, Wpg, 491, 11642),
-            (U12, Sspg, 31, 1396),
-            (MN8014, Sspg, 31, 496),
-            (VT8020, Sspg, 31, 552),
-            (MadM6c12, Sspg, 31, 579),
-            (U10, Cpg, 133, 127593),
-            (U12, Cpg, 141, 375972),
-            (MN8014, Cpg, 141, 135267),
-            (VT8020, Cpg, 141, 149359),
-            (MadM6c12, Cpg, 141, 158284),
-            (U10, Wpg, 491, 11642),
-            (U12, Wpg, 522, 51121),
-            (MN8014, Wpg, 491, 12180),
-            (VT8020, Wpg, 496, 14197),
-            (MadM6c12, Wpg, 499, 15772),
+            (U8, sspg, 29, 466),
+            (U8, cpg, 133, 127593),
+            (U8, wpg, 491, 11642),
+            (U12, sspg, 31, 1396),
+            (MN8014, sspg, 31, 496),
+            (VT8020, sspg, 31, 552),
+            (MadM6c12, sspg, 31, 579),
+            (U10, cpg, 133, 127593),
+            (U12, cpg, 141, 375972),
+            (MN8014, cpg, 141, 135267),
+            (VT8020, cpg, 141, 149359),
+            (MadM6c12, cpg, 141, 158284),
+            (U10, wpg, 491, 11642),
+            (U12, wpg, 522, 51121),
+            (MN8014, wpg, 491, 12180),
+            (VT8020, wpg, 496, 14197),
+            (MadM6c12, wpg, 499, 15772),
         ];
         for (motor, g, rows, evaluated) in cases {
             let s = sweep(motor, g, Variant::Reference);
             assert_eq!(s.rows.len(), rows, "{motor} {g} rows");
             assert_eq!(s.evaluated, evaluated, "{motor} {g} evaluated");
-        }
-    }
-
-    #[test]
-    fn wpg_stale_spacer_changes_the_rows_the_spec_counts() {
-        // §7.8: with the candidate's own fw_RS during the search the chosen design changes in
-        // 49 of 491 U8 rows (U10 81, U12 164, MN8014 102, VT8020 82, MAD 111); with S reset
-        // at every target, in 48 U8 rows.
-        let changed = |motor: Motor, rule: SpacerRule| {
-            let reference = sweep(motor, GearboxType::Wpg, Variant::Reference);
-            let other = sweep_with_spacer(motor, GearboxType::Wpg, Variant::Reference, rule);
-            assert_eq!(reference.rows.len(), other.rows.len());
-            let n = reference
-                .rows
-                .iter()
-                .zip(&other.rows)
-                .filter(|(a, b)| {
-                    assert_eq!(a.target, b.target);
-                    a.design != b.design
-                })
-                .count();
-            (n, reference.rows.len())
-        };
-        assert_eq!(changed(Motor::U8, SpacerRule::Own), (49, 491));
-        assert_eq!(changed(Motor::U8, SpacerRule::StaleResetPerTarget).0, 48);
-        for (motor, n) in [
-            (Motor::U10, 81),
-            (Motor::U12, 164),
-            (Motor::MN8014, 102),
-            (Motor::VT8020, 82),
-            (Motor::MadM6c12, 111),
-        ] {
-            assert_eq!(changed(motor, SpacerRule::Own).0, n, "{motor:?}");
-        }
-    }
-
-    #[test]
-    fn round3_is_pythons_round() {
-        assert_eq!(round3(0.5240811943933281), 0.524);
-        assert_eq!(round3(8.324953038253039), 8.325);
-        assert_eq!(round3(-0.0004), -0.0);
-        assert_eq!(py_float(4.0), "4.0");
-        assert_eq!(py_float(0.1), "0.1");
-        // Python 3: repr of each of these.
-        for (x, py) in [
-            (1e-5, "1e-05"),
-            (1e16, "1e+16"),
-            (1.5e16, "1.5e+16"),
-            (-2.5e-7, "-2.5e-07"),
-            (1e-4, "0.0001"),
-            (1e15, "1000000000000000.0"),
-            (1.2345e-100, "1.2345e-100"),
-            (-0.0, "-0.0"),
-            (f64::INFINITY, "inf"),
-            (f64::NAN, "nan"),
-        ] {
-            assert_eq!(py_float(x), py, "{x:e}");
         }
     }
 
@@ -683,7 +432,7 @@ mod tests {
             (Motor::VT8020, 10.4),
             (Motor::MadM6c12, 10.1),
         ] {
-            let s = sweep(motor, GearboxType::Wpg, Variant::Reference);
+            let s = sweep(motor, GearboxType::WPG, Variant::Reference);
             let t0 = s.rows[0].target;
             assert!((t0 - first).abs() < 0.005, "{motor}: first target {t0}");
             let t1 = s.rows.last().unwrap().target;
@@ -693,7 +442,7 @@ mod tests {
 
     #[test]
     fn u8_cpg_planets_modules_and_repeated_top_ratio() {
-        let u8 = sweep(Motor::U8, GearboxType::Cpg, Variant::Reference);
+        let u8 = sweep(Motor::U8, GearboxType::CPG, Variant::Reference);
         // §10.3: U8 CPG always uses n = 3 and m ∈ {0.5, 0.6}.
         for r in &u8.rows {
             let d = &r.design;

@@ -5,10 +5,71 @@
 use std::f64::consts::PI;
 
 use super::data::{self, pick_bearing, Bearing, CLEARANCE_MM, PLANET_BEARING_WIDTH_MM};
-use super::design::{planetary_mass as mass, Design, Evaluation, FaceWidths, Volumes};
+use super::gearbox::{Design, Evaluation, FaceWidths, Gearbox, GearboxType};
+use super::mass::{planetary_mass as mass, Volumes};
 use super::mesh;
-use super::GearboxType;
+use super::pyfmt::{py_float, round3};
 use crate::motors::MotorSpec;
+
+/// The single-stage planetary gearbox type.
+#[derive(Debug)]
+pub struct Sspg;
+
+/// K_g of the reference's search cost for SSPG (the paper's text: 1).
+pub const REFERENCE_RATIO_PENALTY: f64 = 10.0;
+
+impl Gearbox for Sspg {
+    fn code(&self) -> &'static str {
+        "SSPG"
+    }
+    fn window_width(&self) -> f64 {
+        0.1
+    }
+    fn reference_ratio_penalty(&self) -> f64 {
+        REFERENCE_RATIO_PENALTY
+    }
+    fn reference_sweep_max(&self) -> f64 {
+        7.2
+    }
+    fn accepts_ties(&self) -> bool {
+        // Reference quirk: the SSPG scan accepts an equal cost (`<=`), the others do not.
+        true
+    }
+    fn rounds_torque_density(&self) -> bool {
+        // Reference quirk: the SSPG file's Torque_Density is the unrounded quotient.
+        false
+    }
+    fn max_diameter(&self, spec: &MotorSpec) -> f64 {
+        max_diameter(spec)
+    }
+    fn feasible(&self, spec: &MotorSpec) -> Vec<Design> {
+        feasible(spec)
+    }
+    fn evaluate(&self, d: &Design, spec: &MotorSpec) -> Evaluation {
+        evaluate(d, spec)
+    }
+    fn csv_columns(&self) -> &'static [&'static str] {
+        &[
+            "module",
+            "Ns",
+            "Np",
+            "Nr",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetMM",
+            "fwRingMM",
+        ]
+    }
+    fn csv_values(&self, d: &Design, fw: &FaceWidths) -> Vec<String> {
+        let mut out = vec![py_float(d.module_mm)];
+        out.extend([d.ns, d.np, d.nr, d.num_planets].map(|v| v.to_string()));
+        out.extend([fw.sun_mm, fw.planet_mm, fw.ring_mm].map(|v| py_float(round3(v))));
+        out
+    }
+    fn teeth_names(&self) -> &'static str {
+        "sun, planet, ring"
+    }
+}
 
 /// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 [mm].
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
@@ -20,7 +81,7 @@ pub fn max_diameter(spec: &MotorSpec) -> f64 {
 pub fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
     let nr = ns + 2 * np;
     Design {
-        gearbox: GearboxType::Sspg,
+        gearbox: GearboxType(&Sspg),
         module_mm: m,
         module_small_mm: m,
         ns,

@@ -7,8 +7,10 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::error::Stage1Error;
+use super::gearbox::GearboxType;
 use super::search::{self, TypeRow, TypeSweep};
-use super::{GearboxType, Selection, Stage1Error, Variant};
+use super::variant::{Selection, Variant};
 use crate::motors::Motor;
 
 /// Largest accepted |actual − target| of a candidate row (`MAX_RATIO_ERROR`).
@@ -195,9 +197,11 @@ pub fn select_motor(
         let pick = match selection {
             Selection::MinCost => lowest(cands.iter().copied()),
             Selection::Reference => {
-                let is_wpg = |c: &&TypeRow| c.design.gearbox == GearboxType::Wpg;
-                lowest(cands.iter().copied().filter(|c| !is_wpg(c)))
-                    .or_else(|| lowest(cands.iter().copied().filter(is_wpg)))
+                // The published rule: the lowest cost among the main types, a fallback type
+                // (WPG) only when none of them has a row.
+                let fallback = |c: &&TypeRow| c.design.gearbox.selection_fallback();
+                lowest(cands.iter().copied().filter(|c| !fallback(c)))
+                    .or_else(|| lowest(cands.iter().copied().filter(fallback)))
             }
         };
         if let Some(row) = pick {
@@ -227,7 +231,7 @@ impl BuildConfig {
     pub fn all(selection: Selection, variant: Variant) -> BuildConfig {
         BuildConfig {
             motors: Motor::ALL.to_vec(),
-            gearboxes: GearboxType::ALL.to_vec(),
+            gearboxes: GearboxType::all(),
             grid: TargetGrid::default(),
             selection,
             variant,
@@ -396,7 +400,12 @@ const INPUTS: &[&str] = &[
     include_str!("../motors.rs"),
     include_str!("mod.rs"),
     include_str!("data.rs"),
-    include_str!("design.rs"),
+    include_str!("error.rs"),
+    include_str!("gearbox.rs"),
+    include_str!("gearboxes.rs"),
+    include_str!("mass.rs"),
+    include_str!("pyfmt.rs"),
+    include_str!("variant.rs"),
     include_str!("mesh.rs"),
     include_str!("sspg.rs"),
     include_str!("cpg.rs"),
@@ -504,7 +513,7 @@ mod tests {
                 Motor::U10,
                 6.0,
                 6.0,
-                GearboxType::Sspg,
+                GearboxType::SSPG,
                 0.853,
                 0.952,
                 Some(-0.3562969814254954),
@@ -513,17 +522,17 @@ mod tests {
                 Motor::U8,
                 4.0,
                 4.0,
-                GearboxType::Cpg,
+                GearboxType::CPG,
                 0.523,
                 0.963,
                 Some(-0.472849571036611),
             ),
-            (Motor::U8, 16.2, 16.2, GearboxType::Wpg, 0.713, 0.893, None),
+            (Motor::U8, 16.2, 16.2, GearboxType::WPG, 0.713, 0.893, None),
             (
                 Motor::MN8014,
                 4.0,
                 4.0,
-                GearboxType::Sspg,
+                GearboxType::SSPG,
                 0.739,
                 0.962,
                 Some(-0.4006232460682331),
@@ -532,7 +541,7 @@ mod tests {
                 Motor::MadM6c12,
                 21.4,
                 21.357142857142858,
-                GearboxType::Wpg,
+                GearboxType::WPG,
                 0.769,
                 0.871,
                 None,
@@ -541,7 +550,7 @@ mod tests {
                 Motor::U8,
                 5.5,
                 5.5,
-                GearboxType::Sspg,
+                GearboxType::SSPG,
                 0.542,
                 0.953,
                 Some(-0.4600186341682135),
@@ -550,7 +559,7 @@ mod tests {
                 Motor::U8,
                 12.0,
                 12.0,
-                GearboxType::Cpg,
+                GearboxType::CPG,
                 0.708,
                 0.944,
                 Some(-0.3990202253774983),
@@ -593,14 +602,14 @@ mod tests {
             assert!(!targets.contains(&gap), "U8 has no row at {gap}");
         }
         assert_eq!(rows.len(), 311 - 8);
-        let wpg_at = |x: f64| row(&t, Motor::U8, x).gearbox == GearboxType::Wpg;
+        let wpg_at = |x: f64| row(&t, Motor::U8, x).gearbox == GearboxType::WPG;
         for x in [15.2, 16.1, 16.2, 16.3, 16.6, 16.9, 20.0, 35.0] {
             assert!(wpg_at(x), "WPG at {x}");
         }
         for x in [7.2, 10.0, 15.1, 15.3, 16.0, 16.4, 16.5, 16.7, 16.8] {
             assert_eq!(
                 row(&t, Motor::U8, x).gearbox,
-                GearboxType::Cpg,
+                GearboxType::CPG,
                 "CPG at {x}"
             );
         }
@@ -608,12 +617,12 @@ mod tests {
         for x in [5.2, 5.5, 5.7, 5.9, 6.0, 6.1, 7.1] {
             assert_eq!(
                 row(&t, Motor::U8, x).gearbox,
-                GearboxType::Sspg,
+                GearboxType::SSPG,
                 "SSPG at {x}"
             );
         }
         let segs = selected_segments(&rows, 0.1);
-        assert!(segs.contains(&(GearboxType::Cpg, 7.2, 15.1)), "{segs:?}");
+        assert!(segs.contains(&(GearboxType::CPG, 7.2, 15.1)), "{segs:?}");
     }
 
     #[test]
@@ -627,32 +636,32 @@ mod tests {
         for (a, b) in reference.rows().iter().zip(min_cost.rows()) {
             assert_eq!((a.motor, a.target_ratio), (b.motor, b.target_ratio));
             if a.gearbox != b.gearbox {
-                assert_eq!((a.gearbox, b.gearbox), (GearboxType::Cpg, GearboxType::Wpg));
+                assert_eq!((a.gearbox, b.gearbox), (GearboxType::CPG, GearboxType::WPG));
                 changed += 1;
             }
         }
         assert_eq!(changed, 282);
         let r = row(&min_cost, Motor::U8, 16.2);
-        assert_eq!(r.gearbox, GearboxType::Wpg);
+        assert_eq!(r.gearbox, GearboxType::WPG);
         assert!((r.cost - -0.36278800235238506).abs() < 4.4e-16);
         let r = row(&min_cost, Motor::MadM6c12, 21.4);
         assert!((r.cost - -0.3300559083974611).abs() < 4.4e-16);
         // U8 REGEN: WPG cheaper from 13.7 on, CPG at 13.6 and 12.0, SSPG at 6.0.
-        assert_eq!(row(&min_cost, Motor::U8, 13.6).gearbox, GearboxType::Cpg);
-        assert_eq!(row(&min_cost, Motor::U8, 13.7).gearbox, GearboxType::Wpg);
-        assert_eq!(row(&min_cost, Motor::U8, 12.0).gearbox, GearboxType::Cpg);
-        assert_eq!(row(&min_cost, Motor::U8, 11.4).gearbox, GearboxType::Wpg);
+        assert_eq!(row(&min_cost, Motor::U8, 13.6).gearbox, GearboxType::CPG);
+        assert_eq!(row(&min_cost, Motor::U8, 13.7).gearbox, GearboxType::WPG);
+        assert_eq!(row(&min_cost, Motor::U8, 12.0).gearbox, GearboxType::CPG);
+        assert_eq!(row(&min_cost, Motor::U8, 11.4).gearbox, GearboxType::WPG);
     }
 
     #[test]
     fn paper_table_ii_pairs() {
         let t = table(Selection::Reference);
         let cases = [
-            (Motor::U10, 6.0, GearboxType::Sspg, 0.853, 0.952),
-            (Motor::U8, 4.0, GearboxType::Cpg, 0.523, 0.963),
-            (Motor::U8, 16.2, GearboxType::Wpg, 0.713, 0.893),
-            (Motor::MadM6c12, 21.4, GearboxType::Wpg, 0.769, 0.871),
-            (Motor::MN8014, 4.0, GearboxType::Sspg, 0.739, 0.962),
+            (Motor::U10, 6.0, GearboxType::SSPG, 0.853, 0.952),
+            (Motor::U8, 4.0, GearboxType::CPG, 0.523, 0.963),
+            (Motor::U8, 16.2, GearboxType::WPG, 0.713, 0.893),
+            (Motor::MadM6c12, 21.4, GearboxType::WPG, 0.769, 0.871),
+            (Motor::MN8014, 4.0, GearboxType::SSPG, 0.739, 0.962),
         ];
         for (motor, g_ratio, g, mass, eff) in cases {
             let r = t.lookup(motor, g_ratio).unwrap();
@@ -769,12 +778,12 @@ mod tests {
     fn wpg_solid_from(rows: &[(i64, GearboxType)], from: i64, ctx: &str) {
         for &(k, g) in rows {
             if k >= from {
-                assert_eq!(g, GearboxType::Wpg, "{ctx}: target {k}/10");
+                assert_eq!(g, GearboxType::WPG, "{ctx}: target {k}/10");
             }
         }
         let below = rows.iter().find(|&&(k, _)| k == from - 1);
         assert!(
-            matches!(below, Some((_, g)) if *g != GearboxType::Wpg),
+            matches!(below, Some((_, g)) if *g != GearboxType::WPG),
             "{ctx}: {below:?} at {}/10",
             from - 1
         );
@@ -808,11 +817,11 @@ mod tests {
             assert_eq!(rows.len(), 303, "{selection}");
             for (k, g) in rows {
                 let expected = if sspg(k) {
-                    GearboxType::Sspg
+                    GearboxType::SSPG
                 } else if in_any(k, wpg) {
-                    GearboxType::Wpg
+                    GearboxType::WPG
                 } else {
-                    GearboxType::Cpg
+                    GearboxType::CPG
                 };
                 assert_eq!(g, expected, "{selection} U8 at {k}/10");
             }
@@ -833,7 +842,7 @@ mod tests {
             let mut compared = 0;
             for &(k, g) in u10.iter().filter(|(k, _)| *k >= 72) {
                 if let Some(&(_, g8)) = u8.iter().find(|(k8, _)| *k8 == k) {
-                    let is_wpg = |g: GearboxType| g == GearboxType::Wpg;
+                    let is_wpg = |g: GearboxType| g == GearboxType::WPG;
                     assert_eq!(is_wpg(g), is_wpg(g8), "{name} U10 vs U8 at {k}/10");
                     compared += 1;
                 }
@@ -843,10 +852,10 @@ mod tests {
         let u12 = types_by_tenth(&reference, Motor::U12);
         for &(k, g) in &u12 {
             if k <= 180 {
-                assert_ne!(g, GearboxType::Wpg, "U12 at {k}/10");
+                assert_ne!(g, GearboxType::WPG, "U12 at {k}/10");
             }
         }
-        assert!(u12.contains(&(180, GearboxType::Cpg)));
+        assert!(u12.contains(&(180, GearboxType::CPG)));
         wpg_solid_from(&u12, 181, "U12 reference");
         wpg_solid_from(&types_by_tenth(&min_cost, Motor::U12), 157, "U12 min-cost");
         for (motor, from_ref, from_min) in [

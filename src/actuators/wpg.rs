@@ -7,10 +7,150 @@ use std::f64::consts::PI;
 
 use super::cpg::rounded_modules;
 use super::data::{self, pick_bearing, Bearing, CLEARANCE_MM, PLANET_BEARING_WIDTH_MM};
-use super::design::{Design, Evaluation, FaceWidths};
+use super::gearbox::{base_cost, Design, Evaluation, FaceWidths, Gearbox, GearboxType, Scan};
 use super::mesh;
-use super::GearboxType;
+use super::pyfmt::{py_float, round3};
+use super::variant::Variant;
 use crate::motors::MotorSpec;
+
+/// The Wolfrom gearbox type.
+#[derive(Debug)]
+pub struct Wpg;
+
+/// K_g of the reference's search cost for WPG.
+pub const REFERENCE_RATIO_PENALTY: f64 = 1.0;
+
+/// Initial carried-over WPG spacer face width S [mm]: the default gearbox face width (§7.8).
+pub const INITIAL_STALE_FW_MM: f64 = 5.0;
+
+impl Gearbox for Wpg {
+    fn code(&self) -> &'static str {
+        "WPG"
+    }
+    fn window_width(&self) -> f64 {
+        1.0
+    }
+    fn reference_ratio_penalty(&self) -> f64 {
+        REFERENCE_RATIO_PENALTY
+    }
+    fn reference_sweep_max(&self) -> f64 {
+        60.0
+    }
+    fn records_ratio_penalty(&self, variant: Variant) -> bool {
+        // Reference quirk: the WPG file records 0.33·M − 0.67·η without the ratio term.
+        variant == Variant::Paper
+    }
+    fn selection_fallback(&self) -> bool {
+        true
+    }
+    fn max_diameter(&self, spec: &MotorSpec) -> f64 {
+        max_diameter(spec)
+    }
+    fn feasible(&self, spec: &MotorSpec) -> Vec<Design> {
+        feasible(spec)
+    }
+    fn evaluate(&self, d: &Design, spec: &MotorSpec) -> Evaluation {
+        evaluate(d, spec, Spacer::Own)
+    }
+    fn scan<'a>(
+        &self,
+        designs: &'a [Design],
+        spec: &'a MotorSpec,
+        variant: Variant,
+    ) -> Box<dyn Scan + 'a> {
+        let rule = match variant {
+            Variant::Reference => SpacerRule::Stale,
+            Variant::Paper => SpacerRule::Own,
+        };
+        Box::new(SpacerScan::new(designs, spec, rule))
+    }
+    fn csv_columns(&self) -> &'static [&'static str] {
+        // The reference's spelling, typo included.
+        &[
+            "moduleBig",
+            "moduleSmall",
+            "Ns",
+            "NpBig",
+            "NpSmall",
+            "NrBig",
+            "NrSmall",
+            "numPlanet",
+            "fwSunMM",
+            "fwPlanetBigMM",
+            "fwPanetSmallMM",
+            "fwRingBigMM",
+            "fwRingSmallMM",
+        ]
+    }
+    fn csv_values(&self, d: &Design, fw: &FaceWidths) -> Vec<String> {
+        let mut out = vec![py_float(d.module_mm), py_float(d.module_small_mm)];
+        out.extend(
+            [d.ns, d.np, d.np_small, d.nr, d.nr_small, d.num_planets].map(|v| v.to_string()),
+        );
+        let ps = fw.planet_small_mm.unwrap_or(f64::NAN);
+        let rs = fw.ring_small_mm.unwrap_or(f64::NAN);
+        out.extend([fw.sun_mm, fw.planet_mm, ps, fw.ring_mm, rs].map(|v| py_float(round3(v))));
+        out
+    }
+    fn teeth_names(&self) -> &'static str {
+        "sun, planet big, planet small, ring big, ring small"
+    }
+}
+
+/// Which WPG spacer height the search uses while ranking candidates (§7.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SpacerRule {
+    /// The reference: one stale value S per motor sweep, refreshed on acceptance only.
+    Stale,
+    /// As `Stale`, but S reset to its initial value at every target (§7.8's second variant).
+    StaleResetPerTarget,
+    /// The candidate's own fw_RS (the consistent model; `Variant::Paper`).
+    Own,
+}
+
+/// The WPG scan: candidates ranked with the spacer of [`SpacerRule`]; the reported rows are
+/// evaluated with their own fw_RS.
+pub(crate) struct SpacerScan<'a> {
+    designs: &'a [Design],
+    spec: &'a MotorSpec,
+    rule: SpacerRule,
+    stale_fw: f64,
+}
+
+impl<'a> SpacerScan<'a> {
+    pub(crate) fn new(designs: &'a [Design], spec: &'a MotorSpec, rule: SpacerRule) -> Self {
+        SpacerScan {
+            designs,
+            spec,
+            rule,
+            stale_fw: INITIAL_STALE_FW_MM,
+        }
+    }
+}
+
+impl Scan for SpacerScan<'_> {
+    fn new_target(&mut self) {
+        if self.rule == SpacerRule::StaleResetPerTarget {
+            self.stale_fw = INITIAL_STALE_FW_MM;
+        }
+    }
+    fn base_cost(&mut self, i: usize) -> f64 {
+        let spacer = match self.rule {
+            SpacerRule::Stale | SpacerRule::StaleResetPerTarget => Spacer::Stale(self.stale_fw),
+            SpacerRule::Own => Spacer::Own,
+        };
+        let e = evaluate(&self.designs[i], self.spec, spacer);
+        base_cost(e.mass_kg, e.efficiency)
+    }
+    fn accepted(&mut self, i: usize) {
+        // §7.8: the state is refreshed only on acceptance, after the cost.
+        let s = sizing(&self.designs[i], self.spec.torque_cont());
+        self.stale_fw = s.fw.ring_small_mm.expect("WPG has a small ring");
+    }
+    fn evaluation(&mut self, i: usize) -> Evaluation {
+        evaluate(&self.designs[i], self.spec, Spacer::Own)
+    }
+}
 
 /// Maximum gearbox (large-ring pitch) diameter D = f·d_mot − 2·5 [mm].
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
@@ -53,7 +193,7 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
                                         continue;
                                     }
                                     out.push(Design {
-                                        gearbox: GearboxType::Wpg,
+                                        gearbox: GearboxType(&Wpg),
                                         module_mm: mb,
                                         module_small_mm: ms,
                                         ns,
@@ -340,7 +480,52 @@ pub fn evaluate(d: &Design, spec: &MotorSpec, spacer: Spacer) -> Evaluation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::actuators::search::{sweep, sweep_scanned};
     use crate::motors::Motor;
+
+    #[test]
+    fn wpg_stale_spacer_changes_the_rows_the_spec_counts() {
+        // §7.8: with the candidate's own fw_RS during the search the chosen design changes in
+        // 49 of 491 U8 rows (U10 81, U12 164, MN8014 102, VT8020 82, MAD 111); with S reset
+        // at every target, in 48 U8 rows.
+        let changed = |motor: Motor, rule: SpacerRule| {
+            let wpg = GearboxType(&Wpg);
+            let reference = sweep(motor, wpg, Variant::Reference);
+            let spec = motor.spec();
+            let designs = feasible(spec);
+            let scan = Box::new(SpacerScan::new(&designs, spec, rule));
+            let other = sweep_scanned(
+                motor,
+                wpg,
+                Variant::Reference,
+                &designs,
+                scan,
+                std::time::Instant::now(),
+            );
+            assert_eq!(reference.rows.len(), other.rows.len());
+            let n = reference
+                .rows
+                .iter()
+                .zip(&other.rows)
+                .filter(|(a, b)| {
+                    assert_eq!(a.target, b.target);
+                    a.design != b.design
+                })
+                .count();
+            (n, reference.rows.len())
+        };
+        assert_eq!(changed(Motor::U8, SpacerRule::Own), (49, 491));
+        assert_eq!(changed(Motor::U8, SpacerRule::StaleResetPerTarget).0, 48);
+        for (motor, n) in [
+            (Motor::U10, 81),
+            (Motor::U12, 164),
+            (Motor::MN8014, 102),
+            (Motor::VT8020, 82),
+            (Motor::MadM6c12, 111),
+        ] {
+            assert_eq!(changed(motor, SpacerRule::Own).0, n, "{motor:?}");
+        }
+    }
 
     fn close(a: f64, b: f64, tol: f64, what: &str) {
         assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");

@@ -91,7 +91,7 @@ impl Args {
     /// Turn the arguments into a validated configuration (bad input → exit code 2).
     pub fn validate(&self) -> anyhow::Result<Config> {
         let motors = parse_list(&self.motors, &Motor::ALL)?;
-        let gearboxes = parse_list(&self.gearboxes, &GearboxType::ALL)?;
+        let gearboxes = parse_list(&self.gearboxes, &GearboxType::all())?;
         let grid = TargetGrid {
             min: self.gr_min,
             max: self.gr_max,

@@ -352,7 +352,7 @@ pub fn tables(
                 t.push(r.nr.to_string());
                 t.extend(r.nr_small.map(|v| v.to_string()));
                 (
-                    format!("[{}] ({})", t.join(", "), teeth_names(&r)),
+                    format!("[{}] ({})", t.join(", "), r.gearbox.teeth_names()),
                     format!("{}", (r.module_mm * 10.0).round() / 10.0),
                     r.num_planets.to_string(),
                 )
@@ -368,14 +368,6 @@ pub fn tables(
     }
     s.push_str("\nTorque limit = η · T_cont · g (the applied-torque bound).\n");
     s
-}
-
-fn teeth_names(r: &TableRow) -> &'static str {
-    match (r.np_small.is_some(), r.nr_small.is_some()) {
-        (true, true) => "sun, planet big, planet small, ring big, ring small",
-        (true, false) => "sun, planet big, planet small, ring",
-        _ => "sun, planet, ring",
-    }
 }
 
 /// Best and median cost against evaluations, read back from `generations.csv`. The cost panel
