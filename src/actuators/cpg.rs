@@ -66,6 +66,9 @@ impl Gearbox for Cpg {
     fn teeth_names(&self) -> &'static str {
         "sun, planet big, planet small, ring"
     }
+    fn source(&self) -> &'static str {
+        include_str!("cpg.rs")
+    }
 }
 
 /// Maximum gearbox diameter D = f·d_mot [mm] (nothing subtracted for CPG).

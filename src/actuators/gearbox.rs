@@ -72,6 +72,9 @@ pub trait Gearbox: Sync + fmt::Debug {
     fn csv_values(&self, d: &Design, fw: &FaceWidths) -> Vec<String>;
     /// The names of the tooth counts a table row lists, in its order (`sun, planet, ring`).
     fn teeth_names(&self) -> &'static str;
+    /// The source text of the type's file (`include_str!`), part of the Stage-1 cache's
+    /// fingerprint: a change to the type rebuilds the cached table.
+    fn source(&self) -> &'static str;
 }
 
 /// One motor's scan of a type's feasible designs over the sweep targets (§4).
@@ -303,6 +306,9 @@ mod tests {
         }
         fn teeth_names(&self) -> &'static str {
             "ring"
+        }
+        fn source(&self) -> &'static str {
+            ""
         }
     }
 

@@ -69,6 +69,9 @@ impl Gearbox for Sspg {
     fn teeth_names(&self) -> &'static str {
         "sun, planet, ring"
     }
+    fn source(&self) -> &'static str {
+        include_str!("sspg.rs")
+    }
 }
 
 /// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 [mm].

@@ -392,7 +392,8 @@ pub fn cache_path(cache_dir: &Path, selection: Selection, variant: Variant) -> P
     cache_dir.join(format!("actuator_table-{selection}-{variant}.json"))
 }
 
-/// Everything the table depends on: program version, embedded data and the Stage-1 sources.
+/// Everything the table depends on: program version, embedded data and the Stage-1 sources (the
+/// gearbox types' own files come from [`super::Gearbox::source`]).
 const INPUTS: &[&str] = &[
     env!("CARGO_PKG_VERSION"),
     include_str!("../../models/motors.toml"),
@@ -407,9 +408,6 @@ const INPUTS: &[&str] = &[
     include_str!("pyfmt.rs"),
     include_str!("variant.rs"),
     include_str!("mesh.rs"),
-    include_str!("sspg.rs"),
-    include_str!("cpg.rs"),
-    include_str!("wpg.rs"),
     include_str!("search.rs"),
     include_str!("table.rs"),
 ];
@@ -427,6 +425,9 @@ pub fn fingerprint(selection: Selection, variant: Variant) -> String {
     };
     for s in INPUTS {
         eat(s.as_bytes());
+    }
+    for g in super::gearboxes::GEARBOXES {
+        eat(g.source().as_bytes());
     }
     let g = TargetGrid::default();
     eat(format!("{selection}|{variant}|{:?}|{:?}|{:?}", g.min, g.max, g.step).as_bytes());

@@ -95,6 +95,9 @@ impl Gearbox for Wpg {
     fn teeth_names(&self) -> &'static str {
         "sun, planet big, planet small, ring big, ring small"
     }
+    fn source(&self) -> &'static str {
+        include_str!("wpg.rs")
+    }
 }
 
 /// Which WPG spacer height the search uses while ranking candidates (§7.8).

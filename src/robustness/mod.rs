@@ -23,65 +23,79 @@
 //! | time step | 0.5 ms (control held over 2 steps) with probability 0.5 | the model's own integration error, measured the same way as the other differences |
 //!
 //! Every one can be changed (or set to zero) in a TOML file (`--perturb`, [`Uncertainties`]);
-//! with all of them zero every sample reproduces the unperturbed jump exactly.
+//! with all of them zero every sample reproduces the unperturbed jump exactly. Each is a file of
+//! [`uncertainty`] implementing [`Uncertainty`], listed in [`UNCERTAINTIES`] (docs/extending.md).
 
 pub mod outputs;
 pub mod stats;
+pub mod uncertainty;
 
+use std::fmt;
 use std::path::Path;
+use std::sync::OnceLock;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
+
+pub use uncertainty::contact::MUJOCO_CONTACT_TIMECONST;
+pub use uncertainty::Uncertainty;
 
 use crate::design::ResolvedDesign;
 use crate::sim::cost::CostWeights;
 use crate::sim::model::ModelVariation;
 use crate::sim::{Evaluation, Scoring};
+use uncertainty::{actuator, contact, legs, timing};
 
-/// The contact time constant MuJoCo uses when a model gives none [s].
-pub const MUJOCO_CONTACT_TIMECONST: f64 = 0.02;
+/// Every uncertainty, in the order of the uncertainty file, of the random draws and of the
+/// inputs ([`inputs`]).
+pub static UNCERTAINTIES: &[&dyn Uncertainty] = &[
+    &contact::Friction,
+    &contact::Softness,
+    &legs::LinkMass,
+    &actuator::Mass,
+    &actuator::Efficiency,
+    &actuator::TorqueConstant,
+    &legs::StartHeight,
+    &legs::LinkLength,
+    &timing::ControlDelay,
+    &timing::FineTimestep,
+];
 
-/// How much each quantity may differ between the model and a built robot. Relative widths are
-/// fractions (0.1 = ±10 %); zero means "not varied".
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// The keys of [`UNCERTAINTIES`], in order.
+fn keys() -> &'static [&'static str] {
+    static KEYS: OnceLock<Vec<&'static str>> = OnceLock::new();
+    KEYS.get_or_init(|| UNCERTAINTIES.iter().map(|u| u.key()).collect())
+}
+
+/// The names of the perturbation's scalar inputs, in the order of [`Perturbation::inputs`] (the
+/// columns of `robustness.csv` and the rows of the sensitivity ranking).
+pub fn inputs() -> &'static [&'static str] {
+    static INPUTS: OnceLock<Vec<&'static str>> = OnceLock::new();
+    INPUTS.get_or_init(|| {
+        UNCERTAINTIES
+            .iter()
+            .flat_map(|u| u.inputs().iter().copied())
+            .collect()
+    })
+}
+
+/// How much each quantity may differ between the model and a built robot: one width per
+/// uncertainty of [`UNCERTAINTIES`] (relative widths are fractions, 0.1 = ±10 %; zero means
+/// "not varied"). Read from and written as a table of their keys.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Uncertainties {
-    /// Half-width of the sliding-friction factor: μ × U[1 − a, 1 + a].
-    pub friction: f64,
-    /// Contact time constant: 0.02 s × exp U[−ln(1 + a), ln(1 + a)] (a = 1: a factor of two).
-    pub contact_softness: f64,
-    /// Half-width of the link-mass factors (thighs, shanks).
-    pub link_mass: f64,
-    /// Half-width of the actuator-mass factors (per side).
-    pub actuator_mass: f64,
-    /// Half-width of the efficiency change, absolute (per side; the result is at most 1).
-    pub efficiency: f64,
-    /// Half-width of the torque-constant factors (per side): the torque limit scales with it.
-    pub torque_constant: f64,
-    /// Half-width of the start-height change [m].
-    pub start_height_m: f64,
-    /// Half-width of the change of each link length l1, l2, l3 [m].
-    pub link_length_m: f64,
-    /// Probability of a one-period control delay.
-    pub control_delay: f64,
-    /// Probability of the 0.5 ms time step (control held over two steps).
-    pub fine_timestep: f64,
+    /// The widths, in the order of [`UNCERTAINTIES`].
+    pub widths: Vec<f64>,
 }
 
 impl Default for Uncertainties {
+    /// Every uncertainty at its documented default.
     fn default() -> Self {
         Uncertainties {
-            friction: 0.3,
-            contact_softness: 1.0,
-            link_mass: 0.10,
-            actuator_mass: 0.05,
-            efficiency: 0.02,
-            torque_constant: 0.10,
-            start_height_m: 0.005,
-            link_length_m: 0.0005,
-            control_delay: 0.5,
-            fine_timestep: 0.5,
+            widths: UNCERTAINTIES.iter().map(|u| u.default_width()).collect(),
         }
     }
 }
@@ -99,18 +113,26 @@ pub enum UncertaintyError {
 
 impl Uncertainties {
     /// No uncertainty at all: every sample is the unperturbed model.
-    pub const NONE: Uncertainties = Uncertainties {
-        friction: 0.0,
-        contact_softness: 0.0,
-        link_mass: 0.0,
-        actuator_mass: 0.0,
-        efficiency: 0.0,
-        torque_constant: 0.0,
-        start_height_m: 0.0,
-        link_length_m: 0.0,
-        control_delay: 0.0,
-        fine_timestep: 0.0,
-    };
+    pub fn none() -> Uncertainties {
+        Uncertainties {
+            widths: vec![0.0; UNCERTAINTIES.len()],
+        }
+    }
+
+    /// The width of the uncertainty `key`.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        UNCERTAINTIES
+            .iter()
+            .position(|u| u.key() == key)
+            .map(|i| self.widths[i])
+    }
+
+    /// The same uncertainties with the width of `key` set to `width` (`None`: no such key).
+    pub fn with(mut self, key: &str, width: f64) -> Option<Uncertainties> {
+        let i = UNCERTAINTIES.iter().position(|u| u.key() == key)?;
+        self.widths[i] = width;
+        Some(self)
+    }
 
     /// Read a TOML file of uncertainties; keys not given keep their default.
     pub fn from_file(path: &Path) -> Result<Uncertainties, UncertaintyError> {
@@ -128,25 +150,14 @@ impl Uncertainties {
         Ok(u)
     }
 
-    /// Check the ranges: finite, non-negative; relative widths below 1 (friction, masses,
-    /// torque constant), probabilities at most 1.
+    /// Check the ranges: finite, non-negative, at most each uncertainty's largest width.
     pub fn validate(&self) -> Result<(), String> {
-        let checks: [(&str, f64, f64); 10] = [
-            ("friction", self.friction, 0.99),
-            ("contact_softness", self.contact_softness, 10.0),
-            ("link_mass", self.link_mass, 0.99),
-            ("actuator_mass", self.actuator_mass, 0.99),
-            ("efficiency", self.efficiency, 0.5),
-            ("torque_constant", self.torque_constant, 0.99),
-            ("start_height_m", self.start_height_m, 0.1),
-            ("link_length_m", self.link_length_m, 0.05),
-            ("control_delay", self.control_delay, 1.0),
-            ("fine_timestep", self.fine_timestep, 1.0),
-        ];
-        for (name, v, max) in checks {
+        for (u, &v) in UNCERTAINTIES.iter().zip(&self.widths) {
+            let max = u.max_width();
             if !v.is_finite() || !(0.0..=max).contains(&v) {
                 return Err(format!(
-                    "{name} = {} must be between 0 and {max}",
+                    "{} = {} must be between 0 and {max}",
+                    u.key(),
                     crate::error::num(v)
                 ));
             }
@@ -154,145 +165,121 @@ impl Uncertainties {
         Ok(())
     }
 
-    /// The perturbation of sample `k` for `seed` (independent of everything else).
+    /// The perturbation of sample `k` for `seed` (independent of everything else): one uniform
+    /// draw in [−1, 1] per input, in the order of [`inputs`], from the `k`-th stream of a
+    /// ChaCha8 generator seeded with `seed`.
     pub fn sample(&self, seed: u64, k: u64) -> Perturbation {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(k);
-        // Every draw is made whatever the width, so that changing one uncertainty leaves the
-        // others' values in place.
-        let mut u = move || -> f64 { rng.gen::<f64>() * 2.0 - 1.0 };
-        let rel = |a: f64, x: f64| 1.0 + a * x;
-        let friction = rel(self.friction, u());
-        let soft = u();
-        let thigh = rel(self.link_mass, u());
-        let shank = rel(self.link_mass, u());
-        let act = [rel(self.actuator_mass, u()), rel(self.actuator_mass, u())];
-        let eff = [self.efficiency * u(), self.efficiency * u()];
-        let kt = [
-            rel(self.torque_constant, u()),
-            rel(self.torque_constant, u()),
-        ];
-        let dz0 = self.start_height_m * u();
-        let dl = [
-            self.link_length_m * u(),
-            self.link_length_m * u(),
-            self.link_length_m * u(),
-        ];
-        let delay = (u() + 1.0) / 2.0 < self.control_delay;
-        let fine = (u() + 1.0) / 2.0 < self.fine_timestep;
+        let mut values = Vec::with_capacity(inputs().len());
+        for (u, &w) in UNCERTAINTIES.iter().zip(&self.widths) {
+            let draws: Vec<f64> = (0..u.inputs().len())
+                .map(|_| rng.gen::<f64>() * 2.0 - 1.0)
+                .collect();
+            values.extend(u.sample(w, &draws));
+        }
         Perturbation {
-            friction_scale: friction,
-            contact_timeconst: (self.contact_softness > 0.0).then(|| {
-                MUJOCO_CONTACT_TIMECONST * ((1.0 + self.contact_softness).ln() * soft).exp()
-            }),
-            link_mass_scale: [thigh, shank],
-            actuator_mass_scale: act,
-            efficiency_change: eff,
-            torque_constant_scale: kt,
-            start_height_change_m: dz0,
-            link_length_change_m: dl,
-            control_delay: delay,
-            fine_timestep: fine,
+            widths: self.widths.clone(),
+            values,
         }
     }
 }
 
-/// One sampled set of differences from the model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Perturbation {
-    /// Factor on the sliding friction.
-    pub friction_scale: f64,
-    /// Contact time constant [s] (`None`: MuJoCo's default, not varied).
-    pub contact_timeconst: Option<f64>,
-    /// Factors on the thigh and shank masses.
-    pub link_mass_scale: [f64; 2],
-    /// Factors on the left and right actuator masses.
-    pub actuator_mass_scale: [f64; 2],
-    /// Change of the left and right gearbox efficiencies.
-    pub efficiency_change: [f64; 2],
-    /// Factors on the left and right motor torque constants (and torque limits).
-    pub torque_constant_scale: [f64; 2],
-    /// Change of the start height [m].
-    pub start_height_change_m: f64,
-    /// Changes of l1, l2, l3 [m].
-    pub link_length_change_m: [f64; 3],
-    /// One control period of delay.
-    pub control_delay: bool,
-    /// The 0.5 ms time step.
-    pub fine_timestep: bool,
+impl Serialize for Uncertainties {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.widths.len()))?;
+        for (u, w) in UNCERTAINTIES.iter().zip(&self.widths) {
+            m.serialize_entry(u.key(), w)?;
+        }
+        m.end()
+    }
 }
 
-/// Names of the perturbation's scalar inputs, in the order of [`Perturbation::inputs`] (the
-/// columns of `robustness.csv` and the rows of the sensitivity ranking).
-pub const INPUTS: [&str; 16] = [
-    "friction_scale",
-    "contact_timeconst_s",
-    "thigh_mass_scale",
-    "shank_mass_scale",
-    "actuator_mass_scale_l",
-    "actuator_mass_scale_r",
-    "efficiency_change_l",
-    "efficiency_change_r",
-    "torque_constant_scale_l",
-    "torque_constant_scale_r",
-    "start_height_change_m",
-    "l1_change_m",
-    "l2_change_m",
-    "l3_change_m",
-    "control_delay",
-    "fine_timestep",
-];
+impl<'de> Deserialize<'de> for Uncertainties {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Uncertainties;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table of uncertainties")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Uncertainties, A::Error> {
+                let mut u = Uncertainties::default();
+                let mut seen = vec![false; UNCERTAINTIES.len()];
+                while let Some(key) = map.next_key::<String>()? {
+                    let i = keys()
+                        .iter()
+                        .position(|k| *k == key)
+                        .ok_or_else(|| de::Error::unknown_field(&key, keys()))?;
+                    if std::mem::replace(&mut seen[i], true) {
+                        return Err(de::Error::duplicate_field(keys()[i]));
+                    }
+                    u.widths[i] = map.next_value()?;
+                }
+                Ok(u)
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+/// One sampled set of differences from the model: the value of every input, and the widths it
+/// was drawn with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perturbation {
+    /// The widths of [`UNCERTAINTIES`] the sample was drawn with.
+    pub widths: Vec<f64>,
+    /// The inputs' values, in the order of [`inputs`] (events as 0/1).
+    pub values: Vec<f64>,
+}
 
 impl Perturbation {
-    /// The scalar inputs, in the order of [`INPUTS`] (booleans as 0/1).
-    pub fn inputs(&self) -> [f64; 16] {
-        [
-            self.friction_scale,
-            self.contact_timeconst.unwrap_or(MUJOCO_CONTACT_TIMECONST),
-            self.link_mass_scale[0],
-            self.link_mass_scale[1],
-            self.actuator_mass_scale[0],
-            self.actuator_mass_scale[1],
-            self.efficiency_change[0],
-            self.efficiency_change[1],
-            self.torque_constant_scale[0],
-            self.torque_constant_scale[1],
-            self.start_height_change_m,
-            self.link_length_change_m[0],
-            self.link_length_change_m[1],
-            self.link_length_change_m[2],
-            f64::from(u8::from(self.control_delay)),
-            f64::from(u8::from(self.fine_timestep)),
-        ]
+    /// The scalar inputs, in the order of [`inputs`].
+    pub fn inputs(&self) -> &[f64] {
+        &self.values
     }
 
-    /// The design as the perturbed robot is built: lengths, start height, actuator masses,
-    /// efficiencies and torque limits changed. Changing a length moves its link mass with it
-    /// (through the link-mass table); the start height is clipped as the reference clips it.
-    pub fn apply_to(&self, d: &ResolvedDesign) -> ResolvedDesign {
+    /// The value of the input `name`.
+    pub fn input(&self, name: &str) -> Option<f64> {
+        inputs()
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| self.values[i])
+    }
+
+    /// Each uncertainty with its width and its values.
+    fn entries(&self) -> impl Iterator<Item = (&'static dyn Uncertainty, f64, &[f64])> + '_ {
+        let mut at = 0;
+        UNCERTAINTIES.iter().zip(&self.widths).map(move |(&u, &w)| {
+            let n = u.inputs().len();
+            let v = &self.values[at..at + n];
+            at += n;
+            (u, w, v)
+        })
+    }
+
+    /// The design and the model as the perturbed robot is built. The start height is clipped as
+    /// the reference clips it, to the changed legs.
+    pub fn apply(&self, d: &ResolvedDesign) -> (ResolvedDesign, ModelVariation) {
         let mut p = d.clone();
-        let legs = &mut p.design.legs;
-        legs.l1 += self.link_length_change_m[0];
-        legs.l2 += self.link_length_change_m[1];
-        legs.l3 += self.link_length_change_m[2];
-        let (lo, hi) = ((legs.l1 - legs.l2).abs(), legs.l1 + legs.l2 - 0.01);
-        p.z0 = (d.z0 + self.start_height_change_m).max(lo).min(hi);
-        for (s, a) in [&mut p.left, &mut p.right].into_iter().enumerate() {
-            a.mass_kg *= self.actuator_mass_scale[s];
-            a.efficiency = (a.efficiency + self.efficiency_change[s]).min(1.0);
-            a.torque_limit_nm *= self.torque_constant_scale[s];
+        let mut model = ModelVariation::REFERENCE;
+        for (u, w, v) in self.entries() {
+            u.apply(w, v, &mut p, &mut model);
         }
-        p
+        let legs = &p.design.legs;
+        let (lo, hi) = ((legs.l1 - legs.l2).abs(), legs.l1 + legs.l2 - 0.01);
+        p.z0 = p.z0.max(lo).min(hi);
+        (p, model)
     }
 
-    /// The model-side part of the perturbation.
-    pub fn variation(&self) -> ModelVariation {
-        ModelVariation {
-            substeps: if self.fine_timestep { 2 } else { 1 },
-            control_delay: usize::from(self.control_delay),
-            friction_scale: self.friction_scale,
-            contact_timeconst: self.contact_timeconst,
-            link_mass_scale: self.link_mass_scale,
+    /// Set the value of the input `name` (for tests and what-ifs); false if there is none.
+    pub fn set_input(&mut self, name: &str, value: f64) -> bool {
+        match inputs().iter().position(|n| *n == name) {
+            Some(i) => {
+                self.values[i] = value;
+                true
+            }
+            None => false,
         }
     }
 }
@@ -304,12 +291,8 @@ pub fn evaluate_perturbed(
     p: &Perturbation,
     weights: &CostWeights,
 ) -> Evaluation {
-    crate::sim::evaluate_varied(
-        name,
-        &p.apply_to(d),
-        &p.variation(),
-        &Scoring::strict(*weights),
-    )
+    let (built, model) = p.apply(d);
+    crate::sim::evaluate_varied(name, &built, &model, &Scoring::strict(*weights))
 }
 
 #[cfg(test)]
@@ -322,20 +305,28 @@ mod tests {
         assert_eq!(u.sample(3, 7), u.sample(3, 7));
         assert_ne!(u.sample(3, 7), u.sample(3, 8));
         assert_ne!(u.sample(3, 7), u.sample(4, 7));
+        assert_eq!(inputs().len(), 16);
+        assert_eq!(u.sample(3, 7).values.len(), 16);
         // Within their ranges.
         for k in 0..200 {
             let p = u.sample(1, k);
-            assert!((0.7..=1.3).contains(&p.friction_scale));
-            let tc = p.contact_timeconst.unwrap();
+            let x = |n: &str| p.input(n).unwrap();
+            assert!((0.7..=1.3).contains(&x("friction_scale")));
+            let tc = x("contact_timeconst_s");
             assert!((0.01..=0.04).contains(&tc), "{tc}");
-            assert!(p.start_height_change_m.abs() <= 0.005);
-            assert!(p.link_length_change_m.iter().all(|d| d.abs() <= 0.0005));
+            assert!(x("start_height_change_m").abs() <= 0.005);
+            for l in ["l1_change_m", "l2_change_m", "l3_change_m"] {
+                assert!(x(l).abs() <= 0.0005);
+            }
         }
         // Changing one width leaves the other draws alone.
-        let v = Uncertainties { friction: 0.0, ..u };
+        let v = u.clone().with("friction", 0.0).unwrap();
         let (a, b) = (u.sample(1, 0), v.sample(1, 0));
-        assert_eq!(b.friction_scale, 1.0);
-        assert_eq!(a.start_height_change_m, b.start_height_change_m);
+        assert_eq!(b.input("friction_scale"), Some(1.0));
+        assert_eq!(
+            a.input("start_height_change_m"),
+            b.input("start_height_change_m")
+        );
     }
 
     #[test]
@@ -344,8 +335,10 @@ mod tests {
         let w = CostWeights::default();
         let plain = crate::sim::evaluate("nominal", &d, &Scoring::strict(w), None);
         for k in 0..3 {
-            let p = Uncertainties::NONE.sample(9, k);
-            assert_eq!(p.variation(), ModelVariation::REFERENCE);
+            let p = Uncertainties::none().sample(9, k);
+            let (built, model) = p.apply(&d);
+            assert_eq!(model, ModelVariation::REFERENCE);
+            assert_eq!(built, d);
             assert_eq!(evaluate_perturbed("nominal", &d, &p, &w), plain);
         }
     }
@@ -353,19 +346,20 @@ mod tests {
     #[test]
     fn the_applied_design_carries_the_changes() {
         let d = crate::test_support::nominal();
-        let p = Perturbation {
-            friction_scale: 1.0,
-            contact_timeconst: None,
-            link_mass_scale: [1.0, 1.0],
-            actuator_mass_scale: [1.1, 0.9],
-            efficiency_change: [0.05, -0.01],
-            torque_constant_scale: [1.05, 1.0],
-            start_height_change_m: 0.002,
-            link_length_change_m: [0.001, 0.0, 0.0],
-            control_delay: false,
-            fine_timestep: false,
-        };
-        let a = p.apply_to(&d);
+        let mut p = Uncertainties::none().sample(0, 0);
+        for (name, v) in [
+            ("actuator_mass_scale_l", 1.1),
+            ("actuator_mass_scale_r", 0.9),
+            ("efficiency_change_l", 0.05),
+            ("efficiency_change_r", -0.01),
+            ("torque_constant_scale_l", 1.05),
+            ("start_height_change_m", 0.002),
+            ("l1_change_m", 0.001),
+        ] {
+            assert!(p.set_input(name, v), "{name}");
+        }
+        let (a, model) = p.apply(&d);
+        assert_eq!(model, ModelVariation::REFERENCE);
         assert!((a.left.mass_kg - 0.853 * 1.1).abs() < 1e-12);
         assert!((a.right.mass_kg - 0.853 * 0.9).abs() < 1e-12);
         // 0.952 + 0.05 is capped at 1.
@@ -374,5 +368,30 @@ mod tests {
         assert!((a.left.torque_limit_nm - 1.05 * d.left.torque_limit_nm).abs() < 1e-12);
         assert!((a.design.legs.l1 - 0.298).abs() < 1e-12);
         assert!((a.z0 - (d.z0 + 0.002)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_file_reads_keys_of_the_list_and_refuses_others() {
+        let u: Uncertainties = toml::from_str("friction = 0.1\nfine_timestep = 0\n").unwrap();
+        assert_eq!(u.get("friction"), Some(0.1));
+        assert_eq!(u.get("fine_timestep"), Some(0.0));
+        assert_eq!(u.get("link_mass"), Some(0.1));
+        let e = toml::from_str::<Uncertainties>("wind = 3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown field `wind`") && e.contains("`friction`"),
+            "{e}"
+        );
+        assert_eq!(
+            Uncertainties::default()
+                .with("link_mass", -0.1)
+                .unwrap()
+                .validate(),
+            Err("link_mass = -0.1 must be between 0 and 0.99".to_string())
+        );
+        // summary.json keeps the keys in the list's order.
+        let json = serde_json::to_string(&Uncertainties::default()).unwrap();
+        assert!(json.starts_with(r#"{"friction":0.3,"contact_softness":1.0,"link_mass":0.1,"#));
     }
 }

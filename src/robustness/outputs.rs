@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::stats::{paired, physical_distance, summarize, DesignSummary, Paired};
-use super::{evaluate_perturbed, Perturbation, Uncertainties, INPUTS};
+use super::{evaluate_perturbed, inputs, Perturbation, Uncertainties};
 use crate::design::ResolvedDesign;
 use crate::fsutil::{csv_text, write_atomic_str};
 use crate::plot::{Figure, Panel, Series, Style};
@@ -115,7 +115,7 @@ pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
 /// The columns of `robustness.csv`.
 fn header() -> Vec<String> {
     let mut h: Vec<String> = ["design", "sample"].iter().map(|s| s.to_string()).collect();
-    h.extend(INPUTS.iter().map(|s| s.to_string()));
+    h.extend(inputs().iter().map(|s| s.to_string()));
     h.extend(Evaluation::csv_columns());
     h
 }
@@ -145,7 +145,7 @@ pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<
     let summary = SummaryFile {
         seed: study.seed,
         samples: study.samples,
-        uncertainties: study.uncertainties,
+        uncertainties: study.uncertainties.clone(),
         designs: result.summaries.clone(),
         paired: result.paired.clone(),
     };

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::{Perturbation, INPUTS};
+use super::{inputs, Perturbation};
 use crate::sim::Evaluation;
 use crate::stats::quantile;
 
@@ -109,7 +109,7 @@ pub fn summarize(
 /// or a constant `y` there is no ranking (and R² is 0).
 pub fn src(perts: &[Perturbation], y: &[f64]) -> (Vec<Sensitivity>, f64) {
     let n = y.len();
-    let cols: Vec<(usize, Vec<f64>)> = (0..INPUTS.len())
+    let cols: Vec<(usize, Vec<f64>)> = (0..inputs().len())
         .map(|j| (j, perts.iter().map(|p| p.inputs()[j]).collect::<Vec<f64>>()))
         .collect();
     let standardize = |v: &[f64]| -> Option<Vec<f64>> {
@@ -140,7 +140,7 @@ pub fn src(perts: &[Perturbation], y: &[f64]) -> (Vec<Sensitivity>, f64) {
         .iter()
         .zip(beta.iter())
         .map(|((j, _), &s)| Sensitivity {
-            input: INPUTS[*j].to_string(),
+            input: inputs()[*j].to_string(),
             src: s,
         })
         .collect();
@@ -188,7 +188,10 @@ mod tests {
         let perts: Vec<Perturbation> = (0..400).map(|k| u.sample(2, k)).collect();
         let y: Vec<f64> = perts
             .iter()
-            .map(|p| 3.0 * p.friction_scale - 100.0 * p.start_height_change_m)
+            .map(|p| {
+                3.0 * p.input("friction_scale").unwrap()
+                    - 100.0 * p.input("start_height_change_m").unwrap()
+            })
             .collect();
         let (s, r2) = src(&perts, &y);
         assert!(r2 > 1.0 - 1e-9, "{r2}");

@@ -1,0 +1,86 @@
+//! The actuators as built: their masses, gearbox efficiencies and motor torque constants.
+
+use super::{relative, Uncertainty};
+use crate::design::ResolvedDesign;
+use crate::sim::model::ModelVariation;
+
+/// Actuator masses: × U[1 − a, 1 + a] per side (default a = 0.05): motor data sheets and the
+/// gearbox model, ±5 %.
+#[derive(Debug)]
+pub struct Mass;
+
+impl Uncertainty for Mass {
+    fn key(&self) -> &'static str {
+        "actuator_mass"
+    }
+    fn default_width(&self) -> f64 {
+        0.05
+    }
+    fn max_width(&self) -> f64 {
+        0.99
+    }
+    fn inputs(&self) -> &'static [&'static str] {
+        &["actuator_mass_scale_l", "actuator_mass_scale_r"]
+    }
+    fn sample(&self, width: f64, u: &[f64]) -> Vec<f64> {
+        vec![relative(width, u[0]), relative(width, u[1])]
+    }
+    fn apply(&self, _w: f64, v: &[f64], d: &mut ResolvedDesign, _m: &mut ModelVariation) {
+        d.left.mass_kg *= v[0];
+        d.right.mass_kg *= v[1];
+    }
+}
+
+/// Gearbox efficiency: + U[−a, a] per side, absolute, at most 1 (default 0.02): the Stage-1
+/// efficiency model against a measured gearbox, ±2 points.
+#[derive(Debug)]
+pub struct Efficiency;
+
+impl Uncertainty for Efficiency {
+    fn key(&self) -> &'static str {
+        "efficiency"
+    }
+    fn default_width(&self) -> f64 {
+        0.02
+    }
+    fn max_width(&self) -> f64 {
+        0.5
+    }
+    fn inputs(&self) -> &'static [&'static str] {
+        &["efficiency_change_l", "efficiency_change_r"]
+    }
+    fn sample(&self, width: f64, u: &[f64]) -> Vec<f64> {
+        vec![width * u[0], width * u[1]]
+    }
+    fn apply(&self, _w: f64, v: &[f64], d: &mut ResolvedDesign, _m: &mut ModelVariation) {
+        d.left.efficiency = (d.left.efficiency + v[0]).min(1.0);
+        d.right.efficiency = (d.right.efficiency + v[1]).min(1.0);
+    }
+}
+
+/// Motor torque constant: × U[1 − a, 1 + a] per side (default a = 0.1): data-sheet Kt
+/// tolerances of hobby motors are ±10 %; the torque limit scales with it.
+#[derive(Debug)]
+pub struct TorqueConstant;
+
+impl Uncertainty for TorqueConstant {
+    fn key(&self) -> &'static str {
+        "torque_constant"
+    }
+    fn default_width(&self) -> f64 {
+        0.10
+    }
+    fn max_width(&self) -> f64 {
+        0.99
+    }
+    fn inputs(&self) -> &'static [&'static str] {
+        &["torque_constant_scale_l", "torque_constant_scale_r"]
+    }
+    fn sample(&self, width: f64, u: &[f64]) -> Vec<f64> {
+        vec![relative(width, u[0]), relative(width, u[1])]
+    }
+    fn apply(&self, _w: f64, v: &[f64], d: &mut ResolvedDesign, _m: &mut ModelVariation) {
+        d.left.torque_limit_nm *= v[0];
+        d.right.torque_limit_nm *= v[1];
+    }
+}
