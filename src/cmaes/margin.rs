@@ -11,139 +11,55 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::CmaesError;
+pub use crate::search_space::Discrete;
 
-/// A discrete coordinate of the search space: `index` takes only the values in `levels`
-/// (strictly increasing, at least two). Values between levels are encoded to the nearest level.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Discrete {
-    /// 0-based coordinate index.
-    pub index: usize,
-    /// The allowed values, strictly increasing.
-    pub levels: Vec<f64>,
-}
-
-impl Discrete {
-    /// The regular grid lo, lo + step, …, lo + (count − 1)·step on coordinate `index`.
-    pub fn grid(index: usize, lo: f64, step: f64, count: usize) -> Self {
-        Discrete {
-            index,
-            levels: (0..count).map(|k| lo + step * k as f64).collect(),
-        }
+/// Margin correction of the paper for one discrete coordinate `d`: given the mean `m` and the
+/// marginal standard deviation `s = σ A_j √C_jj`, returns the corrected mean and standard
+/// deviation.
+pub(crate) fn margin_correct(d: &Discrete, m: f64, s: f64, alpha: f64) -> (f64, f64) {
+    if !(s > 0.0 && s.is_finite() && m.is_finite()) {
+        return (m, s);
     }
-
-    /// `count` levels spread evenly over [lo, hi] (lo + (hi − lo)·k/(count − 1), so that the
-    /// end points are exact), e.g. the motor grid `uniform(6, 0.0, 1.0, 6)` = 0, 0.2, …, 1.
-    pub fn uniform(index: usize, lo: f64, hi: f64, count: usize) -> Self {
-        let last = count.saturating_sub(1).max(1) as f64;
-        Discrete {
-            index,
-            levels: (0..count)
-                .map(|k| lo + (hi - lo) * k as f64 / last)
-                .collect(),
+    let k = d.level_index(m);
+    let k_max = d.levels.len() - 1;
+    if k == 0 || k == k_max {
+        // Edge level: a single neighbouring threshold t. If the probability to cross it is
+        // below α, move the mean towards t until it is exactly α (A unchanged).
+        let (t, dir) = if k == 0 {
+            (d.threshold(0), 1.0)
+        } else {
+            (d.threshold(k_max - 1), -1.0)
+        };
+        let p_cross = norm_cdf(-dir * (t - m) / s);
+        if p_cross < alpha {
+            return (t - dir * s * norm_ppf(1.0 - alpha), s);
         }
+        return (m, s);
     }
-
-    pub(crate) fn validate(&self, n: usize) -> Result<(), CmaesError> {
-        if self.index >= n {
-            return Err(CmaesError::Config(format!(
-                "discrete coordinate {} is out of range (dimension {n})",
-                self.index
-            )));
-        }
-        if self.levels.len() < 2 {
-            return Err(CmaesError::Config(format!(
-                "discrete coordinate {} needs at least 2 levels, got {}",
-                self.index,
-                self.levels.len()
-            )));
-        }
-        if self.levels.iter().any(|v| !v.is_finite())
-            || self.levels.windows(2).any(|w| w[0] >= w[1])
-        {
-            return Err(CmaesError::Config(format!(
-                "levels of discrete coordinate {} must be finite and strictly increasing",
-                self.index
-            )));
-        }
-        Ok(())
+    // Inner level between thresholds lo < m ≤ hi (in encoding order).
+    let (lo, hi) = (d.threshold(k - 1), d.threshold(k));
+    let p_low = norm_cdf((lo - m) / s);
+    let p_up = 1.0 - norm_cdf((hi - m) / s);
+    let half = alpha / 2.0;
+    if p_low >= half && p_up >= half {
+        return (m, s);
     }
-
-    /// Threshold k, half-way between levels k and k + 1.
-    fn threshold(&self, k: usize) -> f64 {
-        0.5 * (self.levels[k] + self.levels[k + 1])
-    }
-
-    /// Index of the level that `x` encodes to (nearest level; a value exactly on a threshold
-    /// goes to the upper level).
-    pub fn level_index(&self, x: f64) -> usize {
-        let k_max = self.levels.len() - 1;
-        // Number of thresholds ≤ x (thresholds are increasing).
-        let mut lo = 0;
-        let mut hi = k_max;
-        while lo < hi {
-            let mid = (lo + hi) / 2;
-            if self.threshold(mid) <= x {
-                lo = mid + 1;
-            } else {
-                hi = mid;
-            }
-        }
-        lo
-    }
-
-    /// The level that `x` encodes to.
-    pub fn encode(&self, x: f64) -> f64 {
-        self.levels[self.level_index(x)]
-    }
-
-    /// Margin correction of the paper for this coordinate: given the mean `m` and the marginal
-    /// standard deviation `s = σ A_j √C_jj`, returns the corrected mean and standard deviation.
-    pub(crate) fn margin_correct(&self, m: f64, s: f64, alpha: f64) -> (f64, f64) {
-        if !(s > 0.0 && s.is_finite() && m.is_finite()) {
-            return (m, s);
-        }
-        let k = self.level_index(m);
-        let k_max = self.levels.len() - 1;
-        if k == 0 || k == k_max {
-            // Edge level: a single neighbouring threshold t. If the probability to cross it is
-            // below α, move the mean towards t until it is exactly α (A unchanged).
-            let (t, dir) = if k == 0 {
-                (self.threshold(0), 1.0)
-            } else {
-                (self.threshold(k_max - 1), -1.0)
-            };
-            let p_cross = norm_cdf(-dir * (t - m) / s);
-            if p_cross < alpha {
-                return (t - dir * s * norm_ppf(1.0 - alpha), s);
-            }
-            return (m, s);
-        }
-        // Inner level between thresholds lo < m ≤ hi (in encoding order).
-        let (lo, hi) = (self.threshold(k - 1), self.threshold(k));
-        let p_low = norm_cdf((lo - m) / s);
-        let p_up = 1.0 - norm_cdf((hi - m) / s);
-        let half = alpha / 2.0;
-        if p_low >= half && p_up >= half {
-            return (m, s);
-        }
-        let p_mid = 1.0 - p_low - p_up;
-        // Raise the tail probabilities to α/2 and take the excess from the components that were
-        // above α/2, in proportion to their excess over α/2 (paper, eq. 10–11).
-        let pl = p_low.max(half);
-        let pu = p_up.max(half);
-        let excess = 1.0 - pl - pu - p_mid; // ≤ 0
-        let denom = pl + p_mid + pu - 3.0 * half;
-        let clamp = |p: f64| p.clamp(1e-12, 0.5 - 1e-12);
-        let pl = clamp(pl + excess * (pl - half) / denom);
-        let pu = clamp(pu + excess * (pu - half) / denom);
-        // Solve lo = m' − s' q_l, hi = m' + s' q_u with q = Φ⁻¹(1 − p).
-        let ql = norm_ppf(1.0 - pl);
-        let qu = norm_ppf(1.0 - pu);
-        let s_new = (hi - lo) / (ql + qu);
-        let m_new = (lo * qu + hi * ql) / (ql + qu);
-        (m_new, s_new)
-    }
+    let p_mid = 1.0 - p_low - p_up;
+    // Raise the tail probabilities to α/2 and take the excess from the components that were
+    // above α/2, in proportion to their excess over α/2 (paper, eq. 10–11).
+    let pl = p_low.max(half);
+    let pu = p_up.max(half);
+    let excess = 1.0 - pl - pu - p_mid; // ≤ 0
+    let denom = pl + p_mid + pu - 3.0 * half;
+    let clamp = |p: f64| p.clamp(1e-12, 0.5 - 1e-12);
+    let pl = clamp(pl + excess * (pl - half) / denom);
+    let pu = clamp(pu + excess * (pu - half) / denom);
+    // Solve lo = m' − s' q_l, hi = m' + s' q_u with q = Φ⁻¹(1 − p).
+    let ql = norm_ppf(1.0 - pl);
+    let qu = norm_ppf(1.0 - pu);
+    let s_new = (hi - lo) / (ql + qu);
+    let m_new = (lo * qu + hi * ql) / (ql + qu);
+    (m_new, s_new)
 }
 
 /// How discrete coordinates are handled.
@@ -247,37 +163,21 @@ mod tests {
         let d = Discrete::grid(0, 0.0, 1.0, 5); // levels 0..4, thresholds 0.5..3.5
         let alpha = 0.02;
         // Inner level, tiny spread: both tails raised to α/2.
-        let (m, s) = d.margin_correct(2.1, 1e-3, alpha);
+        let (m, s) = margin_correct(&d, 2.1, 1e-3, alpha);
         let pl = norm_cdf((1.5 - m) / s);
         let pu = 1.0 - norm_cdf((2.5 - m) / s);
         assert!((pl - alpha / 2.0).abs() < 1e-6 && (pu - alpha / 2.0).abs() < 1e-6);
         assert_eq!(d.level_index(m), 2);
         // Lower edge level, tiny spread: crossing probability raised to α.
-        let (m, s) = d.margin_correct(-0.7, 1e-3, alpha);
+        let (m, s) = margin_correct(&d, -0.7, 1e-3, alpha);
         let p = 1.0 - norm_cdf((0.5 - m) / s);
         assert!((p - alpha).abs() < 1e-6 && (s - 1e-3).abs() < 1e-15);
         // Upper edge.
-        let (m, s) = d.margin_correct(9.0, 0.1, alpha);
+        let (m, s) = margin_correct(&d, 9.0, 0.1, alpha);
         let p = norm_cdf((3.5 - m) / s);
         assert!((p - alpha).abs() < 1e-6);
         // Wide distributions are left alone.
-        assert_eq!(d.margin_correct(2.1, 0.5, alpha), (2.1, 0.5));
-        assert_eq!(d.margin_correct(0.2, 0.5, alpha), (0.2, 0.5));
-    }
-
-    #[test]
-    fn rejects_bad_grids() {
-        assert!(Discrete::grid(3, 0.0, 1.0, 4).validate(3).is_err());
-        assert!(Discrete::grid(0, 0.0, 1.0, 1).validate(3).is_err());
-        assert!(Discrete {
-            index: 0,
-            levels: vec![0.0, 0.0]
-        }
-        .validate(3)
-        .is_err());
-        // Gear-ratio grid of the co-design problem: 4.0, 4.1, …, 25.0 mapped to [0, 1].
-        let g = Discrete::uniform(2, 0.0, 1.0, 211);
-        assert!(g.validate(3).is_ok());
-        assert!((g.levels[1] - 0.1 / 21.0).abs() < 1e-15 && g.levels[210] == 1.0);
+        assert_eq!(margin_correct(&d, 2.1, 0.5, alpha), (2.1, 0.5));
+        assert_eq!(margin_correct(&d, 0.2, 0.5, alpha), (0.2, 0.5));
     }
 }

@@ -51,6 +51,14 @@ impl SolverConfig {
         }
     }
 
+    /// The same configuration searching `space`: its box as the bounds and its discrete
+    /// coordinates.
+    pub fn with_space(mut self, space: &crate::search_space::SearchSpace) -> Self {
+        self.bounds = Some((space.lower.clone(), space.upper.clone()));
+        self.discrete = space.discrete.clone();
+        self
+    }
+
     /// The population size this configuration resolves to.
     pub fn resolved_popsize(&self) -> usize {
         self.popsize
@@ -357,7 +365,7 @@ impl CmaEs {
         };
         let mut discrete_of = vec![None; n];
         for (k, d) in config.discrete.iter().enumerate() {
-            d.validate(n)?;
+            d.validate(n).map_err(CmaesError::Config)?;
             if discrete_of[d.index].is_some() {
                 return Err(CmaesError::Config(format!(
                     "discrete coordinate {} is given twice",
@@ -797,7 +805,7 @@ impl CmaEs {
             let j = d.index;
             let sd_c = self.c[(j, j)].sqrt();
             let s = self.sigma * self.a[j] * sd_c;
-            let (m, s_new) = d.margin_correct(self.mean[j], s, alpha);
+            let (m, s_new) = super::margin::margin_correct(d, self.mean[j], s, alpha);
             self.mean[j] = m;
             if s_new != s && sd_c > 0.0 {
                 self.a[j] = s_new / (self.sigma * sd_c);

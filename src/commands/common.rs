@@ -10,6 +10,7 @@ use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_C
 pub use crate::design::design_name;
 use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::bad_input;
+use crate::run::{RunError, RunKind, RunLock};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 use crate::sim::Scoring;
@@ -70,12 +71,10 @@ pub enum ExtraAudit {
 impl ScoringArgs {
     /// The checked scoring (λ1 out of range is bad input).
     pub fn scoring(&self) -> anyhow::Result<Scoring> {
-        Ok(Scoring {
-            weights: CostWeights::new(self.lambda_distance)
-                .map_err(|e| bad_input(e.to_string()))?,
-            physics: self.physics,
-            timestep_audit: self.audit == Some(ExtraAudit::Timestep),
-        })
+        let weights =
+            CostWeights::new(self.lambda_distance).map_err(|e| bad_input(e.to_string()))?;
+        Ok(Scoring::new(weights, self.physics)
+            .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep)))
     }
 }
 
@@ -114,30 +113,69 @@ pub fn check_output_dir(dir: &Path, flag: &str) -> anyhow::Result<()> {
         .map_err(|e| bad_input(format!("{flag} {}: cannot write there: {e}", dir.display())))
 }
 
-/// The run directory of a new run: `--out DIR` (refused if it holds a run, checked again under
-/// the lock, since another process may start one there), or the first free `results/<name>`.
-/// Returns it locked.
-pub fn claim_run_dir(
-    out: Option<&Path>,
-    default_name: &str,
-) -> anyhow::Result<(PathBuf, crate::optimize::rundir::RunLock)> {
-    use crate::optimize::rundir;
-    let Some(d) = out else {
-        return rundir::claim_default_dir(default_name);
-    };
-    let taken = || {
-        bad_input(format!(
+/// A run-directory error with the flag that named the directory: `--out` for a new run,
+/// `--resume` for a run to continue. Everything but a failing file is bad input.
+pub fn run_error(e: RunError) -> anyhow::Error {
+    let msg = match &e {
+        RunError::Taken { dir } => format!(
             "--out {}: already holds a run (use --resume {0} or another directory)",
-            d.display()
-        ))
+            dir.display()
+        ),
+        RunError::NotWritable { dir, source } => {
+            format!("--out {}: cannot write there: {source}", dir.display())
+        }
+        RunError::NoSuchDir { dir } => format!("--resume {}: no such directory", dir.display()),
+        RunError::NotResumable { dir, why } => format!("--resume {}: {why}", dir.display()),
+        RunError::Busy { .. } => e.to_string(),
+        RunError::File { .. } => return anyhow::Error::new(e),
     };
-    if rundir::is_run_dir(d) {
-        return Err(taken());
+    bad_input(msg)
+}
+
+/// The directory of a run command (`optimize`, `front`): the run `--resume` names, checked and
+/// locked (refused if any of `config_flags` is given: the run's configuration is its own), or a
+/// new directory (`--out`, else the first free `results/<default_name>`), locked.
+pub enum RunDir<K: RunKind> {
+    /// A run to continue.
+    Resume {
+        dir: PathBuf,
+        config: K::Config,
+        checkpoint: K::Checkpoint,
+        lock: RunLock,
+    },
+    /// A new run.
+    New { dir: PathBuf, lock: RunLock },
+}
+
+/// Open the directory of a run command (see [`RunDir`]); `new_name` gives the default
+/// directory's name of a new run.
+pub fn open_run_dir<K: RunKind>(
+    resume: Option<&Path>,
+    out: Option<&Path>,
+    config_flag: Option<&str>,
+    new_name: impl FnOnce() -> anyhow::Result<String>,
+) -> anyhow::Result<RunDir<K>> {
+    match resume {
+        Some(dir) => {
+            if let Some(flag) = config_flag {
+                return Err(bad_input(format!(
+                    "{flag} cannot be combined with --resume: the run's configuration is in {}",
+                    dir.join(crate::run::files::CONFIG).display()
+                )));
+            }
+            let (config, checkpoint, lock) =
+                crate::run::open_resumable::<K>(dir).map_err(run_error)?;
+            Ok(RunDir::Resume {
+                dir: dir.to_path_buf(),
+                config,
+                checkpoint,
+                lock,
+            })
+        }
+        None => {
+            let name = new_name()?;
+            let (dir, lock) = crate::run::claim_new::<K>(out, &name).map_err(run_error)?;
+            Ok(RunDir::New { dir, lock })
+        }
     }
-    check_output_dir(d, "--out")?;
-    let lock = rundir::lock_run_dir(d)?;
-    if rundir::is_run_dir(d) {
-        return Err(taken());
-    }
-    Ok((d.to_path_buf(), lock))
 }

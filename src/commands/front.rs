@@ -4,12 +4,12 @@ use std::path::PathBuf;
 
 use super::common;
 use crate::actuators::{Selection, Variant};
+use crate::codesign::setup::DiscreteChoice;
+use crate::codesign::space::{BoundsKind, Case};
 use crate::error::bad_input;
+use crate::front::checkpoint::Front;
 use crate::front::config::{Algorithm, FrontConfig};
 use crate::front::run::{self, RunOptions};
-use crate::optimize::config::DiscreteChoice;
-use crate::optimize::rundir;
-use crate::optimize::space::{BoundsKind, Case};
 
 /// Search the whole distance–energy front (default: Case C, MO-CMA-ES, 8000 evaluations).
 #[derive(Debug, clap::Args)]
@@ -125,35 +125,34 @@ impl Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::parallel::check_threads(args.threads)?;
-    let (cfg, dir, resume, _lock) = match &args.resume {
-        Some(dir) => {
-            if let Some(flag) = args.any_config_flag() {
-                return Err(bad_input(format!(
-                    "{flag} cannot be combined with --resume: the run's configuration is in {}",
-                    dir.join(rundir::files::CONFIG).display()
-                )));
-            }
-            run::check_resumable(dir).map_err(bad_input)?;
-            let lock = rundir::lock_run_dir(dir)?;
-            run::check_resumable(dir).map_err(bad_input)?;
-            let cfg = run::read_config(dir).map_err(|e| bad_input(format!("{e:#}")))?;
-            (cfg, dir.clone(), true, lock)
-        }
-        None => {
-            let cfg = args.config();
-            cfg.validate().map_err(bad_input)?;
-            let (dir, lock) = common::claim_run_dir(
-                args.out.as_deref(),
-                &format!("front-{}-{}", cfg.case, cfg.seed),
-            )?;
-            (cfg, dir, false, lock)
-        }
+    let new_cfg = || -> anyhow::Result<FrontConfig> {
+        let cfg = args.config();
+        cfg.validate().map_err(bad_input)?;
+        Ok(cfg)
+    };
+    let opened = common::open_run_dir::<Front>(
+        args.resume.as_deref(),
+        args.out.as_deref(),
+        args.any_config_flag(),
+        || {
+            let cfg = new_cfg()?;
+            Ok(format!("front-{}-{}", cfg.case, cfg.seed))
+        },
+    )?;
+    let (cfg, dir, checkpoint, _lock) = match opened {
+        common::RunDir::Resume {
+            dir,
+            config,
+            checkpoint,
+            lock,
+        } => (config, dir, Some(checkpoint), lock),
+        common::RunDir::New { dir, lock } => (new_cfg()?, dir, None, lock),
     };
     let table = common::actuator_table(cfg.selection, cfg.variant)?;
     let opts = RunOptions {
         threads: args.threads,
         quiet: args.quiet,
-        stop: super::optimize::stop_flag(),
+        stop: crate::run::interrupt::stop_flag(super::optimize::INTERRUPT_MESSAGE),
         table,
     };
     if !args.quiet {
@@ -168,10 +167,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             dir.display()
         );
     }
-    let o = if resume {
-        run::resume(&dir, &opts)?
-    } else {
-        run::start(&cfg, &dir, &opts)?
+    let o = match checkpoint {
+        Some(cp) => run::resume(&cfg, cp, &dir, &opts)?,
+        None => run::start(&cfg, &dir, &opts)?,
     };
     println!(
         "{} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)",

@@ -1,16 +1,15 @@
 //! `fivebar optimize`: the co-design search (Stage 2), cases Nominal, A, B, C.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use super::common;
 use crate::actuators::{Selection, Variant};
+use crate::codesign::setup::DiscreteChoice;
+use crate::codesign::space::{BoundsKind, Case};
 use crate::error::bad_input;
-use crate::optimize::config::{DiscreteChoice, OptimizeConfig, RestartChoice};
+use crate::optimize::checkpoint::Optimize;
+use crate::optimize::config::{OptimizeConfig, RestartChoice};
 use crate::optimize::run::{self, RunOptions};
-use crate::optimize::rundir;
-use crate::optimize::space::{BoundsKind, Case};
 
 /// A named starting configuration; the other flags change it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -81,7 +80,7 @@ pub struct Args {
     pub robust: Option<usize>,
     /// The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %).
     #[arg(long, value_enum)]
-    pub robust_stat: Option<crate::optimize::problem::RobustStat>,
+    pub robust_stat: Option<crate::codesign::sample::RobustStat>,
     /// Evaluation threads (default: one per core). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -151,62 +150,42 @@ impl Args {
     }
 }
 
-/// The Ctrl-C flag of a run command (`optimize`, `front`).
-pub fn stop_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    // Ctrl-C: finish the current generation, write every output, exit. A second Ctrl-C while
-    // the outputs are being written is ignored. Failing to install the handler only means
-    // Ctrl-C ends the process at once (the last checkpoint is still resumable).
-    let _ = ctrlc::set_handler(move || {
-        if !f.swap(true, Ordering::SeqCst) {
-            eprintln!(
-                "\nfivebar: interrupted, stopping after this generation (resume with --resume)"
-            );
-        }
-    });
-    flag
-}
+/// The message of the first Ctrl-C of a run command (`optimize`, `front`).
+pub const INTERRUPT_MESSAGE: &str =
+    "fivebar: interrupted, stopping after this generation (resume with --resume)";
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::parallel::check_threads(args.threads)?;
-    // `_lock` is held until the run has written its outputs.
-    let (cfg, dir, resume, _lock) = match &args.resume {
-        Some(dir) => {
-            if let Some(flag) = args.any_config_flag() {
-                return Err(bad_input(format!(
-                    "{flag} cannot be combined with --resume: the run's configuration is in {}",
-                    dir.join(rundir::files::CONFIG).display()
-                )));
-            }
-            if !dir.is_dir() {
-                return Err(bad_input(format!(
-                    "--resume {}: no such directory",
-                    dir.display()
-                )));
-            }
-            // Checked before the lock (which writes `.lock`) so that a directory that is not a
-            // run is left untouched, and again under it.
-            rundir::check_resumable(dir).map_err(bad_input)?;
-            let lock = rundir::lock_run_dir(dir)?;
-            rundir::check_resumable(dir).map_err(bad_input)?;
-            let cfg = rundir::read_config(dir).map_err(|e| bad_input(format!("{e:#}")))?;
-            (cfg, dir.clone(), true, lock)
-        }
-        None => {
-            let cfg = args.config();
-            cfg.validate().map_err(bad_input)?;
-            let (dir, lock) =
-                common::claim_run_dir(args.out.as_deref(), &format!("{}-{}", cfg.case, cfg.seed))?;
-            (cfg, dir, false, lock)
-        }
+    let new_cfg = || -> anyhow::Result<OptimizeConfig> {
+        let cfg = args.config();
+        cfg.validate().map_err(bad_input)?;
+        Ok(cfg)
+    };
+    // The lock is held until the run has written its outputs.
+    let opened = common::open_run_dir::<Optimize>(
+        args.resume.as_deref(),
+        args.out.as_deref(),
+        args.any_config_flag(),
+        || {
+            let cfg = new_cfg()?;
+            Ok(format!("{}-{}", cfg.case, cfg.seed))
+        },
+    )?;
+    let (cfg, dir, checkpoint, _lock) = match opened {
+        common::RunDir::Resume {
+            dir,
+            config,
+            checkpoint,
+            lock,
+        } => (config, dir, Some(checkpoint), lock),
+        common::RunDir::New { dir, lock } => (new_cfg()?, dir, None, lock),
     };
     let table = common::actuator_table(cfg.selection, cfg.variant)?;
     let opts = RunOptions {
         threads: args.threads,
         quiet: args.quiet,
-        stop: stop_flag(),
+        stop: crate::run::interrupt::stop_flag(INTERRUPT_MESSAGE),
         table,
     };
     if !args.quiet {
@@ -223,10 +202,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             dir.display()
         );
     }
-    let outcome = if resume {
-        run::resume(&dir, &opts)?
-    } else {
-        run::start(&cfg, &dir, &opts)?
+    let outcome = match checkpoint {
+        Some(cp) => run::resume(&cfg, cp, &dir, &opts)?,
+        None => run::start(&cfg, &dir, &opts)?,
     };
     print_outcome(&outcome, &dir);
     if outcome.termination == crate::cmaes::Termination::Interrupted {
@@ -242,13 +220,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::bail!(
             "no feasible candidate in {} evaluations (see {})",
             outcome.evaluations,
-            dir.join(rundir::files::SAMPLES).display()
+            dir.join(crate::run::files::SAMPLES).display()
         );
     }
     Ok(())
 }
 
-fn print_outcome(o: &run::Outcome, dir: &Path) {
+fn print_outcome(o: &crate::optimize::outcome::Outcome, dir: &Path) {
     println!(
         "stopped: {} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)",
         o.termination,

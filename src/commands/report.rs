@@ -44,7 +44,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 sweep.display()
             )))
         }
-        None if args.runs.iter().any(|d| crate::front::run::is_front_dir(d)) => {
+        None if args
+            .runs
+            .iter()
+            .any(|d| crate::front::checkpoint::is_front_dir(d)) =>
+        {
             // Fronts, and optimisation runs compared by their archives; the optimisation runs
             // also in the paper's layout.
             let fronts: Vec<crate::front::report::FrontRun> = args
@@ -67,7 +71,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let optimize: Vec<Run> = args
                 .runs
                 .iter()
-                .filter(|d| !crate::front::run::is_front_dir(d))
+                .filter(|d| !crate::front::checkpoint::is_front_dir(d))
                 .map(|d| read_run(d))
                 .collect::<anyhow::Result<_>>()?;
             if !optimize.is_empty() {

@@ -3,12 +3,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer, SearchSpace};
-use crate::optimize::config::DiscreteChoice;
-use crate::optimize::space::{BoundsKind, Case, Space};
+use crate::codesign::objectives::REFERENCE_POINT;
+use crate::codesign::sample::{Robust, RobustStat};
+use crate::codesign::setup::{value_name as kebab, DiscreteChoice, Setup};
+use crate::codesign::space::{BoundsKind, Case};
+use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
-use crate::sim::Scoring;
 
 /// The multi-objective algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -94,23 +95,13 @@ impl FrontConfig {
             popsize: crate::moo::DEFAULT_MU,
             sigma0: DEFAULT_SIGMA0,
             max_evaluations: DEFAULT_MAX_EVALUATIONS,
-            max_energy_j: super::REFERENCE_POINT[1],
+            max_energy_j: REFERENCE_POINT[1],
             discrete: DiscreteChoice::Margin,
             selection: crate::actuators::Selection::Reference,
             variant: crate::actuators::Variant::Reference,
             physics: Physics::Strict,
             robust_samples: 0,
         }
-    }
-
-    /// The robust evaluation (`--robust`), if asked for: perturbations common to a generation,
-    /// new each generation (their statistic is not used as a cost, so `stat` only names it).
-    pub fn robust(&self) -> Option<crate::optimize::problem::Robust> {
-        (self.robust_samples > 0).then_some(crate::optimize::problem::Robust {
-            samples: self.robust_samples,
-            stat: crate::optimize::problem::RobustStat::Mean,
-            seed: self.seed,
-        })
     }
 
     /// The `fivebar front` command line that runs this configuration.
@@ -194,31 +185,29 @@ impl FrontConfig {
         Ok(())
     }
 
-    /// The search space of the case (normalised to [0, 1]).
-    pub fn space(&self) -> Space {
-        Space::new(self.case, self.bounds)
-    }
-
-    /// The solvers' view of it: the unit box, with the motor and gear-ratio grids as discrete
-    /// coordinates under `--discrete margin`.
-    pub fn search_space(&self) -> SearchSpace {
-        let space = self.space();
-        let unit = SearchSpace::unit(space.dim());
-        match self.discrete {
-            DiscreteChoice::Round => unit,
-            DiscreteChoice::Margin => unit.with_discrete(
-                space
-                    .discrete_levels()
-                    .into_iter()
-                    .map(|(index, levels)| crate::cmaes::Discrete { index, levels })
-                    .collect(),
-            ),
+    /// The co-design part of the configuration (the problem every search shares): its robust
+    /// evaluation uses perturbations common to a generation, new each generation (their
+    /// statistic is not a cost here, so `stat` only names it).
+    pub fn setup(&self) -> Setup {
+        Setup {
+            case: self.case,
+            bounds: self.bounds,
+            discrete: self.discrete,
+            lambda_distance: self.lambda_distance,
+            k_distance: self.k_distance,
+            physics: self.physics,
+            robust: (self.robust_samples > 0).then_some(Robust {
+                samples: self.robust_samples,
+                stat: RobustStat::Mean,
+                seed: self.seed,
+            }),
+            max_energy_j: self.max_energy_j,
         }
     }
 
     /// The solver at its start.
     pub fn solver(&self) -> Result<Optimizer, MooError> {
-        let space = self.search_space();
+        let space = self.setup().search_space();
         Ok(match self.algorithm {
             Algorithm::MoCmaEs => {
                 let mut c = MoCmaConfig::new(space, self.seed);
@@ -233,25 +222,6 @@ impl FrontConfig {
             }
         })
     }
-
-    /// How candidates are scored (the cost is only reported; the search uses |X| and E).
-    pub fn scoring(&self) -> Scoring {
-        Scoring {
-            weights: CostWeights {
-                lambda_distance: self.lambda_distance,
-                k_distance: self.k_distance,
-            },
-            physics: self.physics,
-            timestep_audit: false,
-        }
-    }
-}
-
-/// The command-line spelling of a clap value.
-fn kebab<T: clap::ValueEnum>(v: &T) -> String {
-    v.to_possible_value()
-        .map(|p| p.get_name().to_string())
-        .unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -273,8 +243,8 @@ mod tests {
         let back: FrontConfig = toml::from_str(&toml::to_string(&all).unwrap()).unwrap();
         assert_eq!(back, all);
         // Case C: 13 coordinates, two motors and two gear grids discrete.
-        assert_eq!(c.search_space().dim(), 13);
-        assert_eq!(c.search_space().discrete.len(), 4);
+        assert_eq!(c.setup().search_space().dim(), 13);
+        assert_eq!(c.setup().search_space().discrete.len(), 4);
     }
 
     #[test]

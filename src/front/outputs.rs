@@ -8,25 +8,18 @@ use std::path::Path;
 use anyhow::Context;
 use rayon::prelude::*;
 
+use super::checkpoint::{names, Member};
 use super::config::FrontConfig;
-use super::run::{Member, Outcome};
-use super::{hypervolume_of, point, REFERENCE_POINT};
+use super::outcome::Outcome;
+use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
+use crate::codesign::problem::CodesignProblem;
+use crate::codesign::sample::{sample_row, samples_header};
 use crate::design::Design;
-use crate::fsutil::{csv_text, write_atomic, write_atomic_str};
-use crate::optimize::problem::{sample_row, samples_header, CodesignProblem};
-use crate::optimize::rundir::files;
+use crate::fsutil::{csv_text, write_atomic_str};
 use crate::plot::{Figure, Panel, Series, Style};
+use crate::run::files;
 use crate::sim::audit::{timestep_verdict, Physics};
 use crate::sim::Evaluation;
-
-/// Files of a front run besides those of [`files`].
-pub mod names {
-    pub const FRONT_CSV: &str = "front.csv";
-    pub const DROPPED_CSV: &str = "dropped.csv";
-    pub const DESIGNS: &str = "designs";
-    pub const FRONT_PLOT: &str = "front";
-    pub const HYPERVOLUME_PLOT: &str = "hypervolume";
-}
 
 /// The paper's Table I: case, |X| [m], E [J] as printed.
 pub const PAPER_TABLE_I: [(&str, f64, f64); 4] = [
@@ -96,9 +89,9 @@ pub fn checked_front(
 }
 
 /// `front.csv`: `k` (1-based, by increasing |X|) and then the columns of `samples.csv`.
-pub fn front_csv(front: &[Member]) -> String {
+pub fn front_csv(names: &[&str], front: &[Member]) -> String {
     let mut header = vec!["k".to_string()];
-    header.extend(samples_header());
+    header.extend(samples_header(names));
     let rows = front.iter().enumerate().map(|(k, m)| {
         let mut r = vec![(k + 1).to_string()];
         r.extend(sample_row(m.generation, m.index, 0, &m.sample));
@@ -109,8 +102,8 @@ pub fn front_csv(front: &[Member]) -> String {
 
 /// `dropped.csv`: the archive designs the re-simulation check left out, by increasing |X|: the
 /// columns of `samples.csv` and `timestep_reason`.
-pub fn dropped_csv(dropped: &[Dropped]) -> String {
-    let mut header = samples_header();
+pub fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
+    let mut header = samples_header(names);
     header.push("timestep_reason".into());
     let mut sorted: Vec<&Dropped> = dropped.iter().collect();
     sorted.sort_by(|a, b| {
@@ -134,7 +127,7 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> anyhow::Result<St
         .resolved
         .as_ref()
         .context("a front member has no resolved actuators")?;
-    let design = crate::optimize::outputs::reproducible_design(
+    let design = crate::codesign::setup::reproducible_design(
         &s.design,
         resolved,
         cfg.selection,
@@ -192,14 +185,6 @@ pub fn published(problem: &CodesignProblem, front: &[Member]) -> anyhow::Result<
             })
         })
         .collect()
-}
-
-/// Copy a partial log to its published name.
-fn publish(dir: &Path, partial: &str, name: &str) -> anyhow::Result<()> {
-    let bytes = fs::read(dir.join(partial))
-        .with_context(|| format!("cannot read {}", dir.join(partial).display()))?;
-    write_atomic(&dir.join(name), &bytes)
-        .with_context(|| format!("cannot write {}", dir.join(name).display()))
 }
 
 /// Write `designs/` whole: into a temporary directory, then swapped in.
@@ -334,11 +319,10 @@ pub fn write_all(
     problem: &CodesignProblem,
     outcome: &Outcome,
 ) -> anyhow::Result<(usize, f64, usize)> {
-    publish(dir, files::SAMPLES_PARTIAL, files::SAMPLES)?;
-    publish(dir, files::GENERATIONS_PARTIAL, files::GENERATIONS)?;
     let (front, dropped) = checked_front(cfg, &outcome.archive)?;
-    write_atomic_str(&dir.join(names::FRONT_CSV), &front_csv(&front))?;
-    write_atomic_str(&dir.join(names::DROPPED_CSV), &dropped_csv(&dropped))?;
+    let vars = problem.space.names();
+    write_atomic_str(&dir.join(names::FRONT_CSV), &front_csv(&vars, &front))?;
+    write_atomic_str(&dir.join(names::DROPPED_CSV), &dropped_csv(&vars, &dropped))?;
     write_designs(cfg, dir, &front)?;
     let published = published(problem, &front)?;
     front_plot(cfg, dir, &front, &published).context("cannot draw the front")?;

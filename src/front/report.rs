@@ -8,10 +8,10 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use super::hypervolume_points;
-use super::outputs::names;
-use crate::optimize::rundir::files;
+use super::checkpoint::names;
+use crate::codesign::objectives::hypervolume_points;
 use crate::plot::{Figure, Panel, Series, Style};
+use crate::run::files;
 
 /// One run as a set of (|X|, E) points.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,8 +81,9 @@ fn feasible_points(path: &Path) -> anyhow::Result<(Vec<(f64, f64)>, u64)> {
 /// `samples.csv`).
 pub fn read(dir: &Path) -> anyhow::Result<FrontRun> {
     let name = dir.display().to_string();
-    if super::run::is_front_dir(dir) {
-        let cfg = super::run::read_config(dir)?;
+    if super::checkpoint::is_front_dir(dir) {
+        let cfg: super::config::FrontConfig =
+            crate::run::config::read_config(dir, "front configuration")?;
         let (points, _) = feasible_points(&dir.join(names::FRONT_CSV))
             .with_context(|| format!("{name}: no front (the run has not written its outputs)"))?;
         let (_, evaluations) = feasible_points(&dir.join(files::SAMPLES))?;
@@ -96,7 +97,8 @@ pub fn read(dir: &Path) -> anyhow::Result<FrontRun> {
             points: non_dominated(points),
         })
     } else {
-        let cfg = crate::optimize::rundir::read_config(dir)?;
+        let cfg: crate::optimize::config::OptimizeConfig =
+            crate::run::config::read_config(dir, "run configuration")?;
         let (points, evaluations) = feasible_points(&dir.join(files::SAMPLES))?;
         Ok(FrontRun {
             name,

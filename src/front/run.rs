@@ -1,32 +1,28 @@
-//! Running a front search in its run directory: the generation loop (ask, evaluate in parallel,
-//! tell, log, checkpoint), start and resume, and the hand-over to the outputs.
-//!
-//! The run directory uses the files and the lock of an optimisation run
-//! ([`crate::optimize::rundir`]): `config.toml`, `.lock`, `checkpoint.json` (after every
-//! generation, atomically), `.samples.partial.csv` / `.generations.partial.csv` (cut back to the
-//! checkpoint's lengths on resume) and the published files written when the run ends or is
-//! interrupted.
+//! Running a front search on the run layer ([`crate::run`]): the multi-objective executor
+//! ([`crate::moo::MoExecutor`]) in the run directory, with one observer per record it keeps
+//! (the current front, the samples log, the generations log, the checkpoint, the progress bar),
+//! start and resume, and the hand-over to the outputs.
 
+use std::cell::RefCell;
 use std::collections::HashSet;
-use std::fs::{self, OpenOptions};
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::Path;
+use std::rc::Rc;
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Instant;
 
-use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use indicatif::ProgressBar;
 
+use super::checkpoint::{Checkpoint, CheckpointRef, Member};
 use super::config::FrontConfig;
-use super::{fitness, hypervolume_of, REFERENCE_POINT};
+use super::outcome::Outcome;
 use crate::actuators::ActuatorTable;
-use crate::fsutil::{csv_text, write_atomic};
-use crate::moo::{MoSolver, Optimizer};
-use crate::optimize::problem::{sample_row, samples_header, CodesignProblem, Sample};
-use crate::optimize::rundir::{files, truncate_to};
+use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
+use crate::codesign::problem::CodesignProblem;
+use crate::codesign::sample::{sample_row, samples_header, Sample};
+use crate::moo::{
+    MoExecutor, MoObserver, MoReport, MoSolver, MoStop, MoTermination, ObserverError, Optimizer,
+};
+use crate::run::{checkpoint, progress, Run};
 
 /// Columns of a front run's `generations.csv`.
 pub const GENERATIONS_HEADER: [&str; 7] = [
@@ -38,62 +34,6 @@ pub const GENERATIONS_HEADER: [&str; 7] = [
     "best_distance_m",
     "elapsed_s",
 ];
-
-/// A member of the current front: a feasible evaluated candidate no other dominates.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Member {
-    /// Serial number of the evaluation (0-based, in evaluation order).
-    pub id: u64,
-    /// Generation in which it was evaluated (1-based).
-    pub generation: u64,
-    /// Index in its generation.
-    pub index: usize,
-    /// The normalised point evaluated.
-    pub x: Vec<f64>,
-    /// The sample.
-    pub sample: Sample,
-}
-
-/// Everything needed to resume a front run (`checkpoint.json`).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Checkpoint {
-    /// The configuration the run was started with.
-    pub config: FrontConfig,
-    /// The solver's whole state, RNG and archive included.
-    pub solver: Optimizer,
-    /// The samples of the archive's points (the same points, in the archive's order).
-    pub front: Vec<Member>,
-    /// Length of `.samples.partial.csv` at this checkpoint [bytes].
-    pub samples_bytes: u64,
-    /// Length of `.generations.partial.csv` at this checkpoint [bytes].
-    pub generations_bytes: u64,
-    /// Wall time over all sessions so far [s].
-    pub elapsed_s: f64,
-    /// All outputs written: the run is final.
-    pub complete: bool,
-}
-
-/// How a run ended.
-#[derive(Debug, Clone)]
-pub struct Outcome {
-    /// Run directory.
-    pub dir: PathBuf,
-    /// Whether Ctrl-C stopped it before its budget was spent.
-    pub interrupted: bool,
-    /// Evaluations and generations done.
-    pub evaluations: u64,
-    pub generations: u64,
-    /// The archive's members at the end, before the re-simulation check.
-    pub archive: Vec<Member>,
-    /// Wall time of this process's part [s] and over all sessions [s].
-    pub wall_s: f64,
-    pub total_s: f64,
-    /// The reported front's size and hypervolume [m·J], and how many archive designs its
-    /// re-simulation check left out.
-    pub front_size: usize,
-    pub hypervolume: f64,
-    pub dropped: usize,
-}
 
 /// Options that do not change results.
 pub struct RunOptions {
@@ -107,288 +47,264 @@ pub struct RunOptions {
     pub table: Arc<ActuatorTable>,
 }
 
-/// The co-design problem of a front run (the cost it records is the configuration's λ1).
-pub fn problem(cfg: &FrontConfig, table: &Arc<ActuatorTable>) -> CodesignProblem {
-    CodesignProblem {
-        space: cfg.space(),
-        source: table.clone(),
-        scoring: cfg.scoring(),
-        robust: cfg.robust(),
-    }
-}
-
-/// Start a new run in `dir` (which must not hold a run).
+/// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
 pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
     let solver = cfg.solver()?;
-    crate::optimize::rundir::init_run_files(
+    let problem = cfg.setup().problem(opts.table.clone());
+    let run = Run::start(
         dir,
         "front",
         &cfg.command_line(),
         cfg,
-        &samples_header(),
+        &samples_header(&problem.space.names()),
         &GENERATIONS_HEADER,
     )?;
-    let cp = Checkpoint {
-        config: cfg.clone(),
-        solver,
-        front: Vec::new(),
-        samples_bytes: 0,
-        generations_bytes: 0,
-        elapsed_s: 0.0,
-        complete: false,
-    };
-    drive(cp, dir, opts)
+    drive(cfg, run, &problem, solver, Vec::new(), opts)
 }
 
-/// Read a front run's configuration.
-pub fn read_config(dir: &Path) -> anyhow::Result<FrontConfig> {
-    crate::optimize::rundir::read_toml_config(dir, "front configuration")
+/// Continue the run in `dir` (locked by the caller, checked resumable) from its checkpoint.
+pub fn resume(
+    cfg: &FrontConfig,
+    cp: Checkpoint,
+    dir: &Path,
+    opts: &RunOptions,
+) -> anyhow::Result<Outcome> {
+    let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
+    let problem = cfg.setup().problem(opts.table.clone());
+    drive(cfg, run, &problem, cp.solver, cp.front, opts)
 }
 
-/// Whether `dir` holds a front run (its `config.toml` says `command = "front"`).
-pub fn is_front_dir(dir: &Path) -> bool {
-    fs::read_to_string(dir.join(files::CONFIG))
-        .ok()
-        .and_then(|t| t.parse::<toml::Table>().ok())
-        .is_some_and(|t| t.get("command").and_then(|c| c.as_str()) == Some(super::config::COMMAND))
+/// What the observers of one run share: the run (its logs and times) and the current front.
+struct FrontRecord {
+    run: Run,
+    front: Vec<Member>,
+    /// Wall time over all sessions at the end of the last generation [s].
+    elapsed_s: f64,
 }
 
-/// Read a front run's `checkpoint.json`.
-pub fn load_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
-    let path = dir.join(files::CHECKPOINT);
-    let bytes = fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_slice(&bytes)
-        .with_context(|| format!("{}: not a valid front checkpoint", path.display()))
-}
-
-/// Why `dir` cannot be resumed, if it cannot.
-pub fn check_resumable(dir: &Path) -> Result<(), String> {
-    let at = |e: String| format!("--resume {}: {e}", dir.display());
-    if !dir.is_dir() {
-        return Err(at("no such directory".into()));
-    }
-    if !is_front_dir(dir) {
-        return Err(at(format!(
-            "not a front run directory (its {} is not a fivebar front configuration)",
-            files::CONFIG
-        )));
-    }
-    if !dir.join(files::CHECKPOINT).is_file() {
-        return Err(at(format!(
-            "a run that never finished a generation (no {})",
-            files::CHECKPOINT
-        )));
-    }
-    let cp = load_checkpoint(dir).map_err(|e| at(format!("{e:#}")))?;
-    if cp.complete {
-        return Err(at(
-            "this run is finished; its results are final (start a new run with --out)".into(),
-        ));
-    }
-    let cfg = read_config(dir).map_err(|e| at(format!("{e:#}")))?;
-    if cfg != cp.config {
-        return Err(at(format!(
-            "{} differs from the configuration the run was started with; restore it or start a \
-             new run",
-            files::CONFIG
-        )));
-    }
-    cfg.validate()
-        .map_err(|e| at(format!("{}: {e}", files::CONFIG)))?;
-    if cp.solver.archive().len() != cp.front.len() {
-        return Err(at(format!(
-            "{}: its front does not match the solver's archive",
-            files::CHECKPOINT
-        )));
-    }
-    for (name, len) in [
-        (files::SAMPLES_PARTIAL, cp.samples_bytes),
-        (files::GENERATIONS_PARTIAL, cp.generations_bytes),
-    ] {
-        let have = fs::metadata(dir.join(name))
-            .map_err(|_| at(format!("{name} is missing")))?
-            .len();
-        if have < len {
-            return Err(at(format!(
-                "{name} is shorter ({have} bytes) than the checkpoint records ({len} bytes)"
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Continue the run in `dir` from its last checkpoint.
-pub fn resume(dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    let cp = load_checkpoint(dir)?;
-    if cp.complete {
-        bail!("{}: the run is finished", dir.display());
-    }
-    truncate_to(&dir.join(files::SAMPLES_PARTIAL), cp.samples_bytes)?;
-    truncate_to(&dir.join(files::GENERATIONS_PARTIAL), cp.generations_bytes)?;
-    drive(cp, dir, opts)
-}
-
-/// Append `text` to `path`; returns the file's new length.
-fn append(path: &Path, text: &str) -> std::io::Result<u64> {
-    let mut f = OpenOptions::new().append(true).open(path)?;
-    f.write_all(text.as_bytes())?;
-    Ok(f.metadata()?.len())
-}
-
-/// The progress bar of a run at `done` evaluations (hidden when `quiet`).
-fn progress_bar(cfg: &FrontConfig, quiet: bool, done: u64) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(cfg.max_evaluations);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:25}] evals {pos}/{len} {msg} [{elapsed_precise} < {eta}]",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(format!("front, case {}", cfg.case));
-    bar.set_position(done);
-    bar
-}
-
-/// Bring `front` in line with the solver's archive after a generation whose candidates were
-/// `xs` / `samples`, the first with serial number `first_id`.
-fn update_front(
-    front: &mut Vec<Member>,
-    solver: &Optimizer,
-    generation: u64,
-    first_id: u64,
-    xs: &[nalgebra::DVector<f64>],
-    samples: &[Sample],
-) {
-    let ids: HashSet<u64> = solver.archive().entries().iter().map(|e| e.id).collect();
-    front.retain(|m| ids.contains(&m.id));
-    for (k, (x, s)) in xs.iter().zip(samples).enumerate() {
-        let id = first_id + k as u64;
-        if ids.contains(&id) {
-            front.push(Member {
-                id,
-                generation,
-                index: k,
-                x: x.iter().copied().collect(),
-                sample: s.clone(),
-            });
-        }
-    }
-    // In the archive's order (by objectives), so the checkpoint does not depend on history.
-    let order: Vec<u64> = solver.archive().entries().iter().map(|e| e.id).collect();
-    front.sort_by_key(|m| order.iter().position(|&id| id == m.id));
-}
-
-fn drive(mut cp: Checkpoint, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    let started = Instant::now();
-    let elapsed_before = cp.elapsed_s;
-    let cfg = cp.config.clone();
-    let problem = problem(&cfg, &opts.table);
-    let samples_path = dir.join(files::SAMPLES_PARTIAL);
-    let gens_path = dir.join(files::GENERATIONS_PARTIAL);
-    let cp_path = dir.join(files::CHECKPOINT);
-    let bar = progress_bar(&cfg, opts.quiet, cp.solver.evaluations());
-    let pool = crate::parallel::thread_pool(opts.threads)?;
-    let mut interrupted = false;
-    loop {
-        if cp.solver.evaluations() + cp.solver.batch_size() as u64 > cfg.max_evaluations {
-            break;
-        }
-        if opts.stop.load(Ordering::SeqCst) {
-            interrupted = true;
-            break;
-        }
-        let first_id = cp.solver.evaluations();
-        let generation = cp.solver.generation() + 1;
-        let xs = cp.solver.ask();
-        let samples: Vec<Sample> = pool.install(|| {
-            xs.par_iter()
-                .map(|x| problem.sample(x.as_slice(), generation))
-                .collect()
-        });
-        let fits: Vec<_> = samples
-            .iter()
-            .map(|s| fitness(s, cfg.max_energy_j))
-            .collect();
-        cp.solver.tell(&fits)?;
-        update_front(
-            &mut cp.front,
-            &cp.solver,
-            generation,
-            first_id,
-            &xs,
-            &samples,
-        );
-        let rows = samples
-            .iter()
-            .enumerate()
-            .map(|(i, s)| sample_row(generation, i, 0, s));
-        cp.samples_bytes = append(&samples_path, &csv_text(rows))
-            .with_context(|| format!("cannot append to {}", samples_path.display()))?;
-        let elapsed = elapsed_before + started.elapsed().as_secs_f64();
-        let hv = hypervolume_of(cp.front.iter().map(|m| &m.sample));
-        let best_distance = cp
+impl FrontRecord {
+    /// The front's hypervolume [m·J] and its longest jump [m] (NaN when empty).
+    fn figures(&self) -> (f64, f64) {
+        let hv = hypervolume_of(self.front.iter().map(|m| &m.sample));
+        let best_distance = self
             .front
             .iter()
-            .filter_map(|m| super::point(&m.sample))
+            .filter_map(|m| point(&m.sample))
             .map(|p| p.0)
             .fold(f64::NAN, f64::max);
+        (hv, best_distance)
+    }
+}
+
+type Shared = Rc<RefCell<FrontRecord>>;
+type Rep<'a> = MoReport<'a, Optimizer, Sample>;
+
+/// Brings the front in line with the solver's archive after every generation.
+struct FrontTracker(Shared);
+
+impl MoObserver<Optimizer, Sample> for FrontTracker {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let mut rec = self.0.borrow_mut();
+        let front = &mut rec.front;
+        let ids: HashSet<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
+        front.retain(|m| ids.contains(&m.id));
+        for (k, (x, s)) in r.xs.iter().zip(r.infos).enumerate() {
+            let id = r.first_id + k as u64;
+            if ids.contains(&id) {
+                front.push(Member {
+                    id,
+                    generation: r.generation,
+                    index: k,
+                    x: x.iter().copied().collect(),
+                    sample: s.clone(),
+                });
+            }
+        }
+        // In the archive's order (by objectives), so the checkpoint does not depend on history.
+        let order: Vec<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
+        front.sort_by_key(|m| order.iter().position(|&id| id == m.id));
+        Ok(())
+    }
+}
+
+/// Appends one `samples.csv` row per candidate.
+struct SampleLog(Shared);
+
+impl MoObserver<Optimizer, Sample> for SampleLog {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let rows = r
+            .infos
+            .iter()
+            .enumerate()
+            .map(|(i, s)| sample_row(r.generation, i, 0, s));
+        self.0.borrow_mut().run.samples.append_rows(rows)?;
+        Ok(())
+    }
+}
+
+/// Appends one `generations.csv` row per generation.
+struct GenerationLog(Shared);
+
+impl MoObserver<Optimizer, Sample> for GenerationLog {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let mut rec = self.0.borrow_mut();
+        let elapsed = rec.run.elapsed_s();
+        rec.elapsed_s = elapsed;
+        let (hv, best_distance) = rec.figures();
         let row = [
-            generation.to_string(),
-            cp.solver.evaluations().to_string(),
-            samples
+            r.generation.to_string(),
+            r.solver.evaluations().to_string(),
+            r.infos
                 .iter()
                 .filter(|s| s.eval.feasible)
                 .count()
                 .to_string(),
-            cp.front.len().to_string(),
+            rec.front.len().to_string(),
             hv.to_string(),
             best_distance.to_string(),
             format!("{elapsed:.3}"),
         ];
-        cp.generations_bytes = append(&gens_path, &csv_text([row]))
-            .with_context(|| format!("cannot append to {}", gens_path.display()))?;
-        cp.elapsed_s = elapsed;
-        write_atomic(&cp_path, &serde_json::to_vec(&cp)?)
-            .with_context(|| format!("cannot write {}", cp_path.display()))?;
-        bar.set_position(cp.solver.evaluations());
-        bar.set_message(format!(
+        rec.run.generations.append_rows([row])?;
+        Ok(())
+    }
+}
+
+/// Writes `checkpoint.json` atomically after every generation.
+struct CheckpointSaver<'a> {
+    config: &'a FrontConfig,
+    record: Shared,
+}
+
+impl MoObserver<Optimizer, Sample> for CheckpointSaver<'_> {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let rec = self.record.borrow();
+        let [samples_bytes, generations_bytes] = rec.run.log_bytes();
+        let cp = CheckpointRef {
+            config: self.config,
+            solver: r.solver,
+            front: &rec.front,
+            samples_bytes,
+            generations_bytes,
+            elapsed_s: rec.elapsed_s,
+            complete: false,
+        };
+        checkpoint::save(&rec.run.dir, &cp)?;
+        Ok(())
+    }
+}
+
+/// The progress bar: evaluations, the front's size, hypervolume and longest jump, ETA.
+struct Progress {
+    bar: ProgressBar,
+    record: Shared,
+}
+
+impl MoObserver<Optimizer, Sample> for Progress {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let rec = self.record.borrow();
+        let (hv, best_distance) = rec.figures();
+        self.bar.set_position(r.solver.evaluations());
+        self.bar.set_message(format!(
             "front {} HV {:.1} m·J (ref {} m, {} J) max |X| {:.3} m",
-            cp.front.len(),
+            rec.front.len(),
             hv,
             REFERENCE_POINT[0],
             REFERENCE_POINT[1],
             best_distance
         ));
+        Ok(())
     }
+}
+
+fn drive(
+    cfg: &FrontConfig,
+    run: Run,
+    problem: &CodesignProblem,
+    solver: Optimizer,
+    front: Vec<Member>,
+    opts: &RunOptions,
+) -> anyhow::Result<Outcome> {
+    let elapsed_before = run.elapsed_before;
+    let bar = progress::bar(
+        format!("front, case {}", cfg.case),
+        "evals",
+        cfg.max_evaluations,
+        solver.evaluations(),
+        opts.quiet,
+    );
+    let pool = crate::parallel::thread_pool(opts.threads)?;
+    let (stop, solver, record) = pool.install(|| -> anyhow::Result<_> {
+        let record: Shared = Rc::new(RefCell::new(FrontRecord {
+            run,
+            front,
+            elapsed_s: elapsed_before,
+        }));
+        let mut ex = MoExecutor::new(
+            solver,
+            problem,
+            MoTermination::evaluations(cfg.max_evaluations),
+        )
+        // In this order: the logs and the checkpoint see this generation's front.
+        .observer(FrontTracker(record.clone()))
+        .observer(SampleLog(record.clone()))
+        .observer(GenerationLog(record.clone()))
+        .observer(CheckpointSaver {
+            config: cfg,
+            record: record.clone(),
+        })
+        .observer(Progress {
+            bar: bar.clone(),
+            record: record.clone(),
+        })
+        .stop_flag(opts.stop.clone());
+        let stop = ex.run()?;
+        let solver = ex.into_solver();
+        let record = Rc::try_unwrap(record)
+            .map_err(|_| anyhow::anyhow!("the run's observers outlived the executor"))?
+            .into_inner();
+        Ok((stop, solver, record))
+    })?;
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
-    let outcome = Outcome {
-        dir: dir.to_path_buf(),
+    let FrontRecord {
+        run,
+        front,
+        elapsed_s,
+    } = record;
+    let interrupted = stop == MoStop::Interrupted;
+    let wall = run.wall_s();
+    let mut outcome = Outcome {
+        dir: run.dir.clone(),
         interrupted,
-        evaluations: cp.solver.evaluations(),
-        generations: cp.solver.generation(),
-        archive: cp.front.clone(),
+        evaluations: solver.evaluations(),
+        generations: solver.generation(),
+        archive: front.clone(),
         wall_s: wall,
         total_s: elapsed_before + wall,
         front_size: 0,
         hypervolume: 0.0,
         dropped: 0,
     };
-    let mut outcome = outcome;
+    run.publish_logs()?;
     let (size, hv, dropped) =
-        pool.install(|| super::outputs::write_all(&cfg, dir, &problem, &outcome))?;
+        pool.install(|| super::outputs::write_all(cfg, &run.dir, problem, &outcome))?;
     outcome.front_size = size;
     outcome.hypervolume = hv;
     outcome.dropped = dropped;
     if !interrupted {
-        cp.complete = true;
-        write_atomic(&cp_path, &serde_json::to_vec(&cp)?)?;
-        let _ = fs::remove_file(&samples_path);
-        let _ = fs::remove_file(&gens_path);
+        let [samples_bytes, generations_bytes] = run.log_bytes();
+        checkpoint::save(
+            &run.dir,
+            &CheckpointRef {
+                config: cfg,
+                solver: &solver,
+                front: &front,
+                samples_bytes,
+                generations_bytes,
+                elapsed_s,
+                complete: true,
+            },
+        )?;
+        run.finish();
     }
     Ok(outcome)
 }

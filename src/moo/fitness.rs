@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::api::MooError;
 use super::pareto::{dominates, non_dominated_sort_by};
-use super::MooError;
 
 /// The result of evaluating one candidate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

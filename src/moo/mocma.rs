@@ -57,11 +57,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::api::{MoSolver, MooError};
 use super::fitness::{constrained_levels, Fitness};
 use super::normal::norm_ppf_upper;
 use super::pareto::{hypervolume_contributions_2d, Archive};
-use super::space::SearchSpace;
-use super::{MoSolver, MooError};
+use crate::search_space::SearchSpace;
 
 /// Number of objectives the MO-CMA-ES handles (its selection uses the exact 2-D hypervolume).
 pub const MOCMA_OBJECTIVES: usize = 2;
@@ -230,7 +230,7 @@ pub struct MoCmaEs {
 impl MoCmaEs {
     /// A new solver for `config`.
     pub fn new(config: &MoCmaConfig) -> Result<Self, MooError> {
-        config.space.validate()?;
+        config.space.validate().map_err(MooError::Config)?;
         let n = config.space.dim();
         if config.mu == 0 {
             return Err(MooError::Config("mu must be at least 1".into()));

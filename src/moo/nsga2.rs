@@ -32,10 +32,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::api::{MoSolver, MooError};
 use super::fitness::{constrained_levels, Fitness};
 use super::pareto::{crowding_distance, dominates, Archive};
-use super::space::SearchSpace;
-use super::{MoSolver, MooError};
+use crate::search_space::SearchSpace;
 
 /// How many times mating is repeated to replace duplicate offspring (pymoo's `Mating`
 /// `n_max_iterations` = 100).
@@ -128,7 +128,7 @@ fn prob_ok(p: f64) -> bool {
 impl Nsga2 {
     /// A new solver for `config`.
     pub fn new(config: &Nsga2Config) -> Result<Self, MooError> {
-        config.space.validate()?;
+        config.space.validate().map_err(MooError::Config)?;
         if config.objectives == 0 {
             return Err(MooError::Config("objectives must be at least 1".into()));
         }

@@ -7,10 +7,10 @@ use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
 
+use super::api::MoProblem;
 use super::fitness::Fitness;
-use super::space::SearchSpace;
-use super::MoProblem;
 use crate::cmaes::Discrete;
+use crate::search_space::SearchSpace;
 
 /// Dimension of every problem here.
 pub const DIM: usize = 13;
@@ -241,15 +241,17 @@ impl TestProblem {
 }
 
 impl MoProblem for TestProblem {
-    fn evaluate(&self, x: &[f64]) -> Fitness {
-        match self {
+    type Info = ();
+    fn evaluate(&self, x: &[f64], _generation: u64) -> (Fitness, ()) {
+        let f = match self {
             TestProblem::Zdt1 => Fitness::Feasible(zdt1(x).to_vec()),
             TestProblem::Zdt2 => Fitness::Feasible(zdt2(x).to_vec()),
             TestProblem::Zdt3 => Fitness::Feasible(zdt3(x).to_vec()),
             TestProblem::Constr => constr(x),
             TestProblem::Mixed => mixed(x),
             TestProblem::MixedRotated => mixed_rotated(x),
-        }
+        };
+        (f, ())
     }
 }
 
@@ -308,7 +310,7 @@ mod tests {
                     let t = lo + (hi - lo) * k as f64 / points as f64;
                     let x = p.optimal_point(t);
                     let x = p.space().repair(&nalgebra::DVector::from_vec(x));
-                    match p.evaluate(x.as_slice()) {
+                    match p.evaluate(x.as_slice(), 0).0 {
                         Fitness::Feasible(f) => f,
                         Fitness::Infeasible { violation } => {
                             panic!("{p}: optimal point at t = {t} infeasible ({violation})")

@@ -4,25 +4,15 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::problem::{Robust, RobustStat};
-use super::space::{BoundsKind, Case, Space};
 use crate::cmaes::{
-    Discrete, DiscreteMode, ExecutorConfig, Restarts, SolverConfig, StepSizeDamping, StopCriteria,
+    DiscreteMode, ExecutorConfig, Restarts, SolverConfig, StepSizeDamping, StopCriteria,
     MAX_POPSIZE,
 };
+use crate::codesign::sample::{Robust, RobustStat};
+use crate::codesign::setup::{value_name as kebab, DiscreteChoice, Setup};
+use crate::codesign::space::{BoundsKind, Case};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
-use crate::sim::Scoring;
-
-/// How the motor and gear-ratio coordinates are searched.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum DiscreteChoice {
-    /// Plain CMA-ES; motors and ratios are rounded when decoded (the reference).
-    Round,
-    /// CMA-ES with margin on the motor and gear-ratio grids (Hamano et al. 2022).
-    Margin,
-}
 
 /// Restart strategy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -225,64 +215,38 @@ impl OptimizeConfig {
         Ok(())
     }
 
-    /// The search space.
-    pub fn space(&self) -> Space {
-        Space::new(self.case, self.bounds)
-    }
-
-    /// Cost weights.
-    pub fn weights(&self) -> CostWeights {
-        CostWeights {
+    /// The co-design part of the configuration (the problem every search shares).
+    pub fn setup(&self) -> Setup {
+        Setup {
+            case: self.case,
+            bounds: self.bounds,
+            discrete: self.discrete,
             lambda_distance: self.lambda_distance,
             k_distance: self.k_distance,
-        }
-    }
-
-    /// The robust cost of the search, if `--robust` asked for one.
-    pub fn robust(&self) -> Option<Robust> {
-        (self.robust_samples > 0).then_some(Robust {
-            samples: self.robust_samples,
-            stat: self.robust_stat,
-            seed: self.seed,
-        })
-    }
-
-    /// How candidates are scored: the weights and the physics mode (no per-candidate
-    /// re-simulation; the best design is re-simulated at the end).
-    pub fn scoring(&self) -> Scoring {
-        Scoring {
-            weights: self.weights(),
             physics: self.physics,
-            timestep_audit: false,
+            robust: (self.robust_samples > 0).then_some(Robust {
+                samples: self.robust_samples,
+                stat: self.robust_stat,
+                seed: self.seed,
+            }),
+            max_energy_j: f64::INFINITY,
         }
     }
 
     /// The CMA-ES configuration.
     pub fn executor_config(&self) -> ExecutorConfig {
-        let space = self.space();
-        let n = space.dim();
-        let discrete = match self.discrete {
-            DiscreteChoice::Round => Vec::new(),
-            DiscreteChoice::Margin => space
-                .discrete_levels()
-                .into_iter()
-                .map(|(index, levels)| Discrete { index, levels })
-                .collect(),
-        };
+        let setup = self.setup();
         ExecutorConfig {
             solver: SolverConfig {
-                x0: space.x0(),
-                sigma0: self.sigma0,
                 popsize: Some(self.popsize),
-                seed: self.seed,
-                bounds: Some((vec![0.0; n], vec![1.0; n])),
-                discrete,
                 discrete_mode: match self.discrete {
                     DiscreteChoice::Round => DiscreteMode::Round,
                     DiscreteChoice::Margin => DiscreteMode::Margin { alpha: None },
                 },
                 damping: StepSizeDamping::Tutorial,
-            },
+                ..SolverConfig::new(setup.space().x0(), self.sigma0, self.seed)
+            }
+            .with_space(&setup.search_space()),
             stop: {
                 // A single instance: both readings of the limit are the same global limit (the
                 // reference's maxiter), so runs without restarts are exactly as before.
@@ -306,11 +270,4 @@ impl OptimizeConfig {
             },
         }
     }
-}
-
-/// The command-line spelling of a clap value.
-fn kebab<T: clap::ValueEnum>(v: &T) -> String {
-    v.to_possible_value()
-        .map(|p| p.get_name().to_string())
-        .unwrap_or_default()
 }

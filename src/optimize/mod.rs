@@ -1,12 +1,12 @@
-//! Stage 2: the co-design search (`fivebar optimize`): the search space and cases ([`space`]),
-//! the problem CMA-ES minimises ([`problem`]), the run's configuration ([`config`]), its
-//! directory, lock and checkpoint ([`rundir`]), the run loop ([`run`]), the final outputs
+//! Stage 2: the co-design search (`fivebar optimize`), a CMA-ES on the co-design problem
+//! ([`crate::codesign`]) and the run layer ([`crate::run`]): the run's configuration
+//! ([`config`]), what it keeps between generations and how the run layer checks it
+//! ([`checkpoint`]), the run loop ([`run`]), how it ended ([`outcome`]), the final outputs
 //! ([`outputs`]) and the comparison of runs ([`report`]).
 
+pub mod checkpoint;
 pub mod config;
+pub mod outcome;
 pub mod outputs;
-pub mod problem;
 pub mod report;
 pub mod run;
-pub mod rundir;
-pub mod space;

@@ -3,21 +3,21 @@
 //! written, the trajectory plot from the re-simulated best jump.
 
 use std::fmt::Write as _;
-use std::fs;
 use std::path::Path;
 
 use anyhow::{ensure, Context};
 use serde::{Deserialize, Serialize};
 
+use super::checkpoint::names;
 use super::config::OptimizeConfig;
-use super::problem::CodesignProblem;
-use super::run::Outcome;
-use super::rundir::files;
-use super::space::Case;
-use crate::actuators::{ActuatorTable, Selection, TableRow, Variant};
+use super::outcome::Outcome;
+use crate::actuators::{ActuatorTable, TableRow};
+use crate::codesign::problem::CodesignProblem;
+use crate::codesign::space::Case;
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
 use crate::fsutil::write_atomic_str;
 use crate::plot::{Figure, Panel, Series, Style};
+use crate::run::files;
 use crate::sim::Evaluation;
 use crate::stats::median;
 
@@ -46,7 +46,7 @@ pub struct BestFile {
     pub z0_m: f64,
     /// The robust figures of a `--robust` run (its cost is their statistic).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub robust: Option<super::problem::RobustFigures>,
+    pub robust: Option<crate::codesign::sample::RobustFigures>,
 }
 
 /// Write every output of a finished (or interrupted) run. `table` is the run's Stage-1 table
@@ -58,8 +58,6 @@ pub fn write_all(
     table: &ActuatorTable,
     outcome: &Outcome,
 ) -> anyhow::Result<()> {
-    publish(dir, files::SAMPLES_PARTIAL, files::SAMPLES)?;
-    publish(dir, files::GENERATIONS_PARTIAL, files::GENERATIONS)?;
     convergence_plot(cfg, dir).context("cannot draw the convergence plot")?;
     let mut summary = String::new();
     let _ = writeln!(
@@ -97,7 +95,12 @@ pub fn write_all(
 
     // best.toml: with the reference table the plain design reproduces the run; with other
     // Stage-1 rules the actuator values are written as overrides.
-    let design = reproducible_design(&s.design, resolved, cfg.selection, cfg.variant);
+    let design = crate::codesign::setup::reproducible_design(
+        &s.design,
+        resolved,
+        cfg.selection,
+        cfg.variant,
+    );
     // The cost depends on λ1: name it, and the command that gives this cost again (evaluate's
     // own default λ1 may differ from the run's).
     let header = format!(
@@ -114,11 +117,11 @@ pub fn write_all(
         s.eval.cost,
         cfg.lambda_distance,
         cfg.k_distance,
-        files::BEST_TOML,
+        names::BEST_TOML,
         cfg.lambda_distance
     );
     write_atomic_str(
-        &dir.join(files::BEST_TOML),
+        &dir.join(names::BEST_TOML),
         &(header + &design.to_toml_string()),
     )?;
     // The best jump again, once, with its trajectory; it must reproduce the recorded figures.
@@ -155,11 +158,11 @@ pub fn write_all(
         robust: s.robust,
     };
     write_atomic_str(
-        &dir.join(files::BEST_JSON),
+        &dir.join(names::BEST_JSON),
         &(serde_json::to_string_pretty(&json)? + "\n"),
     )?;
     write_atomic_str(
-        &dir.join(files::BEST_TRAJECTORY),
+        &dir.join(names::BEST_TRAJECTORY),
         &crate::sim::trajectory::to_csv(&trace),
     )?;
     crate::sim::trajectory::plot(
@@ -170,7 +173,7 @@ pub fn write_all(
     crate::sim::trajectory::animate(
         &trace,
         &format!("best jump, case {}", cfg.case),
-        &dir.join(files::BEST_JUMP_GIF),
+        &dir.join(names::BEST_JUMP_GIF),
     )?;
     crate::sim::model::write_model_files("best", resolved, dir)?;
 
@@ -190,8 +193,8 @@ pub fn write_all(
              jumps in {:.0} %. Measure it on fresh perturbations with `fivebar robustness best.toml`.",
             r.cost,
             match r.stat {
-                super::problem::RobustStat::Mean => "mean",
-                super::problem::RobustStat::P10 => "90th percentile (the worst 10 %)",
+                crate::codesign::sample::RobustStat::Mean => "mean",
+                crate::codesign::sample::RobustStat::P10 => "90th percentile (the worst 10 %)",
             },
             r.samples,
             r.unperturbed_cost,
@@ -222,22 +225,6 @@ pub fn write_all(
     }
     write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
     Ok(())
-}
-
-/// The design file that reproduces `resolved`: the plain design with the reference Stage-1
-/// table (which `fivebar evaluate` uses), else with the actuators' mass and efficiency written
-/// as overrides.
-pub fn reproducible_design(
-    design: &Design,
-    resolved: &ResolvedDesign,
-    selection: Selection,
-    variant: Variant,
-) -> Design {
-    if selection == Selection::Reference && variant == Variant::Reference {
-        design.clone()
-    } else {
-        design.with_actuator_values(resolved)
-    }
 }
 
 /// The CMA-ES instances of a run with restarts: the spread of their best costs (best, median,
@@ -279,14 +266,6 @@ pub fn instances_section(runs: &[crate::cmaes::RunSummary]) -> String {
     }
     s.push('\n');
     s
-}
-
-/// Copy a partial log to its published name atomically.
-fn publish(dir: &Path, partial: &str, name: &str) -> anyhow::Result<()> {
-    let text = fs::read_to_string(dir.join(partial))
-        .with_context(|| format!("cannot read {}", dir.join(partial).display()))?;
-    write_atomic_str(&dir.join(name), &text)
-        .with_context(|| format!("cannot write {}", dir.join(name).display()))
 }
 
 /// The best design in the layout of the paper's Tables I and II.

@@ -11,10 +11,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::checkpoint::names;
 use super::config::OptimizeConfig;
 use super::outputs::BestFile;
-use super::rundir::{self, files};
-use super::space::Case;
+use crate::codesign::space::Case;
 use crate::error::bad_input;
 
 /// What the report reads from `checkpoint.json`: whether the run finished (the optimizer sets
@@ -48,21 +48,22 @@ impl Run {
 
 /// Read a run directory for the report; anything missing or malformed is bad input.
 pub fn read_run(dir: &Path) -> anyhow::Result<Run> {
-    if !rundir::is_run_dir(dir) {
+    if !crate::run::is_run_dir(dir) {
         return Err(bad_input(format!("{}: not a run directory", dir.display())));
     }
-    let cfg = rundir::read_config(dir).map_err(|e| bad_input(format!("{e:#}")))?;
-    let path = dir.join(files::BEST_JSON);
+    let cfg: OptimizeConfig = crate::run::config::read_config(dir, "run configuration")
+        .map_err(|e| bad_input(e.to_string()))?;
+    let path = dir.join(names::BEST_JSON);
     let text = std::fs::read_to_string(&path).map_err(|_| {
         bad_input(format!(
             "{}: no {} (the run found no feasible design or is not finished)",
             dir.display(),
-            files::BEST_JSON
+            names::BEST_JSON
         ))
     })?;
     let best: BestFile =
         serde_json::from_str(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    let cp_path = dir.join(files::CHECKPOINT);
+    let cp_path = dir.join(crate::run::files::CHECKPOINT);
     let status: CheckpointStatus = std::fs::read(&cp_path)
         .map_err(anyhow::Error::from)
         .and_then(|b| Ok(serde_json::from_slice(&b)?))
@@ -72,7 +73,7 @@ pub fn read_run(dir: &Path) -> anyhow::Result<Run> {
                 cp_path.display()
             ))
         })?;
-    let evaluations = std::fs::read_to_string(dir.join(files::GENERATIONS))
+    let evaluations = std::fs::read_to_string(dir.join(crate::run::files::GENERATIONS))
         .ok()
         .and_then(|t| t.lines().last().map(str::to_string))
         .and_then(|l| l.split(',').nth(3).and_then(|v| v.parse().ok()));

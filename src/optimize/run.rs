@@ -1,28 +1,26 @@
-//! Running a co-design optimisation: the executor loop in the run directory, with one observer
-//! per record it keeps (the best sample, the samples log, the generations log, the checkpoint,
-//! the progress bar), start and resume, and the final outputs.
+//! Running a co-design optimisation on the run layer ([`crate::run`]): the CMA-ES executor in
+//! the run directory, with one observer per record it keeps (the elite, the samples log, the
+//! generations log, the checkpoint, the progress bar), start and resume, the choice of the
+//! reported best, and the final outputs.
 
 use std::cell::RefCell;
-use std::fs::OpenOptions;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::rc::Rc;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Instant;
 
-use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
+use anyhow::Context;
+use indicatif::ProgressBar;
 
+use super::checkpoint::{insert_elite, BestRecord, Checkpoint};
 use super::config::OptimizeConfig;
-use super::problem::{sample_row, samples_header, CodesignProblem, Sample};
-use super::rundir::{
-    files, insert_elite, load_checkpoint, read_config, truncate_to, BestRecord, Checkpoint,
-};
+use super::outcome::{Outcome, PassedOver};
 use crate::actuators::ActuatorTable;
 use crate::cmaes::Termination;
 use crate::cmaes::{Executor, ExecutorConfig, ExecutorState, Observer, ObserverError, Report};
-use crate::fsutil::{csv_text, write_atomic};
+use crate::codesign::problem::CodesignProblem;
+use crate::codesign::sample::{sample_row, samples_header, Sample};
+use crate::run::{checkpoint, progress, Run};
 use crate::sim::audit::Physics;
 use crate::stats::median;
 
@@ -42,34 +40,6 @@ const GENERATIONS_HEADER: [&str; 12] = [
     "elapsed_s",
 ];
 
-/// A lower-cost sample that was not reported as the best, and why.
-pub type PassedOver = (BestRecord, String);
-
-/// How a run ended.
-#[derive(Debug, Clone)]
-pub struct Outcome {
-    /// Run directory.
-    pub dir: PathBuf,
-    /// Why the optimiser stopped.
-    pub termination: Termination,
-    /// Total evaluations.
-    pub evaluations: u64,
-    /// Total generations.
-    pub generations: u64,
-    /// The CMA-ES instances of the run (the first and each restart), the last one included.
-    pub instances: Vec<crate::cmaes::RunSummary>,
-    /// The best feasible sample that passes the physics audit, the time-step re-simulation
-    /// included (under reference physics: the lowest-cost feasible sample).
-    pub best: Option<BestRecord>,
-    /// Lower-cost samples passed over because their re-simulation at a quarter of the time step
-    /// disagrees, with the reason.
-    pub passed_over: Vec<PassedOver>,
-    /// Wall time of this process's part of the run [s].
-    pub wall_s: f64,
-    /// Wall time over all sessions of the run [s].
-    pub total_s: f64,
-}
-
 /// Options that do not change results.
 pub struct RunOptions {
     /// Evaluation threads.
@@ -82,63 +52,44 @@ pub struct RunOptions {
     pub table: Arc<ActuatorTable>,
 }
 
-/// Start a new run in `dir` (which must not hold a run).
+/// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
 pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    super::rundir::init_run_files(
+    let problem = cfg.setup().problem(opts.table.clone());
+    let run = Run::start(
         dir,
         "optimize",
         &cfg.command_line(),
         cfg,
-        &samples_header(),
+        &samples_header(&problem.space.names()),
         &GENERATIONS_HEADER,
     )?;
-    let problem = problem(cfg, opts);
     drive(
         cfg,
-        dir,
+        run,
         &problem,
         Start::New(Box::new(cfg.executor_config())),
         Vec::new(),
-        0.0,
         opts,
     )
 }
 
-/// Continue the run in `dir` from its last checkpoint.
-pub fn resume(dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    let cfg = read_config(dir)?;
-    let cp = load_checkpoint(dir)?;
-    if cp.complete {
-        bail!("{}: the run is finished", dir.display());
-    }
-    truncate_to(&dir.join(files::SAMPLES_PARTIAL), cp.samples_bytes)?;
-    truncate_to(&dir.join(files::GENERATIONS_PARTIAL), cp.generations_bytes)?;
-    let problem = problem(&cfg, opts);
+/// Continue the run in `dir` (locked by the caller, checked resumable) from its checkpoint.
+pub fn resume(
+    cfg: &OptimizeConfig,
+    cp: Checkpoint,
+    dir: &Path,
+    opts: &RunOptions,
+) -> anyhow::Result<Outcome> {
+    let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
+    let problem = cfg.setup().problem(opts.table.clone());
     drive(
-        &cfg,
-        dir,
+        cfg,
+        run,
         &problem,
         Start::Resume(Box::new(cp.state)),
         cp.elite,
-        cp.elapsed_s,
         opts,
     )
-}
-
-fn problem(cfg: &OptimizeConfig, opts: &RunOptions) -> CodesignProblem {
-    CodesignProblem {
-        space: cfg.space(),
-        source: opts.table.clone(),
-        scoring: cfg.scoring(),
-        robust: cfg.robust(),
-    }
-}
-
-/// Append `text` to `path`; returns the file's new length.
-fn append(path: &Path, text: &str) -> std::io::Result<u64> {
-    let mut f = OpenOptions::new().append(true).open(path)?;
-    f.write_all(text.as_bytes())?;
-    Ok(f.metadata()?.len())
 }
 
 /// Where the optimiser starts from.
@@ -147,26 +98,18 @@ enum Start {
     Resume(Box<ExecutorState>),
 }
 
-/// What the observers of one run share: the best sample so far and the log lengths the next
-/// checkpoint records. Observers run one after the other on the executor's thread.
+/// What the observers of one run share: the run (its logs and times) and the lowest-cost
+/// feasible samples. Observers run one after the other on the executor's thread.
 struct RunRecord {
+    run: Run,
     /// The lowest-cost feasible samples, lowest first.
     elite: Vec<BestRecord>,
-    samples_bytes: u64,
-    generations_bytes: u64,
-    /// Wall time before this process took the run over [s], and when it did.
-    elapsed_before: f64,
-    started: Instant,
     /// Wall time over all sessions at the end of the last generation [s] (set by the
     /// generations log, recorded by the checkpoint).
     elapsed_s: f64,
 }
 
 impl RunRecord {
-    fn elapsed(&self) -> f64 {
-        self.elapsed_before + self.started.elapsed().as_secs_f64()
-    }
-
     /// Cost, signed distance and energy of the best sample so far (NaN before the first).
     fn best_figures(&self) -> (f64, f64, f64) {
         self.elite
@@ -202,10 +145,7 @@ impl Observer<Sample> for BestTracker {
 }
 
 /// Appends one `samples.csv` row per candidate.
-struct SampleLog {
-    path: PathBuf,
-    record: Shared,
-}
+struct SampleLog(Shared);
 
 impl Observer<Sample> for SampleLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
@@ -214,23 +154,18 @@ impl Observer<Sample> for SampleLog {
             .iter()
             .enumerate()
             .map(|(i, s)| sample_row(r.generation, i, r.run, s));
-        let bytes = append(&self.path, &csv_text(rows))
-            .map_err(|e| format!("{}: {e}", self.path.display()))?;
-        self.record.borrow_mut().samples_bytes = bytes;
+        self.0.borrow_mut().run.samples.append_rows(rows)?;
         Ok(())
     }
 }
 
 /// Appends one `generations.csv` row per generation.
-struct GenerationLog {
-    path: PathBuf,
-    record: Shared,
-}
+struct GenerationLog(Shared);
 
 impl Observer<Sample> for GenerationLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
-        let mut rec = self.record.borrow_mut();
-        let elapsed = rec.elapsed();
+        let mut rec = self.0.borrow_mut();
+        let elapsed = rec.run.elapsed_s();
         rec.elapsed_s = elapsed;
         let feasible = r.infos.iter().filter(|s| s.eval.feasible).count();
         let gen_best = r.costs.iter().copied().fold(f64::INFINITY, f64::min);
@@ -249,15 +184,13 @@ impl Observer<Sample> for GenerationLog {
             feasible.to_string(),
             format!("{:.3}", elapsed),
         ];
-        rec.generations_bytes = append(&self.path, &csv_text([row]))
-            .map_err(|e| format!("{}: {e}", self.path.display()))?;
+        rec.run.generations.append_rows([row])?;
         Ok(())
     }
 }
 
 /// Writes `checkpoint.json` atomically after every generation.
 struct CheckpointSaver<'a> {
-    path: PathBuf,
     config: &'a OptimizeConfig,
     record: Shared,
 }
@@ -265,18 +198,18 @@ struct CheckpointSaver<'a> {
 impl Observer<Sample> for CheckpointSaver<'_> {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
+        let [samples_bytes, generations_bytes] = rec.run.log_bytes();
         let cp = Checkpoint {
             config: self.config.clone(),
             state: r.state.clone(),
-            samples_bytes: rec.samples_bytes,
-            generations_bytes: rec.generations_bytes,
+            samples_bytes,
+            generations_bytes,
             best: rec.elite.first().cloned(),
             elite: rec.elite.clone(),
             elapsed_s: rec.elapsed_s,
             complete: false,
         };
-        write_atomic(&self.path, &serde_json::to_vec(&cp)?)
-            .map_err(|e| format!("{}: {e}", self.path.display()))?;
+        checkpoint::save(&rec.run.dir, &cp)?;
         Ok(())
     }
 }
@@ -285,24 +218,6 @@ impl Observer<Sample> for CheckpointSaver<'_> {
 struct Progress {
     bar: ProgressBar,
     record: Shared,
-}
-
-/// The bar of a run that has done `done` generations (hidden when `quiet`).
-fn progress_bar(cfg: &OptimizeConfig, quiet: bool, done: u64) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(cfg.max_generations);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:25}] gen {pos}/{len} {msg} [{elapsed_precise} < {eta}]",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(format!("case {}", cfg.case));
-    bar.set_position(done);
-    bar
 }
 
 impl Observer<Sample> for Progress {
@@ -358,38 +273,33 @@ fn checked_best(
 
 fn drive(
     cfg: &OptimizeConfig,
-    dir: &Path,
+    run: Run,
     problem: &CodesignProblem,
     start: Start,
     elite: Vec<BestRecord>,
-    elapsed_before: f64,
     opts: &RunOptions,
 ) -> anyhow::Result<Outcome> {
-    let started = Instant::now();
-    let samples_path = dir.join(files::SAMPLES_PARTIAL);
-    let gens_path = dir.join(files::GENERATIONS_PARTIAL);
-    let cp_path = dir.join(files::CHECKPOINT);
     let done = match &start {
         Start::New(_) => 0,
         Start::Resume(state) => state.generations(),
     };
-    let bar = progress_bar(cfg, opts.quiet, done);
+    let bar = progress::bar(
+        format!("case {}", cfg.case),
+        "gen",
+        cfg.max_generations,
+        done,
+        opts.quiet,
+    );
     let pool = crate::parallel::thread_pool(opts.threads)?;
+    let elapsed_before = run.elapsed_before;
     // The executor is built inside the pool so that its parallel evaluation uses these threads;
     // the observers and what they share live on the pool thread that runs the loop.
-    let result = pool.install(|| -> anyhow::Result<_> {
+    let (result, run) = pool.install(|| -> anyhow::Result<_> {
         let record: Shared = Rc::new(RefCell::new(RunRecord {
+            run,
             elite,
-            samples_bytes: 0,
-            generations_bytes: 0,
-            elapsed_before,
-            started,
             elapsed_s: elapsed_before,
         }));
-        let progress = Progress {
-            bar: bar.clone(),
-            record: record.clone(),
-        };
         let executor = match start {
             Start::New(config) => Executor::new(problem, *config)?,
             Start::Resume(state) => Executor::resume(problem, *state),
@@ -397,29 +307,31 @@ fn drive(
         // In this order: the logs and the checkpoint see this generation's best.
         let mut executor = executor
             .observer(BestTracker(record.clone()))
-            .observer(SampleLog {
-                path: samples_path.clone(),
-                record: record.clone(),
-            })
-            .observer(GenerationLog {
-                path: gens_path.clone(),
-                record: record.clone(),
-            })
+            .observer(SampleLog(record.clone()))
+            .observer(GenerationLog(record.clone()))
             .observer(CheckpointSaver {
-                path: cp_path.clone(),
                 config: cfg,
                 record: record.clone(),
             })
-            .observer(progress)
+            .observer(Progress {
+                bar: bar.clone(),
+                record: record.clone(),
+            })
             .stop_flag(opts.stop.clone());
-        Ok(executor.run()?)
+        let result = executor.run()?;
+        drop(executor);
+        let run = Rc::try_unwrap(record)
+            .map_err(|_| anyhow::anyhow!("the run's observers outlived the executor"))?
+            .into_inner()
+            .run;
+        Ok((result, run))
     })?;
     bar.finish_and_clear();
-    let cp = load_checkpoint(dir)?;
+    let cp: Checkpoint = checkpoint::load(&run.dir)?;
     let (best, passed_over) = checked_best(cfg, &cp)?;
-    let wall = started.elapsed().as_secs_f64();
+    let wall = run.wall_s();
     let outcome = Outcome {
-        dir: dir.to_path_buf(),
+        dir: run.dir.clone(),
         termination: result.termination,
         evaluations: result.evaluations,
         generations: result.generations,
@@ -429,15 +341,17 @@ fn drive(
         wall_s: wall,
         total_s: elapsed_before + wall,
     };
-    super::outputs::write_all(cfg, dir, problem, &opts.table, &outcome)?;
+    run.publish_logs()?;
+    super::outputs::write_all(cfg, &run.dir, problem, &opts.table, &outcome)?;
     if result.termination != Termination::Interrupted {
-        let done = Checkpoint {
-            complete: true,
-            ..cp
-        };
-        write_atomic(&cp_path, &serde_json::to_vec(&done)?)?;
-        let _ = std::fs::remove_file(&samples_path);
-        let _ = std::fs::remove_file(&gens_path);
+        checkpoint::save(
+            &run.dir,
+            &Checkpoint {
+                complete: true,
+                ..cp
+            },
+        )?;
+        run.finish();
     }
     Ok(outcome)
 }

@@ -48,13 +48,24 @@ pub struct Scoring {
 }
 
 impl Scoring {
-    /// The weights with strict physics and no re-simulation.
-    pub fn strict(weights: CostWeights) -> Scoring {
+    /// The weights and the physics mode, without the per-candidate re-simulation.
+    pub fn new(weights: CostWeights, physics: Physics) -> Scoring {
         Scoring {
             weights,
-            physics: Physics::Strict,
+            physics,
             timestep_audit: false,
         }
+    }
+
+    /// The weights with strict physics and no re-simulation.
+    pub fn strict(weights: CostWeights) -> Scoring {
+        Scoring::new(weights, Physics::Strict)
+    }
+
+    /// The same scoring with every jump also re-simulated at a quarter of the time step.
+    pub fn with_timestep_audit(mut self, on: bool) -> Scoring {
+        self.timestep_audit = on;
+        self
     }
 }
 

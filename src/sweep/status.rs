@@ -21,7 +21,7 @@ use serde::Serialize;
 use super::slurm::{self, CompRecord, QueueRow};
 use super::task::{lock_held, read_record, run_state, RecordState, RunState};
 use super::{files, read_manifest, SweepCommand, Task};
-use crate::optimize::rundir;
+use crate::run::files as run_files;
 
 /// A task's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -130,12 +130,9 @@ impl Counts {
 /// The generation and evaluation counts of the last row of a run's generation log (published
 /// if the run ended, partial while it goes on), if it has one with those columns.
 pub fn progress(dir: &Path) -> (Option<u64>, Option<u64>) {
-    let text = [
-        rundir::files::GENERATIONS,
-        rundir::files::GENERATIONS_PARTIAL,
-    ]
-    .iter()
-    .find_map(|f| fs::read_to_string(dir.join(f)).ok());
+    let text = [run_files::GENERATIONS, run_files::GENERATIONS_PARTIAL]
+        .iter()
+        .find_map(|f| fs::read_to_string(dir.join(f)).ok());
     let Some(text) = text else {
         return (None, None);
     };
@@ -159,7 +156,7 @@ pub fn progress(dir: &Path) -> (Option<u64>, Option<u64>) {
 pub fn local_status(sweep_dir: &Path, task: &Task) -> TaskStatus {
     let dir = sweep_dir.join(&task.name);
     let rec = read_record(&dir);
-    let held = lock_held(&dir.join(files::TASK_LOCK)) || lock_held(&dir.join(rundir::files::LOCK));
+    let held = lock_held(&dir.join(files::TASK_LOCK)) || lock_held(&dir.join(run_files::LOCK));
     let (generations, evaluations) = progress(&dir);
     let (state, reason) = if held {
         (State::Running, None)

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::file::{shell_line, SweepCommand, Task};
 use super::{files, hostname, unix_now, utc};
 use crate::fsutil::write_atomic;
-use crate::optimize::rundir;
+use crate::run::files as run_files;
 
 /// What the run directory of a task holds, as far as the sweep needs to know.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -50,7 +50,7 @@ struct CheckpointStatus {
 
 /// The state of the run in `dir`.
 pub fn run_state(dir: &Path) -> RunState {
-    let path = dir.join(rundir::files::CHECKPOINT);
+    let path = dir.join(run_files::CHECKPOINT);
     if !path.is_file() {
         // A robustness study has no checkpoint (it is not resumable; a task re-runs it): its
         // `summary.json`, written last, marks it whole.
@@ -224,7 +224,7 @@ impl Attempt {
 }
 
 /// The message of a command that found its run locked by another process (see
-/// [`rundir::lock_run_dir`]).
+/// [`crate::run::lock::lock`]).
 const RUN_LOCKED: &str = "another fivebar process is working on this run";
 
 /// Run `task` once: skip it if its run is complete, leave it alone if another process works on
@@ -247,7 +247,7 @@ pub fn run_task(env: &TaskEnv, task: &Task) -> anyhow::Result<Outcome> {
     loop {
         // The command's own lock: held means a process the sweep does not know of works here.
         // Taking it for a moment also clears what a killed run left half-written.
-        match rundir::try_lock_run_dir(&dir)? {
+        match crate::run::lock::try_lock(&dir, &[])? {
             Some(lock) => drop(lock),
             None => return Ok(Outcome::Busy(format!("{RUN_LOCKED} (its .lock is held)"))),
         }

@@ -1,11 +1,98 @@
-//! The search space shared by the solvers: a box [lower, upper] and optional discrete (grid)
-//! coordinates, with the repair that turns a sampled point into the point that is evaluated.
+//! The search space every solver searches: a box [lower, upper] with optional discrete (grid)
+//! coordinates, and the repair that turns a sampled point into the point that is evaluated.
+//! The CMA-ES ([`crate::cmaes`], configured with [`crate::cmaes::SolverConfig::with_space`]) and
+//! the multi-objective solvers ([`crate::moo`]) take the same [`SearchSpace`]; the co-design
+//! problem gives its own ([`crate::codesign::space::Space::search_space`]).
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use super::MooError;
-use crate::cmaes::Discrete;
+/// A discrete coordinate of the search space: `index` takes only the values in `levels`
+/// (strictly increasing, at least two). Values between levels are encoded to the nearest level.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Discrete {
+    /// 0-based coordinate index.
+    pub index: usize,
+    /// The allowed values, strictly increasing.
+    pub levels: Vec<f64>,
+}
+
+impl Discrete {
+    /// The regular grid lo, lo + step, …, lo + (count − 1)·step on coordinate `index`.
+    pub fn grid(index: usize, lo: f64, step: f64, count: usize) -> Self {
+        Discrete {
+            index,
+            levels: (0..count).map(|k| lo + step * k as f64).collect(),
+        }
+    }
+
+    /// `count` levels spread evenly over [lo, hi] (lo + (hi − lo)·k/(count − 1), so that the
+    /// end points are exact), e.g. the motor grid `uniform(6, 0.0, 1.0, 6)` = 0, 0.2, …, 1.
+    pub fn uniform(index: usize, lo: f64, hi: f64, count: usize) -> Self {
+        let last = count.saturating_sub(1).max(1) as f64;
+        Discrete {
+            index,
+            levels: (0..count)
+                .map(|k| lo + (hi - lo) * k as f64 / last)
+                .collect(),
+        }
+    }
+
+    /// Check the coordinate for a space of dimension `n`: in range, at least two levels,
+    /// finite and strictly increasing.
+    pub fn validate(&self, n: usize) -> Result<(), String> {
+        if self.index >= n {
+            return Err(format!(
+                "discrete coordinate {} is out of range (dimension {n})",
+                self.index
+            ));
+        }
+        if self.levels.len() < 2 {
+            return Err(format!(
+                "discrete coordinate {} needs at least 2 levels, got {}",
+                self.index,
+                self.levels.len()
+            ));
+        }
+        if self.levels.iter().any(|v| !v.is_finite())
+            || self.levels.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(format!(
+                "levels of discrete coordinate {} must be finite and strictly increasing",
+                self.index
+            ));
+        }
+        Ok(())
+    }
+
+    /// Threshold k, half-way between levels k and k + 1.
+    pub fn threshold(&self, k: usize) -> f64 {
+        0.5 * (self.levels[k] + self.levels[k + 1])
+    }
+
+    /// Index of the level that `x` encodes to (nearest level; a value exactly on a threshold
+    /// goes to the upper level).
+    pub fn level_index(&self, x: f64) -> usize {
+        let k_max = self.levels.len() - 1;
+        // Number of thresholds ≤ x (thresholds are increasing).
+        let mut lo = 0;
+        let mut hi = k_max;
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.threshold(mid) <= x {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// The level that `x` encodes to.
+    pub fn encode(&self, x: f64) -> f64 {
+        self.levels[self.level_index(x)]
+    }
+}
 
 /// Box bounds and discrete coordinates (plain data, serialisable).
 ///
@@ -62,42 +149,37 @@ impl SearchSpace {
 
     /// Check the space: at least one coordinate, finite bounds with lower < upper, discrete
     /// coordinates in range, given once, with valid levels inside the bounds.
-    pub fn validate(&self) -> Result<(), MooError> {
+    pub fn validate(&self) -> Result<(), String> {
         let n = self.dim();
         if n == 0 {
-            return Err(MooError::Config(
-                "the search space has no coordinate".into(),
-            ));
+            return Err("the search space has no coordinate".into());
         }
         if self.upper.len() != n {
-            return Err(MooError::Config(format!(
+            return Err(format!(
                 "{n} lower bounds but {} upper bounds",
                 self.upper.len()
-            )));
+            ));
         }
         for (i, (&l, &u)) in self.lower.iter().zip(&self.upper).enumerate() {
             if !(l.is_finite() && u.is_finite() && l < u) {
-                return Err(MooError::Config(format!(
+                return Err(format!(
                     "bounds of coordinate {i}: need finite lower < upper, got [{l}, {u}]"
-                )));
+                ));
             }
         }
         let mut seen = vec![false; n];
         for d in &self.discrete {
-            d.validate(n).map_err(|e| MooError::Config(e.to_string()))?;
+            d.validate(n)?;
             if seen[d.index] {
-                return Err(MooError::Config(format!(
-                    "discrete coordinate {} is given twice",
-                    d.index
-                )));
+                return Err(format!("discrete coordinate {} is given twice", d.index));
             }
             seen[d.index] = true;
             let (l, u) = (self.lower[d.index], self.upper[d.index]);
             if d.levels[0] < l || d.levels[d.levels.len() - 1] > u {
-                return Err(MooError::Config(format!(
+                return Err(format!(
                     "levels of discrete coordinate {} leave its bounds [{l}, {u}]",
                     d.index
-                )));
+                ));
             }
         }
         Ok(())
@@ -142,7 +224,7 @@ impl SearchSpace {
     }
 
     /// A uniformly distributed point of the box.
-    pub(crate) fn sample_uniform(&self, rng: &mut impl rand::Rng) -> DVector<f64> {
+    pub fn sample_uniform(&self, rng: &mut impl rand::Rng) -> DVector<f64> {
         DVector::from_iterator(
             self.dim(),
             (0..self.dim()).map(|i| rng.gen_range(self.lower[i]..=self.upper[i])),
@@ -153,6 +235,22 @@ impl SearchSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rejects_bad_grids() {
+        assert!(Discrete::grid(3, 0.0, 1.0, 4).validate(3).is_err());
+        assert!(Discrete::grid(0, 0.0, 1.0, 1).validate(3).is_err());
+        assert!(Discrete {
+            index: 0,
+            levels: vec![0.0, 0.0]
+        }
+        .validate(3)
+        .is_err());
+        // Gear-ratio grid of the co-design problem: 4.0, 4.1, …, 25.0 mapped to [0, 1].
+        let g = Discrete::uniform(2, 0.0, 1.0, 211);
+        assert!(g.validate(3).is_ok());
+        assert!((g.levels[1] - 0.1 / 21.0).abs() < 1e-15 && g.levels[210] == 1.0);
+    }
 
     #[test]
     fn repair_clips_then_rounds_to_the_levels() {

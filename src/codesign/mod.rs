@@ -1,0 +1,12 @@
+//! The co-design problem every search shares: the search space of a case and its decoding into
+//! a design ([`space`]), the problem a solver evaluates ([`problem`]: a CMA-ES
+//! [`crate::cmaes::Problem`] and a multi-objective [`crate::moo::MoProblem`]), what is recorded
+//! about each candidate ([`sample`]), the objectives and hypervolume of the distance–energy
+//! trade-off ([`objectives`]), and the part of a search's configuration they come from, with the
+//! design file that reproduces a result ([`setup`]).
+
+pub mod objectives;
+pub mod problem;
+pub mod sample;
+pub mod setup;
+pub mod space;

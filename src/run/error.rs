@@ -1,0 +1,45 @@
+//! Why a run directory cannot be used. The messages name the directory and the file, never a
+//! command-line flag: the command layer says which flag gave the directory.
+
+use std::path::PathBuf;
+
+/// A run directory that cannot be claimed, locked, resumed or written.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Another process holds the run's lock.
+    #[error("{}: another fivebar process is working on this run", dir.display())]
+    Busy { dir: PathBuf },
+    /// The directory already holds a run (a new run never overwrites one).
+    #[error("{}: already holds a run", dir.display())]
+    Taken { dir: PathBuf },
+    /// The directory cannot be created or written.
+    #[error("{}: cannot write there: {source}", dir.display())]
+    NotWritable {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    /// The directory does not exist.
+    #[error("{}: no such directory", dir.display())]
+    NoSuchDir { dir: PathBuf },
+    /// The directory holds no run of this kind, or its files cannot be read.
+    #[error("{}: {why}", dir.display())]
+    NotResumable { dir: PathBuf, why: String },
+    /// A file of the run cannot be read, written or parsed.
+    #[error("{}: {message}", path.display())]
+    File { path: PathBuf, message: String },
+}
+
+impl RunError {
+    /// Whether the error is the user's (a directory they named), not a failure of the machine.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, RunError::File { .. })
+    }
+
+    /// A file error from an I/O error.
+    pub(crate) fn io(path: impl Into<PathBuf>, what: &str, e: std::io::Error) -> RunError {
+        RunError::File {
+            path: path.into(),
+            message: format!("cannot {what}: {e}"),
+        }
+    }
+}

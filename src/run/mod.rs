@@ -1,0 +1,137 @@
+//! The run layer every search shares (`optimize`, `front`, and `robustness` for its directory,
+//! lock and progress): the run directory ([`dir`]: claiming a new one, [`lock`]: the lock that
+//! keeps a second process out), its `config.toml` ([`config`]), the checkpoint and the resume
+//! check ([`checkpoint`], with the search's [`RunKind`]), the append-only logs ([`log`]), the
+//! progress bar ([`progress`]) and Ctrl-C ([`interrupt`]). A search is a solver and its outputs
+//! on top: it starts or resumes a [`Run`], appends to its logs and checkpoints from its
+//! observers, and publishes when the solver stops.
+//!
+//! Files of a run directory ([`files`]):
+//! * `config.toml`: the resolved configuration (enough to rerun);
+//! * `.lock`: locked (`flock`) by the process working on the run;
+//! * `checkpoint.json`: the complete state, written atomically after every generation;
+//! * `samples.csv`, `generations.csv`: while the run goes on, rows are appended to
+//!   `.samples.partial.csv` / `.generations.partial.csv` (the checkpoint records their lengths,
+//!   so a resume cuts off rows written after the last checkpoint); the published files are
+//!   written atomically when the run ends or is interrupted;
+//! * the search's own outputs.
+
+pub mod checkpoint;
+pub mod config;
+pub mod dir;
+pub mod error;
+pub mod files;
+pub mod interrupt;
+pub mod lock;
+pub mod log;
+pub mod progress;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+pub use checkpoint::{check_resumable, is_run_dir, RunKind};
+pub use error::RunError;
+pub use lock::RunLock;
+pub use log::AppendLog;
+
+/// A run in progress: its directory, its two logs and its wall time.
+#[derive(Debug)]
+pub struct Run {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// `.samples.partial.csv`.
+    pub samples: AppendLog,
+    /// `.generations.partial.csv`.
+    pub generations: AppendLog,
+    /// Wall time before this process took the run over [s].
+    pub elapsed_before: f64,
+    started: Instant,
+}
+
+impl Run {
+    /// Start a new run in `dir` (claimed and locked): `config.toml` under a header naming
+    /// `command_line`, and the two logs with their headers.
+    pub fn start<C: Serialize, S: AsRef<str>>(
+        dir: &Path,
+        command: &str,
+        command_line: &str,
+        config: &C,
+        samples_header: &[S],
+        generations_header: &[&str],
+    ) -> Result<Run, RunError> {
+        config::write_config(dir, command, command_line, config)?;
+        Ok(Run {
+            dir: dir.to_path_buf(),
+            samples: AppendLog::create(dir.join(files::SAMPLES_PARTIAL), samples_header)?,
+            generations: AppendLog::create(
+                dir.join(files::GENERATIONS_PARTIAL),
+                generations_header,
+            )?,
+            elapsed_before: 0.0,
+            started: Instant::now(),
+        })
+    }
+
+    /// Take up the run in `dir` from its checkpoint: the logs cut back to the lengths it records
+    /// (`log_bytes`), the wall time so far `elapsed_s`.
+    pub fn resume(dir: &Path, log_bytes: [u64; 2], elapsed_s: f64) -> Result<Run, RunError> {
+        Ok(Run {
+            dir: dir.to_path_buf(),
+            samples: AppendLog::resume(dir.join(files::SAMPLES_PARTIAL), log_bytes[0])?,
+            generations: AppendLog::resume(dir.join(files::GENERATIONS_PARTIAL), log_bytes[1])?,
+            elapsed_before: elapsed_s,
+            started: Instant::now(),
+        })
+    }
+
+    /// Wall time of this process's part of the run [s].
+    pub fn wall_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Wall time over all sessions of the run [s].
+    pub fn elapsed_s(&self) -> f64 {
+        self.elapsed_before + self.wall_s()
+    }
+
+    /// The lengths of the two logs [bytes], as a checkpoint records them.
+    pub fn log_bytes(&self) -> [u64; 2] {
+        [self.samples.bytes(), self.generations.bytes()]
+    }
+
+    /// Publish `samples.csv` and `generations.csv` from the logs.
+    pub fn publish_logs(&self) -> Result<(), RunError> {
+        self.samples.publish(&self.dir.join(files::SAMPLES))?;
+        self.generations.publish(&self.dir.join(files::GENERATIONS))
+    }
+
+    /// The run is final (its complete checkpoint written): remove the partial logs.
+    pub fn finish(self) {
+        self.samples.remove();
+        self.generations.remove();
+    }
+}
+
+/// Take over the run in `dir` to resume it: checked resumable before the lock (which writes
+/// `.lock`, so a directory that is not a run is left untouched), locked, and checked again under
+/// the lock (another process may have finished it meanwhile). Returns its configuration, its
+/// checkpoint and the lock.
+pub fn open_resumable<K: RunKind>(
+    dir: &Path,
+) -> Result<(K::Config, K::Checkpoint, RunLock), RunError> {
+    check_resumable::<K>(dir)?;
+    let held = lock::lock(dir, K::WRITTEN)?;
+    let (cfg, cp) = check_resumable::<K>(dir)?;
+    Ok((cfg, cp, held))
+}
+
+/// Claim the directory of a new run of kind `K` (see [`dir::claim`]): `out`, or the first free
+/// `results/<default_name>`; a directory that holds a run of any kind is taken.
+pub fn claim_new<K: RunKind>(
+    out: Option<&Path>,
+    default_name: &str,
+) -> Result<(PathBuf, RunLock), RunError> {
+    dir::claim(out, default_name, &is_run_dir, K::WRITTEN)
+}
