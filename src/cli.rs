@@ -40,21 +40,25 @@ pub enum Command {
     Sweep(commands::sweep::Args),
 }
 
-/// Condense a rendered clap usage error into the one line that `fivebar` prints: the lines of
-/// its first paragraph (the problem, then the missing arguments or the possible values),
-/// trimmed and joined, without clap's `error: ` prefix, usage block and tips.
-pub fn usage_error_line(rendered: &str) -> String {
-    let line = rendered
-        .lines()
-        .take_while(|l| !l.trim().is_empty())
-        .map(str::trim)
-        .collect::<Vec<_>>()
-        .join(" ");
-    let line = line.strip_prefix("error: ").unwrap_or(&line);
-    if line.is_empty() {
-        "invalid arguments".to_string()
-    } else {
-        line.to_string()
+impl Cli {
+    /// Run the parsed command line: check the MuJoCo library, then the subcommand.
+    pub fn run(self) -> anyhow::Result<()> {
+        // The shared library must be the 2.2.2 the crate was built against (mj_version()); this
+        // also installs the error/warning capture before any MuJoCo call.
+        crate::mujoco::init().map_err(|e| crate::error::bad_input(e.to_string()))?;
+        match self.command {
+            Command::Evaluate(a) => commands::evaluate::run(a),
+            Command::Batch(a) => commands::batch::run(a),
+            Command::Mjcf(a) => commands::mjcf::run(a),
+            Command::Bench(a) => commands::bench::run(a),
+            Command::Actuators(a) => commands::actuators::run(a),
+            Command::CmaesBench(a) => commands::cmaes_bench::run(a),
+            Command::Optimize(a) => commands::optimize::run(a),
+            Command::Front(a) => commands::front::run(a),
+            Command::Report(a) => commands::report::run(a),
+            Command::Robustness(a) => commands::robustness::run(a),
+            Command::Sweep(a) => commands::sweep::run(a),
+        }
     }
 }
 
@@ -70,7 +74,7 @@ mod tests {
 
     fn parse_error(args: &[&str]) -> String {
         let err = Cli::try_parse_from(args).expect_err("must not parse");
-        usage_error_line(&err.render().to_string())
+        crate::error::usage_error_line(&err.render().to_string())
     }
 
     #[test]
@@ -92,6 +96,6 @@ mod tests {
             unknown.starts_with("unrecognized subcommand 'frob'"),
             "{unknown}"
         );
-        assert_eq!(usage_error_line(""), "invalid arguments");
+        assert_eq!(crate::error::usage_error_line(""), "invalid arguments");
     }
 }

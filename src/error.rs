@@ -82,6 +82,24 @@ pub fn error_line(err: &anyhow::Error) -> String {
     one_line(&text)
 }
 
+/// Condense a rendered clap usage error into the one line that `fivebar` prints: the lines of
+/// its first paragraph (the problem, then the missing arguments or the possible values),
+/// trimmed and joined, without clap's `error: ` prefix, usage block and tips.
+pub fn usage_error_line(rendered: &str) -> String {
+    let line = rendered
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(" ");
+    let line = line.strip_prefix("error: ").unwrap_or(&line);
+    if line.is_empty() {
+        "invalid arguments".to_string()
+    } else {
+        line.to_string()
+    }
+}
+
 /// A number for a message: shortest round-trip decimal, in exponent form when very large or
 /// very small (`1e300`, not 301 digits; `2.5e-7`), plain otherwise (`0.297`, `6`).
 pub fn num(v: f64) -> String {

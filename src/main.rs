@@ -15,12 +15,12 @@ fn main() -> ExitCode {
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
         Err(e) => {
             // Usage errors: one line naming the argument and the problem.
-            let line = fivebar::cli::usage_error_line(&e.render().to_string());
+            let line = fivebar::error::usage_error_line(&e.render().to_string());
             eprintln!("fivebar: error: {line}");
             return ExitCode::from(2);
         }
     };
-    match fivebar::commands::run(cli) {
+    match cli.run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("fivebar: error: {}", fivebar::error::error_line(&err));

@@ -9,7 +9,7 @@ use std::hash::{Hash, Hasher};
 use serde::{Serialize, Serializer};
 
 use super::data::{self, Bearing};
-use super::Variant;
+use super::variant::Variant;
 use crate::motors::MotorSpec;
 
 /// A gearbox type: its enumeration, its model and how the reference's per-type search treats

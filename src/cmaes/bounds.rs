@@ -20,7 +20,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::CmaesError;
+use super::problem::CmaesError;
 
 /// The boundary transformation for a box Π [lower_i, upper_i].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

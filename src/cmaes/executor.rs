@@ -11,8 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::problem::{CmaesError, ObserverError, Problem};
 use super::solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
-use super::{CmaesError, Problem};
 
 /// Restart strategy after a per-run termination criterion (TolFun, TolX, Stagnation, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -188,9 +188,6 @@ pub struct Report<'a, I> {
     /// The full state after this generation (restart already prepared): checkpoint this.
     pub state: &'a ExecutorState,
 }
-
-/// Error type returned by observers.
-pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Called after every generation. An error aborts the run with [`CmaesError::Observer`].
 pub trait Observer<I> {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::CmaesError;
+use super::problem::CmaesError;
 
 /// The internal strategy parameters of CMA-ES for a dimension `n` and a population size `λ`.
 ///

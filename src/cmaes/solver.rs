@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::bounds::BoundTransform;
 use super::margin::{Discrete, DiscreteMode};
 use super::params::{StepSizeDamping, StrategyParams};
-use super::CmaesError;
+use super::problem::CmaesError;
 
 /// Configuration of one CMA-ES run (plain data, serialisable).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

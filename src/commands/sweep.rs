@@ -7,11 +7,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::Subcommand;
 
-use crate::cli::{usage_error_line, Cli};
-use crate::error::{bad_input, Interrupted};
-use crate::sweep::file::shell_line;
+use crate::error::{bad_input, usage_error_line, Interrupted};
+use crate::sweep::file::{shell_line, SweepCommand};
 use crate::sweep::local::{self, Event};
 use crate::sweep::slurm::{self, SlurmOptions};
 use crate::sweep::status::{self, State};
@@ -131,33 +130,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
+/// Check one task's arguments (after the command's name) against the command's own `Args`, as
+/// `fivebar <command>` parses them.
+fn check_task_args(command: SweepCommand, args: Vec<String>) -> Result<(), String> {
+    use clap::{Args as _, Command};
+    let name = command.name();
+    let cmd = match command {
+        SweepCommand::Optimize => super::optimize::Args::augment_args(Command::new(name)),
+        SweepCommand::Front => super::front::Args::augment_args(Command::new(name)),
+        SweepCommand::Robustness => super::robustness::Args::augment_args(Command::new(name)),
+    };
+    cmd.no_binary_name(true)
+        .try_get_matches_from(args)
+        .map(|_| ())
+        .map_err(|e| usage_error_line(&e.render().to_string()))
+}
+
 /// Read and check the sweep file: the file itself, then each task's command line against the
-/// command's own arguments (as `fivebar <command>` parses them). Returns the sweep and the
-/// file's text.
+/// command's own arguments. Returns the sweep and the file's text.
 fn load(file: &Path) -> anyhow::Result<(Sweep, String)> {
     let text = std::fs::read_to_string(file)
         .map_err(|e| bad_input(format!("{}: cannot read: {e}", file.display())))?;
     let sweep =
         Sweep::parse(&text, &file.display().to_string()).map_err(|e| bad_input(e.to_string()))?;
-    if Cli::command()
-        .find_subcommand(sweep.command.name())
-        .is_some()
-    {
-        for t in sweep.tasks() {
-            let argv = std::iter::once("fivebar".to_string()).chain(t.start_args(
-                sweep.command,
-                Path::new("x"),
-                1,
-            ));
-            if let Err(e) = Cli::try_parse_from(argv) {
-                return Err(bad_input(format!(
-                    "{}: task {} ({}): {}",
-                    file.display(),
-                    t.index,
-                    t.name,
-                    usage_error_line(&e.render().to_string())
-                )));
-            }
+    for t in sweep.tasks() {
+        // The arguments of the task's command line, after the command's name.
+        let args = t
+            .start_args(sweep.command, Path::new("x"), 1)
+            .into_iter()
+            .skip(1)
+            .collect();
+        if let Err(e) = check_task_args(sweep.command, args) {
+            return Err(bad_input(format!(
+                "{}: task {} ({}): {e}",
+                file.display(),
+                t.index,
+                t.name
+            )));
         }
     }
     Ok((sweep, text))

@@ -7,7 +7,9 @@
 //! §1.7.3 (`eq_data[3..6] = (l2, 0, 0)`). Closing the loop in the XML instead (pre-rotated bodies)
 //! changes `body_invweight0` and so the published numbers; that is why this layout is kept.
 
-use super::{Body, Connect, Defaults, Geom, Joint, Keyframe, Mjcf, Motor, Options, Shape, Site};
+use super::writer::{
+    Body, Connect, Defaults, Geom, Joint, Keyframe, Mjcf, Motor, Options, Shape, Site,
+};
 use crate::design::ResolvedDesign;
 use crate::linkmass::link_mass;
 use crate::mujoco::{ModelPatch, SolverOverrides};

@@ -10,7 +10,8 @@ use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::api::{MoProblem, MoSolver, MooError, ObserverError};
+use super::api::{MoProblem, MoSolver};
+use super::error::{MooError, ObserverError};
 use super::fitness::Fitness;
 
 /// When a run ends: generations run while the next one fits into the evaluation budget

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::api::MooError;
+use super::error::MooError;
 use super::pareto::{dominates, non_dominated_sort_by};
 
 /// The result of evaluating one candidate.

@@ -57,7 +57,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::api::{MoSolver, MooError};
+use super::api::MoSolver;
+use super::error::MooError;
 use super::fitness::{constrained_levels, Fitness};
 use super::normal::norm_ppf_upper;
 use super::pareto::{hypervolume_contributions_2d, Archive};

@@ -61,6 +61,7 @@
 mod api;
 #[cfg(test)]
 mod bench;
+mod error;
 mod executor;
 mod fitness;
 mod mocma;
@@ -71,7 +72,8 @@ pub mod pareto;
 pub mod testfns;
 
 pub use crate::search_space::SearchSpace;
-pub use api::{MoProblem, MoSolver, MooError, ObserverError};
+pub use api::{MoProblem, MoSolver};
+pub use error::{MooError, ObserverError};
 pub use executor::{evaluate_all, run, MoExecutor, MoObserver, MoReport, MoStop, MoTermination};
 pub use fitness::{constrained_dominates, constrained_levels, Fitness, NON_FINITE_VIOLATION};
 pub use mocma::{DiscreteFloor, MoCmaConfig, MoCmaEs, DEFAULT_MU, DEFAULT_SIGMA0};

@@ -32,7 +32,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::api::{MoSolver, MooError};
+use super::api::MoSolver;
+use super::error::MooError;
 use super::fitness::{constrained_levels, Fitness};
 use super::pareto::{crowding_distance, dominates, Archive};
 use crate::search_space::SearchSpace;

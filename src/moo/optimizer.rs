@@ -3,7 +3,8 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use super::api::{MoSolver, MooError};
+use super::api::MoSolver;
+use super::error::MooError;
 use super::fitness::Fitness;
 use super::mocma::MoCmaEs;
 use super::nsga2::Nsga2;
