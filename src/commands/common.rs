@@ -132,6 +132,15 @@ pub fn run_error(e: RunError) -> anyhow::Error {
     bad_input(msg)
 }
 
+/// A run-directory error met while running a sweep task (its directory is the sweep's).
+pub fn run_error_of_task(e: &RunError) -> anyhow::Error {
+    if e.is_bad_input() {
+        bad_input(e.to_string())
+    } else {
+        anyhow::anyhow!("{e}")
+    }
+}
+
 /// The directory of a run command (`optimize`, `front`): the run `--resume` names, checked and
 /// locked (refused if any of `config_flags` is given: the run's configuration is its own), or a
 /// new directory (`--out`, else the first free `results/<default_name>`), locked.

@@ -2,20 +2,17 @@
 //! machine or as a Slurm job array.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::time::Duration;
 
-use anyhow::Context;
 use clap::Subcommand;
 
 use crate::error::{bad_input, usage_error_line, Interrupted};
+use crate::sweep::exec::{self, Ending, Submission};
 use crate::sweep::file::{shell_line, SweepCommand};
 use crate::sweep::local::{self, Event};
 use crate::sweep::slurm::{self, SlurmOptions};
-use crate::sweep::status::{self, State};
-use crate::sweep::task::{self, run_state, Outcome, RunState, TaskEnv};
-use crate::sweep::{self as sw, Manifest, Sweep};
+use crate::sweep::status;
+use crate::sweep::task::Outcome;
+use crate::sweep::{self as sw, Sweep, SweepError};
 
 /// Studies of many runs: a sweep file gives a command, its fixed flags and axes of values;
 /// each combination is a task with its own run directory.
@@ -146,43 +143,26 @@ fn check_task_args(command: SweepCommand, args: Vec<String>) -> Result<(), Strin
         .map_err(|e| usage_error_line(&e.render().to_string()))
 }
 
-/// Read and check the sweep file: the file itself, then each task's command line against the
-/// command's own arguments. Returns the sweep and the file's text.
-fn load(file: &Path) -> anyhow::Result<(Sweep, String)> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| bad_input(format!("{}: cannot read: {e}", file.display())))?;
-    let sweep =
-        Sweep::parse(&text, &file.display().to_string()).map_err(|e| bad_input(e.to_string()))?;
-    for t in sweep.tasks() {
-        // The arguments of the task's command line, after the command's name.
-        let args = t
-            .start_args(sweep.command, Path::new("x"), 1)
-            .into_iter()
-            .skip(1)
-            .collect();
-        if let Err(e) = check_task_args(sweep.command, args) {
-            return Err(bad_input(format!(
-                "{}: task {} ({}): {e}",
-                file.display(),
-                t.index,
-                t.name
-            )));
-        }
-    }
-    Ok((sweep, text))
+/// A sweep error with the flag that gave the directory or index.
+fn sweep_error(e: SweepError) -> anyhow::Error {
+    let msg = match &e {
+        SweepError::Dir { dir, why } => format!("--out {}: {why}", dir.display()),
+        SweepError::NoTask { index, .. } => format!("--index {index}: {e}"),
+        SweepError::Run(r) => return super::common::run_error_of_task(r),
+        _ if e.is_bad_input() => e.to_string(),
+        _ => return anyhow::Error::new(e),
+    };
+    bad_input(msg)
 }
 
-fn sweep_dir(out: &Option<PathBuf>, sweep: &Sweep) -> PathBuf {
-    out.clone().unwrap_or_else(|| sw::default_dir(&sweep.name))
-}
-
-fn exe() -> anyhow::Result<PathBuf> {
-    std::env::current_exe().context("cannot find this program's own path")
+fn load(file: &Path, out: Option<&Path>) -> anyhow::Result<(Sweep, String, PathBuf)> {
+    let (sweep, text) = exec::load(file, &check_task_args).map_err(sweep_error)?;
+    let dir = exec::sweep_dir(out, &sweep);
+    Ok((sweep, text, dir))
 }
 
 fn plan(a: PlanArgs) -> anyhow::Result<()> {
-    let (sweep, _) = load(&a.file)?;
-    let dir = sweep_dir(&a.out, &sweep);
+    let (sweep, _, dir) = load(&a.file, a.out.as_deref())?;
     let threads = local::threads_per_task(local::cores(), a.jobs as usize);
     println!(
         "sweep {}: {} of fivebar {} ({}), in {}",
@@ -201,9 +181,7 @@ fn plan(a: PlanArgs) -> anyhow::Result<()> {
         .tasks()
         .iter()
         .map(|t| t.name.len())
-        .max()
-        .unwrap_or(4)
-        .max(4);
+        .fold(4, usize::max);
     println!("{:>5}  {:width$}  command", "index", "task");
     for t in sweep.tasks() {
         let mut line = vec!["fivebar".to_string()];
@@ -213,89 +191,35 @@ fn plan(a: PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn stop_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    // Ctrl-C reaches the tasks' commands too (one process group): each stops after its current
-    // generation, resumable; the sweep starts no further task.
-    let _ = ctrlc::set_handler(move || {
-        if !f.swap(true, Ordering::SeqCst) {
-            eprintln!(
-                "\nfivebar sweep: interrupted; no further task starts (run the sweep again to go on)"
+/// Print how the sweep ended: 0 if every task is done, else one line naming those that are not.
+fn report_ending(e: Ending) -> anyhow::Result<()> {
+    match e {
+        Ending::AllDone {
+            name,
+            tasks,
+            dir,
+            next,
+        } => {
+            println!(
+                "sweep {name}: all {tasks} tasks done in {} ({next})",
+                dir.display()
             );
+            Ok(())
         }
-    });
-    flag
-}
-
-fn outcome_line(o: &Result<Outcome, String>) -> String {
-    match o {
-        Ok(Outcome::AlreadyDone) => "done already, skipped".into(),
-        Ok(Outcome::Busy(why)) => format!("left alone: {why}"),
-        Ok(Outcome::Ran(a)) => {
-            let how = match a.mode {
-                task::Mode::Start => "",
-                task::Mode::Resume => " (resumed)",
-            };
-            if a.succeeded() {
-                format!("done{how} in {:.1} s", a.wall_s)
-            } else {
-                format!(
-                    "failed{how} (exit {}): {}",
-                    a.exit_code.map_or("-".into(), |c| c.to_string()),
-                    a.reason.as_deref().unwrap_or("?")
-                )
-            }
-        }
-        Err(e) => format!("error: {e}"),
-    }
-}
-
-/// After the tasks ran: 0 if every task is done, else one line naming those that are not.
-fn finish(dir: &Path, interrupted: bool) -> anyhow::Result<()> {
-    let st = status::status(dir)?;
-    if interrupted {
-        return Err(anyhow::Error::new(Interrupted(format!(
-            "sweep interrupted with {} of {} tasks done; run it again to go on",
-            st.counts.done,
-            st.tasks.len()
-        ))));
-    }
-    let not_done: Vec<String> = st
-        .tasks
-        .iter()
-        .filter(|t| t.state != State::Done)
-        .map(|t| match &t.reason {
-            Some(r) => format!("{} ({}: {r})", t.name, t.state.name()),
-            None => format!("{} ({})", t.name, t.state.name()),
-        })
-        .collect();
-    if !not_done.is_empty() {
-        anyhow::bail!(
-            "{} of {} tasks not done: {}; see fivebar sweep status {}",
+        Ending::NotDone {
+            dir,
+            total,
+            not_done,
+        } => anyhow::bail!(
+            "{} of {total} tasks not done: {}; see fivebar sweep status {}",
             not_done.len(),
-            st.tasks.len(),
             not_done.join(", "),
             dir.display()
-        );
+        ),
+        Ending::Interrupted { done, total } => Err(anyhow::Error::new(Interrupted(format!(
+            "sweep interrupted with {done} of {total} tasks done; run it again to go on"
+        )))),
     }
-    // `report` aggregates optimize sweeps; the tasks of the others are compared directly.
-    let next = match st.command {
-        crate::sweep::file::SweepCommand::Optimize => format!("fivebar report {}", dir.display()),
-        crate::sweep::file::SweepCommand::Front => {
-            format!("compare the fronts: fivebar report {}/*/", dir.display())
-        }
-        crate::sweep::file::SweepCommand::Robustness => {
-            format!("each task's summary.md in {}", dir.display())
-        }
-    };
-    println!(
-        "sweep {}: all {} tasks done in {} ({next})",
-        st.name,
-        st.tasks.len(),
-        dir.display()
-    );
-    Ok(())
 }
 
 fn run_sweep(a: RunArgs) -> anyhow::Result<()> {
@@ -315,38 +239,31 @@ fn run_sweep(a: RunArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let (sweep, text) = load(&a.file)?;
-    let dir = sweep_dir(&a.out, &sweep);
+    let (sweep, text, dir) = load(&a.file, a.out.as_deref())?;
     match a.executor {
-        Executor::Local => {
-            let manifest = sw::prepare(&dir, &sweep, &text)?;
-            run_local(&a, &dir, &manifest)
-        }
+        Executor::Local => run_local(&a, &dir, &sweep, &text),
         Executor::Slurm => run_slurm(&a, &dir, &sweep, &text),
     }
 }
 
-fn run_local(a: &RunArgs, dir: &Path, manifest: &Manifest) -> anyhow::Result<()> {
+fn run_local(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Result<()> {
     let jobs = a.jobs.unwrap_or(1) as usize;
-    let exe = exe()?;
-    let env = TaskEnv {
-        exe: &exe,
-        sweep_dir: dir,
-        command: manifest.command,
-        threads: local::threads_per_task(local::cores(), jobs),
-        slurm_job: None,
-    };
-    let n = manifest.tasks.len();
+    let s = exec::prepare_local(dir, sweep, text, jobs).map_err(sweep_error)?;
+    let n = s.manifest.tasks.len();
     if !a.quiet {
         eprintln!(
             "fivebar sweep: {} of fivebar {}, {jobs} at a time with {} each → {}",
             sw::plural(n, "task"),
-            manifest.command,
-            sw::plural(env.threads, "thread"),
+            s.manifest.command,
+            sw::plural(s.threads, "thread"),
             dir.display()
         );
     }
-    let stop = stop_flag();
+    // Ctrl-C reaches the tasks' commands too (one process group): each stops after its current
+    // generation, resumable; the sweep starts no further task.
+    let stop = crate::run::interrupt::stop_flag(
+        "fivebar sweep: interrupted; no further task starts (run the sweep again to go on)",
+    );
     let quiet = a.quiet;
     let on_event = move |e: Event| {
         let Event::Finished {
@@ -355,11 +272,10 @@ fn run_local(a: &RunArgs, dir: &Path, manifest: &Manifest) -> anyhow::Result<()>
             outcome,
         } = e;
         if !quiet {
-            eprintln!("[{}/{n}] {name}: {}", index + 1, outcome_line(outcome));
+            eprintln!("[{}/{n}] {name}: {}", index + 1, Outcome::describe(outcome));
         }
     };
-    local::run_all(&env, manifest, jobs, &stop, &on_event);
-    finish(dir, stop.load(Ordering::SeqCst))
+    report_ending(exec::run_local(&s, &stop, &on_event).map_err(sweep_error)?)
 }
 
 fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Result<()> {
@@ -379,113 +295,62 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
             slurm::check_sbatch_value(flag, v).map_err(bad_input)?;
         }
     }
-    // The script names the sweep directory and the working directory by absolute path, on
-    // #SBATCH lines too; both are checked before anything is written.
-    let abs =
-        std::path::absolute(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
-    let cwd = std::env::current_dir().context("cannot read the working directory")?;
-    for (what, p) in [("--out", &abs), ("the working directory", &cwd)] {
-        slurm::check_sbatch_value(what, &p.display().to_string()).map_err(bad_input)?;
-    }
-    let manifest = sw::prepare(dir, sweep, text)?;
-    let jobs = slurm::read_jobs(dir)?;
-    if !a.dry_run && !jobs.jobs.is_empty() {
-        let queued = slurm::active_all(&jobs.ids(), &slurm::job_name(&manifest.name))?;
-        if let Some(q) = queued.first() {
-            return Err(bad_input(format!(
-                "{}: job {} of this sweep is still queued or running ({} tasks); wait for it or \
-                 scancel {}",
-                dir.display(),
-                q.array_job,
-                queued.len(),
-                q.array_job
-            )));
+    match exec::submit(dir, sweep, text, &opts, a.dry_run, a.wait).map_err(sweep_error)? {
+        Submission::NothingToDo { name, tasks } => {
+            println!(
+                "sweep {name}: all {tasks} tasks are done in {}; nothing to submit",
+                dir.display()
+            );
+            Ok(())
+        }
+        Submission::DryRun {
+            script,
+            array,
+            todo,
+            tasks,
+        } => {
+            println!(
+                "wrote {} (array {array}, {todo} of {tasks} tasks); submit it with: sbatch {}",
+                script.display(),
+                script.display()
+            );
+            Ok(())
+        }
+        Submission::Submitted {
+            job,
+            script,
+            array,
+            todo,
+            tasks,
+            ending,
+        } => {
+            println!(
+                "submitted job array {job} ({array}: {todo} of {tasks} tasks) from {}; follow it \
+                 with fivebar sweep status {}",
+                script.display(),
+                dir.display()
+            );
+            ending.map_or(Ok(()), report_ending)
         }
     }
-    let todo: Vec<usize> = manifest
-        .tasks
-        .iter()
-        .filter(|t| run_state(&dir.join(&t.name)) != RunState::Complete)
-        .map(|t| t.index)
-        .collect();
-    if todo.is_empty() {
-        println!(
-            "sweep {}: all {} tasks are done in {}; nothing to submit",
-            manifest.name,
-            manifest.tasks.len(),
-            dir.display()
-        );
-        return Ok(());
-    }
-    let script_text = slurm::script(&exe()?, &abs, &cwd, &manifest.name, &todo, &opts);
-    let script = slurm::write_script(dir, &script_text)?;
-    let array = slurm::array_spec(&todo, opts.limit);
-    if a.dry_run {
-        println!(
-            "wrote {} (array {array}, {} of {} tasks); submit it with: sbatch {}",
-            script.display(),
-            todo.len(),
-            manifest.tasks.len(),
-            script.display()
-        );
-        return Ok(());
-    }
-    let id = slurm::submit(&script)?;
-    slurm::record_job(dir, &id, &array, &todo)?;
-    println!(
-        "submitted job array {id} ({array}: {} of {} tasks) from {}; follow it with fivebar sweep \
-         status {}",
-        todo.len(),
-        manifest.tasks.len(),
-        script.display(),
-        dir.display()
-    );
-    if a.wait {
-        slurm::wait(
-            &id,
-            &slurm::job_name(&manifest.name),
-            Duration::from_millis(500),
-        )?;
-        return finish(dir, false);
-    }
-    Ok(())
-}
-
-fn task_threads(given: Option<u32>) -> usize {
-    if let Some(t) = given {
-        return t as usize;
-    }
-    std::env::var("SLURM_CPUS_PER_TASK")
-        .ok()
-        .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&t| (1..=crate::parallel::MAX_THREADS).contains(&t))
-        .unwrap_or_else(local::cores)
 }
 
 fn run_one(a: TaskArgs) -> anyhow::Result<()> {
-    let (sweep, text) = load(&a.file)?;
-    let dir = sweep_dir(&a.out, &sweep);
-    // The index is checked before anything is written.
-    Manifest::of(&sweep).task(a.index)?;
-    let manifest = sw::prepare(&dir, &sweep, &text)?;
-    let task = manifest.task(a.index)?;
-    let exe = exe()?;
-    let env = TaskEnv {
-        exe: &exe,
-        sweep_dir: &dir,
-        command: manifest.command,
-        threads: task_threads(a.threads),
-        slurm_job: slurm::own_job(),
-    };
-    let outcome = task::run_task(&env, task);
-    let line = outcome_line(
-        &outcome
-            .as_ref()
-            .map(Clone::clone)
-            .map_err(crate::error::error_line),
+    let (sweep, text, dir) = load(&a.file, a.out.as_deref())?;
+    let threads = exec::task_threads(a.threads.map(|t| t as usize));
+    let (task, outcome) =
+        exec::run_index(&dir, &sweep, &text, a.index, threads).map_err(sweep_error)?;
+    let described = outcome
+        .as_ref()
+        .map(Clone::clone)
+        .map_err(|e| e.to_string());
+    println!(
+        "task {} ({}): {}",
+        task.index,
+        task.name,
+        Outcome::describe(&described)
     );
-    println!("task {} ({}): {line}", task.index, task.name);
-    match outcome? {
+    match outcome.map_err(sweep_error)? {
         Outcome::Ran(att) if !att.succeeded() => match att.exit_code {
             Some(130) => Err(anyhow::Error::new(Interrupted(format!(
                 "task {} ({}) interrupted; run it again to resume",
@@ -503,7 +368,7 @@ fn run_one(a: TaskArgs) -> anyhow::Result<()> {
 }
 
 fn show_status(a: StatusArgs) -> anyhow::Result<()> {
-    let st = status::status(&a.dir)?;
+    let st = status::status(&a.dir).map_err(sweep_error)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&st)?);
     } else {

@@ -55,7 +55,8 @@ pub fn run_all(
                 let Some(task) = manifest.tasks.get(i) else {
                     break;
                 };
-                let outcome = run_task(env, task).map_err(|e| crate::error::error_line(&e));
+                let outcome =
+                    run_task(env, task).map_err(|e| crate::error::one_line(&e.to_string()));
                 on_event(Event::Finished {
                     index: task.index,
                     name: &task.name,

@@ -16,6 +16,8 @@
 //! * with Slurm: `sweep.sbatch` (the job-array script), `slurm.json` (the submitted job ids),
 //!   `slurm/` (the array tasks' output).
 
+pub mod error;
+pub mod exec;
 pub mod file;
 pub mod local;
 pub mod report;
@@ -26,12 +28,11 @@ pub mod task;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
+pub use error::SweepError;
 pub use file::{Sweep, SweepCommand, SweepFileError, Task};
 
-use crate::error::bad_input;
 use crate::fsutil::write_atomic;
 
 /// Names of the files of a sweep directory and of its task directories.
@@ -93,15 +94,12 @@ impl Manifest {
             && self.tasks == other.tasks
     }
 
-    /// The task with index `index`, or bad input.
-    pub fn task(&self, index: usize) -> anyhow::Result<&Task> {
-        self.tasks.get(index).ok_or_else(|| {
-            bad_input(format!(
-                "--index {index}: the sweep {} has {} tasks (0 to {})",
-                self.name,
-                self.tasks.len(),
-                self.tasks.len().saturating_sub(1)
-            ))
+    /// The task with index `index`.
+    pub fn task(&self, index: usize) -> Result<&Task, SweepError> {
+        self.tasks.get(index).ok_or_else(|| SweepError::NoTask {
+            sweep: self.name.clone(),
+            index,
+            count: self.tasks.len(),
         })
     }
 }
@@ -116,33 +114,36 @@ pub fn is_sweep_dir(dir: &Path) -> bool {
     dir.join(files::MANIFEST).is_file()
 }
 
-/// Read the manifest of a sweep directory (bad input if there is none or it is not valid).
-pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
+/// Read the manifest of a sweep directory ([`SweepError::NotASweep`] if there is none or it is
+/// not valid).
+pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
     let path = dir.join(files::MANIFEST);
-    let text = fs::read_to_string(&path).map_err(|_| {
-        bad_input(format!(
-            "{}: not a sweep directory (no {})",
-            dir.display(),
-            files::MANIFEST
-        ))
+    let text = fs::read_to_string(&path).map_err(|_| SweepError::NotASweep {
+        dir: dir.to_path_buf(),
+        why: format!("not a sweep directory (no {})", files::MANIFEST),
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| bad_input(format!("{}: not a valid manifest: {e}", path.display())))
+    serde_json::from_str(&text).map_err(|e| SweepError::NotASweep {
+        dir: dir.to_path_buf(),
+        why: format!("{}: not a valid manifest: {e}", files::MANIFEST),
+    })
 }
 
 /// Make `dir` the sweep directory of `sweep`: create it and write the copy of the sweep file
 /// (`text`) and the manifest, or, if it already is one, check that it is this sweep's (same
 /// name, command and tasks). A directory that holds other files and no manifest is refused, as
 /// is another sweep's. Returns the manifest.
-pub fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Result<Manifest> {
+pub fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> Result<Manifest, SweepError> {
     let manifest = Manifest::of(sweep);
+    let refuse = |why: String| SweepError::Dir {
+        dir: dir.to_path_buf(),
+        why,
+    };
     if is_sweep_dir(dir) {
         let have = read_manifest(dir)?;
         if !have.same_tasks(&manifest) {
-            return Err(bad_input(format!(
-                "--out {}: holds another sweep ({} with {} tasks; see {}): the tasks of this sweep \
-                 file differ; use another directory",
-                dir.display(),
+            return Err(refuse(format!(
+                "holds another sweep ({} with {} tasks; see {}): the tasks of this sweep file \
+                 differ; use another directory",
                 have.name,
                 have.tasks.len(),
                 dir.join(files::SWEEP_FILE).display()
@@ -151,28 +152,26 @@ pub fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Result<Manifest
         return Ok(have);
     }
     if dir.is_file() {
-        return Err(bad_input(format!("--out {}: is a file", dir.display())));
+        return Err(refuse("is a file".into()));
     }
     if dir.is_dir() {
-        let mut entries = fs::read_dir(dir)
-            .map_err(|e| bad_input(format!("--out {}: cannot read: {e}", dir.display())))?;
+        let mut entries = fs::read_dir(dir).map_err(|e| refuse(format!("cannot read: {e}")))?;
         if entries.next().is_some() {
-            return Err(bad_input(format!(
-                "--out {}: is not empty and holds no sweep (no {})",
-                dir.display(),
+            return Err(refuse(format!(
+                "is not empty and holds no sweep (no {})",
                 files::MANIFEST
             )));
         }
     }
     crate::fsutil::ensure_writable_dir(dir)
-        .map_err(|e| bad_input(format!("--out {}: cannot write there: {e}", dir.display())))?;
+        .map_err(|e| refuse(format!("cannot write there: {e}")))?;
     let copy = dir.join(files::SWEEP_FILE);
-    write_atomic(&copy, text.as_bytes())
-        .with_context(|| format!("cannot write {}", copy.display()))?;
+    write_atomic(&copy, text.as_bytes()).map_err(|e| SweepError::io(&copy, "write", e))?;
     let path = dir.join(files::MANIFEST);
-    let json = serde_json::to_string_pretty(&manifest).context("cannot serialise the manifest")?;
+    let json = serde_json::to_string_pretty(&manifest)
+        .map_err(|e| SweepError::io(&path, "serialise the manifest", e))?;
     write_atomic(&path, format!("{json}\n").as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
+        .map_err(|e| SweepError::io(&path, "write", e))?;
     Ok(manifest)
 }
 
@@ -258,7 +257,7 @@ mod tests {
             "text a"
         );
         let e = prepare(&dir, &sweep("seed = [1, 2, 3]"), "b").unwrap_err();
-        assert_eq!(crate::error::exit_code(&e), 2);
+        assert!(e.is_bad_input());
         assert!(e.to_string().contains("holds another sweep"), "{e}");
         let busy = tmp.path().join("busy");
         fs::create_dir(&busy).unwrap();

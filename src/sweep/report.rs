@@ -9,9 +9,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::error::SweepError;
 use super::status::{local_status, State};
 use super::{read_manifest, Manifest, SweepCommand, Task};
-use crate::error::bad_input;
 use crate::optimize::report::{read_run, Run};
 use crate::stats::median;
 
@@ -68,14 +68,16 @@ pub struct SweepReport {
 }
 
 /// Read the sweep in `dir` for the report; only `optimize` sweeps can be reported.
-pub fn read(dir: &Path) -> anyhow::Result<SweepReport> {
+pub fn read(dir: &Path) -> Result<SweepReport, SweepError> {
     let manifest = read_manifest(dir)?;
     if manifest.command != SweepCommand::Optimize {
-        return Err(bad_input(format!(
-            "{}: a sweep of fivebar {} (the report aggregates optimize sweeps)",
-            dir.display(),
-            manifest.command
-        )));
+        return Err(SweepError::NotASweep {
+            dir: dir.to_path_buf(),
+            why: format!(
+                "a sweep of fivebar {} (the report aggregates optimize sweeps)",
+                manifest.command
+            ),
+        });
     }
     let mut groups: Vec<Group> = Vec::new();
     let mut left_out = Vec::new();

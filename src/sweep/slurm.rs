@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 
+use super::error::SweepError;
 use super::file::shell_quote;
 use super::{files, unix_now};
 use crate::fsutil::write_atomic;
@@ -120,18 +120,20 @@ pub fn script(
 
 /// Write the script into the sweep directory (and create the directory of the array tasks'
 /// output, without which Slurm cannot launch them). Returns its path.
-pub fn write_script(sweep_dir: &Path, text: &str) -> anyhow::Result<PathBuf> {
+pub fn write_script(sweep_dir: &Path, text: &str) -> Result<PathBuf, SweepError> {
     let logs = sweep_dir.join(files::SLURM_LOGS);
-    fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;
+    fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, "create", e))?;
     let path = sweep_dir.join(files::SCRIPT);
-    write_atomic(&path, text.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, "write", e))?;
     Ok(path)
 }
 
-fn run(cmd: &mut Command, what: &str) -> anyhow::Result<Output> {
-    cmd.output()
-        .with_context(|| format!("cannot run {what} (is Slurm installed and SLURM_CONF set?)"))
+fn run(cmd: &mut Command, what: &str) -> Result<Output, SweepError> {
+    cmd.output().map_err(|e| {
+        SweepError::Slurm(format!(
+            "cannot run {what} (is Slurm installed and SLURM_CONF set?): {e}"
+        ))
+    })
 }
 
 fn last_line(bytes: &[u8]) -> String {
@@ -145,23 +147,26 @@ fn last_line(bytes: &[u8]) -> String {
 }
 
 /// Submit the script with `sbatch --parsable`; returns the job id.
-pub fn submit(script: &Path) -> anyhow::Result<String> {
+pub fn submit(script: &Path) -> Result<String, SweepError> {
     let out = run(
         Command::new("sbatch").arg("--parsable").arg(script),
         "sbatch",
     )?;
     if !out.status.success() {
-        bail!(
+        return Err(SweepError::Slurm(format!(
             "sbatch refused {}: {}",
             script.display(),
             last_line(&out.stderr)
-        );
+        )));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     // `--parsable` prints `<id>` or `<id>;<cluster>`.
     let id = text.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        bail!("sbatch printed no job id: {:?}", text.trim());
+        return Err(SweepError::Slurm(format!(
+            "sbatch printed no job id: {:?}",
+            text.trim()
+        )));
     }
     Ok(id)
 }
@@ -199,10 +204,10 @@ impl SlurmJobs {
 }
 
 /// Read `slurm.json` (none: no submission).
-pub fn read_jobs(sweep_dir: &Path) -> anyhow::Result<SlurmJobs> {
+pub fn read_jobs(sweep_dir: &Path) -> Result<SlurmJobs, SweepError> {
     let path = sweep_dir.join(files::SLURM_JOBS);
     match fs::read_to_string(&path) {
-        Ok(t) => serde_json::from_str(&t).with_context(|| format!("{}: not valid", path.display())),
+        Ok(t) => serde_json::from_str(&t).map_err(|e| SweepError::io(&path, "read", e)),
         Err(_) => Ok(SlurmJobs::default()),
     }
 }
@@ -213,7 +218,7 @@ pub fn record_job(
     job_id: &str,
     array: &str,
     tasks: &[usize],
-) -> anyhow::Result<()> {
+) -> Result<(), SweepError> {
     let mut jobs = read_jobs(sweep_dir)?;
     jobs.jobs.push(JobRecord {
         job_id: job_id.to_string(),
@@ -222,9 +227,10 @@ pub fn record_job(
         tasks: tasks.to_vec(),
     });
     let path = sweep_dir.join(files::SLURM_JOBS);
-    let json = serde_json::to_string_pretty(&jobs)?;
+    let json =
+        serde_json::to_string_pretty(&jobs).map_err(|e| SweepError::io(&path, "serialise", e))?;
     write_atomic(&path, format!("{json}\n").as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(|e| SweepError::io(&path, "write", e))
 }
 
 /// A queued or running array task, as `squeue` shows it.
@@ -264,7 +270,7 @@ pub fn parse_queue(text: &str) -> Vec<QueueRow> {
 /// The tasks of job `job_id` named `name` that are still queued, running or completing
 /// (squeue's default states). A job Slurm no longer knows (its record purged after `MinJobAge`)
 /// has none, and neither has another job that got the same id.
-pub fn active(job_id: &str, name: &str) -> anyhow::Result<Vec<QueueRow>> {
+pub fn active(job_id: &str, name: &str) -> Result<Vec<QueueRow>, SweepError> {
     let out = run(
         Command::new("squeue").args(["-h", "-r", "-j", job_id, "-o", QUEUE_FORMAT]),
         "squeue",
@@ -274,7 +280,9 @@ pub fn active(job_id: &str, name: &str) -> anyhow::Result<Vec<QueueRow>> {
         if err.contains("Invalid job id") {
             return Ok(Vec::new());
         }
-        bail!("squeue -j {job_id} failed: {err}");
+        return Err(SweepError::Slurm(format!(
+            "squeue -j {job_id} failed: {err}"
+        )));
     }
     Ok(parse_queue(&String::from_utf8_lossy(&out.stdout))
         .into_iter()
@@ -283,7 +291,7 @@ pub fn active(job_id: &str, name: &str) -> anyhow::Result<Vec<QueueRow>> {
 }
 
 /// The active tasks of every job in `ids` named `name`.
-pub fn active_all(ids: &[String], name: &str) -> anyhow::Result<Vec<QueueRow>> {
+pub fn active_all(ids: &[String], name: &str) -> Result<Vec<QueueRow>, SweepError> {
     let mut v = Vec::new();
     for id in ids {
         v.extend(active(id, name)?);
@@ -293,7 +301,7 @@ pub fn active_all(ids: &[String], name: &str) -> anyhow::Result<Vec<QueueRow>> {
 
 /// Wait until job `job_id` (named `name`) has no task queued, running or completing, polling
 /// `squeue` every `poll`. Failed polls are tolerated for a minute (a controller restarting).
-pub fn wait(job_id: &str, name: &str, poll: Duration) -> anyhow::Result<()> {
+pub fn wait(job_id: &str, name: &str, poll: Duration) -> Result<(), SweepError> {
     let mut failing_since: Option<Instant> = None;
     loop {
         match active(job_id, name) {
@@ -302,7 +310,9 @@ pub fn wait(job_id: &str, name: &str, poll: Duration) -> anyhow::Result<()> {
             Err(e) => {
                 let t = *failing_since.get_or_insert_with(Instant::now);
                 if t.elapsed() > Duration::from_secs(60) {
-                    return Err(e.context(format!("cannot follow job {job_id}")));
+                    return Err(SweepError::Slurm(format!(
+                        "cannot follow job {job_id}: {e}"
+                    )));
                 }
             }
         }

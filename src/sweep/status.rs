@@ -18,6 +18,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::error::SweepError;
 use super::slurm::{self, CompRecord, QueueRow};
 use super::task::{lock_held, read_record, run_state, RecordState, RunState};
 use super::{files, read_manifest, SweepCommand, Task};
@@ -311,7 +312,7 @@ pub fn with_slurm(
 }
 
 /// The status of every task of the sweep in `dir`.
-pub fn status(dir: &Path) -> anyhow::Result<SweepStatus> {
+pub fn status(dir: &Path) -> Result<SweepStatus, SweepError> {
     let manifest = read_manifest(dir)?;
     let mut tasks: Vec<TaskStatus> = manifest
         .tasks
@@ -329,7 +330,7 @@ pub fn status(dir: &Path) -> anyhow::Result<SweepStatus> {
                 warnings.push(format!(
                     "cannot ask Slurm about jobs {}: {}",
                     ids.join(", "),
-                    crate::error::error_line(&e)
+                    crate::error::one_line(&e.to_string())
                 ));
                 None
             }

@@ -20,10 +20,10 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
 use fs4::fs_std::FileExt;
 use serde::{Deserialize, Serialize};
 
+use super::error::SweepError;
 use super::file::{shell_line, SweepCommand, Task};
 use super::{files, hostname, unix_now, utc};
 use crate::fsutil::write_atomic;
@@ -88,17 +88,15 @@ pub fn lock_held(path: &Path) -> bool {
 
 /// Take the exclusive lock on `path` (created if absent), trying for a little while (a status
 /// probe may hold it for a moment); `None` if another process holds it.
-fn acquire(path: &Path) -> anyhow::Result<Option<File>> {
+fn acquire(path: &Path) -> Result<Option<File>, SweepError> {
     let f = OpenOptions::new()
         .create(true)
         .truncate(false)
         .write(true)
         .open(path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
+        .map_err(|e| SweepError::io(path, "create", e))?;
     for _ in 0..LOCK_TRIES {
-        if FileExt::try_lock_exclusive(&f)
-            .with_context(|| format!("cannot lock {}", path.display()))?
-        {
+        if FileExt::try_lock_exclusive(&f).map_err(|e| SweepError::io(path, "lock", e))? {
             return Ok(Some(f));
         }
         std::thread::sleep(LOCK_RETRY);
@@ -168,11 +166,12 @@ pub fn read_record(dir: &Path) -> Option<TaskRecord> {
     serde_json::from_str(&text).ok()
 }
 
-fn write_record(dir: &Path, rec: &TaskRecord) -> anyhow::Result<()> {
+fn write_record(dir: &Path, rec: &TaskRecord) -> Result<(), SweepError> {
     let path = dir.join(files::TASK_RECORD);
-    let json = serde_json::to_string_pretty(rec).context("cannot serialise the task record")?;
+    let json = serde_json::to_string_pretty(rec)
+        .map_err(|e| SweepError::io(&path, "serialise the task record", e))?;
     write_atomic(&path, format!("{json}\n").as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(|e| SweepError::io(&path, "write", e))
 }
 
 /// Where and how a task runs.
@@ -191,6 +190,7 @@ pub struct TaskEnv<'a> {
 }
 
 /// How a call of [`run_task`] went.
+/// (See [`Outcome::describe`] for the one-line account the sweep prints.)
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// The run was already complete: nothing was done.
@@ -231,9 +231,9 @@ const RUN_LOCKED: &str = "another fivebar process is working on this run";
 /// it, else run the command (resumed if it has an interrupted run, afresh otherwise) and wait
 /// for it. An error is the sweep's own failure (a file it cannot write, a command it cannot
 /// start); the command's failure is an [`Attempt`] with its reason.
-pub fn run_task(env: &TaskEnv, task: &Task) -> anyhow::Result<Outcome> {
+pub fn run_task(env: &TaskEnv, task: &Task) -> Result<Outcome, SweepError> {
     let dir = env.sweep_dir.join(&task.name);
-    fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    fs::create_dir_all(&dir).map_err(|e| SweepError::io(&dir, "create", e))?;
     let Some(_sweep_lock) = acquire(&dir.join(files::TASK_LOCK))? else {
         return Ok(Outcome::Busy(
             "another sweep process works on this task".into(),
@@ -266,7 +266,7 @@ pub fn run_task(env: &TaskEnv, task: &Task) -> anyhow::Result<Outcome> {
     }
 }
 
-fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> anyhow::Result<Attempt> {
+fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> Result<Attempt, SweepError> {
     let (mode, args) = match run_state(dir) {
         RunState::NoRun => (Mode::Start, task.start_args(env.command, dir, env.threads)),
         _ => (
@@ -281,7 +281,7 @@ fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> anyhow::Res
         .create(true)
         .append(true)
         .open(&log_path)
-        .with_context(|| format!("cannot open {}", log_path.display()))?;
+        .map_err(|e| SweepError::io(&log_path, "open", e))?;
     let start_offset = log.metadata().map(|m| m.len()).unwrap_or(0);
     let t0 = Instant::now();
     let mut rec = TaskRecord {
@@ -312,15 +312,19 @@ fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> anyhow::Res
             .unwrap_or_default(),
         shell_line(&command)
     )
-    .with_context(|| format!("cannot write {}", log_path.display()))?;
+    .map_err(|e| SweepError::io(&log_path, "write", e))?;
     write_record(dir, &rec)?;
+    let clone = || {
+        log.try_clone()
+            .map_err(|e| SweepError::io(&log_path, "open", e))
+    };
     let status = Command::new(env.exe)
         .args(&args)
         .stdin(Stdio::null())
-        .stdout(log.try_clone()?)
-        .stderr(log.try_clone()?)
+        .stdout(clone()?)
+        .stderr(clone()?)
         .status()
-        .with_context(|| format!("cannot run {}", env.exe.display()))?;
+        .map_err(|e| SweepError::io(env.exe, "run", e))?;
     let wall_s = t0.elapsed().as_secs_f64();
     rec.state = RecordState::Exited;
     rec.ended_unix = Some(unix_now());
@@ -346,7 +350,7 @@ fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> anyhow::Res
             _ => "ended".to_string(),
         }
     )
-    .with_context(|| format!("cannot write {}", log_path.display()))?;
+    .map_err(|e| SweepError::io(&log_path, "write", e))?;
     write_record(dir, &rec)?;
     Ok(Attempt {
         mode,
@@ -385,6 +389,33 @@ fn failure_reason(
         }
         (None, Some(c), _) => format!("exited with status {c}"),
         (None, None, None) => "ended without an exit status".to_string(),
+    }
+}
+
+impl Outcome {
+    /// One line on what happened to a task (`done in 3.2 s`, `failed (exit 2): …`); an error is
+    /// the sweep's own failure on it.
+    pub fn describe(o: &Result<Outcome, String>) -> String {
+        match o {
+            Ok(Outcome::AlreadyDone) => "done already, skipped".into(),
+            Ok(Outcome::Busy(why)) => format!("left alone: {why}"),
+            Ok(Outcome::Ran(a)) => {
+                let how = match a.mode {
+                    Mode::Start => "",
+                    Mode::Resume => " (resumed)",
+                };
+                if a.succeeded() {
+                    format!("done{how} in {:.1} s", a.wall_s)
+                } else {
+                    format!(
+                        "failed{how} (exit {}): {}",
+                        a.exit_code.map_or("-".into(), |c| c.to_string()),
+                        a.reason.as_deref().unwrap_or("?")
+                    )
+                }
+            }
+            Err(e) => format!("error: {e}"),
+        }
     }
 }
 
