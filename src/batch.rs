@@ -8,8 +8,8 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use crate::design::csv::CsvError;
 use crate::design::{design_name, ActuatorSource, Design};
-use crate::error::bad_input;
 use crate::sim::{evaluate_design, Evaluation, Scoring};
 
 /// One input design: its name, where it came from, and the parsed design or why it failed.
@@ -41,12 +41,23 @@ pub const HEADER: [&str; 14] = [
     "reason",
 ];
 
+/// An input that cannot be read as a whole (bad input).
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    /// The file does not exist.
+    #[error("{}: no such file", .0.display())]
+    NoSuchFile(std::path::PathBuf),
+    /// A designs CSV that cannot be read as a whole.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+}
+
 /// Read one input: a design file, or a CSV of designs (by its `.csv` extension). A missing file
-/// or a CSV that cannot be read as a whole is bad input; a design that does not parse becomes
-/// an item with its error.
-pub fn read_input(path: &Path) -> anyhow::Result<Vec<Item>> {
+/// or a CSV that cannot be read as a whole is a [`BatchError`]; a design that does not parse
+/// becomes an item with its error.
+pub fn read_input(path: &Path) -> Result<Vec<Item>, BatchError> {
     if !path.is_file() {
-        return Err(bad_input(format!("{}: no such file", path.display())));
+        return Err(BatchError::NoSuchFile(path.to_path_buf()));
     }
     let is_csv = path
         .extension()
@@ -59,7 +70,7 @@ pub fn read_input(path: &Path) -> anyhow::Result<Vec<Item>> {
         }]);
     }
     let stem = design_name(path);
-    let rows = crate::design::csv::read(path).map_err(|e| bad_input(e.to_string()))?;
+    let rows = crate::design::csv::read(path)?;
     Ok(rows
         .into_iter()
         .enumerate()

@@ -52,12 +52,26 @@ pub struct Report {
     pub candidate_scaling: f64,
 }
 
+/// Why a measurement failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The model cannot be built or simulated.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::error::SimError),
+    /// MuJoCo failed.
+    #[error(transparent)]
+    Mujoco(#[from] crate::mujoco::Error),
+    /// Two runs of the same work gave different results.
+    #[error("{0} is not deterministic")]
+    NotDeterministic(&'static str),
+}
+
 /// Split `n` items into `k` contiguous chunk sizes.
 fn chunks(n: usize, k: usize) -> Vec<usize> {
     (0..k).map(|i| n / k + usize::from(i < n % k)).collect()
 }
 
-fn timed<F: FnOnce() -> anyhow::Result<()>>(f: F) -> anyhow::Result<f64> {
+fn timed<F: FnOnce() -> Result<(), BenchError>>(f: F) -> Result<f64, BenchError> {
     let t = Instant::now();
     f()?;
     Ok(t.elapsed().as_secs_f64())
@@ -69,7 +83,7 @@ pub fn measure(
     design: &ResolvedDesign,
     episodes: usize,
     pool: &rayon::ThreadPool,
-) -> anyhow::Result<Report> {
+) -> Result<Report, BenchError> {
     let (episode, _) = Episode::new(name, design)?;
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
@@ -80,7 +94,7 @@ pub fn measure(
     let built = &episode.built;
     let ids = built.ids;
 
-    let raw_chunk = |n: usize| -> anyhow::Result<()> {
+    let raw_chunk = |n: usize| -> Result<(), BenchError> {
         let mut d = Data::new(&built.model)?;
         let joints = [
             names::HIPS[0],
@@ -111,7 +125,7 @@ pub fn measure(
         }
         Ok(())
     };
-    let episode_chunk = |n: usize| -> anyhow::Result<()> {
+    let episode_chunk = |n: usize| -> Result<(), BenchError> {
         let mut d = Data::new(&built.model)?;
         for _ in 0..n {
             let r = run_episode(
@@ -121,27 +135,29 @@ pub fn measure(
                 episode.controller.as_ref(),
                 None,
             )?;
-            anyhow::ensure!(r.jump.steps == steps, "episode is not deterministic");
+            if r.jump.steps != steps {
+                return Err(BenchError::NotDeterministic("the episode"));
+            }
         }
         Ok(())
     };
     let scoring = Scoring::strict(CostWeights::default());
-    let candidate_chunk = |n: usize| -> anyhow::Result<()> {
+    let candidate_chunk = |n: usize| -> Result<(), BenchError> {
         for _ in 0..n {
             let e = evaluate(name, design, &scoring, None);
-            anyhow::ensure!(
-                e.jump.steps == steps,
-                "candidate evaluation is not deterministic"
-            );
+            if e.jump.steps != steps {
+                return Err(BenchError::NotDeterministic("the candidate evaluation"));
+            }
         }
         Ok(())
     };
     let all = pool.current_num_threads();
-    let parallel =
-        |f: &(dyn Fn(usize) -> anyhow::Result<()> + Sync), n: usize| -> anyhow::Result<f64> {
-            let sizes = chunks(n, all);
-            timed(|| pool.install(|| sizes.par_iter().try_for_each(|&k| f(k))))
-        };
+    let parallel = |f: &(dyn Fn(usize) -> Result<(), BenchError> + Sync),
+                    n: usize|
+     -> Result<f64, BenchError> {
+        let sizes = chunks(n, all);
+        timed(|| pool.install(|| sizes.par_iter().try_for_each(|&k| f(k))))
+    };
     // Warm up caches and the allocator.
     raw_chunk(2)?;
     episode_chunk(2)?;

@@ -25,6 +25,107 @@ impl fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+/// A configuration value that cannot be used: its key (the name a configuration file gives it,
+/// `sigma0`), the value as given, and what is wrong with it. The library names keys; the command
+/// layer renders the same error with its flags ([`ConfigError::render`]). A `{key}` in the
+/// problem names another value and is rendered the same way (`needs {max_evaluations}`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConfigError {
+    /// The value's key.
+    pub key: &'static str,
+    /// The value as given (empty: not shown).
+    pub value: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+impl ConfigError {
+    /// `key` = `value` `problem`.
+    pub fn new(key: &'static str, value: impl fmt::Display, problem: impl Into<String>) -> Self {
+        ConfigError {
+            key,
+            value: value.to_string(),
+            problem: problem.into(),
+        }
+    }
+
+    /// The message with every key named by `name`, the key and its value joined by `assign`:
+    /// `sigma0 = 0 must be …` as a file has it, `--sigma0 0 must be …` on the command line.
+    pub fn render(&self, name: &dyn Fn(&str) -> String, assign: &str) -> String {
+        let mut problem = String::new();
+        let mut rest = self.problem.as_str();
+        while let Some(open) = rest.find('{') {
+            match rest[open..].find('}') {
+                Some(close) => {
+                    problem.push_str(&rest[..open]);
+                    problem.push_str(&name(&rest[open + 1..open + close]));
+                    rest = &rest[open + close + 1..];
+                }
+                None => break,
+            }
+        }
+        problem.push_str(rest);
+        if self.value.is_empty() {
+            format!("{} {problem}", name(self.key))
+        } else {
+            format!("{}{assign}{} {problem}", name(self.key), self.value)
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.render(&|k| k.to_string(), " = "))
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// An output that could not be made: a file that cannot be written or read back, a figure that
+/// cannot be drawn, a model or a jump the output needs that cannot be made or does not reproduce.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file cannot be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    /// A file the output is drawn from cannot be read.
+    #[error("cannot read {}: {message}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        message: String,
+    },
+    /// A figure cannot be drawn.
+    #[error("cannot draw {what}: {source}")]
+    Plot {
+        what: String,
+        source: crate::plot::figure::PlotError,
+    },
+    /// A model or a jump the output needs cannot be made, or does not reproduce.
+    #[error("{0}")]
+    Model(String),
+}
+
+impl OutputError {
+    /// A figure error, naming the figure.
+    pub fn plot(what: &str) -> impl FnOnce(crate::plot::figure::PlotError) -> OutputError + '_ {
+        move |source| OutputError::Plot {
+            what: what.to_string(),
+            source,
+        }
+    }
+
+    /// A read error of `path`.
+    pub fn read(path: &std::path::Path, message: impl fmt::Display) -> OutputError {
+        OutputError::Read {
+            path: path.to_path_buf(),
+            message: message.to_string(),
+        }
+    }
+}
+
 /// Shorthand: an `anyhow::Error` carrying [`BadInput`].
 pub fn bad_input(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput::new(msg))
@@ -124,6 +225,29 @@ mod tests {
         assert_eq!(num(1e6), "1000000");
         assert_eq!(num(f64::NAN), "NaN");
         assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn a_config_error_names_keys_as_a_file_and_as_flags_do() {
+        let e = ConfigError::new(
+            "restarts",
+            "bipop",
+            "needs {max_evaluations} ({max_generations} limits each instance)",
+        );
+        assert_eq!(
+            e.to_string(),
+            "restarts = bipop needs max_evaluations (max_generations limits each instance)"
+        );
+        let flag = |k: &str| format!("--{}", k.replace('_', "-"));
+        assert_eq!(
+            e.render(&flag, " "),
+            "--restarts bipop needs --max-evaluations (--max-generations limits each instance)"
+        );
+        let bare = ConfigError::new("threads", "", "must be between 1 and 1024, got 0");
+        assert_eq!(
+            bare.render(&flag, " "),
+            "--threads must be between 1 and 1024, got 0"
+        );
     }
 
     #[test]

@@ -22,6 +22,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     result
 }
 
+/// [`write_atomic`] of an output: the error names the file.
+pub fn write_output(path: &Path, text: &str) -> Result<(), crate::error::OutputError> {
+    write_atomic_str(path, text).map_err(|source| crate::error::OutputError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// [`write_atomic`] for text.
 pub fn write_atomic_str(path: &Path, text: &str) -> io::Result<()> {
     write_atomic(path, text.as_bytes())

@@ -5,7 +5,7 @@
 pub enum Stage1Error {
     /// The selection grid is invalid (bad input).
     #[error("{0}")]
-    InvalidGrid(String),
+    InvalidGrid(crate::error::ConfigError),
     /// A file could not be written.
     #[error("cannot write {path}: {source}")]
     Write {

@@ -5,18 +5,21 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
 use serde::Serialize;
 
-use super::error::Stage1Error;
 use super::gearbox::GearboxType;
 use super::search::{per_type_csv, TypeSweep};
 use super::table::selected_segments;
 use super::table::{ActuatorTable, BuildConfig, TableRow};
-use crate::fsutil::{write_atomic, write_atomic_str};
+use crate::error::OutputError;
+use crate::fsutil::{write_atomic, write_output};
 
-fn write(path: &Path, text: &str) -> anyhow::Result<()> {
-    write_atomic_str(path, text).with_context(|| format!("cannot write {}", path.display()))
+fn write(path: &Path, text: &str) -> Result<(), OutputError> {
+    write_output(path, text)
+}
+
+fn format_error(e: impl std::fmt::Display) -> OutputError {
+    OutputError::Model(format!("cannot format the actuator table: {e}"))
 }
 
 /// Write the per-type CSVs, `actuator_table.csv`/`.json` and `config.json` (the resolved
@@ -26,23 +29,24 @@ pub fn write_outputs(
     config: &impl Serialize,
     sweeps: &[TypeSweep],
     rows: &[TableRow],
-) -> anyhow::Result<()> {
+) -> Result<(), OutputError> {
     for s in sweeps {
         let path = out.join(format!("{}_{}.csv", s.gearbox, s.motor));
         write(&path, &per_type_csv(s))?;
     }
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).context("cannot format the actuator table")?;
+        w.serialize(r).map_err(format_error)?;
     }
-    let bytes = w.into_inner().context("cannot format the actuator table")?;
+    let bytes = w.into_inner().map_err(format_error)?;
     let path = out.join("actuator_table.csv");
-    write_atomic(&path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
-    let json =
-        serde_json::to_string_pretty(rows).map_err(|e| Stage1Error::Serialize(e.to_string()))?;
+    write_atomic(&path, &bytes).map_err(|source| OutputError::Write {
+        path: path.clone(),
+        source,
+    })?;
+    let json = serde_json::to_string_pretty(rows).map_err(format_error)?;
     write(&out.join("actuator_table.json"), &json)?;
-    let config =
-        serde_json::to_string_pretty(config).map_err(|e| Stage1Error::Serialize(e.to_string()))?;
+    let config = serde_json::to_string_pretty(config).map_err(format_error)?;
     write(&out.join("config.json"), &config)?;
     Ok(())
 }
@@ -111,7 +115,7 @@ pub fn summary(build: &BuildConfig, sweeps: &[TypeSweep], rows: &[TableRow]) -> 
 
 /// Per-motor plots of actuator mass and efficiency against gear ratio (one curve per gearbox
 /// type, the selection drawn on top), read back from the CSV files just written.
-pub fn write_plots(out: &Path, build: &BuildConfig) -> anyhow::Result<()> {
+pub fn write_plots(out: &Path, build: &BuildConfig) -> Result<(), OutputError> {
     use crate::plot::{write_svg_and_png, Figure, Panel, Series, Style};
     let (th, trows) = read_back(&out.join("actuator_table.csv"))?;
     for &m in &build.motors {
@@ -129,7 +133,7 @@ pub fn write_plots(out: &Path, build: &BuildConfig) -> anyhow::Result<()> {
                         col(&h, r, "eff")?,
                     ))
                 })
-                .collect::<anyhow::Result<_>>()?;
+                .collect::<Result<_, OutputError>>()?;
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             pts.dedup_by(|a, b| a.0 == b.0);
             per_type.push((g, pts));
@@ -172,7 +176,7 @@ pub fn write_plots(out: &Path, build: &BuildConfig) -> anyhow::Result<()> {
                 vec![panel],
             );
             write_svg_and_png(&fig, &out.join(format!("{name}_{m}")))
-                .with_context(|| format!("cannot draw the {name} plot of {m}"))?;
+                .map_err(OutputError::plot(&format!("the {name} plot of {m}")))?;
         }
     }
     Ok(())
@@ -180,31 +184,26 @@ pub fn write_plots(out: &Path, build: &BuildConfig) -> anyhow::Result<()> {
 
 type Csv = (Vec<String>, Vec<Vec<String>>);
 
-fn read_back(path: &Path) -> anyhow::Result<Csv> {
-    let ctx = || format!("cannot read back {}", path.display());
-    let mut r = csv::Reader::from_path(path).with_context(ctx)?;
-    let header = r
-        .headers()
-        .with_context(ctx)?
-        .iter()
-        .map(String::from)
-        .collect();
+fn read_back(path: &Path) -> Result<Csv, OutputError> {
+    let err = |e: csv::Error| OutputError::read(path, e);
+    let mut r = csv::Reader::from_path(path).map_err(err)?;
+    let header = r.headers().map_err(err)?.iter().map(String::from).collect();
     let mut rows = Vec::new();
     for rec in r.records() {
-        rows.push(rec.with_context(ctx)?.iter().map(String::from).collect());
+        rows.push(rec.map_err(err)?.iter().map(String::from).collect());
     }
     Ok((header, rows))
 }
 
-fn idx(header: &[String], name: &str) -> anyhow::Result<usize> {
+fn idx(header: &[String], name: &str) -> Result<usize, OutputError> {
     header
         .iter()
         .position(|h| h == name)
-        .with_context(|| format!("column {name} missing"))
+        .ok_or_else(|| OutputError::Model(format!("column {name} missing")))
 }
 
-fn col(header: &[String], row: &[String], name: &str) -> anyhow::Result<f64> {
+fn col(header: &[String], row: &[String], name: &str) -> Result<f64, OutputError> {
     let s = &row[idx(header, name)?];
     s.parse()
-        .with_context(|| format!("column {name}: not a number: {s}"))
+        .map_err(|_| OutputError::Model(format!("column {name}: not a number: {s}")))
 }

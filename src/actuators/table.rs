@@ -11,6 +11,7 @@ use super::error::Stage1Error;
 use super::gearbox::GearboxType;
 use super::search::{self, TypeRow, TypeSweep};
 use super::variant::{Selection, Variant};
+use crate::error::ConfigError;
 use crate::motors::Motor;
 
 /// Largest accepted |actual − target| of a candidate row (`MAX_RATIO_ERROR`).
@@ -42,30 +43,38 @@ impl Default for TargetGrid {
 impl TargetGrid {
     /// Check the grid; the error names the offending value.
     pub fn validate(&self) -> Result<(), Stage1Error> {
-        let bad = |m: String| Err(Stage1Error::InvalidGrid(m));
+        let bad = |key, problem: String| {
+            Err(Stage1Error::InvalidGrid(ConfigError::new(key, "", problem)))
+        };
         if !self.min.is_finite() || self.min <= 0.0 {
-            return bad(format!(
-                "--gr-min must be a positive number, got {}",
-                self.min
-            ));
+            return bad(
+                "gr_min",
+                format!("must be a positive number, got {}", self.min),
+            );
         }
         if !self.max.is_finite() || self.max > 1000.0 {
-            return bad(format!(
-                "--gr-max must be a number up to 1000, got {}",
-                self.max
-            ));
+            return bad(
+                "gr_max",
+                format!("must be a number up to 1000, got {}", self.max),
+            );
         }
         if self.min > self.max {
-            return bad(format!(
-                "--gr-min ({}) must not be larger than --gr-max ({})",
-                self.min, self.max
-            ));
+            return bad(
+                "gr_min",
+                format!(
+                    "({}) must not be larger than {{gr_max}} ({})",
+                    self.min, self.max
+                ),
+            );
         }
         if !self.step.is_finite() || self.step < 0.1 - 1e-12 {
-            return bad(format!(
-                "--gr-step must be a number of at least 0.1 (targets are rounded to 0.1), got {}",
-                self.step
-            ));
+            return bad(
+                "gr_step",
+                format!(
+                    "must be a number of at least 0.1 (targets are rounded to 0.1), got {}",
+                    self.step
+                ),
+            );
         }
         Ok(())
     }
@@ -484,7 +493,7 @@ mod tests {
             max: 4.0,
             step: 0.1,
         };
-        assert!(g.validate().unwrap_err().to_string().contains("--gr-min"));
+        assert!(g.validate().unwrap_err().to_string().contains("gr_min"));
         for step in [0.0, f64::NAN, 0.05] {
             let g = TargetGrid {
                 min: 4.0,
@@ -492,7 +501,7 @@ mod tests {
                 step,
             };
             assert!(
-                g.validate().unwrap_err().to_string().contains("--gr-step"),
+                g.validate().unwrap_err().to_string().contains("gr_step"),
                 "{step}"
             );
         }

@@ -13,6 +13,7 @@ use super::sample::Robust;
 use super::space::{BoundsKind, Case, Space};
 use crate::actuators::{ActuatorTable, Selection, Variant};
 use crate::design::{Design, ResolvedDesign};
+use crate::error::ConfigError;
 use crate::search_space::{Discrete, SearchSpace};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
@@ -112,6 +113,41 @@ pub fn reproducible_design(
     } else {
         design.with_actuator_values(resolved)
     }
+}
+
+/// The most perturbed models per candidate a robust search accepts.
+pub const MAX_ROBUST_SAMPLES: usize = 1000;
+
+/// Check an initial step size in normalised units: (0, 1].
+pub fn check_sigma0(sigma0: f64) -> Result<(), ConfigError> {
+    if !(sigma0 > 0.0 && sigma0 <= 1.0) {
+        return Err(ConfigError::new(
+            "sigma0",
+            sigma0,
+            "must be in (0, 1] (the search space is normalised to [0, 1])",
+        ));
+    }
+    Ok(())
+}
+
+/// Check a robust search's perturbed models per candidate: at most [`MAX_ROBUST_SAMPLES`], and
+/// none under reference physics (the perturbed jumps are judged in strict physics).
+pub fn check_robust(samples: usize, physics: Physics) -> Result<(), ConfigError> {
+    if samples > MAX_ROBUST_SAMPLES {
+        return Err(ConfigError::new(
+            "robust_samples",
+            samples,
+            format!("must be at most {MAX_ROBUST_SAMPLES}"),
+        ));
+    }
+    if samples > 0 && physics == Physics::Reference {
+        return Err(ConfigError::new(
+            "robust_samples",
+            samples,
+            "judges the perturbed jumps in strict physics; it cannot be combined with {physics} reference",
+        ));
+    }
+    Ok(())
 }
 
 /// The command-line spelling of a clap value (`--bounds paper`), for the command lines runs

@@ -97,7 +97,10 @@ impl Args {
             max: self.gr_max,
             step: self.gr_step,
         };
-        grid.validate().map_err(|e| bad_input(e.to_string()))?;
+        grid.validate().map_err(|e| match e {
+            crate::actuators::Stage1Error::InvalidGrid(c) => super::common::flag_error(c),
+            other => bad_input(other.to_string()),
+        })?;
         let selection = self.selection.unwrap_or(match self.variant {
             Variant::Reference => Selection::Reference,
             Variant::Paper => Selection::MinCost,

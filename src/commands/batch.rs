@@ -37,13 +37,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.threads == Some(0) {
         return Err(bad_input("--threads must be at least 1"));
     }
-    crate::parallel::check_threads(args.threads)?;
+    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     if let Some(p) = &args.out {
         common::check_output_file(p, "--out")?;
     }
     let mut items = Vec::new();
     for p in &args.designs {
-        items.extend(read_input(p)?);
+        items.extend(read_input(p).map_err(|e| bad_input(e.to_string()))?);
     }
     let table = common::actuator_table_reference()?;
     let bar = if args.quiet {

@@ -36,7 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.episodes
         )));
     }
-    crate::parallel::check_threads(args.threads)?;
+    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     let table = common::actuator_table_reference()?;
     let design_path = args
         .design

@@ -9,7 +9,7 @@ use anyhow::Context;
 use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
 pub use crate::design::design_name;
 use crate::design::{ActuatorSource, Design, ResolvedDesign};
-use crate::error::bad_input;
+use crate::error::{bad_input, ConfigError};
 use crate::run::{RunError, RunKind, RunLock};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
@@ -71,8 +71,7 @@ pub enum ExtraAudit {
 impl ScoringArgs {
     /// The checked scoring (λ1 out of range is bad input).
     pub fn scoring(&self) -> anyhow::Result<Scoring> {
-        let weights =
-            CostWeights::new(self.lambda_distance).map_err(|e| bad_input(e.to_string()))?;
+        let weights = CostWeights::new(self.lambda_distance).map_err(flag_error)?;
         Ok(Scoring::new(weights, self.physics)
             .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep)))
     }
@@ -113,6 +112,22 @@ pub fn check_output_dir(dir: &Path, flag: &str) -> anyhow::Result<()> {
         .map_err(|e| bad_input(format!("{flag} {}: cannot write there: {e}", dir.display())))
 }
 
+/// The flag that sets a configuration key: `--` and the key with `-` for `_`, except where the
+/// command line spells it otherwise.
+pub fn flag(key: &str) -> String {
+    match key {
+        "max_evaluations" => "--max-evals".into(),
+        "robust_samples" => "--robust".into(),
+        "max_energy_j" => "--max-energy".into(),
+        _ => format!("--{}", key.replace('_', "-")),
+    }
+}
+
+/// A configuration error as the command line gives it: bad input naming the flags.
+pub fn flag_error(e: ConfigError) -> anyhow::Error {
+    bad_input(e.render(&flag, " "))
+}
+
 /// A run-directory error with the flag that named the directory: `--out` for a new run,
 /// `--resume` for a run to continue. Everything but a failing file is bad input.
 pub fn run_error(e: RunError) -> anyhow::Error {
@@ -126,7 +141,7 @@ pub fn run_error(e: RunError) -> anyhow::Error {
         }
         RunError::NoSuchDir { dir } => format!("--resume {}: no such directory", dir.display()),
         RunError::NotResumable { dir, why } => format!("--resume {}: {why}", dir.display()),
-        RunError::Busy { .. } => e.to_string(),
+        RunError::Busy { .. } | RunError::Unreadable { .. } => e.to_string(),
         RunError::File { .. } => return anyhow::Error::new(e),
     };
     bad_input(msg)

@@ -6,7 +6,6 @@ use super::common;
 use crate::actuators::{Selection, Variant};
 use crate::codesign::setup::DiscreteChoice;
 use crate::codesign::space::{BoundsKind, Case};
-use crate::error::bad_input;
 use crate::front::checkpoint::Front;
 use crate::front::config::{Algorithm, FrontConfig};
 use crate::front::run::{self, RunOptions};
@@ -124,10 +123,10 @@ impl Args {
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    crate::parallel::check_threads(args.threads)?;
+    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     let new_cfg = || -> anyhow::Result<FrontConfig> {
         let cfg = args.config();
-        cfg.validate().map_err(bad_input)?;
+        cfg.validate().map_err(common::flag_error)?;
         Ok(cfg)
     };
     let opened = common::open_run_dir::<Front>(

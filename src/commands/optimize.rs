@@ -6,7 +6,6 @@ use super::common;
 use crate::actuators::{Selection, Variant};
 use crate::codesign::setup::DiscreteChoice;
 use crate::codesign::space::{BoundsKind, Case};
-use crate::error::bad_input;
 use crate::optimize::checkpoint::Optimize;
 use crate::optimize::config::{OptimizeConfig, RestartChoice};
 use crate::optimize::run::{self, RunOptions};
@@ -156,10 +155,10 @@ pub const INTERRUPT_MESSAGE: &str =
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    crate::parallel::check_threads(args.threads)?;
+    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     let new_cfg = || -> anyhow::Result<OptimizeConfig> {
         let cfg = args.config();
-        cfg.validate().map_err(bad_input)?;
+        cfg.validate().map_err(common::flag_error)?;
         Ok(cfg)
     };
     // The lock is held until the run has written its outputs.

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
+use super::common;
 use crate::error::bad_input;
 use crate::optimize::report::{read_run, table, warnings, Run};
 
@@ -55,7 +56,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .runs
                 .iter()
                 .map(|d| crate::front::report::read(d))
-                .collect::<anyhow::Result<_>>()?;
+                .collect::<Result<_, _>>()
+                .map_err(common::run_error)?;
             let stem = args.out.with_extension("");
             let stem = stem.with_file_name(format!(
                 "{}-fronts",
@@ -73,7 +75,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .iter()
                 .filter(|d| !crate::front::checkpoint::is_front_dir(d))
                 .map(|d| read_run(d))
-                .collect::<anyhow::Result<_>>()?;
+                .collect::<Result<_, _>>()
+                .map_err(common::run_error)?;
             if !optimize.is_empty() {
                 for w in warnings(&optimize) {
                     eprintln!("fivebar: warning: {w}");
@@ -88,7 +91,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .runs
                 .iter()
                 .map(|d| read_run(d))
-                .collect::<anyhow::Result<_>>()?;
+                .collect::<Result<_, _>>()
+                .map_err(common::run_error)?;
             for w in warnings(&runs) {
                 eprintln!("fivebar: warning: {w}");
             }

@@ -50,8 +50,8 @@ pub struct Args {
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let weights = CostWeights::new(args.lambda_distance).map_err(|e| bad_input(e.to_string()))?;
-    crate::parallel::check_threads(args.threads)?;
+    let weights = CostWeights::new(args.lambda_distance).map_err(common::flag_error)?;
+    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     if !(1..=MAX_SAMPLES).contains(&args.samples) {
         return Err(bad_input(format!(
             "--samples must be between 1 and {MAX_SAMPLES}, got {}",

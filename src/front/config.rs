@@ -5,8 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::codesign::objectives::REFERENCE_POINT;
 use crate::codesign::sample::{Robust, RobustStat};
-use crate::codesign::setup::{value_name as kebab, DiscreteChoice, Setup};
+use crate::codesign::setup::{
+    check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
+};
 use crate::codesign::space::{BoundsKind, Case};
+use crate::error::ConfigError;
 use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
@@ -129,57 +132,51 @@ impl FrontConfig {
         )
     }
 
-    /// Check the values (bad input otherwise).
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check the values.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.command != COMMAND {
-            return Err(format!(
-                "command = {:?}: not a front configuration",
-                self.command
+            return Err(ConfigError::new(
+                "command",
+                format!("{:?}", self.command),
+                "is not a front configuration",
             ));
         }
-        CostWeights::new(self.lambda_distance).map_err(|e| e.to_string())?;
-        if !(self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
-            return Err(format!(
-                "--sigma0 {} must be in (0, 1] (the search space is normalised to [0, 1])",
-                self.sigma0
-            ));
-        }
+        CostWeights::new(self.lambda_distance)?;
+        check_sigma0(self.sigma0)?;
         let min_pop = match self.algorithm {
             Algorithm::MoCmaEs => 2,
             Algorithm::Nsga2 => 4,
         };
         if !(min_pop..=MAX_POPSIZE).contains(&self.popsize) {
-            return Err(format!(
-                "--popsize {} must be between {min_pop} and {MAX_POPSIZE}",
-                self.popsize
+            return Err(ConfigError::new(
+                "popsize",
+                self.popsize,
+                format!("must be between {min_pop} and {MAX_POPSIZE}"),
             ));
         }
         if self.algorithm == Algorithm::Nsga2 && self.popsize % 2 != 0 {
-            return Err(format!(
-                "--popsize {} must be even for nsga2 (its mating makes pairs)",
-                self.popsize
+            return Err(ConfigError::new(
+                "popsize",
+                self.popsize,
+                "must be even for nsga2 (its mating makes pairs)",
             ));
         }
         if self.max_energy_j.is_nan() || self.max_energy_j <= 0.0 {
-            return Err(format!(
-                "--max-energy {} must be positive (joules; inf searches every energy)",
-                self.max_energy_j
+            return Err(ConfigError::new(
+                "max_energy_j",
+                self.max_energy_j,
+                "must be positive (joules; inf searches every energy)",
             ));
         }
-        if self.robust_samples > crate::optimize::config::MAX_ROBUST_SAMPLES {
-            return Err(format!(
-                "--robust {} must be at most {}",
-                self.robust_samples,
-                crate::optimize::config::MAX_ROBUST_SAMPLES
-            ));
-        }
-        if self.robust_samples > 0 && self.physics == Physics::Reference {
-            return Err("--robust judges the perturbed jumps in strict physics; it cannot be combined with --physics reference".into());
-        }
+        check_robust(self.robust_samples, self.physics)?;
         if self.max_evaluations < self.popsize as u64 {
-            return Err(format!(
-                "--max-evals {} must be at least the population ({}): not even one generation fits",
-                self.max_evaluations, self.popsize
+            return Err(ConfigError::new(
+                "max_evaluations",
+                self.max_evaluations,
+                format!(
+                    "must be at least the population ({}): not even one generation fits",
+                    self.popsize
+                ),
             ));
         }
         Ok(())
@@ -255,15 +252,18 @@ mod tests {
             f(&mut c);
             c.validate().unwrap_err()
         };
-        assert!(bad(&|c| c.sigma0 = 0.0).contains("--sigma0"));
-        assert!(bad(&|c| c.popsize = 1).contains("--popsize"));
+        assert_eq!(bad(&|c| c.sigma0 = 0.0).key, "sigma0");
+        assert_eq!(bad(&|c| c.popsize = 1).key, "popsize");
         assert!(bad(&|c| {
             c.algorithm = Algorithm::Nsga2;
             c.popsize = 21
         })
+        .problem
         .contains("even"));
-        assert!(bad(&|c| c.max_evaluations = 10).contains("--max-evals"));
-        assert!(bad(&|c| c.max_energy_j = f64::NAN).contains("--max-energy"));
-        assert!(bad(&|c| c.lambda_distance = 1.5).contains("1.5"));
+        assert_eq!(bad(&|c| c.max_evaluations = 10).key, "max_evaluations");
+        assert_eq!(bad(&|c| c.max_energy_j = f64::NAN).key, "max_energy_j");
+        assert!(bad(&|c| c.lambda_distance = 1.5)
+            .to_string()
+            .contains("1.5"));
     }
 }

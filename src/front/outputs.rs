@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::Path;
 
-use anyhow::Context;
 use rayon::prelude::*;
 
 use super::checkpoint::{names, Member};
@@ -15,7 +14,8 @@ use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header};
 use crate::design::Design;
-use crate::fsutil::{csv_text, write_atomic_str};
+use crate::error::OutputError;
+use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
 use crate::sim::audit::{timestep_verdict, Physics};
@@ -55,18 +55,18 @@ pub type Dropped = (Member, String);
 pub fn checked_front(
     cfg: &FrontConfig,
     archive: &[Member],
-) -> anyhow::Result<(Vec<Member>, Vec<Dropped>)> {
-    let checked: Vec<anyhow::Result<(Member, Option<String>)>> = archive
+) -> Result<(Vec<Member>, Vec<Dropped>), OutputError> {
+    let checked: Vec<Result<(Member, Option<String>), OutputError>> = archive
         .par_iter()
         .map(|m| {
             let mut m = m.clone();
-            let resolved = m
-                .sample
-                .resolved
-                .as_ref()
-                .context("a front member has no resolved actuators")?;
+            let resolved = m.sample.resolved.as_ref().ok_or_else(no_actuators)?;
             let check = crate::sim::timestep_check("front", resolved, &m.sample.eval.jump)
-                .context("cannot re-simulate a front design at a quarter of the time step")?;
+                .map_err(|e| {
+                    OutputError::Model(format!(
+                        "cannot re-simulate a front design at a quarter of the time step: {e}"
+                    ))
+                })?;
             let why = timestep_verdict(&check);
             m.sample.eval.audit.timestep = Some(check);
             Ok((m, why))
@@ -86,6 +86,10 @@ pub fn checked_front(
         d(a).total_cmp(&d(b)).then(a.id.cmp(&b.id))
     });
     Ok((kept, dropped))
+}
+
+fn no_actuators() -> OutputError {
+    OutputError::Model("a front member has no resolved actuators".into())
 }
 
 /// `front.csv`: `k` (1-based, by increasing |X|) and then the columns of `samples.csv`.
@@ -121,12 +125,9 @@ pub fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
 /// The design file of a front point: the plain design with the reference Stage-1 table, the
 /// actuators' mass and efficiency as overrides otherwise, under a header that names the command
 /// reproducing its row.
-pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> anyhow::Result<String> {
+pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, OutputError> {
     let s = &m.sample;
-    let resolved = s
-        .resolved
-        .as_ref()
-        .context("a front member has no resolved actuators")?;
+    let resolved = s.resolved.as_ref().ok_or_else(no_actuators)?;
     let design = crate::codesign::setup::reproducible_design(
         &s.design,
         resolved,
@@ -156,12 +157,16 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> anyhow::Result<St
 
 /// The published designs evaluated as this run evaluates candidates, each with the front point
 /// that weakly dominates it (at least as far, at most as much energy).
-pub fn published(problem: &CodesignProblem, front: &[Member]) -> anyhow::Result<Vec<Published>> {
+pub fn published(
+    problem: &CodesignProblem,
+    front: &[Member],
+) -> Result<Vec<Published>, OutputError> {
     PUBLISHED
         .iter()
         .map(|(name, text)| {
-            let design = Design::from_toml_str(text)
-                .with_context(|| format!("the published {name} design does not parse"))?;
+            let design = Design::from_toml_str(text).map_err(|e| {
+                OutputError::Model(format!("the published {name} design does not parse: {e}"))
+            })?;
             let done = crate::sim::evaluate_design(
                 name,
                 &design,
@@ -188,21 +193,23 @@ pub fn published(problem: &CodesignProblem, front: &[Member]) -> anyhow::Result<
 }
 
 /// Write `designs/` whole: into a temporary directory, then swapped in.
-fn write_designs(cfg: &FrontConfig, dir: &Path, front: &[Member]) -> anyhow::Result<()> {
+fn write_designs(cfg: &FrontConfig, dir: &Path, front: &[Member]) -> Result<(), OutputError> {
+    let write = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError::Write { path, source }
+    };
     let tmp = dir.join(format!(".{}.tmp-{}", names::DESIGNS, std::process::id()));
     let _ = fs::remove_dir_all(&tmp);
-    fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    fs::create_dir(&tmp).map_err(write(&tmp))?;
     for (k, m) in front.iter().enumerate() {
         let path = tmp.join(format!("{}.toml", k + 1));
-        fs::write(&path, design_file(cfg, k + 1, m)?)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        fs::write(&path, design_file(cfg, k + 1, m)?).map_err(write(&path))?;
     }
     let target = dir.join(names::DESIGNS);
     if target.exists() {
-        fs::remove_dir_all(&target)
-            .with_context(|| format!("cannot replace {}", target.display()))?;
+        fs::remove_dir_all(&target).map_err(write(&target))?;
     }
-    fs::rename(&tmp, &target).with_context(|| format!("cannot write {}", target.display()))
+    fs::rename(&tmp, &target).map_err(write(&target))
 }
 
 /// The front, the published designs and the paper's Table I in the (|X|, E) plane.
@@ -211,7 +218,7 @@ fn front_plot(
     dir: &Path,
     front: &[Member],
     published: &[Published],
-) -> anyhow::Result<()> {
+) -> Result<(), OutputError> {
     let pts: Vec<(f64, f64)> = front
         .iter()
         .map(|m| {
@@ -266,7 +273,8 @@ fn front_plot(
         1,
         vec![panel],
     );
-    crate::plot::write_svg_and_png(&fig, &dir.join(names::FRONT_PLOT))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join(names::FRONT_PLOT))
+        .map_err(OutputError::plot("the front"))?;
     Ok(())
 }
 
@@ -275,14 +283,13 @@ fn short(reason: &str) -> String {
 }
 
 /// Hypervolume and front size by evaluations, from the published `generations.csv`.
-fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> anyhow::Result<()> {
+fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> Result<(), OutputError> {
     let path = dir.join(files::GENERATIONS);
-    let mut reader = ::csv::Reader::from_path(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let mut reader = ::csv::Reader::from_path(&path).map_err(|e| OutputError::read(&path, e))?;
     let mut hv = Vec::new();
     let mut size = Vec::new();
     for rec in reader.records() {
-        let rec = rec?;
+        let rec = rec.map_err(|e| OutputError::read(&path, e))?;
         let n = |i: usize| rec[i].parse::<f64>().unwrap_or(f64::NAN);
         hv.push((n(1), n(4)));
         size.push((n(1), n(3)));
@@ -307,7 +314,8 @@ fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> anyhow::Result<()> {
             )),
         ],
     );
-    crate::plot::write_svg_and_png(&fig, &dir.join(names::HYPERVOLUME_PLOT))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join(names::HYPERVOLUME_PLOT))
+        .map_err(OutputError::plot("the hypervolume plot"))?;
     Ok(())
 }
 
@@ -318,17 +326,17 @@ pub fn write_all(
     dir: &Path,
     problem: &CodesignProblem,
     outcome: &Outcome,
-) -> anyhow::Result<(usize, f64, usize)> {
+) -> Result<(usize, f64, usize), OutputError> {
     let (front, dropped) = checked_front(cfg, &outcome.archive)?;
     let vars = problem.space.names();
-    write_atomic_str(&dir.join(names::FRONT_CSV), &front_csv(&vars, &front))?;
-    write_atomic_str(&dir.join(names::DROPPED_CSV), &dropped_csv(&vars, &dropped))?;
+    write_output(&dir.join(names::FRONT_CSV), &front_csv(&vars, &front))?;
+    write_output(&dir.join(names::DROPPED_CSV), &dropped_csv(&vars, &dropped))?;
     write_designs(cfg, dir, &front)?;
     let published = published(problem, &front)?;
-    front_plot(cfg, dir, &front, &published).context("cannot draw the front")?;
-    hypervolume_plot(cfg, dir).context("cannot draw the hypervolume plot")?;
+    front_plot(cfg, dir, &front, &published)?;
+    hypervolume_plot(cfg, dir)?;
     let summary = summary(cfg, outcome, &front, &dropped, &published);
-    write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
+    write_output(&dir.join(files::SUMMARY), &summary)?;
     Ok((
         front.len(),
         hypervolume_of(front.iter().map(|m| &m.sample)),

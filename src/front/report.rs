@@ -6,12 +6,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
-
 use super::checkpoint::names;
 use crate::codesign::objectives::hypervolume_points;
 use crate::plot::{Figure, Panel, Series, Style};
-use crate::run::files;
+use crate::run::{files, RunError};
 
 /// One run as a set of (|X|, E) points.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,18 +44,27 @@ pub fn non_dominated(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     out
 }
 
-fn column(header: &::csv::StringRecord, name: &str, path: &Path) -> anyhow::Result<usize> {
+fn unreadable(path: &Path, why: impl std::fmt::Display) -> RunError {
+    RunError::Unreadable {
+        dir: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
+        why: format!(
+            "{}: {why}",
+            path.file_name().unwrap_or_default().to_string_lossy()
+        ),
+    }
+}
+
+fn column(header: &::csv::StringRecord, name: &str, path: &Path) -> Result<usize, RunError> {
     header
         .iter()
         .position(|h| h == name)
-        .with_context(|| format!("{}: no column {name}", path.display()))
+        .ok_or_else(|| unreadable(path, format!("no column {name}")))
 }
 
 /// (|X|, E) of the rows of a samples-style CSV, only the feasible ones.
-fn feasible_points(path: &Path) -> anyhow::Result<(Vec<(f64, f64)>, u64)> {
-    let mut r = ::csv::Reader::from_path(path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let h = r.headers()?.clone();
+fn feasible_points(path: &Path) -> Result<(Vec<(f64, f64)>, u64), RunError> {
+    let mut r = ::csv::Reader::from_path(path).map_err(|e| unreadable(path, e))?;
+    let h = r.headers().map_err(|e| unreadable(path, e))?.clone();
     let (cd, ce, cf) = (
         column(&h, "distance_m", path)?,
         column(&h, "energy_j", path)?,
@@ -66,7 +73,7 @@ fn feasible_points(path: &Path) -> anyhow::Result<(Vec<(f64, f64)>, u64)> {
     let mut pts = Vec::new();
     let mut rows = 0;
     for rec in r.records() {
-        let rec = rec.with_context(|| format!("{}: unreadable row", path.display()))?;
+        let rec = rec.map_err(|e| unreadable(path, format!("unreadable row: {e}")))?;
         rows += 1;
         if &rec[cf] == "true" {
             let d: f64 = rec[cd].parse().unwrap_or(f64::NAN);
@@ -79,13 +86,16 @@ fn feasible_points(path: &Path) -> anyhow::Result<(Vec<(f64, f64)>, u64)> {
 
 /// Read a front run (its `front.csv`) or an optimisation run (the feasible rows of its
 /// `samples.csv`).
-pub fn read(dir: &Path) -> anyhow::Result<FrontRun> {
+pub fn read(dir: &Path) -> Result<FrontRun, RunError> {
     let name = dir.display().to_string();
     if super::checkpoint::is_front_dir(dir) {
         let cfg: super::config::FrontConfig =
             crate::run::config::read_config(dir, "front configuration")?;
-        let (points, _) = feasible_points(&dir.join(names::FRONT_CSV))
-            .with_context(|| format!("{name}: no front (the run has not written its outputs)"))?;
+        let (points, _) =
+            feasible_points(&dir.join(names::FRONT_CSV)).map_err(|_| RunError::Unreadable {
+                dir: dir.to_path_buf(),
+                why: "no front (the run has not written its outputs)".into(),
+            })?;
         let (_, evaluations) = feasible_points(&dir.join(files::SAMPLES))?;
         Ok(FrontRun {
             name,
@@ -157,7 +167,7 @@ pub fn table(runs: &[FrontRun]) -> String {
 }
 
 /// The fronts drawn together (`<stem>.svg` and `.png`).
-pub fn plot(runs: &[FrontRun], stem: &Path) -> anyhow::Result<()> {
+pub fn plot(runs: &[FrontRun], stem: &Path) -> Result<(), crate::error::OutputError> {
     let mut panel = Panel::new("non-dominated designs of each run", "|X| (m)", "E (J)");
     for r in runs {
         let style = match r.kind {
@@ -171,7 +181,8 @@ pub fn plot(runs: &[FrontRun], stem: &Path) -> anyhow::Result<()> {
         ));
     }
     let fig = Figure::new("distance–energy fronts", 1, vec![panel]);
-    crate::plot::write_svg_and_png(&fig, stem)?;
+    crate::plot::write_svg_and_png(&fig, stem)
+        .map_err(crate::error::OutputError::plot("the fronts"))?;
     Ok(())
 }
 

@@ -22,7 +22,7 @@ use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::moo::{
     MoExecutor, MoObserver, MoReport, MoSolver, MoStop, MoTermination, ObserverError, Optimizer,
 };
-use crate::run::{checkpoint, progress, Run};
+use crate::run::{checkpoint, progress, Run, SearchError};
 
 /// Columns of a front run's `generations.csv`.
 pub const GENERATIONS_HEADER: [&str; 7] = [
@@ -48,8 +48,8 @@ pub struct RunOptions {
 }
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
-    let solver = cfg.solver()?;
+pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {
+    let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
     let problem = cfg.setup().problem(opts.table.clone());
     let run = Run::start(
         dir,
@@ -68,7 +68,7 @@ pub fn resume(
     cp: Checkpoint,
     dir: &Path,
     opts: &RunOptions,
-) -> anyhow::Result<Outcome> {
+) -> Result<Outcome, SearchError> {
     let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
     let problem = cfg.setup().problem(opts.table.clone());
     drive(cfg, run, &problem, cp.solver, cp.front, opts)
@@ -223,7 +223,7 @@ fn drive(
     solver: Optimizer,
     front: Vec<Member>,
     opts: &RunOptions,
-) -> anyhow::Result<Outcome> {
+) -> Result<Outcome, SearchError> {
     let elapsed_before = run.elapsed_before;
     let bar = progress::bar(
         format!("front, case {}", cfg.case),
@@ -233,7 +233,7 @@ fn drive(
         opts.quiet,
     );
     let pool = crate::parallel::thread_pool(opts.threads)?;
-    let (stop, solver, record) = pool.install(|| -> anyhow::Result<_> {
+    let (stop, solver, record) = pool.install(|| -> Result<_, SearchError> {
         let record: Shared = Rc::new(RefCell::new(FrontRecord {
             run,
             front,
@@ -257,10 +257,11 @@ fn drive(
             record: record.clone(),
         })
         .stop_flag(opts.stop.clone());
-        let stop = ex.run()?;
+        let stop = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
         let solver = ex.into_solver();
         let record = Rc::try_unwrap(record)
-            .map_err(|_| anyhow::anyhow!("the run's observers outlived the executor"))?
+            .ok()
+            .expect("the observers are dropped with the executor")
             .into_inner();
         Ok((stop, solver, record))
     })?;

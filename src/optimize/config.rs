@@ -9,8 +9,11 @@ use crate::cmaes::{
     MAX_POPSIZE,
 };
 use crate::codesign::sample::{Robust, RobustStat};
-use crate::codesign::setup::{value_name as kebab, DiscreteChoice, Setup};
+use crate::codesign::setup::{
+    check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
+};
 use crate::codesign::space::{BoundsKind, Case};
+use crate::error::ConfigError;
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 
@@ -30,8 +33,7 @@ pub enum RestartChoice {
 /// (measured in the README, "A default that is not a lottery").
 pub const DEFAULT_MAX_EVALUATIONS: u64 = 40_000;
 
-/// The most perturbed models per candidate `--robust` accepts.
-pub const MAX_ROBUST_SAMPLES: usize = 1000;
+pub use crate::codesign::setup::MAX_ROBUST_SAMPLES;
 
 /// What `max_generations` limits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -176,40 +178,33 @@ impl OptimizeConfig {
         c
     }
 
-    /// Check the values (bad input otherwise).
-    pub fn validate(&self) -> Result<(), String> {
-        CostWeights::new(self.lambda_distance).map_err(|e| e.to_string())?;
-        if !(self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
-            return Err(format!(
-                "--sigma0 {} must be in (0, 1] (the search space is normalised to [0, 1])",
-                self.sigma0
-            ));
-        }
+    /// Check the values.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        CostWeights::new(self.lambda_distance)?;
+        check_sigma0(self.sigma0)?;
         if !(2..=MAX_POPSIZE).contains(&self.popsize) {
-            return Err(format!(
-                "--popsize {} must be between 2 and {MAX_POPSIZE}",
-                self.popsize
+            return Err(ConfigError::new(
+                "popsize",
+                self.popsize,
+                format!("must be between 2 and {MAX_POPSIZE}"),
             ));
         }
         if self.max_generations == 0 {
-            return Err("--max-generations must be at least 1".into());
-        }
-        if self.robust_samples > MAX_ROBUST_SAMPLES {
-            return Err(format!(
-                "--robust {} must be at most {MAX_ROBUST_SAMPLES}",
-                self.robust_samples
+            return Err(ConfigError::new(
+                "max_generations",
+                "",
+                "must be at least 1",
             ));
         }
-        if self.robust_samples > 0 && self.physics == Physics::Reference {
-            return Err("--robust judges the perturbed jumps in strict physics; it cannot be combined with --physics reference".into());
-        }
+        check_robust(self.robust_samples, self.physics)?;
         if self.restarts != RestartChoice::None
             && self.generation_limit == GenerationLimit::PerInstance
             && self.max_evaluations == 0
         {
-            return Err(format!(
-                "--restarts {} needs --max-evals, the budget of the whole run (--max-generations limits each instance)",
-                kebab(&self.restarts)
+            return Err(ConfigError::new(
+                "restarts",
+                kebab(&self.restarts),
+                "needs {max_evaluations}, the budget of the whole run ({max_generations} limits each instance)",
             ));
         }
         Ok(())

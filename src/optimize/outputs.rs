@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{ensure, Context};
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::names;
@@ -15,7 +14,8 @@ use crate::actuators::{ActuatorTable, TableRow};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::space::Case;
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
-use crate::fsutil::write_atomic_str;
+use crate::error::OutputError;
+use crate::fsutil::write_output;
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
 use crate::sim::Evaluation;
@@ -57,8 +57,8 @@ pub fn write_all(
     problem: &CodesignProblem,
     table: &ActuatorTable,
     outcome: &Outcome,
-) -> anyhow::Result<()> {
-    convergence_plot(cfg, dir).context("cannot draw the convergence plot")?;
+) -> Result<(), OutputError> {
+    convergence_plot(cfg, dir)?;
     let mut summary = String::new();
     let _ = writeln!(
         summary,
@@ -84,14 +84,14 @@ pub fn write_all(
     summary.push_str(&instances_section(&outcome.instances));
     let Some(best) = &outcome.best else {
         summary.push_str("No feasible candidate was found.\n");
-        write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
+        write_output(&dir.join(files::SUMMARY), &summary)?;
         return Ok(());
     };
     let s = &best.sample;
     let resolved = s
         .resolved
         .as_ref()
-        .context("the best sample has no resolved actuators")?;
+        .ok_or_else(|| OutputError::Model("the best sample has no resolved actuators".into()))?;
 
     // best.toml: with the reference table the plain design reproduces the run; with other
     // Stage-1 rules the actuator values are written as overrides.
@@ -120,7 +120,7 @@ pub fn write_all(
         names::BEST_TOML,
         cfg.lambda_distance
     );
-    write_atomic_str(
+    write_output(
         &dir.join(names::BEST_TOML),
         &(header + &design.to_toml_string()),
     )?;
@@ -134,16 +134,20 @@ pub fn write_all(
     if let Some(r) = &s.robust {
         expect.cost = r.unperturbed_cost;
     }
-    ensure!(
-        again == expect,
-        "re-simulating the best design gave different figures ({again:?} vs {expect:?})"
-    );
+    if again != expect {
+        return Err(OutputError::Model(format!(
+            "re-simulating the best design gave different figures ({again:?} vs {expect:?})"
+        )));
+    }
     // Every search's best is checked by the re-simulation at a quarter of the time step (under
     // strict physics it was already, when it was chosen).
     eval.audit.timestep = Some(match check {
         Some(c) => c,
-        None => crate::sim::timestep_check("best", resolved, &s.eval.jump)
-            .context("cannot re-simulate the best design at a quarter of the time step")?,
+        None => crate::sim::timestep_check("best", resolved, &s.eval.jump).map_err(|e| {
+            OutputError::Model(format!(
+                "cannot re-simulate the best design at a quarter of the time step: {e}"
+            ))
+        })?,
     });
     let json = BestFile {
         eval: eval.clone(),
@@ -157,11 +161,13 @@ pub fn write_all(
         z0_m: resolved.z0,
         robust: s.robust,
     };
-    write_atomic_str(
+    write_output(
         &dir.join(names::BEST_JSON),
-        &(serde_json::to_string_pretty(&json)? + "\n"),
+        &(serde_json::to_string_pretty(&json)
+            .map_err(|e| OutputError::Model(format!("cannot serialise best.json: {e}")))?
+            + "\n"),
     )?;
-    write_atomic_str(
+    write_output(
         &dir.join(names::BEST_TRAJECTORY),
         &crate::sim::trajectory::to_csv(&trace),
     )?;
@@ -169,12 +175,14 @@ pub fn write_all(
         &trace,
         &format!("best jump, case {}", cfg.case),
         &dir.join("trajectory.svg"),
-    )?;
+    )
+    .map_err(OutputError::plot("the trajectory"))?;
     crate::sim::trajectory::animate(
         &trace,
         &format!("best jump, case {}", cfg.case),
         &dir.join(names::BEST_JUMP_GIF),
-    )?;
+    )
+    .map_err(OutputError::plot("the animation"))?;
     crate::sim::model::write_model_files("best", resolved, dir)?;
 
     summary.push_str(&tables(resolved, &eval, |m, g| table.lookup(m, g).cloned()));
@@ -223,7 +231,7 @@ pub fn write_all(
             );
         }
     }
-    write_atomic_str(&dir.join(files::SUMMARY), &summary)?;
+    write_output(&dir.join(files::SUMMARY), &summary)?;
     Ok(())
 }
 
@@ -352,16 +360,18 @@ pub fn tables(
 /// Best and median cost against evaluations, read back from `generations.csv`. The cost panel
 /// shows each curve's distance above the run's final best cost on a log axis, so that the
 /// early generations (often 100× worse) do not flatten the end of the run.
-fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
+fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> Result<(), OutputError> {
     let path = dir.join(files::GENERATIONS);
-    let mut reader = ::csv::Reader::from_path(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let header = reader.headers()?.clone();
+    let mut reader = ::csv::Reader::from_path(&path).map_err(|e| OutputError::read(&path, e))?;
+    let header = reader
+        .headers()
+        .map_err(|e| OutputError::read(&path, e))?
+        .clone();
     let col = |name: &str| {
         header
             .iter()
             .position(|h| h == name)
-            .with_context(|| format!("{}: no column {name}", path.display()))
+            .ok_or_else(|| OutputError::read(&path, format!("no column {name}")))
     };
     let (c_evals, c_best, c_median, c_so_far, c_dist, c_energy) = (
         col("evaluations")?,
@@ -373,7 +383,7 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
     );
     let mut rows: Vec<[f64; 6]> = Vec::new();
     for rec in reader.records() {
-        let rec = rec?;
+        let rec = rec.map_err(|e| OutputError::read(&path, e))?;
         let num = |c: usize| rec[c].parse::<f64>().unwrap_or(f64::NAN);
         rows.push([c_evals, c_best, c_median, c_so_far, c_dist, c_energy].map(num));
     }
@@ -433,6 +443,7 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> anyhow::Result<()> {
         1,
         vec![panel, jump, energy],
     );
-    crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))
+        .map_err(OutputError::plot("the convergence plot"))?;
     Ok(())
 }

@@ -15,7 +15,7 @@ use super::checkpoint::names;
 use super::config::OptimizeConfig;
 use super::outputs::BestFile;
 use crate::codesign::space::Case;
-use crate::error::bad_input;
+use crate::run::RunError;
 
 /// What the report reads from `checkpoint.json`: whether the run finished (the optimizer sets
 /// `complete` once every output of a run that was not interrupted is written).
@@ -46,31 +46,35 @@ impl Run {
     }
 }
 
-/// Read a run directory for the report; anything missing or malformed is bad input.
-pub fn read_run(dir: &Path) -> anyhow::Result<Run> {
+/// Read a run directory for the report; anything missing or malformed is
+/// [`RunError::Unreadable`] (the user's: a directory that is not a finished run).
+pub fn read_run(dir: &Path) -> Result<Run, RunError> {
+    let refuse = |why: String| RunError::Unreadable {
+        dir: dir.to_path_buf(),
+        why,
+    };
     if !crate::run::is_run_dir(dir) {
-        return Err(bad_input(format!("{}: not a run directory", dir.display())));
+        return Err(refuse("not a run directory".into()));
     }
     let cfg: OptimizeConfig = crate::run::config::read_config(dir, "run configuration")
-        .map_err(|e| bad_input(e.to_string()))?;
+        .map_err(|e| refuse(e.to_string()))?;
     let path = dir.join(names::BEST_JSON);
     let text = std::fs::read_to_string(&path).map_err(|_| {
-        bad_input(format!(
-            "{}: no {} (the run found no feasible design or is not finished)",
-            dir.display(),
+        refuse(format!(
+            "no {} (the run found no feasible design or is not finished)",
             names::BEST_JSON
         ))
     })?;
     let best: BestFile =
-        serde_json::from_str(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+        serde_json::from_str(&text).map_err(|e| refuse(format!("{}: {e}", names::BEST_JSON)))?;
     let cp_path = dir.join(crate::run::files::CHECKPOINT);
     let status: CheckpointStatus = std::fs::read(&cp_path)
-        .map_err(anyhow::Error::from)
-        .and_then(|b| Ok(serde_json::from_slice(&b)?))
+        .map_err(|e| e.to_string())
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
         .map_err(|e| {
-            bad_input(format!(
+            refuse(format!(
                 "{}: cannot tell whether the run finished: {e}",
-                cp_path.display()
+                crate::run::files::CHECKPOINT
             ))
         })?;
     let evaluations = std::fs::read_to_string(dir.join(crate::run::files::GENERATIONS))

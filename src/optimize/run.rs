@@ -9,7 +9,6 @@ use std::rc::Rc;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use anyhow::Context;
 use indicatif::ProgressBar;
 
 use super::checkpoint::{insert_elite, BestRecord, Checkpoint};
@@ -20,7 +19,8 @@ use crate::cmaes::Termination;
 use crate::cmaes::{Executor, ExecutorConfig, ExecutorState, Observer, ObserverError, Report};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
-use crate::run::{checkpoint, progress, Run};
+use crate::error::OutputError;
+use crate::run::{checkpoint, progress, Run, SearchError};
 use crate::sim::audit::Physics;
 use crate::stats::median;
 
@@ -53,7 +53,7 @@ pub struct RunOptions {
 }
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> anyhow::Result<Outcome> {
+pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {
     let problem = cfg.setup().problem(opts.table.clone());
     let run = Run::start(
         dir,
@@ -79,7 +79,7 @@ pub fn resume(
     cp: Checkpoint,
     dir: &Path,
     opts: &RunOptions,
-) -> anyhow::Result<Outcome> {
+) -> Result<Outcome, SearchError> {
     let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
     let problem = cfg.setup().problem(opts.table.clone());
     drive(
@@ -244,7 +244,7 @@ impl Observer<Sample> for Progress {
 fn checked_best(
     cfg: &OptimizeConfig,
     cp: &Checkpoint,
-) -> anyhow::Result<(Option<BestRecord>, Vec<PassedOver>)> {
+) -> Result<(Option<BestRecord>, Vec<PassedOver>), OutputError> {
     let elite: Vec<BestRecord> = if cp.elite.is_empty() {
         cp.best.iter().cloned().collect()
     } else {
@@ -258,8 +258,12 @@ fn checked_best(
         let Some(resolved) = &rec.sample.resolved else {
             continue;
         };
-        let check = crate::sim::timestep_check("best", resolved, &rec.sample.eval.jump)
-            .context("cannot re-simulate a best design at a quarter of the time step")?;
+        let check =
+            crate::sim::timestep_check("best", resolved, &rec.sample.eval.jump).map_err(|e| {
+                OutputError::Model(format!(
+                    "cannot re-simulate a best design at a quarter of the time step: {e}"
+                ))
+            })?;
         // The check goes with the record (best.json reports it; it is not run again).
         let verdict = crate::sim::audit::timestep_verdict(&check);
         rec.sample.eval.audit.timestep = Some(check);
@@ -278,7 +282,7 @@ fn drive(
     start: Start,
     elite: Vec<BestRecord>,
     opts: &RunOptions,
-) -> anyhow::Result<Outcome> {
+) -> Result<Outcome, SearchError> {
     let done = match &start {
         Start::New(_) => 0,
         Start::Resume(state) => state.generations(),
@@ -294,14 +298,16 @@ fn drive(
     let elapsed_before = run.elapsed_before;
     // The executor is built inside the pool so that its parallel evaluation uses these threads;
     // the observers and what they share live on the pool thread that runs the loop.
-    let (result, run) = pool.install(|| -> anyhow::Result<_> {
+    let (result, run) = pool.install(|| -> Result<_, SearchError> {
         let record: Shared = Rc::new(RefCell::new(RunRecord {
             run,
             elite,
             elapsed_s: elapsed_before,
         }));
         let executor = match start {
-            Start::New(config) => Executor::new(problem, *config)?,
+            Start::New(config) => {
+                Executor::new(problem, *config).map_err(|e| SearchError::Solver(Box::new(e)))?
+            }
             Start::Resume(state) => Executor::resume(problem, *state),
         };
         // In this order: the logs and the checkpoint see this generation's best.
@@ -318,10 +324,13 @@ fn drive(
                 record: record.clone(),
             })
             .stop_flag(opts.stop.clone());
-        let result = executor.run()?;
+        let result = executor
+            .run()
+            .map_err(|e| SearchError::Solver(Box::new(e)))?;
         drop(executor);
         let run = Rc::try_unwrap(record)
-            .map_err(|_| anyhow::anyhow!("the run's observers outlived the executor"))?
+            .ok()
+            .expect("the observers are dropped with the executor")
             .into_inner()
             .run;
         Ok((result, run))

@@ -23,7 +23,7 @@
 
 pub mod animation;
 mod draw;
-mod figure;
+pub mod figure;
 mod scale;
 mod text;
 

@@ -6,14 +6,14 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::stats::{paired, physical_distance, summarize, DesignSummary, Paired};
 use super::{evaluate_perturbed, inputs, Perturbation, Uncertainties};
 use crate::design::ResolvedDesign;
-use crate::fsutil::{csv_text, write_atomic_str};
+use crate::error::OutputError;
+use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::sim::cost::CostWeights;
 use crate::sim::{Evaluation, Scoring};
@@ -121,10 +121,10 @@ fn header() -> Vec<String> {
 }
 
 /// Write every output of `result` into `dir`.
-pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<()> {
+pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
     let w = |name: &str, text: &str| {
         let p = dir.join(name);
-        write_atomic_str(&p, text).with_context(|| format!("cannot write {}", p.display()))
+        write_output(&p, text)
     };
     let rows = study.designs.iter().enumerate().flat_map(|(i, (name, _))| {
         result.evaluations[i]
@@ -155,7 +155,9 @@ pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<
     // sweep counts the task done).
     w(
         "summary.json",
-        &(serde_json::to_string_pretty(&summary)? + "\n"),
+        &(serde_json::to_string_pretty(&summary)
+            .map_err(|e| OutputError::Model(format!("cannot serialise summary.json: {e}")))?
+            + "\n"),
     )?;
     Ok(())
 }
@@ -234,7 +236,7 @@ fn histogram(v: &[f64], lo: f64, hi: f64, bins: usize) -> Vec<(f64, f64)> {
     pts
 }
 
-fn plots(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<()> {
+fn plots(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
     let names: Vec<&str> = study.designs.iter().map(|(n, _)| n.as_str()).collect();
     let dist: Vec<Vec<f64>> = result
         .evaluations
@@ -287,7 +289,8 @@ fn plots(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<()> 
         1,
         vec![dp, ep],
     );
-    crate::plot::write_svg_and_png(&fig, &dir.join("histograms"))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join("histograms"))
+        .map_err(OutputError::plot("the histograms"))?;
     // Tornado: the eight largest standardized regression coefficients of each design, one bar
     // each, largest at the top.
     let panels: Vec<Panel> = result
@@ -315,7 +318,8 @@ fn plots(dir: &Path, study: &Study, result: &StudyResult) -> anyhow::Result<()> 
         .collect();
     if !panels.is_empty() {
         let fig = Figure::new("sensitivity of the jump distance", 1, panels);
-        crate::plot::write_svg_and_png(&fig, &dir.join("tornado"))?;
+        crate::plot::write_svg_and_png(&fig, &dir.join("tornado"))
+            .map_err(OutputError::plot("the tornado plot"))?;
     }
     Ok(())
 }

@@ -24,6 +24,9 @@ pub enum RunError {
     /// The directory holds no run of this kind, or its files cannot be read.
     #[error("{}: {why}", dir.display())]
     NotResumable { dir: PathBuf, why: String },
+    /// The directory holds no run that can be read (for a report), and why.
+    #[error("{}: {why}", dir.display())]
+    Unreadable { dir: PathBuf, why: String },
     /// A file of the run cannot be read, written or parsed.
     #[error("{}: {message}", path.display())]
     File { path: PathBuf, message: String },
@@ -42,4 +45,21 @@ impl RunError {
             message: format!("cannot {what}: {e}"),
         }
     }
+}
+
+/// Why a search failed once it ran (bad input is refused before it starts).
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// The run directory or one of its files.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The evaluation threads.
+    #[error(transparent)]
+    Pool(#[from] crate::parallel::PoolError),
+    /// The solver refused its configuration or state.
+    #[error("the solver failed: {0}")]
+    Solver(Box<dyn std::error::Error + Send + Sync>),
+    /// An output of the run.
+    #[error(transparent)]
+    Output(#[from] crate::error::OutputError),
 }

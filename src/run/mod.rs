@@ -32,7 +32,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub use checkpoint::{check_resumable, is_run_dir, RunKind};
-pub use error::RunError;
+pub use error::{RunError, SearchError};
 pub use lock::RunLock;
 pub use log::AppendLog;
 

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::jump::{Jump, MAX_STEPS};
+use crate::error::ConfigError;
 
 /// Cost weight of distance, λ1 (reference value).
 pub const LAMBDA_DISTANCE: f64 = 0.55;
@@ -14,11 +15,6 @@ pub const K_DISTANCE: f64 = 20.0;
 pub const INFEASIBLE_COST: f64 = 1e6;
 /// Minimum recorded height for a jump to count [m].
 pub const MIN_HEIGHT: f64 = 0.01;
-
-/// λ1 outside [0, 1].
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("--lambda-distance {0} must be in [0, 1]")]
-pub struct LambdaOutOfRange(pub f64);
 
 /// Cost weights J = λ1·(−K_d·|X|) + λ2·E.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -41,9 +37,13 @@ impl Default for CostWeights {
 impl CostWeights {
     /// The weights for λ1 (with the reference K_d), checked: λ1 must lie in [0, 1]. This is the
     /// one place the range is checked; every command builds its weights here.
-    pub fn new(lambda_distance: f64) -> Result<CostWeights, LambdaOutOfRange> {
+    pub fn new(lambda_distance: f64) -> Result<CostWeights, ConfigError> {
         if !(0.0..=1.0).contains(&lambda_distance) {
-            return Err(LambdaOutOfRange(lambda_distance));
+            return Err(ConfigError::new(
+                "lambda_distance",
+                lambda_distance,
+                "must be in [0, 1]",
+            ));
         }
         Ok(CostWeights {
             lambda_distance,
@@ -78,8 +78,12 @@ mod tests {
         assert!(CostWeights::new(0.0).is_ok() && CostWeights::new(1.0).is_ok());
         assert_eq!(CostWeights::new(0.55).unwrap(), CostWeights::default());
         for bad in [-0.1, 1.5, f64::NAN] {
-            let e = CostWeights::new(bad).unwrap_err().to_string();
-            assert!(e.starts_with("--lambda-distance") && e.ends_with("must be in [0, 1]"));
+            let e = CostWeights::new(bad).unwrap_err();
+            assert_eq!(e.key, "lambda_distance");
+            assert_eq!(
+                e.to_string(),
+                format!("lambda_distance = {bad} must be in [0, 1]")
+            );
         }
     }
 

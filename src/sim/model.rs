@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SimError;
 use crate::design::ResolvedDesign;
+use crate::error::OutputError;
 use crate::mjcf::names;
 use crate::mujoco::{self, Model, ObjType};
 
@@ -164,16 +165,15 @@ pub fn write_model_files(
     name: &str,
     design: &ResolvedDesign,
     dir: &std::path::Path,
-) -> anyhow::Result<([std::path::PathBuf; 2], BuiltModel)> {
-    use anyhow::Context;
-    let (built, xml) = BuiltModel::new(name, design).context("cannot build the model")?;
+) -> Result<([std::path::PathBuf; 2], BuiltModel), OutputError> {
+    let (built, xml) = BuiltModel::new(name, design)
+        .map_err(|e| OutputError::Model(format!("cannot build the model: {e}")))?;
     let xml_path = dir.join(format!("{name}.xml"));
     let mjb_path = dir.join(format!("{name}.mjb"));
-    crate::fsutil::write_atomic_str(&xml_path, &xml)
-        .with_context(|| format!("cannot write {}", xml_path.display()))?;
+    crate::fsutil::write_output(&xml_path, &xml)?;
     built
         .model
         .save_mjb(&mjb_path)
-        .with_context(|| format!("cannot write {}", mjb_path.display()))?;
+        .map_err(|e| OutputError::Model(format!("cannot write {}: {e}", mjb_path.display())))?;
     Ok(([xml_path, mjb_path], built))
 }

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::jump::StepRecord;
+use crate::plot::PlotError;
 
 /// CSV header of a trajectory file.
 pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m";
@@ -42,7 +43,7 @@ pub fn plot_paths(path: &Path) -> [PathBuf; 2] {
 /// Plot a trajectory (base x/z, hip and knee angles, hip torques, energy and phase against
 /// time, like the paper's trajectory figure) to the SVG and PNG files of [`plot_paths`]. Both
 /// are rendered before either is written.
-pub fn plot(records: &[StepRecord], title: &str, path: &Path) -> anyhow::Result<()> {
+pub fn plot(records: &[StepRecord], title: &str, path: &Path) -> Result<(), PlotError> {
     use crate::plot::{Figure, Panel, Series, Style};
     let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
         Series::new(
@@ -152,7 +153,7 @@ pub fn scene(records: &[StepRecord], title: &str) -> crate::plot::animation::Sce
 }
 
 /// Write the animated side view of a jump to `path` (GIF).
-pub fn animate(records: &[StepRecord], title: &str, path: &Path) -> anyhow::Result<()> {
+pub fn animate(records: &[StepRecord], title: &str, path: &Path) -> Result<(), PlotError> {
     crate::plot::animation::write_gif(&scene(records, title), path)?;
     Ok(())
 }

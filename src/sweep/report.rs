@@ -111,7 +111,7 @@ pub fn read(dir: &Path) -> Result<SweepReport, SweepError> {
         }
         match read_run(&dir.join(&task.name)) {
             Ok(run) => groups[gi].runs.push((task.clone(), run)),
-            Err(e) => left_out.push((task.name.clone(), crate::error::error_line(&e))),
+            Err(e) => left_out.push((task.name.clone(), crate::error::one_line(&e.to_string()))),
         }
     }
     Ok(SweepReport {
