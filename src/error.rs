@@ -52,25 +52,33 @@ impl ConfigError {
     /// The message with every key named by `name`, the key and its value joined by `assign`:
     /// `sigma0 = 0 must be …` as a file has it, `--sigma0 0 must be …` on the command line.
     pub fn render(&self, name: &dyn Fn(&str) -> String, assign: &str) -> String {
-        let mut problem = String::new();
-        let mut rest = self.problem.as_str();
-        while let Some(open) = rest.find('{') {
-            match rest[open..].find('}') {
-                Some(close) => {
-                    problem.push_str(&rest[..open]);
-                    problem.push_str(&name(&rest[open + 1..open + close]));
-                    rest = &rest[open + close + 1..];
-                }
-                None => break,
-            }
-        }
-        problem.push_str(rest);
+        let problem = render_keys(&self.problem, name);
         if self.value.is_empty() {
-            format!("{} {problem}", name(self.key))
+            // `--function: unknown …` reads better without the space.
+            let sep = if problem.starts_with(':') { "" } else { " " };
+            format!("{}{sep}{problem}", name(self.key))
         } else {
             format!("{}{assign}{} {problem}", name(self.key), self.value)
         }
     }
+}
+
+/// `text` with every `{key}` replaced by `name(key)`.
+pub fn render_keys(text: &str, name: &dyn Fn(&str) -> String) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(open) = rest.find('{') {
+        match rest[open..].find('}') {
+            Some(close) => {
+                out.push_str(&rest[..open]);
+                out.push_str(&name(&rest[open + 1..open + close]));
+                rest = &rest[open + close + 1..];
+            }
+            None => break,
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 impl fmt::Display for ConfigError {

@@ -32,6 +32,7 @@ pub mod design;
 pub mod error;
 pub mod front;
 pub mod fsutil;
+pub mod keys;
 pub mod linkmass;
 pub mod mjcf;
 pub mod moo;

@@ -25,6 +25,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod bench;
 mod bounds;
 mod executor;
 mod margin;

@@ -5,6 +5,8 @@
 //! trade-off ([`objectives`]), and the part of a search's configuration they come from, with the
 //! design file that reproduces a result ([`setup`]).
 
+#[cfg(test)]
+mod bench;
 pub mod objectives;
 pub mod problem;
 pub mod sample;

@@ -10,7 +10,7 @@ use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_C
 pub use crate::design::design_name;
 use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::{bad_input, ConfigError};
-use crate::run::{RunError, RunKind, RunLock};
+use crate::run::{RunError, RunOptions, Search};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 use crate::sim::Scoring;
@@ -123,6 +123,26 @@ pub fn flag(key: &str) -> String {
     }
 }
 
+/// A help text with every `{key}` named as its flag.
+pub fn key_help(text: &str) -> String {
+    crate::error::render_keys(text, &flag)
+}
+
+/// Set `cfg.field` from every flag `args.flag` given, in order, and note the first flag given in
+/// `first` (a `&str` option): `apply_flags!(args, cfg, first; seed => seed, max_evals =>
+/// max_evaluations)`.
+macro_rules! apply_flags {
+    ($args:expr, $cfg:expr, $first:expr; $($flag:ident => $field:ident),* $(,)?) => {
+        $(
+            if let Some(v) = $args.$flag.clone() {
+                $cfg.$field = v;
+                $first = $first.or(Some(stringify!($flag)));
+            }
+        )*
+    };
+}
+pub(crate) use apply_flags;
+
 /// A configuration error as the command line gives it: bad input naming the flags.
 pub fn flag_error(e: ConfigError) -> anyhow::Error {
     bad_input(e.render(&flag, " "))
@@ -156,30 +176,48 @@ pub fn run_error_of_task(e: &RunError) -> anyhow::Error {
     }
 }
 
-/// The directory of a run command (`optimize`, `front`): the run `--resume` names, checked and
-/// locked (refused if any of `config_flags` is given: the run's configuration is its own), or a
-/// new directory (`--out`, else the first free `results/<default_name>`), locked.
-pub enum RunDir<K: RunKind> {
-    /// A run to continue.
-    Resume {
-        dir: PathBuf,
-        config: K::Config,
-        checkpoint: K::Checkpoint,
-        lock: RunLock,
-    },
-    /// A new run.
-    New { dir: PathBuf, lock: RunLock },
+/// The message of the first Ctrl-C of a run command (`optimize`, `front`).
+pub const INTERRUPT_MESSAGE: &str =
+    "fivebar: interrupted, stopping after this generation (resume with --resume)";
+
+/// The flags every run command has besides its configuration.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunFlags {
+    /// Evaluation threads (default: one per core). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory (default results/<case>-<seed>, front-<case>-<seed> for a front, with a
+    /// suffix if that holds a run).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Continue the interrupted run in DIR (its configuration is read from DIR/config.toml).
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub resume: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
-/// Open the directory of a run command (see [`RunDir`]); `new_name` gives the default
-/// directory's name of a new run.
-pub fn open_run_dir<K: RunKind>(
-    resume: Option<&Path>,
-    out: Option<&Path>,
+/// Run a search command: resume the run `--resume` names (refused if `config_flag`, a
+/// configuration flag, is given) or start a new one with `config` (validated first) in
+/// `--out` or the first free default directory; print its report. Returns the run's directory
+/// and outcome; a run stopped by Ctrl-C is an [`crate::error::Interrupted`] error.
+pub fn run_search<S: Search>(
+    flags: &RunFlags,
+    config: S::Config,
     config_flag: Option<&str>,
-    new_name: impl FnOnce() -> anyhow::Result<String>,
-) -> anyhow::Result<RunDir<K>> {
-    match resume {
+    validate: impl Fn(&S::Config) -> Result<(), ConfigError>,
+) -> anyhow::Result<(PathBuf, S::Outcome)>
+where
+    S::Config: Clone,
+{
+    crate::parallel::check_threads(flags.threads).map_err(flag_error)?;
+    let new_cfg = || -> anyhow::Result<S::Config> {
+        validate(&config).map_err(flag_error)?;
+        Ok(config.clone())
+    };
+    // The lock is held until the run has written its outputs.
+    let (cfg, dir, checkpoint, _lock) = match flags.resume.as_deref() {
         Some(dir) => {
             if let Some(flag) = config_flag {
                 return Err(bad_input(format!(
@@ -187,19 +225,39 @@ pub fn open_run_dir<K: RunKind>(
                     dir.join(crate::run::files::CONFIG).display()
                 )));
             }
-            let (config, checkpoint, lock) =
-                crate::run::open_resumable::<K>(dir).map_err(run_error)?;
-            Ok(RunDir::Resume {
-                dir: dir.to_path_buf(),
-                config,
-                checkpoint,
-                lock,
-            })
+            let (cfg, cp, lock) = crate::run::open_resumable::<S>(dir).map_err(run_error)?;
+            (cfg, dir.to_path_buf(), Some(cp), lock)
         }
         None => {
-            let name = new_name()?;
-            let (dir, lock) = crate::run::claim_new::<K>(out, &name).map_err(run_error)?;
-            Ok(RunDir::New { dir, lock })
+            let cfg = new_cfg()?;
+            let (dir, lock) =
+                crate::run::claim_new::<S>(flags.out.as_deref(), &S::default_name(&cfg))
+                    .map_err(run_error)?;
+            (cfg, dir, None, lock)
         }
+    };
+    let (selection, variant) = S::rules(&cfg);
+    let opts = RunOptions {
+        threads: flags.threads,
+        quiet: flags.quiet,
+        stop: crate::run::interrupt::stop_flag(INTERRUPT_MESSAGE),
+        table: actuator_table(selection, variant)?,
+    };
+    if !flags.quiet {
+        eprintln!("{}", S::banner(&cfg, &dir));
     }
+    let outcome = match checkpoint {
+        Some(cp) => S::resume(&cfg, cp, &dir, &opts)?,
+        None => S::start(&cfg, &dir, &opts)?,
+    };
+    print!("{}", S::report(&outcome));
+    if let Some(generations) = S::interrupted(&outcome) {
+        return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+            "interrupted after {generations} generations; the outputs so far are in {}; continue \
+             with --resume {}",
+            dir.display(),
+            dir.display()
+        ))));
+    }
+    Ok((dir, outcome))
 }

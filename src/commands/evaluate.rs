@@ -11,8 +11,8 @@ use anyhow::Context;
 use super::common;
 use crate::error::bad_input;
 use crate::fsutil::{same_path, write_atomic_str};
+use crate::sim::evaluate;
 use crate::sim::trajectory;
-use crate::sim::{evaluate, Evaluation};
 
 /// Simulate one design for one jump.
 #[derive(Debug, clap::Args)]
@@ -63,7 +63,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(&eval)?);
     } else {
-        print_summary(&name, &design, &eval);
+        print!("{}", eval.summary(&name, &design));
     }
     Ok(())
 }
@@ -99,43 +99,4 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-fn print_summary(name: &str, d: &crate::design::ResolvedDesign, e: &Evaluation) {
-    let l = &d.design.legs;
-    let c = &d.design.controller;
-    println!("design   {name}");
-    println!(
-        "legs     l1 {:.4} m  l2 {:.4} m  l3 {:.4} m  z0 {:.4} m (clipped from {})",
-        l.l1, l.l2, l.l3, d.z0, l.z0
-    );
-    let params: Vec<String> = c.iter().map(|(p, v)| format!("{} {v}", p.key)).collect();
-    println!("control  {} ({})", params.join("  "), c.kind.name());
-    for (side, a) in [("left", &d.left), ("right", &d.right)] {
-        println!(
-            "{side:<8} {} @ {} ({}): mass {:.3} kg, efficiency {:.3}, torque limit {:.3} N·m (applied ≤ {:.3})",
-            a.motor,
-            a.gear_ratio,
-            a.gearbox,
-            a.mass_kg,
-            a.efficiency,
-            a.torque_limit_nm,
-            a.ctrl_limit()
-        );
-    }
-    let j = &e.jump;
-    if e.feasible {
-        println!(
-            "jump     distance {:+.6} m  energy {:.6} J  height {:.6} m",
-            j.distance_m, j.energy_j, j.height_m
-        );
-    } else {
-        println!("jump     INFEASIBLE: {}", e.reason);
-    }
-    println!(
-        "steps    {} (start {}, takeoff {}, landing {}, done {})",
-        j.steps, j.start_step, j.takeoff_step, j.landing_step, j.done_step
-    );
-    println!("cost     {:.6}", e.cost);
-    print!("{}", crate::sim::audit::report::text(&e.audit, &e.jump));
 }

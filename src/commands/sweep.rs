@@ -7,7 +7,7 @@ use clap::Subcommand;
 
 use crate::error::{bad_input, usage_error_line, Interrupted};
 use crate::sweep::exec::{self, Ending, Submission};
-use crate::sweep::file::{shell_line, SweepCommand};
+use crate::sweep::file::SweepCommand;
 use crate::sweep::local::{self, Event};
 use crate::sweep::slurm::{self, SlurmOptions};
 use crate::sweep::status;
@@ -164,61 +164,19 @@ fn load(file: &Path, out: Option<&Path>) -> anyhow::Result<(Sweep, String, PathB
 fn plan(a: PlanArgs) -> anyhow::Result<()> {
     let (sweep, _, dir) = load(&a.file, a.out.as_deref())?;
     let threads = local::threads_per_task(local::cores(), a.jobs as usize);
-    println!(
-        "sweep {}: {} of fivebar {} ({}), in {}",
-        sweep.name,
-        sw::plural(sweep.tasks().len(), "task"),
-        sweep.command,
-        sweep
-            .axes
-            .iter()
-            .map(|x| format!("{} ×{}", x.flag, x.values.len()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        dir.display()
-    );
-    let width = sweep
-        .tasks()
-        .iter()
-        .map(|t| t.name.len())
-        .fold(4, usize::max);
-    println!("{:>5}  {:width$}  command", "index", "task");
-    for t in sweep.tasks() {
-        let mut line = vec!["fivebar".to_string()];
-        line.extend(t.start_args(sweep.command, &dir.join(&t.name), threads));
-        println!("{:>5}  {:width$}  {}", t.index, t.name, shell_line(&line));
-    }
+    print!("{}", exec::plan(&sweep, &dir, threads));
     Ok(())
 }
 
-/// Print how the sweep ended: 0 if every task is done, else one line naming those that are not.
+/// How the sweep ended: success if every task is done; else an error naming those that are not.
 fn report_ending(e: Ending) -> anyhow::Result<()> {
     match e {
-        Ending::AllDone {
-            name,
-            tasks,
-            dir,
-            next,
-        } => {
-            println!(
-                "sweep {name}: all {tasks} tasks done in {} ({next})",
-                dir.display()
-            );
+        Ending::AllDone { .. } => {
+            println!("{e}");
             Ok(())
         }
-        Ending::NotDone {
-            dir,
-            total,
-            not_done,
-        } => anyhow::bail!(
-            "{} of {total} tasks not done: {}; see fivebar sweep status {}",
-            not_done.len(),
-            not_done.join(", "),
-            dir.display()
-        ),
-        Ending::Interrupted { done, total } => Err(anyhow::Error::new(Interrupted(format!(
-            "sweep interrupted with {done} of {total} tasks done; run it again to go on"
-        )))),
+        Ending::NotDone { .. } => anyhow::bail!("{e}"),
+        Ending::Interrupted { .. } => Err(anyhow::Error::new(Interrupted(e.to_string()))),
     }
 }
 
@@ -295,43 +253,14 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
             slurm::check_sbatch_value(flag, v).map_err(bad_input)?;
         }
     }
-    match exec::submit(dir, sweep, text, &opts, a.dry_run, a.wait).map_err(sweep_error)? {
-        Submission::NothingToDo { name, tasks } => {
-            println!(
-                "sweep {name}: all {tasks} tasks are done in {}; nothing to submit",
-                dir.display()
-            );
-            Ok(())
-        }
-        Submission::DryRun {
-            script,
-            array,
-            todo,
-            tasks,
-        } => {
-            println!(
-                "wrote {} (array {array}, {todo} of {tasks} tasks); submit it with: sbatch {}",
-                script.display(),
-                script.display()
-            );
-            Ok(())
-        }
+    let submission =
+        exec::submit(dir, sweep, text, &opts, a.dry_run, a.wait).map_err(sweep_error)?;
+    println!("{submission}");
+    match submission {
         Submission::Submitted {
-            job,
-            script,
-            array,
-            todo,
-            tasks,
-            ending,
-        } => {
-            println!(
-                "submitted job array {job} ({array}: {todo} of {tasks} tasks) from {}; follow it \
-                 with fivebar sweep status {}",
-                script.display(),
-                dir.display()
-            );
-            ending.map_or(Ok(()), report_ending)
-        }
+            ending: Some(e), ..
+        } => report_ending(e),
+        _ => Ok(()),
     }
 }
 

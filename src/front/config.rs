@@ -10,6 +10,7 @@ use crate::codesign::setup::{
 };
 use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
+use crate::keys::KeyDoc;
 use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
@@ -81,7 +82,42 @@ pub struct FrontConfig {
 /// The value of [`FrontConfig::command`].
 pub const COMMAND: &str = "front";
 
+/// The keys a front run is configured by, with what they mean, in the order of the command line
+/// (the help text of `fivebar front` and the README read them, with the defaults from
+/// [`FrontConfig::defaults`]).
+pub const KEYS: &[KeyDoc] = &[
+    ("case", "Which variables are searched: nominal, A, B, C"),
+    ("bounds", "Bounds of g and l0: paper or reference"),
+    ("lambda_distance", "λ1 of the cost column of front.csv (the search itself has no weights)"),
+    ("seed", "Random seed"),
+    ("algorithm", "The multi-objective algorithm: mo-cma-es or nsga2"),
+    ("popsize", "μ = λ of the MO-CMA-ES, or NSGA-II's population (even; pymoo's 100 with nsga2 unless given)"),
+    ("sigma0", "Initial step size of the MO-CMA-ES as a fraction of the box"),
+    ("max_evaluations", "Evaluation budget: generations run while the next one fits"),
+    ("max_energy_j", "The largest energy searched [J] (the hypervolume's reference energy): a jump that takes more is outside the front's region; inf searches every energy"),
+    ("discrete", "Motor and gear-ratio coordinates: margin (discrete levels) or round"),
+    ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
+    ("variant", "Stage-1 model variant"),
+    ("physics", "strict: non-physical jumps are infeasible; reference: nothing rejected"),
+    ("robust_samples", "Robust front: each candidate is evaluated on N perturbed models (the uncertainties of `fivebar robustness`, common to a generation) and searched by the P10 of |X| and the P50 of the energy over them; 0: the plain jump"),
+];
+
+/// The help text of `key`: what it means and its default.
+pub fn help(key: &str) -> String {
+    crate::keys::help(KEYS, key, &FrontConfig::defaults(Case::C), None)
+}
+
 impl FrontConfig {
+    /// The same configuration with `algorithm`, and its default population (pymoo's 100 for
+    /// NSGA-II).
+    pub fn with_algorithm(mut self, algorithm: Algorithm) -> FrontConfig {
+        self.algorithm = algorithm;
+        if algorithm == Algorithm::Nsga2 {
+            self.popsize = 100;
+        }
+        self
+    }
+
     /// The defaults for `case`: MO-CMA-ES with μ = λ = 20 and σ0 = 0.1 (measured in
     /// docs/moo.md), energies up to 60 J, 8000 evaluations, seed 5, the paper's bounds, discrete motors and gear
     /// grid, strict physics, the reference Stage-1 table.

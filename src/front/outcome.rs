@@ -25,3 +25,36 @@ pub struct Outcome {
     pub hypervolume: f64,
     pub dropped: usize,
 }
+
+impl Outcome {
+    /// The run in a few lines, as `fivebar front` prints it.
+    pub fn report(&self) -> String {
+        let r = crate::codesign::objectives::REFERENCE_POINT;
+        format!(
+            "{} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)\n\
+             front: {} designs, hypervolume {:.2} m·J against ({} m, {} J){}\nresults in {}\n",
+            if self.interrupted {
+                "interrupted"
+            } else {
+                "finished"
+            },
+            self.generations,
+            self.evaluations,
+            self.wall_s,
+            self.evaluations as f64 / self.total_s.max(1e-9),
+            self.front_size,
+            self.hypervolume,
+            r[0],
+            r[1],
+            if self.dropped > 0 {
+                format!(
+                    "; {} archive designs left out (their quarter-step re-simulation disagrees)",
+                    self.dropped
+                )
+            } else {
+                String::new()
+            },
+            self.dir.display()
+        )
+    }
+}

@@ -7,22 +7,19 @@ use std::cell::RefCell;
 use std::collections::HashSet;
 use std::path::Path;
 use std::rc::Rc;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 use indicatif::ProgressBar;
 
 use super::checkpoint::{Checkpoint, CheckpointRef, Member};
 use super::config::FrontConfig;
 use super::outcome::Outcome;
-use crate::actuators::ActuatorTable;
 use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::moo::{
     MoExecutor, MoObserver, MoReport, MoSolver, MoStop, MoTermination, ObserverError, Optimizer,
 };
-use crate::run::{checkpoint, progress, Run, SearchError};
+use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
 
 /// Columns of a front run's `generations.csv`.
 pub const GENERATIONS_HEADER: [&str; 7] = [
@@ -34,18 +31,6 @@ pub const GENERATIONS_HEADER: [&str; 7] = [
     "best_distance_m",
     "elapsed_s",
 ];
-
-/// Options that do not change results.
-pub struct RunOptions {
-    /// Evaluation threads.
-    pub threads: Option<usize>,
-    /// No progress bar.
-    pub quiet: bool,
-    /// Raised on Ctrl-C: stop after the current generation.
-    pub stop: Arc<AtomicBool>,
-    /// The Stage-1 actuator table of the run's selection rule and variant.
-    pub table: Arc<ActuatorTable>,
-}
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
 pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {

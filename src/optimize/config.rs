@@ -14,6 +14,7 @@ use crate::codesign::setup::{
 };
 use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
+use crate::keys::KeyDoc;
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 
@@ -100,6 +101,39 @@ pub struct OptimizeConfig {
 /// The physics of runs made before the audit existed.
 fn reference_physics() -> Physics {
     Physics::Reference
+}
+
+/// The keys a run is configured by, with what they mean, in the order of the command line (the
+/// help text of `fivebar optimize` and the README's table of defaults read them, with the
+/// defaults from [`OptimizeConfig::defaults`]).
+pub const KEYS: &[KeyDoc] = &[
+    ("case", "Which variables are optimised: nominal (controller and z0), A (legs), B (actuators), C (everything)"),
+    ("bounds", "Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35, l0 0–10)"),
+    ("lambda_distance", "Weight λ1 of distance in the cost (λ2 = 1 − λ1); the published Nominal and A runs behave as if λ1 ≈ 0.99 (see the README)"),
+    ("seed", "Random seed"),
+    ("popsize", "Population size λ of the first CMA-ES instance (the restarts change it)"),
+    ("sigma0", "Initial step size in normalised units"),
+    ("max_generations", "Generation limit of each CMA-ES instance (without restarts: of the run)"),
+    ("max_evaluations", "Evaluation budget of the whole run, checked after each generation, so the last generation is completed (0: none)"),
+    ("discrete", "Motor and gear-ratio coordinates: margin (CMA-ES with margin) or round (plain rounding at decode time, as the reference)"),
+    ("restarts", "Restart strategy: none, ipop or bipop"),
+    ("max_restarts", "Most restarts of ipop and bipop"),
+    ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
+    ("variant", "Stage-1 model variant"),
+    ("physics", "strict: a jump the physics audit finds non-physical is infeasible; reference: the published pipeline exactly (nothing rejected)"),
+    ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
+    ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
+];
+
+/// The help text of `key`: what it means, its default and, where it differs, the published
+/// set-up's ([`OptimizeConfig::reference`]).
+pub fn help(key: &str) -> String {
+    crate::keys::help(
+        KEYS,
+        key,
+        &OptimizeConfig::defaults(Case::C),
+        Some(("the published set-up", &OptimizeConfig::reference(Case::C))),
+    )
 }
 
 impl OptimizeConfig {

@@ -32,3 +32,39 @@ pub struct Outcome {
     /// Wall time over all sessions of the run [s].
     pub total_s: f64,
 }
+
+impl Outcome {
+    /// The run in a few lines, as `fivebar optimize` prints it: how it stopped, the designs
+    /// passed over, the best, where the results are.
+    pub fn report(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "stopped: {} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)",
+            self.termination,
+            self.generations,
+            self.evaluations,
+            self.wall_s,
+            self.evaluations as f64 / self.total_s.max(1e-9)
+        );
+        if !self.passed_over.is_empty() {
+            let _ = writeln!(
+                s,
+                "{} lower-cost design(s) passed over: their re-simulation at a quarter of the time step disagrees (see summary.md)",
+                self.passed_over.len()
+            );
+        }
+        if let Some(b) = &self.best {
+            let e = &b.sample.eval;
+            let _ = writeln!(
+                s,
+                "best (generation {}, candidate {}): distance {:+.4} m, energy {:.3} J, height {:.3} m, cost {:.5}",
+                b.generation, b.index, e.jump.distance_m, e.jump.energy_j, e.jump.height_m, e.cost
+            );
+            let _ = writeln!(s, "  {}", b.sample.design);
+        }
+        let _ = writeln!(s, "results in {}", self.dir.display());
+        s
+    }
+}

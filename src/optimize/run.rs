@@ -6,21 +6,18 @@
 use std::cell::RefCell;
 use std::path::Path;
 use std::rc::Rc;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 use indicatif::ProgressBar;
 
 use super::checkpoint::{insert_elite, BestRecord, Checkpoint};
 use super::config::OptimizeConfig;
 use super::outcome::{Outcome, PassedOver};
-use crate::actuators::ActuatorTable;
 use crate::cmaes::Termination;
 use crate::cmaes::{Executor, ExecutorConfig, ExecutorState, Observer, ObserverError, Report};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::error::OutputError;
-use crate::run::{checkpoint, progress, Run, SearchError};
+use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
 use crate::sim::audit::Physics;
 use crate::stats::median;
 
@@ -39,18 +36,6 @@ const GENERATIONS_HEADER: [&str; 12] = [
     "feasible",
     "elapsed_s",
 ];
-
-/// Options that do not change results.
-pub struct RunOptions {
-    /// Evaluation threads.
-    pub threads: Option<usize>,
-    /// No progress bar.
-    pub quiet: bool,
-    /// Raised on Ctrl-C: stop after the current generation.
-    pub stop: Arc<AtomicBool>,
-    /// The Stage-1 actuator table of the run's selection rule and variant.
-    pub table: Arc<ActuatorTable>,
-}
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
 pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {

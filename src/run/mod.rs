@@ -135,3 +135,45 @@ pub fn claim_new<K: RunKind>(
 ) -> Result<(PathBuf, RunLock), RunError> {
     dir::claim(out, default_name, &is_run_dir, K::WRITTEN)
 }
+
+/// Options of a run that do not change its results.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Evaluation threads (`None`: one per core).
+    pub threads: Option<usize>,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Raised on Ctrl-C: stop after the current generation.
+    pub stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    /// The Stage-1 actuator table of the run's selection rule and variant.
+    pub table: std::sync::Arc<crate::actuators::ActuatorTable>,
+}
+
+/// A search on the run layer: a kind of run with its solver and outputs (`optimize`, `front`).
+pub trait Search: RunKind {
+    /// How a run ended.
+    type Outcome;
+    /// The name of a new run's default directory (`results/<name>`).
+    fn default_name(config: &Self::Config) -> String;
+    /// The Stage-1 rules of the run's actuator table.
+    fn rules(config: &Self::Config) -> (crate::actuators::Selection, crate::actuators::Variant);
+    /// One line on what the run is about to do (the command prints it on stderr).
+    fn banner(config: &Self::Config, dir: &Path) -> String;
+    /// Start a new run in `dir` (claimed and locked; it holds no run).
+    fn start(
+        config: &Self::Config,
+        dir: &Path,
+        opts: &RunOptions,
+    ) -> Result<Self::Outcome, SearchError>;
+    /// Continue the run in `dir` (locked, checked resumable) from its checkpoint.
+    fn resume(
+        config: &Self::Config,
+        checkpoint: Self::Checkpoint,
+        dir: &Path,
+        opts: &RunOptions,
+    ) -> Result<Self::Outcome, SearchError>;
+    /// The outcome in a few lines (the command prints them).
+    fn report(outcome: &Self::Outcome) -> String;
+    /// The generations done, if Ctrl-C stopped the run.
+    fn interrupted(outcome: &Self::Outcome) -> Option<u64>;
+}

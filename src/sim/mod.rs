@@ -22,6 +22,7 @@ pub mod episode;
 pub mod error;
 pub mod jump;
 pub mod model;
+pub mod summary;
 pub mod trajectory;
 
 use serde::{Deserialize, Serialize};

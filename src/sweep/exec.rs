@@ -42,6 +42,43 @@ pub fn load(
     Ok((sweep, text))
 }
 
+/// The plan of a sweep: a header line, then one line per task (index, name, the command line it
+/// runs in `dir` with `threads` threads).
+pub fn plan(sweep: &Sweep, dir: &Path, threads: usize) -> String {
+    use std::fmt::Write as _;
+    let mut s = format!(
+        "sweep {}: {} of fivebar {} ({}), in {}\n",
+        sweep.name,
+        super::plural(sweep.tasks().len(), "task"),
+        sweep.command,
+        sweep
+            .axes
+            .iter()
+            .map(|x| format!("{} ×{}", x.flag, x.values.len()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        dir.display()
+    );
+    let width = sweep
+        .tasks()
+        .iter()
+        .map(|t| t.name.len())
+        .fold(4, usize::max);
+    let _ = writeln!(s, "{:>5}  {:width$}  command", "index", "task");
+    for t in sweep.tasks() {
+        let mut line = vec!["fivebar".to_string()];
+        line.extend(t.start_args(sweep.command, &dir.join(&t.name), threads));
+        let _ = writeln!(
+            s,
+            "{:>5}  {:width$}  {}",
+            t.index,
+            t.name,
+            super::file::shell_line(&line)
+        );
+    }
+    s
+}
+
 /// The sweep directory: `out`, else `results/sweeps/<name>`.
 pub fn sweep_dir(out: Option<&Path>, sweep: &Sweep) -> PathBuf {
     out.map_or_else(|| default_dir(&sweep.name), Path::to_path_buf)
@@ -70,6 +107,38 @@ pub enum Ending {
     },
     /// Ctrl-C stopped the sweep.
     Interrupted { done: usize, total: usize },
+}
+
+impl std::fmt::Display for Ending {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Ending::AllDone {
+                name,
+                tasks,
+                dir,
+                next,
+            } => write!(
+                f,
+                "sweep {name}: all {tasks} tasks done in {} ({next})",
+                dir.display()
+            ),
+            Ending::NotDone {
+                dir,
+                total,
+                not_done,
+            } => write!(
+                f,
+                "{} of {total} tasks not done: {}; see fivebar sweep status {}",
+                not_done.len(),
+                not_done.join(", "),
+                dir.display()
+            ),
+            Ending::Interrupted { done, total } => write!(
+                f,
+                "sweep interrupted with {done} of {total} tasks done; run it again to go on"
+            ),
+        }
+    }
 }
 
 /// How the sweep in `dir` stands after its tasks ran (`interrupted`: Ctrl-C stopped it).
@@ -161,7 +230,11 @@ pub fn run_local(
 #[derive(Debug, Clone, PartialEq)]
 pub enum Submission {
     /// Every task was done already: nothing submitted.
-    NothingToDo { name: String, tasks: usize },
+    NothingToDo {
+        name: String,
+        tasks: usize,
+        dir: PathBuf,
+    },
     /// The script was written, not submitted.
     DryRun {
         script: PathBuf,
@@ -176,8 +249,47 @@ pub enum Submission {
         array: String,
         todo: usize,
         tasks: usize,
+        dir: PathBuf,
         ending: Option<Ending>,
     },
+}
+
+impl std::fmt::Display for Submission {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Submission::NothingToDo { name, tasks, dir } => write!(
+                f,
+                "sweep {name}: all {tasks} tasks are done in {}; nothing to submit",
+                dir.display()
+            ),
+            Submission::DryRun {
+                script,
+                array,
+                todo,
+                tasks,
+            } => write!(
+                f,
+                "wrote {} (array {array}, {todo} of {tasks} tasks); submit it with: sbatch {}",
+                script.display(),
+                script.display()
+            ),
+            Submission::Submitted {
+                job,
+                script,
+                array,
+                todo,
+                tasks,
+                dir,
+                ..
+            } => write!(
+                f,
+                "submitted job array {job} ({array}: {todo} of {tasks} tasks) from {}; follow it \
+                 with fivebar sweep status {}",
+                script.display(),
+                dir.display()
+            ),
+        }
+    }
 }
 
 /// Submit the tasks of the sweep that are not done as a Slurm job array from `dir`: the script
@@ -230,6 +342,7 @@ pub fn submit(
         return Ok(Submission::NothingToDo {
             name: manifest.name,
             tasks,
+            dir: dir.to_path_buf(),
         });
     }
     let script_text = slurm::script(&exe()?, &abs, &cwd, &manifest.name, &todo, opts);
@@ -261,6 +374,7 @@ pub fn submit(
         array,
         todo: todo.len(),
         tasks,
+        dir: dir.to_path_buf(),
         ending,
     })
 }

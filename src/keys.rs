@@ -1,0 +1,77 @@
+//! The documentation of a configuration's keys, in one place for the help text, `config.toml`
+//! and the README: each search lists its keys with what they mean, and the defaults are read
+//! from its default configuration itself (as `config.toml` writes it), so that neither can
+//! drift from the code. A `{key}` in a description names another key; the command layer
+//! renders it as its flag.
+
+use serde::Serialize;
+
+/// One key: its name in `config.toml` and what it means.
+pub type KeyDoc = (&'static str, &'static str);
+
+/// The value of `key` in `config`, as `config.toml` writes it (strings without quotes); empty if
+/// the configuration has no such key.
+pub fn value<C: Serialize>(config: &C, key: &str) -> String {
+    toml::Value::try_from(config)
+        .ok()
+        .and_then(|t| t.get(key).cloned())
+        .map(|v| match v {
+            toml::Value::String(s) => s,
+            toml::Value::Float(f) => f.to_string(),
+            other => other.to_string(),
+        })
+        .unwrap_or_default()
+}
+
+/// The description of `key` among `docs`, with its default from `defaults` and, where it
+/// differs, its value in `preset` (named `preset_name`): `Initial step size … [default: 0.1]`.
+pub fn help<C: Serialize>(
+    docs: &[KeyDoc],
+    key: &str,
+    defaults: &C,
+    preset: Option<(&str, &C)>,
+) -> String {
+    let doc = docs.iter().find(|(k, _)| *k == key).map_or("", |(_, d)| *d);
+    let d = value(defaults, key);
+    match preset.map(|(name, p)| (name, value(p, key))) {
+        Some((name, p)) if p != d => format!("{doc} [default: {d}; {name}: {p}]"),
+        _ => format!("{doc} [default: {d}]"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Cfg {
+        sigma0: f64,
+        restarts: String,
+        max_evaluations: u64,
+    }
+
+    #[test]
+    fn help_reads_the_defaults_from_the_configuration() {
+        let docs: &[KeyDoc] = &[("sigma0", "Initial step size"), ("restarts", "Restarts")];
+        let d = Cfg {
+            sigma0: 0.1,
+            restarts: "bipop".into(),
+            max_evaluations: 40000,
+        };
+        let r = Cfg {
+            sigma0: 0.1,
+            restarts: "none".into(),
+            max_evaluations: 0,
+        };
+        assert_eq!(value(&d, "max_evaluations"), "40000");
+        assert_eq!(value(&d, "frob"), "");
+        assert_eq!(
+            help(docs, "sigma0", &d, Some(("published", &r))),
+            "Initial step size [default: 0.1]"
+        );
+        assert_eq!(
+            help(docs, "restarts", &d, Some(("published", &r))),
+            "Restarts [default: bipop; published: none]"
+        );
+    }
+}
