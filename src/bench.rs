@@ -66,6 +66,59 @@ pub enum BenchError {
     NotDeterministic(&'static str),
 }
 
+/// Largest number of episodes per measurement: about an hour on one core.
+pub const MAX_EPISODES: usize = 1_000_000;
+
+/// Check a number of episodes per measurement: 1 to [`MAX_EPISODES`].
+pub fn check_episodes(episodes: usize) -> Result<(), crate::error::ConfigError> {
+    if (1..=MAX_EPISODES).contains(&episodes) {
+        Ok(())
+    } else {
+        Err(crate::error::ConfigError::new(
+            "episodes",
+            "",
+            format!("must be between 1 and {MAX_EPISODES}, got {episodes}"),
+        ))
+    }
+}
+
+impl Report {
+    /// The report as a table, for the design `name` measured with `episodes` episodes on
+    /// `threads` threads, with the targets next to the ratios.
+    pub fn text(&self, name: &str, episodes: usize, threads: usize) -> String {
+        use std::fmt::Write as _;
+        let mut t = format!(
+            "fivebar bench: {name}, {} steps per episode, {episodes} episodes per measurement, \
+             {threads} threads\n",
+            self.steps_per_episode
+        );
+        let _ = writeln!(
+            t,
+            "{:<34} {:>7} {:>9} {:>13} {:>12}",
+            "measurement", "threads", "time [s]", "steps/s", "items/s"
+        );
+        for m in &self.measurements {
+            let _ = writeln!(
+                t,
+                "{:<34} {:>7} {:>9.3} {:>13.0} {:>12.1}",
+                m.what, m.threads, m.seconds, m.steps_per_s, m.items_per_s
+            );
+        }
+        let _ = writeln!(
+            t,
+            "episode / raw mj_step: {:.3} (1 thread), {:.3} ({threads} threads)   target >= 0.90",
+            self.episode_over_raw_1, self.episode_over_raw_all
+        );
+        let _ = writeln!(
+            t,
+            "scaling {threads} threads / 1 thread: episodes {:.2}x, candidates {:.2}x   target >= \
+             1.8x on 2 cores",
+            self.episode_scaling, self.candidate_scaling
+        );
+        t
+    }
+}
+
 /// Split `n` items into `k` contiguous chunk sizes.
 fn chunks(n: usize, k: usize) -> Vec<usize> {
     (0..k).map(|i| n / k + usize::from(i < n % k)).collect()

@@ -77,6 +77,36 @@ pub fn ensure_writable_dir(dir: &Path) -> io::Result<()> {
     fs::remove_file(&probe)
 }
 
+/// Why a path cannot be an output file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputPathError {
+    /// Its directory does not exist.
+    #[error("directory {} does not exist", .0.display())]
+    NoDir(PathBuf),
+    /// It is a directory.
+    #[error("is a directory")]
+    IsDir,
+    /// Nothing can be written in its directory.
+    #[error("cannot write in {}: {source}", dir.display())]
+    NotWritable { dir: PathBuf, source: io::Error },
+}
+
+/// Check that `path` can be written as an output file, before any work: its directory exists
+/// and is writable, and it is not a directory.
+pub fn check_output_file(path: &Path) -> Result<(), OutputPathError> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(OutputPathError::NoDir(dir));
+    }
+    if path.is_dir() {
+        return Err(OutputPathError::IsDir);
+    }
+    ensure_writable_dir(&dir).map_err(|source| OutputPathError::NotWritable { dir, source })
+}
+
 /// True if `a` and `b` name the same file: equal once the directory part is resolved (`./x`
 /// and `x`, `d/../x` and `x`, a symlinked directory), or, for existing files, the same file
 /// after following symlinks. A path whose directory does not exist is compared as given.

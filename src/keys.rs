@@ -39,6 +39,39 @@ pub fn help<C: Serialize>(
     }
 }
 
+/// The keys of `docs` as a Markdown table: each key as `name` gives it (its flag, for the
+/// README), its default from `defaults`, its value in `preset` (a column named by the preset,
+/// if any) and what it means (`{key}`s named by `name` too).
+pub fn table<C: Serialize>(
+    docs: &[KeyDoc],
+    defaults: &C,
+    preset: Option<(&str, &C)>,
+    name: &dyn Fn(&str) -> String,
+) -> String {
+    let cell = |s: &str| s.replace('|', "\\|");
+    let mut t = match preset {
+        Some((p, _)) => format!("| flag | default | {p} | meaning |\n|---|---|---|---|\n"),
+        None => "| flag | default | meaning |\n|---|---|---|\n".to_string(),
+    };
+    for (key, doc) in docs {
+        let doc = cell(&crate::error::render_keys(doc, name));
+        let d = value(defaults, key);
+        match preset {
+            Some((_, p)) => {
+                let v = value(p, key);
+                let v = if v == d {
+                    "same".to_string()
+                } else {
+                    format!("`{v}`")
+                };
+                t.push_str(&format!("| `{}` | `{d}` | {v} | {doc} |\n", name(key)));
+            }
+            None => t.push_str(&format!("| `{}` | `{d}` | {doc} |\n", name(key))),
+        }
+    }
+    t
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,6 +105,19 @@ mod tests {
         assert_eq!(
             help(docs, "restarts", &d, Some(("published", &r))),
             "Restarts [default: bipop; published: none]"
+        );
+        let flag = |k: &str| format!("--{}", k.replace('_', "-"));
+        assert_eq!(
+            table(docs, &d, Some(("published", &r)), &flag),
+            "| flag | default | published | meaning |\n|---|---|---|---|\n\
+             | `--sigma0` | `0.1` | same | Initial step size |\n\
+             | `--restarts` | `bipop` | `none` | Restarts |\n"
+        );
+        let docs: &[KeyDoc] = &[("sigma0", "Step of |X|, see {restarts}")];
+        assert_eq!(
+            table(docs, &d, None, &flag),
+            "| flag | default | meaning |\n|---|---|---|\n\
+             | `--sigma0` | `0.1` | Step of \\|X\\|, see --restarts |\n"
         );
     }
 }

@@ -1,22 +1,34 @@
 //! fivebar: co-design of a five-bar jumping monoped (actuators, legs, jump controller).
 //!
-//! Data flows one way through the modules; each names only those before it:
+//! Data flows one way through the modules, in layers; a module names only modules of the layers
+//! before it (and shared helpers of its own layer). `tests/layout.rs` checks that no file of
+//! `src/` imports a file that imports it.
 //!
-//! 1. [`motors`], [`linkmass`] and [`actuators`] (Stage 1: the gear-ratio → actuator table);
-//! 2. [`design`]: design files, CSV rows, validation, the start pose, the Stage-1 lookup;
-//! 3. [`mjcf`]: the typed MJCF writer and the five-bar model of a resolved design;
-//! 4. [`mujoco`]: the only code that touches the C library;
-//! 5. [`sim`]: model ids, controllers, the episode, the cost, trajectories, and the one
-//!    per-candidate path design → evaluation;
-//! 6. [`batch`] and [`bench`]: many evaluations, and their speed;
-//! 7. [`cmaes`] (independent of the robot) and [`optimize`]: Stage 2, the co-design search, its
-//!    run directory, outputs and reports;
-//! 8. [`plot`] draws figures from result data; [`parallel`], [`fsutil`], [`stats`] and [`error`]
-//!    serve every stage;
-//! 9. [`sweep`]: studies of many runs, each a subprocess of the binary in its own run directory,
-//!    on a local pool or as a Slurm job array, their status and their aggregated report.
+//! 1. Shared helpers: [`error`] (typed errors, exit codes), [`fsutil`] (atomic writes, output
+//!    checks), [`stats`], [`parallel`] (thread pools), [`plot`] (figures from result data) and
+//!    [`keys`] (the documentation of configuration keys).
+//! 2. Stage 1: [`motors`], [`linkmass`] and [`actuators`] (the gearbox types, their registry and
+//!    brute force, the gear-ratio → actuator table).
+//! 3. [`controller`] (the controller registry) and [`design`] (design files, CSV rows,
+//!    validation, the Stage-1 lookup).
+//! 4. [`mujoco`], the only code that touches the C library, and [`mjcf`], the typed MJCF writer
+//!    and the five-bar model of a resolved design (compiled through [`mujoco`]).
+//! 5. [`sim`]: model, episode, audit (a registry of checks) and cost; the one per-candidate
+//!    path design → evaluation. [`batch`] and [`bench`]: many evaluations, and their speed.
+//! 6. The solvers, independent of the robot: [`search_space`] (the one search-space type),
+//!    [`cmaes`] (single objective) and [`moo`] (MO-CMA-ES, NSGA-II, hypervolume).
+//! 7. [`run`]: the run layer every search shares (directory, lock, configuration, checkpoint,
+//!    logs, progress, Ctrl-C). [`robustness`]: the model-to-robot uncertainties (a registry)
+//!    and the Monte Carlo study.
+//! 8. [`codesign`]: the co-design problem every search solves (space, decoding, scoring, the
+//!    robust objective), for both the single- and the multi-objective solvers.
+//! 9. The searches on the run layer: [`optimize`] (CMA-ES, Stage 2 as published and beyond) and
+//!    [`front`] (the distance–energy front).
+//! 10. [`sweep`] (studies of many runs, each a subprocess in its own run directory, on a local
+//!     pool or as a Slurm job array) and [`report`] (runs, fronts and sweeps compared).
 //!
-//! The command line ([`cli`], [`commands`]) sits on top and nothing below names it.
+//! The command line ([`cli`], [`commands`]) sits on top and nothing below names it: library
+//! errors name configuration keys, and the commands render them with their flags.
 
 #![deny(unsafe_code)]
 
@@ -42,6 +54,7 @@ pub mod mujoco;
 pub mod optimize;
 pub mod parallel;
 pub mod plot;
+pub mod report;
 pub mod robustness;
 pub mod run;
 pub mod search_space;

@@ -3,7 +3,7 @@
 //! efficiency plots drawn from the CSV files as written.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
@@ -13,6 +13,89 @@ use super::table::selected_segments;
 use super::table::{ActuatorTable, BuildConfig, TableRow};
 use crate::error::OutputError;
 use crate::fsutil::{write_atomic, write_output};
+
+/// The resolved configuration of one run, as `config.json` records it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Config {
+    /// What to build.
+    pub build: BuildConfig,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Suppress progress and timing output.
+    pub quiet: bool,
+}
+
+/// The items of `all` that `names` name (parsed with `FromStr`; duplicates dropped), in the order
+/// of `all` whatever the order of `names` (motor index; SSPG, CPG, WPG); no names: all of them.
+/// The error is the parser's message for the first name it refuses.
+pub fn pick<T>(names: &[String], all: &[T]) -> Result<Vec<T>, String>
+where
+    T: std::str::FromStr + Copy + PartialEq,
+    T::Err: std::fmt::Display,
+{
+    if names.is_empty() {
+        return Ok(all.to_vec());
+    }
+    let chosen = names
+        .iter()
+        .map(|s| s.parse::<T>().map_err(|e| e.to_string()))
+        .collect::<Result<Vec<T>, String>>()?;
+    Ok(all.iter().copied().filter(|a| chosen.contains(a)).collect())
+}
+
+/// What a run did: the sweeps, the selection and the compute time.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// Every (motor, type) sweep.
+    pub sweeps: Vec<TypeSweep>,
+    /// The selection over the grid.
+    pub rows: Vec<TableRow>,
+    /// Wall time of the sweeps and the selection [s].
+    pub compute_s: f64,
+}
+
+/// Run Stage 1 as `cfg` says (`progress` is called after each sweep) and write every output
+/// into `cfg.out` (checked writable beforehand).
+pub fn run(
+    cfg: &Config,
+    progress: &(dyn Fn(&TypeSweep) + Sync),
+) -> Result<RunOutcome, OutputError> {
+    let start = std::time::Instant::now();
+    let sweeps = super::table::run_sweeps(&cfg.build, progress);
+    let rows = super::table::select_all(&cfg.build, &sweeps);
+    let compute_s = start.elapsed().as_secs_f64();
+    write_outputs(&cfg.out, cfg, &sweeps, &rows)?;
+    write_plots(&cfg.out, &cfg.build)?;
+    Ok(RunOutcome {
+        sweeps,
+        rows,
+        compute_s,
+    })
+}
+
+/// The timing line of a run on `threads` threads that took `total_s` with its outputs: the
+/// compute time, and per gearbox type the sweep times summed over motors.
+pub fn timing(build: &BuildConfig, outcome: &RunOutcome, threads: usize, total_s: f64) -> String {
+    let per_type: Vec<String> = build
+        .gearboxes
+        .iter()
+        .map(|&g| {
+            let t: f64 = outcome
+                .sweeps
+                .iter()
+                .filter(|s| s.gearbox == g)
+                .map(|s| s.elapsed_s)
+                .sum();
+            format!("{g} {t:.2} s")
+        })
+        .collect();
+    format!(
+        "timing: sweeps + selection {:.2} s wall on {threads} threads (per type, summed over \
+         motors: {}); total {total_s:.2} s with output",
+        outcome.compute_s,
+        per_type.join(", ")
+    )
+}
 
 fn write(path: &Path, text: &str) -> Result<(), OutputError> {
     write_output(path, text)

@@ -14,11 +14,8 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
-
-use crate::actuators::outputs::{summary, write_outputs, write_plots};
+use crate::actuators::outputs::{self, pick, Config};
 use crate::actuators::search::TypeSweep;
-use crate::actuators::table::{run_sweeps, select_all};
 use crate::actuators::{BuildConfig, GearboxType, Selection, TargetGrid, Variant};
 use crate::error::bad_input;
 use crate::fsutil::ensure_writable_dir;
@@ -57,41 +54,11 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The validated configuration of one run.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Config {
-    /// What to build.
-    pub build: BuildConfig,
-    /// Output directory.
-    pub out: PathBuf,
-    /// Suppress progress and timing output.
-    pub quiet: bool,
-}
-
-fn parse_list<T>(items: &[String], all: &[T]) -> anyhow::Result<Vec<T>>
-where
-    T: std::str::FromStr + Copy + PartialEq,
-    T::Err: std::fmt::Display,
-{
-    if items.is_empty() {
-        return Ok(all.to_vec());
-    }
-    let mut chosen = Vec::new();
-    for s in items {
-        let v: T = s.parse().map_err(|e: T::Err| bad_input(e.to_string()))?;
-        if !chosen.contains(&v) {
-            chosen.push(v);
-        }
-    }
-    // Keep the canonical order (motor index; SSPG, CPG, WPG) whatever the command line order.
-    Ok(all.iter().copied().filter(|a| chosen.contains(a)).collect())
-}
-
 impl Args {
     /// Turn the arguments into a validated configuration (bad input → exit code 2).
     pub fn validate(&self) -> anyhow::Result<Config> {
-        let motors = parse_list(&self.motors, &Motor::ALL)?;
-        let gearboxes = parse_list(&self.gearboxes, &GearboxType::all())?;
+        let motors = pick(&self.motors, &Motor::ALL).map_err(bad_input)?;
+        let gearboxes = pick(&self.gearboxes, &GearboxType::all()).map_err(bad_input)?;
         let grid = TargetGrid {
             min: self.gr_min,
             max: self.gr_max,
@@ -129,49 +96,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ))
     })?;
     let start = Instant::now();
-
     let jobs = (cfg.build.motors.len() * cfg.build.gearboxes.len()) as u64;
-    let bar = if cfg.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(jobs);
-        b.set_style(
-            ProgressStyle::with_template("{spinner} stage 1 [{bar:30}] {pos}/{len} sweeps {msg}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        b
-    };
-    let sweeps = run_sweeps(&cfg.build, &|s: &TypeSweep| {
+    let quiet = cfg.quiet || !std::io::stderr().is_terminal();
+    let bar = crate::run::progress::bar("stage 1".into(), "sweeps", jobs, 0, quiet);
+    let outcome = outputs::run(&cfg, &|s: &TypeSweep| {
         bar.set_message(format!("{} {}", s.motor, s.gearbox));
         bar.inc(1);
-    });
-    let rows = select_all(&cfg.build, &sweeps);
+    })?;
     bar.finish_and_clear();
-    let compute_s = start.elapsed().as_secs_f64();
-
-    write_outputs(&cfg.out, &cfg, &sweeps, &rows)?;
-    write_plots(&cfg.out, &cfg.build)?;
-    print!("{}", summary(&cfg.build, &sweeps, &rows));
+    print!(
+        "{}",
+        outputs::summary(&cfg.build, &outcome.sweeps, &outcome.rows)
+    );
     if !cfg.quiet {
-        let per_type: Vec<String> = cfg
-            .build
-            .gearboxes
-            .iter()
-            .map(|&g| {
-                let t: f64 = sweeps
-                    .iter()
-                    .filter(|s| s.gearbox == g)
-                    .map(|s| s.elapsed_s)
-                    .sum();
-                format!("{g} {t:.2} s")
-            })
-            .collect();
+        let threads = rayon::current_num_threads();
+        let total_s = start.elapsed().as_secs_f64();
         eprintln!(
-            "timing: sweeps + selection {compute_s:.2} s wall on {} threads (per type, summed over motors: {}); total {:.2} s with output",
-            rayon::current_num_threads(),
-            per_type.join(", "),
-            start.elapsed().as_secs_f64()
+            "{}",
+            outputs::timing(&cfg.build, &outcome, threads, total_s)
         );
     }
     Ok(())

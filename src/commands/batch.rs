@@ -1,11 +1,11 @@
-//! `fivebar batch DESIGNS... [--threads N] [--out FILE.csv] [--quiet] [--lambda-distance L]`:
+//! `fivebar batch DESIGNS... [--threads N] [--out FILE.csv] [--quiet] [--lambda-distance L]
+//! [--physics strict|reference] [--audit timestep]`:
 //! headless evaluation of many designs in parallel ([`crate::batch`]). Inputs are design files
 //! (TOML/JSON) or CSV files with one design per row ([`crate::design::csv`]).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::common;
 use crate::batch::{evaluate_all, read_input, results_csv};
@@ -34,9 +34,6 @@ pub struct Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scoring = args.scoring.scoring()?;
-    if args.threads == Some(0) {
-        return Err(bad_input("--threads must be at least 1"));
-    }
     crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     if let Some(p) = &args.out {
         common::check_output_file(p, "--out")?;
@@ -46,18 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         items.extend(read_input(p).map_err(|e| bad_input(e.to_string()))?);
     }
     let table = common::actuator_table_reference()?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(items.len() as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} designs [{elapsed_precise} < {eta}]",
-            )
-            .expect("valid template"),
-        );
-        b
-    };
+    let bar = crate::run::progress::items("designs", items.len() as u64, args.quiet);
     let pool = crate::parallel::thread_pool(args.threads)?;
     let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| bar.inc(1)));
     bar.finish_and_clear();
@@ -67,13 +53,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", p.display()))?,
         None => print!("{text}"),
     }
-    let failed = results.iter().filter(|r| !r.feasible).count();
     if !args.quiet {
+        let failed = results.iter().filter(|r| !r.feasible).count();
+        let n = results.len();
         eprintln!(
-            "{} designs evaluated, {} feasible, {} infeasible",
-            results.len(),
-            results.len() - failed,
-            failed
+            "{n} designs evaluated, {} feasible, {failed} infeasible",
+            n - failed
         );
     }
     Ok(())

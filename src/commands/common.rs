@@ -8,9 +8,9 @@ use anyhow::Context;
 
 use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
 pub use crate::design::design_name;
-use crate::design::{ActuatorSource, Design, ResolvedDesign};
+use crate::design::{ActuatorSource, ResolvedDesign};
 use crate::error::{bad_input, ConfigError};
-use crate::run::{RunError, RunOptions, Search};
+use crate::run::{Claimed, RunError, RunOptions, Search, Start};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 use crate::sim::Scoring;
@@ -39,10 +39,7 @@ pub fn actuator_table_reference() -> anyhow::Result<Arc<ActuatorTable>> {
 
 /// Read, validate and resolve a design file; every problem is bad input (exit code 2).
 pub fn load_design(path: &Path, source: &dyn ActuatorSource) -> anyhow::Result<ResolvedDesign> {
-    let design = Design::from_file(path).map_err(|e| bad_input(e.to_string()))?;
-    design
-        .resolve(source)
-        .map_err(|e| bad_input(format!("{}: {e}", path.display())))
+    crate::design::load(path, source).map_err(|e| bad_input(e.to_string()))
 }
 
 /// The scoring flags of `evaluate` and `batch`: λ1, the physics mode and the extra audit.
@@ -77,33 +74,10 @@ impl ScoringArgs {
     }
 }
 
-/// Check that the parent directory of an output file exists and is writable, before any work.
-pub fn check_output_file(path: &Path, flag: &str) -> anyhow::Result<PathBuf> {
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !parent.is_dir() {
-        return Err(bad_input(format!(
-            "{flag} {}: directory {} does not exist",
-            path.display(),
-            parent.display()
-        )));
-    }
-    if path.is_dir() {
-        return Err(bad_input(format!(
-            "{flag} {}: is a directory",
-            path.display()
-        )));
-    }
-    crate::fsutil::ensure_writable_dir(&parent).map_err(|e| {
-        bad_input(format!(
-            "{flag} {}: cannot write in {}: {e}",
-            path.display(),
-            parent.display()
-        ))
-    })?;
-    Ok(path.to_path_buf())
+/// Check that an output file can be written, before any work; the error names `flag`.
+pub fn check_output_file(path: &Path, flag: &str) -> anyhow::Result<()> {
+    crate::fsutil::check_output_file(path)
+        .map_err(|e| bad_input(format!("{flag} {}: {e}", path.display())))
 }
 
 /// Check (and create) an output directory before any work.
@@ -121,6 +95,15 @@ pub fn flag(key: &str) -> String {
         "max_energy_j" => "--max-energy".into(),
         _ => format!("--{}", key.replace('_', "-")),
     }
+}
+
+/// The README's tables of the defaults of `optimize` and `front`, their keys named as flags (a
+/// test checks that the README holds them as they are).
+pub fn defaults_tables() -> [(&'static str, String); 2] {
+    [
+        ("optimize", crate::optimize::config::table(&flag)),
+        ("front", crate::front::config::table(&flag)),
+    ]
 }
 
 /// A help text with every `{key}` named as its flag.
@@ -207,36 +190,24 @@ pub fn run_search<S: Search>(
     config: S::Config,
     config_flag: Option<&str>,
     validate: impl Fn(&S::Config) -> Result<(), ConfigError>,
-) -> anyhow::Result<(PathBuf, S::Outcome)>
-where
-    S::Config: Clone,
-{
+) -> anyhow::Result<(PathBuf, S::Outcome)> {
     crate::parallel::check_threads(flags.threads).map_err(flag_error)?;
-    let new_cfg = || -> anyhow::Result<S::Config> {
-        validate(&config).map_err(flag_error)?;
-        Ok(config.clone())
-    };
-    // The lock is held until the run has written its outputs.
-    let (cfg, dir, checkpoint, _lock) = match flags.resume.as_deref() {
-        Some(dir) => {
-            if let Some(flag) = config_flag {
-                return Err(bad_input(format!(
-                    "{flag} cannot be combined with --resume: the run's configuration is in {}",
-                    dir.join(crate::run::files::CONFIG).display()
-                )));
-            }
-            let (cfg, cp, lock) = crate::run::open_resumable::<S>(dir).map_err(run_error)?;
-            (cfg, dir.to_path_buf(), Some(cp), lock)
+    let start = match (&flags.resume, config_flag) {
+        (Some(dir), Some(flag)) => {
+            return Err(bad_input(format!(
+                "{flag} cannot be combined with --resume: the run's configuration is in {}",
+                dir.join(crate::run::files::CONFIG).display()
+            )))
         }
-        None => {
-            let cfg = new_cfg()?;
-            let (dir, lock) =
-                crate::run::claim_new::<S>(flags.out.as_deref(), &S::default_name(&cfg))
-                    .map_err(run_error)?;
-            (cfg, dir, None, lock)
+        (Some(dir), None) => Start::Resume(dir.clone()),
+        (None, _) => {
+            validate(&config).map_err(flag_error)?;
+            let out = flags.out.clone();
+            Start::New { config, out }
         }
     };
-    let (selection, variant) = S::rules(&cfg);
+    let run = Claimed::<S>::claim(start).map_err(run_error)?;
+    let (selection, variant) = S::rules(&run.config);
     let opts = RunOptions {
         threads: flags.threads,
         quiet: flags.quiet,
@@ -244,12 +215,10 @@ where
         table: actuator_table(selection, variant)?,
     };
     if !flags.quiet {
-        eprintln!("{}", S::banner(&cfg, &dir));
+        eprintln!("{}", S::banner(&run.config, &run.dir));
     }
-    let outcome = match checkpoint {
-        Some(cp) => S::resume(&cfg, cp, &dir, &opts)?,
-        None => S::start(&cfg, &dir, &opts)?,
-    };
+    let dir = run.dir.clone();
+    let outcome = run.run(&opts)?;
     print!("{}", S::report(&outcome));
     if let Some(generations) = S::interrupted(&outcome) {
         return Err(anyhow::Error::new(crate::error::Interrupted(format!(

@@ -1,4 +1,5 @@
-//! `fivebar evaluate DESIGN [--json] [--trajectory FILE.csv] [--plot PATH]`
+//! `fivebar evaluate DESIGN [--json] [--trajectory FILE.csv] [--plot PATH] [--animate FILE.gif]
+//! [--lambda-distance L] [--physics strict|reference] [--audit timestep]`
 //!
 //! `--plot PATH` writes PATH with its extension replaced by `.svg` and by `.png` (see
 //! [`crate::sim::trajectory::plot_paths`]). No output may be the design file or another output:

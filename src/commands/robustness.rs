@@ -2,18 +2,17 @@
 //! [--quiet] [--out DIR]`: a Monte Carlo over the differences between the model and a built
 //! robot ([`crate::robustness`]).
 
-use std::path::PathBuf;
-
-use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
 
 use super::common;
+use crate::design::load_named;
 use crate::error::bad_input;
-use crate::robustness::outputs::{run as run_study, write, Study};
+use crate::robustness::outputs::{
+    check_samples, claim_dir, run as run_study, summary_lines, write, Study,
+};
 use crate::robustness::Uncertainties;
+use crate::run::RunError;
 use crate::sim::cost::CostWeights;
-
-/// The most samples a study accepts (about an hour per design on two cores).
-const MAX_SAMPLES: usize = 1_000_000;
 
 /// How far does a design jump on a real robot?
 #[derive(Debug, clap::Args)]
@@ -52,52 +51,19 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let weights = CostWeights::new(args.lambda_distance).map_err(common::flag_error)?;
     crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
-    if !(1..=MAX_SAMPLES).contains(&args.samples) {
-        return Err(bad_input(format!(
-            "--samples must be between 1 and {MAX_SAMPLES}, got {}",
-            args.samples
-        )));
-    }
+    check_samples(args.samples).map_err(common::flag_error)?;
     let uncertainties = match &args.perturb {
         Some(p) => Uncertainties::from_file(p).map_err(|e| bad_input(e.to_string()))?,
         None => Uncertainties::default(),
     };
     let table = common::actuator_table_reference()?;
-    let mut designs = Vec::new();
-    for p in args.designs.iter().chain(&args.design) {
-        let name = common::design_name(p);
-        if designs.iter().any(|(n, _)| n == &name) {
-            return Err(bad_input(format!(
-                "{}: two designs are named {name} (their file stem)",
-                p.display()
-            )));
-        }
-        designs.push((name, common::load_design(p, table.as_ref())?));
-    }
-    let dir = match &args.out {
-        Some(d) => {
-            if d.join("summary.json").exists() {
-                return Err(bad_input(format!(
-                    "--out {}: already holds a robustness study",
-                    d.display()
-                )));
-            }
-            common::check_output_dir(d, "--out")?;
-            d.clone()
-        }
-        None => {
-            let base = format!("results/robustness-{}-{}", designs[0].0, args.seed);
-            let dir = (1..)
-                .map(|k| match k {
-                    1 => PathBuf::from(&base),
-                    _ => PathBuf::from(format!("{base}-{k}")),
-                })
-                .find(|d| !d.exists())
-                .expect("the directory numbers are unbounded");
-            common::check_output_dir(&dir, "--out")?;
-            dir
-        }
-    };
+    let paths: Vec<&Path> = args
+        .designs
+        .iter()
+        .chain(&args.design)
+        .map(|p| p.as_path())
+        .collect();
+    let designs = load_named(&paths, table.as_ref()).map_err(|e| bad_input(e.to_string()))?;
     let study = Study {
         designs,
         uncertainties,
@@ -105,37 +71,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         weights,
     };
+    // The lock is held until the study is written.
+    let (dir, _lock) = claim_dir(args.out.as_deref(), &study).map_err(|e| match e {
+        RunError::Taken { dir } => bad_input(format!(
+            "--out {}: already holds a robustness study",
+            dir.display()
+        )),
+        e => common::run_error(e),
+    })?;
     let total = (study.samples * study.designs.len()) as u64;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} samples [{elapsed_precise} < {eta}]",
-            )
-            .expect("valid template"),
-        );
-        b
-    };
+    let bar = crate::run::progress::items("samples", total, args.quiet);
     let pool = crate::parallel::thread_pool(args.threads)?;
     let result = pool.install(|| run_study(&study, &|| bar.inc(1)));
     bar.finish_and_clear();
     write(&dir, &study, &result)?;
-    for s in &result.summaries {
-        let e = s.energy_j.map_or("no physical jump".to_string(), |e| {
-            format!("E P50 {:.2} J", e.p50)
-        });
-        println!(
-            "{}: physical in {:.1} % of {} samples, |X| P5 {:.3} P50 {:.3} P95 {:.3} m, {e}",
-            s.name,
-            100.0 * s.physical_share,
-            s.samples,
-            s.distance_m.p5,
-            s.distance_m.p50,
-            s.distance_m.p95
-        );
-    }
+    print!("{}", summary_lines(&result.summaries));
     println!("results in {}", dir.display());
     Ok(())
 }

@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 use clap::Subcommand;
 
 use crate::error::{bad_input, usage_error_line, Interrupted};
-use crate::sweep::exec::{self, Ending, Submission};
+use crate::sweep::exec::{self, Ending, Submission, TaskEnding};
 use crate::sweep::file::SweepCommand;
 use crate::sweep::local::{self, Event};
-use crate::sweep::slurm::{self, SlurmOptions};
+use crate::sweep::slurm::SlurmOptions;
 use crate::sweep::status;
 use crate::sweep::task::Outcome;
-use crate::sweep::{self as sw, Sweep, SweepError};
+use crate::sweep::{Sweep, SweepError};
 
 /// Studies of many runs: a sweep file gives a command, its fixed flags and axes of values;
 /// each combination is a task with its own run directory.
@@ -44,13 +44,20 @@ pub enum Executor {
     Slurm,
 }
 
+/// The sweep file and its directory.
 #[derive(Debug, clap::Args)]
-pub struct PlanArgs {
-    /// The sweep file (TOML).
+pub struct SweepFile {
+    /// The sweep file (TOML); the Slurm script passes the sweep directory's copy.
     pub file: PathBuf,
     /// Sweep directory (default results/sweeps/<name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub sweep: SweepFile,
     /// Tasks at a time on the local executor (sets the threads shown).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: u32,
@@ -58,14 +65,11 @@ pub struct PlanArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// The sweep file (TOML).
-    pub file: PathBuf,
+    #[command(flatten)]
+    pub sweep: SweepFile,
     /// Where the tasks run.
     #[arg(long, value_enum, default_value_t = Executor::Local)]
     pub executor: Executor,
-    /// Sweep directory (default results/sweeps/<name>).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
     /// Tasks at a time: local, default 1 (each gets max(1, cores / N) threads); slurm, the
     /// array's %limit, default all.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
@@ -95,14 +99,11 @@ pub struct RunArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct TaskArgs {
-    /// The sweep file (TOML); the Slurm script passes the sweep directory's copy.
-    pub file: PathBuf,
+    #[command(flatten)]
+    pub sweep: SweepFile,
     /// The task's index (0-based, as `sweep plan` lists them).
     #[arg(long)]
     pub index: usize,
-    /// Sweep directory (default results/sweeps/<name>).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
     /// Threads of the command (default $SLURM_CPUS_PER_TASK, else one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
@@ -155,14 +156,14 @@ fn sweep_error(e: SweepError) -> anyhow::Error {
     bad_input(msg)
 }
 
-fn load(file: &Path, out: Option<&Path>) -> anyhow::Result<(Sweep, String, PathBuf)> {
-    let (sweep, text) = exec::load(file, &check_task_args).map_err(sweep_error)?;
-    let dir = exec::sweep_dir(out, &sweep);
+fn load(f: &SweepFile) -> anyhow::Result<(Sweep, String, PathBuf)> {
+    let (sweep, text) = exec::load(&f.file, &check_task_args).map_err(sweep_error)?;
+    let dir = exec::sweep_dir(f.out.as_deref(), &sweep);
     Ok((sweep, text, dir))
 }
 
 fn plan(a: PlanArgs) -> anyhow::Result<()> {
-    let (sweep, _, dir) = load(&a.file, a.out.as_deref())?;
+    let (sweep, _, dir) = load(&a.sweep)?;
     let threads = local::threads_per_task(local::cores(), a.jobs as usize);
     print!("{}", exec::plan(&sweep, &dir, threads));
     Ok(())
@@ -197,7 +198,7 @@ fn run_sweep(a: RunArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let (sweep, text, dir) = load(&a.file, a.out.as_deref())?;
+    let (sweep, text, dir) = load(&a.sweep)?;
     match a.executor {
         Executor::Local => run_local(&a, &dir, &sweep, &text),
         Executor::Slurm => run_slurm(&a, &dir, &sweep, &text),
@@ -209,13 +210,7 @@ fn run_local(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
     let s = exec::prepare_local(dir, sweep, text, jobs).map_err(sweep_error)?;
     let n = s.manifest.tasks.len();
     if !a.quiet {
-        eprintln!(
-            "fivebar sweep: {} of fivebar {}, {jobs} at a time with {} each → {}",
-            sw::plural(n, "task"),
-            s.manifest.command,
-            sw::plural(s.threads, "thread"),
-            dir.display()
-        );
+        eprintln!("{}", s.banner());
     }
     // Ctrl-C reaches the tasks' commands too (one process group): each stops after its current
     // generation, resumable; the sweep starts no further task.
@@ -244,15 +239,7 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
         account: a.account.clone(),
         limit: a.jobs.map_or(sweep.tasks().len(), |j| j as usize),
     };
-    for (flag, v) in [
-        ("--time", &opts.time),
-        ("--partition", &opts.partition),
-        ("--account", &opts.account),
-    ] {
-        if let Some(v) = v {
-            slurm::check_sbatch_value(flag, v).map_err(bad_input)?;
-        }
-    }
+    opts.check().map_err(bad_input)?;
     let submission =
         exec::submit(dir, sweep, text, &opts, a.dry_run, a.wait).map_err(sweep_error)?;
     println!("{submission}");
@@ -265,34 +252,16 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
 }
 
 fn run_one(a: TaskArgs) -> anyhow::Result<()> {
-    let (sweep, text, dir) = load(&a.file, a.out.as_deref())?;
+    let (sweep, text, dir) = load(&a.sweep)?;
     let threads = exec::task_threads(a.threads.map(|t| t as usize));
     let (task, outcome) =
         exec::run_index(&dir, &sweep, &text, a.index, threads).map_err(sweep_error)?;
-    let described = outcome
-        .as_ref()
-        .map(Clone::clone)
-        .map_err(|e| e.to_string());
-    println!(
-        "task {} ({}): {}",
-        task.index,
-        task.name,
-        Outcome::describe(&described)
-    );
-    match outcome.map_err(sweep_error)? {
-        Outcome::Ran(att) if !att.succeeded() => match att.exit_code {
-            Some(130) => Err(anyhow::Error::new(Interrupted(format!(
-                "task {} ({}) interrupted; run it again to resume",
-                task.index, task.name
-            )))),
-            _ => anyhow::bail!(
-                "task {} ({}) failed: {}",
-                task.index,
-                task.name,
-                att.reason.as_deref().unwrap_or("?")
-            ),
-        },
-        _ => Ok(()),
+    let described = Outcome::describe(&outcome.as_ref().cloned().map_err(|e| e.to_string()));
+    println!("task {} ({}): {described}", task.index, task.name);
+    match TaskEnding::of(&task, &outcome.map_err(sweep_error)?) {
+        TaskEnding::Fine => Ok(()),
+        TaskEnding::Interrupted(m) => Err(anyhow::Error::new(Interrupted(m))),
+        TaskEnding::Failed(m) => Err(anyhow::anyhow!(m)),
     }
 }
 

@@ -302,11 +302,54 @@ impl Design {
     }
 }
 
+/// The published designs of the reference repository (`models/designs`), built in: the name a
+/// front gives each, and its TOML.
+pub const PUBLISHED: [(&str, &str); 4] = [
+    ("nominal", include_str!("../../models/designs/nominal.toml")),
+    ("A", include_str!("../../models/designs/published_A.toml")),
+    ("B", include_str!("../../models/designs/published_B.toml")),
+    ("C", include_str!("../../models/designs/published_C.toml")),
+];
+
 /// A design's name from its file: the file stem (`models/designs/nominal.toml` → `nominal`).
 pub fn design_name(path: &Path) -> String {
     path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "design".into())
+}
+
+/// Read, validate and resolve the design file `path` against `source`; an error in its values
+/// names the file.
+pub fn load(path: &Path, source: &dyn ActuatorSource) -> Result<ResolvedDesign, DesignError> {
+    Design::from_file(path)?
+        .resolve(source)
+        .map_err(|e| match e {
+            DesignError::Invalid(m) => DesignError::Invalid(format!("{}: {m}", path.display())),
+            DesignError::NoActuatorData(m) => {
+                DesignError::NoActuatorData(format!("{}: {m}", path.display()))
+            }
+            other => other,
+        })
+}
+
+/// [`load`] every file of `paths`, each named by [`design_name`]; two files of one name are an
+/// error (a study's outputs tell its designs apart by name).
+pub fn load_named(
+    paths: &[&Path],
+    source: &dyn ActuatorSource,
+) -> Result<Vec<(String, ResolvedDesign)>, DesignError> {
+    let mut designs: Vec<(String, ResolvedDesign)> = Vec::new();
+    for p in paths {
+        let name = design_name(p);
+        if designs.iter().any(|(n, _)| n == &name) {
+            return Err(DesignError::Invalid(format!(
+                "{}: two designs are named {name} (their file stem)",
+                p.display()
+            )));
+        }
+        designs.push((name, load(p, source)?));
+    }
+    Ok(designs)
 }
 
 /// Stage-1 values of one actuator: what a table lookup returns.

@@ -107,6 +107,11 @@ pub fn help(key: &str) -> String {
     crate::keys::help(KEYS, key, &FrontConfig::defaults(Case::C), None)
 }
 
+/// The keys as a Markdown table (the README's), each named by `name`: default, meaning.
+pub fn table(name: &dyn Fn(&str) -> String) -> String {
+    crate::keys::table(KEYS, &FrontConfig::defaults(Case::C), None, name)
+}
+
 impl FrontConfig {
     /// The same configuration with `algorithm`, and its default population (pymoo's 100 for
     /// NSGA-II).

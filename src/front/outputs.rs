@@ -29,13 +29,7 @@ pub const PAPER_TABLE_I: [(&str, f64, f64); 4] = [
     ("Nominal", 0.79, 26.0),
 ];
 
-/// The published designs of the reference repository (models/designs).
-pub const PUBLISHED: [(&str, &str); 4] = [
-    ("nominal", include_str!("../../models/designs/nominal.toml")),
-    ("A", include_str!("../../models/designs/published_A.toml")),
-    ("B", include_str!("../../models/designs/published_B.toml")),
-    ("C", include_str!("../../models/designs/published_C.toml")),
-];
+pub use crate::design::PUBLISHED;
 
 /// A published design as this run's evaluation sees it.
 #[derive(Debug, Clone)]

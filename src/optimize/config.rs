@@ -136,6 +136,17 @@ pub fn help(key: &str) -> String {
     )
 }
 
+/// The keys as a Markdown table (the README's), each named by `name`: default, the published
+/// set-up's value where it differs, meaning.
+pub fn table(name: &dyn Fn(&str) -> String) -> String {
+    crate::keys::table(
+        KEYS,
+        &OptimizeConfig::defaults(Case::C),
+        Some(("`--preset reference`", &OptimizeConfig::reference(Case::C))),
+        name,
+    )
+}
+
 impl OptimizeConfig {
     /// The default set-up for `case`: the published one of stage2-jump.md §8.3 (the reference's
     /// x0 in physical units, σ0 0.1, λ 8, seed 5, λ1 0.55, K_d 20, pycma's termination

@@ -18,6 +18,7 @@ use crate::error::OutputError;
 use crate::fsutil::write_output;
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
+use crate::sim::cost::CostWeights;
 use crate::sim::Evaluation;
 use crate::stats::median;
 
@@ -70,14 +71,16 @@ pub fn write_all(
     let _ = writeln!(
         summary,
         "Stopped after {} generations and {} evaluations ({}), {:.1} s wall time in total. \
-         Cost J = {}·(−{}·|X|) + {}·E; bounds `{:?}`, discrete coordinates `{:?}`.\n",
+         Cost J = {}; bounds `{:?}`, discrete coordinates `{:?}`.\n",
         outcome.generations,
         outcome.evaluations,
         outcome.termination,
         outcome.total_s,
-        cfg.lambda_distance,
-        cfg.k_distance,
-        1.0 - cfg.lambda_distance,
+        CostWeights {
+            lambda_distance: cfg.lambda_distance,
+            k_distance: cfg.k_distance,
+        }
+        .formula(),
         cfg.bounds,
         cfg.discrete
     );

@@ -4,7 +4,7 @@
 //! results, after the results are written.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -12,9 +12,10 @@ use serde::{Deserialize, Serialize};
 use super::stats::{paired, physical_distance, summarize, DesignSummary, Paired};
 use super::{evaluate_perturbed, inputs, Perturbation, Uncertainties};
 use crate::design::ResolvedDesign;
-use crate::error::OutputError;
+use crate::error::{ConfigError, OutputError};
 use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
+use crate::run::{RunError, RunLock};
 use crate::sim::cost::CostWeights;
 use crate::sim::{Evaluation, Scoring};
 
@@ -31,6 +32,68 @@ pub struct Study {
     pub seed: u64,
     /// Cost weights (for the cost column).
     pub weights: CostWeights,
+}
+
+/// The most samples a study accepts (about an hour per design on two cores).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// The files a study writes (besides the run layer's `.lock`).
+pub const FILES: &[&str] = &[
+    "robustness.csv",
+    "summary.md",
+    "summary.json",
+    "histograms.svg",
+    "histograms.png",
+    "tornado.svg",
+    "tornado.png",
+];
+
+/// Check a number of samples per design: 1 to [`MAX_SAMPLES`].
+pub fn check_samples(samples: usize) -> Result<(), ConfigError> {
+    if (1..=MAX_SAMPLES).contains(&samples) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            "samples",
+            "",
+            format!("must be between 1 and {MAX_SAMPLES}, got {samples}"),
+        ))
+    }
+}
+
+/// Whether `dir` holds a whole study (its `summary.json`, written last).
+pub fn holds_study(dir: &Path) -> bool {
+    dir.join("summary.json").exists()
+}
+
+/// The directory of a new study, locked ([`crate::run::dir::claim`]): `out`, refused with
+/// [`RunError::Taken`] if it holds a study, or the first free
+/// `results/robustness-<first design>-<seed>`, `-2`, ….
+pub fn claim_dir(out: Option<&Path>, study: &Study) -> Result<(PathBuf, RunLock), RunError> {
+    let first = study.designs.first().map_or("design", |(n, _)| n.as_str());
+    let name = format!("robustness-{first}-{}", study.seed);
+    crate::run::dir::claim(out, &name, &holds_study, FILES)
+}
+
+/// One line per design for the terminal: physical share, percentiles of |X|, median energy.
+pub fn summary_lines(summaries: &[DesignSummary]) -> String {
+    let mut t = String::new();
+    for s in summaries {
+        let e = s.energy_j.map_or("no physical jump".to_string(), |e| {
+            format!("E P50 {:.2} J", e.p50)
+        });
+        let _ = writeln!(
+            t,
+            "{}: physical in {:.1} % of {} samples, |X| P5 {:.3} P50 {:.3} P95 {:.3} m, {e}",
+            s.name,
+            100.0 * s.physical_share,
+            s.samples,
+            s.distance_m.p5,
+            s.distance_m.p50,
+            s.distance_m.p95
+        );
+    }
+    t
 }
 
 /// The results of a study.
@@ -171,7 +234,8 @@ pub fn summary_md(s: &SummaryFile) -> String {
          (common random numbers).\n\n",
         s.samples, s.seed
     );
-    t.push_str("| design | unperturbed |X| (m) | physical | |X| P5 | P50 | P95 (m) | E P5 | P50 | P95 (J) |\n");
+    // `|` inside a cell is escaped, or it would end the cell.
+    t.push_str("| design | unperturbed \\|X\\| (m) | physical | \\|X\\| P5 | P50 | P95 (m) | E P5 | P50 | P95 (J) |\n");
     t.push_str("|---|---|---|---|---|---|---|---|---|\n");
     for d in &s.designs {
         let u = if d.unperturbed.feasible {
@@ -193,7 +257,7 @@ pub fn summary_md(s: &SummaryFile) -> String {
         );
     }
     if !s.paired.is_empty() {
-        t.push_str("\n## Paired against the first design\n\n| design | against | jumps farther in | median |X| difference (m) |\n|---|---|---|---|\n");
+        t.push_str("\n## Paired against the first design\n\n| design | against | jumps farther in | median \\|X\\| difference (m) |\n|---|---|---|---|\n");
         for p in &s.paired {
             let _ = writeln!(
                 t,

@@ -177,3 +177,65 @@ pub trait Search: RunKind {
     /// The generations done, if Ctrl-C stopped the run.
     fn interrupted(outcome: &Self::Outcome) -> Option<u64>;
 }
+
+/// Where a search run starts.
+#[derive(Debug, Clone)]
+pub enum Start<C> {
+    /// A new run with this (validated) configuration, in `out` or the first free default
+    /// directory.
+    New {
+        /// The configuration.
+        config: C,
+        /// The directory asked for.
+        out: Option<PathBuf>,
+    },
+    /// The interrupted run in this directory, with its own configuration.
+    Resume(PathBuf),
+}
+
+/// A run of `S` claimed (new) or taken over (to resume) and locked, ready to go: the lock is
+/// held until [`Claimed::run`] has written the outputs.
+#[derive(Debug)]
+pub struct Claimed<S: Search> {
+    /// The run's configuration (a resumed run's own).
+    pub config: S::Config,
+    /// The run directory.
+    pub dir: PathBuf,
+    checkpoint: Option<S::Checkpoint>,
+    _lock: RunLock,
+}
+
+impl<S: Search> Claimed<S> {
+    /// Claim the directory of a new run ([`claim_new`]) or take over the run to resume
+    /// ([`open_resumable`]).
+    pub fn claim(start: Start<S::Config>) -> Result<Self, RunError> {
+        Ok(match start {
+            Start::New { config, out } => {
+                let (dir, lock) = claim_new::<S>(out.as_deref(), &S::default_name(&config))?;
+                Claimed {
+                    config,
+                    dir,
+                    checkpoint: None,
+                    _lock: lock,
+                }
+            }
+            Start::Resume(dir) => {
+                let (config, checkpoint, lock) = open_resumable::<S>(&dir)?;
+                Claimed {
+                    config,
+                    dir,
+                    checkpoint: Some(checkpoint),
+                    _lock: lock,
+                }
+            }
+        })
+    }
+
+    /// Run the search to its end (or to Ctrl-C) and write its outputs.
+    pub fn run(self, opts: &RunOptions) -> Result<S::Outcome, SearchError> {
+        match self.checkpoint {
+            Some(cp) => S::resume(&self.config, cp, &self.dir, opts),
+            None => S::start(&self.config, &self.dir, opts),
+        }
+    }
+}

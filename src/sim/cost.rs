@@ -51,6 +51,19 @@ impl CostWeights {
         })
     }
 
+    /// The formula J = λ1·(−K_d·|X|) + λ2·E with its numbers, for a reader. λ2 is shown rounded
+    /// to 12 decimals, so that 1 − 0.55 reads 0.45 and not 0.44999999999999996; the cost itself
+    /// uses the unrounded 1 − λ1, as the reference does.
+    pub fn formula(&self) -> String {
+        let l2 = (1e12 * (1.0 - self.lambda_distance)).round() / 1e12;
+        format!(
+            "{}·(−{}·|X|) + {}·E",
+            crate::error::num(self.lambda_distance),
+            crate::error::num(self.k_distance),
+            crate::error::num(l2)
+        )
+    }
+
     /// Cost of a jump, or `Err(reason)` if it is infeasible (no completed jump, or apex below
     /// 1 cm; stage2-jump.md §7).
     pub fn cost(&self, j: &Jump) -> Result<f64, String> {
@@ -72,6 +85,17 @@ impl CostWeights {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_formula_shows_the_energy_weight_as_a_reader_would_write_it() {
+        let w = CostWeights::new(0.55).unwrap();
+        assert_eq!(1.0 - 0.55, 0.44999999999999996);
+        assert_eq!(w.formula(), "0.55·(−20·|X|) + 0.45·E");
+        assert_eq!(
+            CostWeights::new(0.0).unwrap().formula(),
+            "0·(−20·|X|) + 1·E"
+        );
+    }
 
     #[test]
     fn lambda_is_checked_once_here() {

@@ -1,12 +1,11 @@
 //! The simulation stage: a resolved design becomes a MuJoCo model ([`model`]), runs one jump
 //! ([`episode`], with the design's controller ([`crate::controller`]), audited by [`audit`] as
-//! it runs) and is
-//! scored ([`cost`]); [`jump`] holds what an episode produces and [`trajectory`] writes and
-//! plots its per-step records.
+//! it runs) and is scored ([`cost`]); [`jump`] holds what an episode produces, [`trajectory`]
+//! writes and plots its per-step records and [`summary`] prints an evaluation.
 //!
 //! The files depend on each other in one direction, from the bottom: [`jump`] and [`error`]
 //! (shared types), [`model`], [`audit`], [`episode`] (model and audit), [`cost`]
-//! (the jump's figures), [`trajectory`], and this file on top.
+//! (the jump's figures), [`trajectory`], this file, and [`summary`] on top.
 //!
 //! [`simulate`] is the one path from a resolved design to its episode, and [`evaluate_design`]
 //! the one path from a design to its [`Evaluation`]: design → Stage-1 lookup → MJCF in memory →

@@ -415,3 +415,50 @@ pub fn run_index(
     let outcome = task::run_task(&env, &task);
     Ok((task, outcome))
 }
+
+/// How one task run by `sweep task` ended, for the exit status of that command.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TaskEnding {
+    /// Done (now or before), or left alone because another process works on it.
+    Fine,
+    /// Its command was interrupted (Ctrl-C, or Slurm's signal): run it again to resume.
+    Interrupted(String),
+    /// Its command failed, and why.
+    Failed(String),
+}
+
+impl TaskEnding {
+    /// How `task` ended with `outcome`.
+    pub fn of(task: &super::Task, outcome: &Outcome) -> TaskEnding {
+        let Outcome::Ran(att) = outcome else {
+            return TaskEnding::Fine;
+        };
+        match att.exit_code {
+            _ if att.succeeded() => TaskEnding::Fine,
+            Some(130) => TaskEnding::Interrupted(format!(
+                "task {} ({}) interrupted; run it again to resume",
+                task.index, task.name
+            )),
+            _ => TaskEnding::Failed(format!(
+                "task {} ({}) failed: {}",
+                task.index,
+                task.name,
+                att.reason.as_deref().unwrap_or("?")
+            )),
+        }
+    }
+}
+
+impl LocalSweep {
+    /// The line a local sweep starts with: its tasks, how many at a time, where.
+    pub fn banner(&self) -> String {
+        format!(
+            "fivebar sweep: {} of fivebar {}, {} at a time with {} each → {}",
+            super::plural(self.manifest.tasks.len(), "task"),
+            self.manifest.command,
+            self.jobs,
+            super::plural(self.threads, "thread"),
+            self.dir.display()
+        )
+    }
+}

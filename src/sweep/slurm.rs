@@ -34,6 +34,23 @@ pub struct SlurmOptions {
     pub limit: usize,
 }
 
+impl SlurmOptions {
+    /// Check the values that go on `#SBATCH` lines (each named by its sbatch option, which
+    /// `sweep run` spells the same).
+    pub fn check(&self) -> Result<(), String> {
+        for (option, v) in [
+            ("--time", &self.time),
+            ("--partition", &self.partition),
+            ("--account", &self.account),
+        ] {
+            if let Some(v) = v {
+                check_sbatch_value(option, v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The job name of a sweep's arrays, by which its records are told from other jobs' (a cluster
 /// started afresh numbers its jobs from 1 again).
 pub fn job_name(sweep: &str) -> String {

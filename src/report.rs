@@ -1,0 +1,104 @@
+//! Reports over finished work (`fivebar report`): the comparison table of optimisation runs
+//! ([`crate::optimize::report`]); fronts drawn together with the optimisation runs next to them
+//! ([`crate::front::report`]); or one sweep's aggregate by configuration
+//! ([`crate::sweep::report`]). What to report is read from the directories themselves.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::OutputError;
+use crate::front::checkpoint::is_front_dir;
+use crate::optimize::report::{read_run, Run};
+use crate::run::RunError;
+use crate::sweep::SweepError;
+
+/// A report: the Markdown text (printed and written) and the warnings about what it leaves out
+/// or what is unfinished, one line each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The report's Markdown.
+    pub text: String,
+    /// One line per warning (an interrupted run, tasks of a sweep that are not done).
+    pub warnings: Vec<String>,
+}
+
+/// Why a report cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A sweep directory among other directories (a sweep is reported alone).
+    #[error("{} is a sweep directory: report it alone", .0.display())]
+    SweepNotAlone(PathBuf),
+    /// A run directory that cannot be read.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A sweep directory that cannot be read.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// The fronts' figure cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// The report over `dirs`, whose Markdown goes to `out` (the fronts' figure, if any, goes next
+/// to it: `<out stem>-fronts.svg` / `.png`, written here). One directory holding a sweep is
+/// reported by configuration; any front makes a report of fronts (the optimisation runs among
+/// `dirs` are compared by their archives on the same figure, and in their own table after it);
+/// otherwise the runs are compared as the paper's table.
+pub fn report(dirs: &[PathBuf], out: &Path) -> Result<Report, ReportError> {
+    if let Some(sweep) = dirs.iter().find(|d| crate::sweep::is_sweep_dir(d)) {
+        if dirs.len() > 1 {
+            return Err(ReportError::SweepNotAlone(sweep.clone()));
+        }
+        return sweep_report(sweep);
+    }
+    let mut warnings = Vec::new();
+    let mut text = String::new();
+    if dirs.iter().any(|d| is_front_dir(d)) {
+        let fronts = dirs
+            .iter()
+            .map(|d| crate::front::report::read(d))
+            .collect::<Result<Vec<_>, _>>()?;
+        let stem = out.with_extension("");
+        let stem = stem.with_file_name(format!(
+            "{}-fronts",
+            stem.file_name()
+                .map_or("report".into(), |n| n.to_string_lossy())
+        ));
+        crate::front::report::plot(&fronts, &stem)?;
+        text = crate::front::report::table(&fronts);
+        text.push_str(&format!(
+            "\nThe fronts drawn together: {}.svg / .png\n",
+            stem.display()
+        ));
+    }
+    let runs: Vec<Run> = dirs
+        .iter()
+        .filter(|d| !is_front_dir(d))
+        .map(|d| read_run(d))
+        .collect::<Result<_, _>>()?;
+    if !runs.is_empty() {
+        warnings.extend(crate::optimize::report::warnings(&runs));
+        if !text.is_empty() {
+            text.push('\n');
+        }
+        text.push_str(&crate::optimize::report::table(&runs));
+    }
+    Ok(Report { text, warnings })
+}
+
+fn sweep_report(dir: &Path) -> Result<Report, ReportError> {
+    let r = crate::sweep::report::read(dir)?;
+    let mut warnings = Vec::new();
+    if !r.left_out.is_empty() {
+        warnings.push(format!(
+            "{} of {} tasks of the sweep are not done and are left out (see fivebar sweep \
+             status {})",
+            r.left_out.len(),
+            r.manifest.tasks.len(),
+            dir.display()
+        ));
+    }
+    Ok(Report {
+        text: crate::sweep::report::table(&r),
+        warnings,
+    })
+}
