@@ -427,10 +427,7 @@ fn summary_md_shows_the_values_of_best_json() {
         )),
         "{text}"
     );
-    assert!(
-        text.contains("Cost J = 0.99·(−20·|X|) + 0.010000000000000009·E"),
-        "{text}"
-    );
+    assert!(text.contains("Cost J = 0.99·(−20·|X|) + 0.01·E"), "{text}");
 
     // Table I.
     let design = &best["design"];

@@ -78,49 +78,6 @@ pub const WRITTEN: &[&str] = &[
     "hypervolume.png",
 ];
 
-impl crate::run::Search for Front {
-    type Outcome = super::outcome::Outcome;
-    fn default_name(config: &FrontConfig) -> String {
-        format!("front-{}-{}", config.case, config.seed)
-    }
-    fn rules(config: &FrontConfig) -> (crate::actuators::Selection, crate::actuators::Variant) {
-        (config.selection, config.variant)
-    }
-    fn banner(cfg: &FrontConfig, dir: &Path) -> String {
-        format!(
-            "fivebar front: case {} ({}), seed {}, {:?} with population {}, at most {} evaluations → {}",
-            cfg.case,
-            cfg.case.description(),
-            cfg.seed,
-            cfg.algorithm,
-            cfg.popsize,
-            cfg.max_evaluations,
-            dir.display()
-        )
-    }
-    fn start(
-        config: &FrontConfig,
-        dir: &Path,
-        opts: &crate::run::RunOptions,
-    ) -> Result<Self::Outcome, crate::run::SearchError> {
-        super::run::start(config, dir, opts)
-    }
-    fn resume(
-        config: &FrontConfig,
-        checkpoint: Checkpoint,
-        dir: &Path,
-        opts: &crate::run::RunOptions,
-    ) -> Result<Self::Outcome, crate::run::SearchError> {
-        super::run::resume(config, checkpoint, dir, opts)
-    }
-    fn report(o: &Self::Outcome) -> String {
-        o.report()
-    }
-    fn interrupted(o: &Self::Outcome) -> Option<u64> {
-        o.interrupted.then_some(o.generations)
-    }
-}
-
 /// A front run, to the run layer.
 pub struct Front;
 

@@ -16,3 +16,4 @@ pub mod outcome;
 pub mod outputs;
 pub mod report;
 pub mod run;
+pub mod search;

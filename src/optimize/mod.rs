@@ -10,3 +10,4 @@ pub mod outcome;
 pub mod outputs;
 pub mod report;
 pub mod run;
+pub mod search;
