@@ -111,6 +111,7 @@ pub fn results_csv(items: &[Item], results: &[Evaluation]) -> String {
             .iter()
             .map(|h| h.to_string())
             .chain(crate::sim::audit::Audit::csv_columns())
+            .chain(crate::sim::motor::Electrical::csv_columns())
             .collect::<Vec<_>>(),
     );
     let rows = items.iter().zip(results).enumerate().map(|(i, (it, r))| {
@@ -132,6 +133,7 @@ pub fn results_csv(items: &[Item], results: &[Evaluation]) -> String {
             r.reason.clone(),
         ];
         row.extend(r.audit.csv_fields());
+        row.extend(r.jump.electrical.csv_fields());
         row
     });
     crate::fsutil::csv_text(header.chain(rows))

@@ -27,6 +27,14 @@ pub enum ReportError {
     /// A sweep directory among other directories (a sweep is reported alone).
     #[error("{} is a sweep directory: report it alone", .0.display())]
     SweepNotAlone(PathBuf),
+    /// Fronts of different energies (they are not drawn or compared together).
+    #[error("{first} counts the {} energy and {other} the {}: report fronts of one energy together", .first_energy.name(), .other_energy.name())]
+    MixedEnergies {
+        first: String,
+        first_energy: crate::sim::cost::Energy,
+        other: String,
+        other_energy: crate::sim::cost::Energy,
+    },
     /// A run directory that cannot be read.
     #[error(transparent)]
     Run(#[from] RunError),
@@ -57,6 +65,14 @@ pub fn report(dirs: &[PathBuf], out: &Path) -> Result<Report, ReportError> {
             .iter()
             .map(|d| crate::front::report::read(d))
             .collect::<Result<Vec<_>, _>>()?;
+        if let Err((a, b)) = crate::front::report::common_energy(&fronts) {
+            return Err(ReportError::MixedEnergies {
+                first: a.name.clone(),
+                first_energy: a.energy,
+                other: b.name.clone(),
+                other_energy: b.energy,
+            });
+        }
         let stem = out.with_extension("");
         let stem = stem.with_file_name(format!(
             "{}-fronts",

@@ -26,7 +26,7 @@ use crate::sim::cost::MIN_HEIGHT;
 const BUDGETS: [u64; 2] = [2000, 8000];
 
 /// The reference point in the minimised objectives (−|X| [m], E [J]).
-const REFERENCE: [f64; 2] = crate::codesign::objectives::REFERENCE_POINT;
+const REFERENCE: [f64; 2] = [0.0, crate::sim::cost::Energy::Mechanical.reference_j()];
 
 /// Case C with the paper's bounds.
 fn case_c() -> Space {
@@ -45,6 +45,7 @@ fn space(discrete: bool) -> SearchSpace {
         },
         lambda_distance: 0.55,
         k_distance: 20.0,
+        energy: crate::sim::cost::Energy::Mechanical,
         physics: Physics::Strict,
         robust: None,
         max_energy_j: f64::INFINITY,

@@ -1,44 +1,44 @@
-//! The objectives of the co-design's multi-objective search: (−|X|, E) of a physical jump,
-//! and for an infeasible candidate a violation that leads the search back to physical jumps;
-//! the hypervolume of a set of jumps in the (|X|, E) plane.
+//! The objectives of the co-design's multi-objective search: (−|X|, E) of a physical jump, E
+//! the search's energy ([`Energy`]: mechanical or electrical), and for an infeasible candidate a
+//! violation that leads the search back to physical jumps; the hypervolume of a set of jumps in
+//! the (|X|, E) plane.
 
 use super::sample::Sample;
 use crate::moo::pareto::hypervolume_2d;
 use crate::moo::Fitness;
-use crate::sim::cost::MIN_HEIGHT;
+use crate::sim::cost::{Energy, MIN_HEIGHT};
 use crate::sim::Evaluation;
 
-/// The hypervolume's reference point: (|X|, E) = (0 m, 60 J). A front point counts only if it
-/// jumps and uses less than 60 J (the largest energy of the published designs is 27 J).
-pub const REFERENCE_POINT: [f64; 2] = [0.0, 60.0];
-
-/// The objectives of a feasible evaluation, both minimised: (−|X|, E).
-pub fn objectives(e: &Evaluation) -> [f64; 2] {
-    [-e.jump.distance_m.abs(), e.jump.energy_j]
+/// The hypervolume's reference point: (|X|, E) = (0 m, [`Energy::reference_j`]), 60 J
+/// mechanical, 150 J electrical. A front point counts only if it jumps and takes less (the
+/// published designs take at most 27 J of work and draw at most 76 J).
+pub fn reference_point(energy: Energy) -> [f64; 2] {
+    [0.0, energy.reference_j()]
 }
 
 /// The (|X|, E) point of a sample as the search sees it: its jump, or under `--robust` the
 /// P10 of |X| and the P50 of the energy over its perturbed models (`None`: no physical jump
-/// among them).
-pub fn point(s: &Sample) -> Option<(f64, f64)> {
+/// among them); E is `energy` (a robust sample's figures count the search's energy already).
+pub fn point(s: &Sample, energy: Energy) -> Option<(f64, f64)> {
     match &s.robust {
         Some(r) => r.energy_p50_j.map(|e| (r.distance_p10_m, e)),
-        None => Some((s.eval.jump.distance_m.abs(), s.eval.jump.energy_j)),
+        None => Some((s.eval.jump.distance_m.abs(), energy.of(&s.eval.jump))),
     }
 }
 
-/// The solvers' fitness of a sample, in a search of the energies up to `max_energy_j`: a
-/// feasible jump that takes more is outside the searched region, infeasible with violation
-/// (E − E_max)/E, in (0, 1) (ranked with the jumps the audit rejects). Under `--robust`, a
-/// design none of whose perturbed models jumps physically has violation 1 − 1e-9.
-pub fn fitness(s: &Sample, max_energy_j: f64) -> Fitness {
+/// The solvers' fitness of a sample, in a search of the energies (`energy`) up to
+/// `max_energy_j`: a feasible jump that takes more is outside the searched region, infeasible
+/// with violation (E − E_max)/E, in (0, 1) (ranked with the jumps the audit rejects). Under
+/// `--robust`, a design none of whose perturbed models jumps physically has violation
+/// 1 − 1e-9.
+pub fn fitness(s: &Sample, energy: Energy, max_energy_j: f64) -> Fitness {
     let e = &s.eval;
     if !e.feasible {
         return Fitness::Infeasible {
             violation: violation(e),
         };
     }
-    match point(s) {
+    match point(s, energy) {
         None => Fitness::Infeasible {
             violation: 1.0 - 1e-9,
         },
@@ -76,20 +76,21 @@ pub fn violation(e: &Evaluation) -> f64 {
 }
 
 /// The hypervolume of the feasible samples `samples` (their [`point`]s) in the (|X|, E) plane
-/// against [`REFERENCE_POINT`] [m·J] (dominated ones add nothing).
-pub fn hypervolume_of<'a>(samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
+/// against [`reference_point`] of `energy` [m·J] (dominated ones add nothing).
+pub fn hypervolume_of<'a>(samples: impl IntoIterator<Item = &'a Sample>, energy: Energy) -> f64 {
     let pts: Vec<(f64, f64)> = samples
         .into_iter()
         .filter(|s| s.eval.feasible)
-        .filter_map(point)
+        .filter_map(|s| point(s, energy))
         .collect();
-    hypervolume_points(&pts)
+    hypervolume_points(&pts, energy)
 }
 
-/// The hypervolume of (|X|, E) points against [`REFERENCE_POINT`] [m·J].
-pub fn hypervolume_points(points: &[(f64, f64)]) -> f64 {
+/// The hypervolume of (|X|, E) points against [`reference_point`] of `energy` [m·J].
+pub fn hypervolume_points(points: &[(f64, f64)], energy: Energy) -> f64 {
+    let r = reference_point(energy);
     let pts: Vec<[f64; 2]> = points.iter().map(|&(d, e)| [-d.abs(), e]).collect();
-    hypervolume_2d(&pts, [-REFERENCE_POINT[0], REFERENCE_POINT[1]])
+    hypervolume_2d(&pts, [-r[0], r[1]])
 }
 
 #[cfg(test)]
@@ -99,10 +100,14 @@ mod tests {
     #[test]
     fn hypervolume_of_points_by_hand() {
         // (1 m, 20 J) alone: 1 × 40; with (0.5 m, 10 J): + 0.5 × 10.
-        assert!((hypervolume_points(&[(1.0, 20.0)]) - 40.0).abs() < 1e-12);
-        assert!((hypervolume_points(&[(-1.0, 20.0), (0.5, 10.0)]) - 45.0).abs() < 1e-12);
+        let m = Energy::Mechanical;
+        assert!((hypervolume_points(&[(1.0, 20.0)], m) - 40.0).abs() < 1e-12);
+        assert!((hypervolume_points(&[(-1.0, 20.0), (0.5, 10.0)], m) - 45.0).abs() < 1e-12);
         // Above the reference energy or without distance: nothing.
-        assert_eq!(hypervolume_points(&[(2.0, 61.0), (0.0, 1.0)]), 0.0);
+        assert_eq!(hypervolume_points(&[(2.0, 61.0), (0.0, 1.0)], m), 0.0);
+        // The electrical reference energy is 150 J: (1 m, 61 J) adds 1 × 89.
+        let e = Energy::Electrical;
+        assert!((hypervolume_points(&[(1.0, 61.0)], e) - 89.0).abs() < 1e-12);
     }
 
     /// A backward jump counts by its length: (|X|, E) and objectives (−|X|, E).
@@ -124,11 +129,12 @@ mod tests {
             eval,
             robust: None,
         };
-        assert_eq!(point(&s), Some((1.25, 20.0)));
-        assert_eq!(fitness(&s, 60.0), Fitness::Feasible(vec![-1.25, 20.0]));
-        assert!((hypervolume_of([&s]) - 1.25 * 40.0).abs() < 1e-12);
+        let m = Energy::Mechanical;
+        assert_eq!(point(&s, m), Some((1.25, 20.0)));
+        assert_eq!(fitness(&s, m, 60.0), Fitness::Feasible(vec![-1.25, 20.0]));
+        assert!((hypervolume_of([&s], m) - 1.25 * 40.0).abs() < 1e-12);
         // Above the energy cap: infeasible, violation (E − E_max)/E.
-        match fitness(&s, 16.0) {
+        match fitness(&s, m, 16.0) {
             Fitness::Infeasible { violation } => assert!((violation - 0.2).abs() < 1e-12),
             f => panic!("{f:?}"),
         }

@@ -73,14 +73,14 @@ fn robust_figures(
     let seed = rb.generation_seed(generation);
     let u = Uncertainties::default();
     let evals: Vec<Evaluation> = (0..rb.samples as u64)
-        .map(|k| evaluate_perturbed("candidate", d, &u.sample(seed, k), &s.weights))
+        .map(|k| evaluate_perturbed("candidate", d, &u.sample(seed, k), s))
         .collect();
     let costs: Vec<f64> = evals.iter().map(|e| e.cost).collect();
     let dist: Vec<f64> = evals.iter().map(physical_distance).collect();
     let energy: Vec<f64> = evals
         .iter()
         .filter(|e| e.feasible)
-        .map(|e| e.jump.energy_j)
+        .map(|e| s.weights.energy.of(&e.jump))
         .collect();
     let q = |v: &[f64], p: f64| quantile(v, p).unwrap_or(f64::NAN);
     let cost = match rb.stat {
@@ -118,6 +118,9 @@ impl MoProblem for CodesignProblem {
     type Info = Sample;
     fn evaluate(&self, x: &[f64], generation: u64) -> (Fitness, Sample) {
         let s = self.sample(x, generation);
-        (fitness(&s, self.max_energy_j), s)
+        (
+            fitness(&s, self.scoring.weights.energy, self.max_energy_j),
+            s,
+        )
     }
 }

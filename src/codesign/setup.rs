@@ -16,7 +16,7 @@ use crate::design::{Design, ResolvedDesign};
 use crate::error::ConfigError;
 use crate::search_space::{Discrete, SearchSpace};
 use crate::sim::audit::Physics;
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 use crate::sim::Scoring;
 
 /// How the motor and gear-ratio coordinates are searched.
@@ -42,6 +42,8 @@ pub struct Setup {
     pub lambda_distance: f64,
     /// K_d, the distance scale of the cost.
     pub k_distance: f64,
+    /// The energy the cost (or the front's second objective) counts.
+    pub energy: Energy,
     /// Physics mode.
     pub physics: Physics,
     /// The robust cost, if asked for.
@@ -78,6 +80,7 @@ impl Setup {
         CostWeights {
             lambda_distance: self.lambda_distance,
             k_distance: self.k_distance,
+            energy: self.energy,
         }
     }
 

@@ -349,13 +349,7 @@ impl Space {
                 VarKind::Leg(_) => {}
             }
         }
-        let act = |motor, g| ActuatorSpec {
-            motor,
-            gear_ratio: g,
-            mass_kg: None,
-            efficiency: None,
-            torque_limit_nm: None,
-        };
+        let act = |motor, g| ActuatorSpec::new(motor, g);
         let design = Design {
             legs: Legs {
                 l1,

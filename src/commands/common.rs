@@ -12,7 +12,7 @@ use crate::design::{ActuatorSource, ResolvedDesign};
 use crate::error::{bad_input, ConfigError};
 use crate::run::{Claimed, RunError, RunOptions, Search, Start};
 use crate::sim::audit::Physics;
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 use crate::sim::Scoring;
 
 /// The Stage-1 actuator table with the given rules: loaded from the cache under
@@ -48,14 +48,20 @@ pub struct ScoringArgs {
     /// Weight of distance in the cost, λ1 (λ2 = 1 − λ1).
     #[arg(long, default_value_t = crate::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
     pub lambda_distance: f64,
-    /// strict: a jump the physics audit finds non-physical is infeasible; reference: the
-    /// published pipeline exactly (the audit is reported and rejects nothing).
+    /// strict: the hips driven by their DC motors (current and voltage limits) and a jump the
+    /// physics audit finds non-physical infeasible; strict-ideal: the same with the published
+    /// ideal torque source; reference: the published pipeline exactly (ideal source, the audit
+    /// reported and rejecting nothing).
     #[arg(long, value_enum, default_value_t = Physics::Strict)]
     pub physics: Physics,
     /// Extra audit: `timestep` re-simulates each jump at a quarter of the time step (control
     /// held over four substeps) and reports the change in distance and energy (4× the cost).
     #[arg(long, value_enum, value_name = "WHAT")]
     pub audit: Option<ExtraAudit>,
+    /// The energy E of the cost: mechanical (the paper's positive work at the hips) or
+    /// electrical (what the motors draw); both are reported.
+    #[arg(long, value_enum, default_value_t = Energy::Mechanical)]
+    pub energy: Energy,
 }
 
 /// What `--audit` adds.
@@ -68,7 +74,9 @@ pub enum ExtraAudit {
 impl ScoringArgs {
     /// The checked scoring (λ1 out of range is bad input).
     pub fn scoring(&self) -> anyhow::Result<Scoring> {
-        let weights = CostWeights::new(self.lambda_distance).map_err(flag_error)?;
+        let weights = CostWeights::new(self.lambda_distance)
+            .map_err(flag_error)?
+            .with_energy(self.energy);
         Ok(Scoring::new(weights, self.physics)
             .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep)))
     }

@@ -13,6 +13,7 @@ use super::common;
 use crate::error::bad_input;
 use crate::fsutil::{same_path, write_atomic_str};
 use crate::sim::evaluate;
+use crate::sim::motor::DcMotor;
 use crate::sim::trajectory;
 
 /// Simulate one design for one jump.
@@ -55,7 +56,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     if let Some(p) = &args.plot {
-        trajectory::plot(&trace, &format!("{name}: one jump"), p)?;
+        let motors = [DcMotor::of(&design.left), DcMotor::of(&design.right)];
+        trajectory::plot(&trace, &motors, &format!("{name}: one jump"), p)?;
     }
     if let Some(p) = &args.animate {
         trajectory::animate(&trace, &name, p)

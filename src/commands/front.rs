@@ -7,6 +7,7 @@ use crate::codesign::space::{BoundsKind, Case};
 use crate::front::checkpoint::Front;
 use crate::front::config::{Algorithm, FrontConfig};
 use crate::sim::audit::Physics;
+use crate::sim::cost::Energy;
 
 /// Search the whole distance–energy front (default: Case C, MO-CMA-ES, 8000 evaluations).
 #[derive(Debug, clap::Args)]
@@ -39,6 +40,8 @@ pub struct Args {
     pub physics: Option<Physics>,
     #[arg(long, value_name = "N", help = help("robust_samples"))]
     pub robust: Option<usize>,
+    #[arg(long, value_enum, help = help("energy"))]
+    pub energy: Option<Energy>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -56,6 +59,10 @@ impl Args {
         if let Some(a) = self.algorithm {
             c = c.with_algorithm(a);
             first = first.or(Some("algorithm"));
+        }
+        if let Some(e) = self.energy {
+            c = c.with_energy(e);
+            first = first.or(Some("energy"));
         }
         common::apply_flags!(self, c, first;
             bounds => bounds, lambda_distance => lambda_distance, seed => seed,

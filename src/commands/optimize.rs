@@ -8,6 +8,7 @@ use crate::codesign::space::{BoundsKind, Case};
 use crate::optimize::checkpoint::Optimize;
 use crate::optimize::config::{OptimizeConfig, RestartChoice};
 use crate::sim::audit::Physics;
+use crate::sim::cost::Energy;
 
 /// A named starting configuration; the other flags change it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -56,6 +57,8 @@ pub struct Args {
     pub robust: Option<usize>,
     #[arg(long, value_enum, help = help("robust_stat"))]
     pub robust_stat: Option<RobustStat>,
+    #[arg(long, value_enum, help = help("energy"))]
+    pub energy: Option<Energy>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -80,7 +83,8 @@ impl Args {
             popsize => popsize, sigma0 => sigma0, max_generations => max_generations,
             max_evals => max_evaluations, discrete => discrete, restarts => restarts,
             max_restarts => max_restarts, selection => selection, variant => variant,
-            physics => physics, robust => robust_samples, robust_stat => robust_stat);
+            physics => physics, robust => robust_samples, robust_stat => robust_stat,
+            energy => energy);
         // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
         if self.selection.is_none() && c.variant == Variant::Paper {
             c.selection = Selection::MinCost;

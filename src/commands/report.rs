@@ -26,7 +26,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     common::check_output_file(&args.out, "--out")?;
     let r = crate::report::report(&args.runs, &args.out).map_err(|e| match e {
-        ReportError::SweepNotAlone(_) => bad_input(e.to_string()),
+        ReportError::SweepNotAlone(_) | ReportError::MixedEnergies { .. } => {
+            bad_input(e.to_string())
+        }
         ReportError::Run(e) => common::run_error(e),
         e => anyhow::Error::new(e),
     })?;

@@ -12,7 +12,7 @@ use crate::robustness::outputs::{
 };
 use crate::robustness::Uncertainties;
 use crate::run::RunError;
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 
 /// How far does a design jump on a real robot?
 #[derive(Debug, clap::Args)]
@@ -36,6 +36,10 @@ pub struct Args {
     /// Weight of distance in the cost column, λ1.
     #[arg(long, default_value_t = crate::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
     pub lambda_distance: f64,
+    /// The energy of the statistics and the cost column: mechanical or electrical (both are in
+    /// robustness.csv).
+    #[arg(long, value_enum, default_value_t = Energy::Mechanical)]
+    pub energy: Energy,
     /// Threads (default: one per core). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -49,7 +53,9 @@ pub struct Args {
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let weights = CostWeights::new(args.lambda_distance).map_err(common::flag_error)?;
+    let weights = CostWeights::new(args.lambda_distance)
+        .map_err(common::flag_error)?
+        .with_energy(args.energy);
     crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     check_samples(args.samples).map_err(common::flag_error)?;
     let uncertainties = match &args.perturb {

@@ -1,6 +1,7 @@
 //! Designs as CSV rows (`fivebar batch`): one design per row, the columns named by the design
 //! keys: `l1 l2 l3 z0 K C T l0 alpha0 left.motor left.gear_ratio right.motor right.gear_ratio`,
-//! optionally `left.mass_kg left.efficiency left.torque_limit_nm` (the same for `right.`) and
+//! optionally `left.mass_kg left.efficiency left.torque_limit_nm left.supply_voltage_v
+//! left.resistance_ohm left.current_limit_a` (the same for `right.`) and
 //! `name`. The full dotted forms (`legs.l1`, `controller.K`, `actuator.left.motor`) are accepted
 //! too, with the key's own section only; `_` may replace the `.` after `left`/`right`. An empty
 //! cell is an absent value.
@@ -114,12 +115,15 @@ fn fields() -> &'static [String] {
 const KIND: &str = "controller.kind";
 
 /// The keys of an actuator.
-const ACTUATOR_KEYS: [&str; 5] = [
+const ACTUATOR_KEYS: [&str; 8] = [
     "motor",
     "gear_ratio",
     "mass_kg",
     "efficiency",
     "torque_limit_nm",
+    "supply_voltage_v",
+    "resistance_ohm",
+    "current_limit_a",
 ];
 
 /// Whether a field must have a column: the legs, the default controller's parameters (unless a
@@ -129,10 +133,10 @@ fn required_field(f: &str, has_kind: bool) -> bool {
     if let Some(key) = f.strip_prefix("controller.") {
         return !has_kind && default_controller().params().iter().any(|p| p.key == key);
     }
-    !(f == KIND
-        || f.ends_with(".mass_kg")
-        || f.ends_with(".efficiency")
-        || f.ends_with(".torque_limit_nm"))
+    match f.strip_prefix("actuator.") {
+        Some(key) => key.ends_with(".motor") || key.ends_with(".gear_ratio"),
+        None => f != KIND,
+    }
 }
 
 /// The short column names, for messages: `l1, l2, l3, z0, K, C, T, l0, alpha0`.
@@ -184,7 +188,7 @@ fn check_header(headers: &::csv::StringRecord) -> Result<Vec<Column>, String> {
                 ""
             };
             format!(
-                "unknown column '{h}' (columns are name, {} and left./right. motor, gear_ratio, mass_kg, efficiency, torque_limit_nm{hint})",
+                "unknown column '{h}' (columns are name, {} and left./right. motor, gear_ratio, mass_kg, efficiency, torque_limit_nm, supply_voltage_v, resistance_ohm, current_limit_a{hint})",
                 short_names()
             )
         })?;
@@ -250,6 +254,9 @@ fn design_from_row(columns: &[Column], rec: &::csv::StringRecord) -> Result<Desi
             mass_kg: number(&format!("actuator.{side}.mass_kg"))?,
             efficiency: number(&format!("actuator.{side}.efficiency"))?,
             torque_limit_nm: number(&format!("actuator.{side}.torque_limit_nm"))?,
+            supply_voltage_v: number(&format!("actuator.{side}.supply_voltage_v"))?,
+            resistance_ohm: number(&format!("actuator.{side}.resistance_ohm"))?,
+            current_limit_a: number(&format!("actuator.{side}.current_limit_a"))?,
         })
     };
     let design = Design {

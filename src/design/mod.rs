@@ -24,7 +24,9 @@
 //! motor = "U10"       # U8 U10 U12 MN8014 VT8020 MAD_M6C12
 //! gear_ratio = 6.0    # within 0.1 of the Stage-1 table's ratios (4 to 35), unless
 //!                     # mass_kg and efficiency are both given
-//! # optional overrides: mass_kg, efficiency, torque_limit_nm (before efficiency)
+//! # optional overrides: mass_kg, efficiency, torque_limit_nm (before efficiency), and the
+//! # motor's supply_voltage_v (default: rated), resistance_ohm (coil), current_limit_a
+//! # (default: continuous; the torque limit follows it) (docs/motors.md)
 //! [actuator.right]
 //! motor = "U10"
 //! gear_ratio = 6.0
@@ -94,6 +96,32 @@ pub struct ActuatorSpec {
     /// Torque limit override [N·m], before efficiency (stage2-jump.md §4.2: τmax = T_cont·g).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_limit_nm: Option<f64>,
+    /// Supply voltage of the motor [V] (default: its rated voltage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supply_voltage_v: Option<f64>,
+    /// Coil resistance [Ω] (default: the motor's data).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resistance_ohm: Option<f64>,
+    /// Current limit [A] (default: the continuous current); the torque limit follows it
+    /// unless `torque_limit_nm` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_limit_a: Option<f64>,
+}
+
+impl ActuatorSpec {
+    /// `motor` at `gear_ratio`, every other value from the motor data and the Stage-1 table.
+    pub fn new(motor: Motor, gear_ratio: f64) -> ActuatorSpec {
+        ActuatorSpec {
+            motor,
+            gear_ratio,
+            mass_kg: None,
+            efficiency: None,
+            torque_limit_nm: None,
+            supply_voltage_v: None,
+            resistance_ohm: None,
+            current_limit_a: None,
+        }
+    }
 }
 
 /// The two hip actuators.
@@ -285,8 +313,15 @@ impl Design {
                     )));
                 }
             }
-            if let Some(t) = a.torque_limit_nm {
-                positive(&format!("actuator.{side}.torque_limit_nm"), t)?;
+            for (key, v) in [
+                ("torque_limit_nm", a.torque_limit_nm),
+                ("supply_voltage_v", a.supply_voltage_v),
+                ("resistance_ohm", a.resistance_ohm),
+                ("current_limit_a", a.current_limit_a),
+            ] {
+                if let Some(v) = v {
+                    positive(&format!("actuator.{side}.{key}"), v)?;
+                }
             }
         }
         Ok(())
@@ -440,8 +475,14 @@ pub struct ResolvedActuator {
     pub mass_kg: f64,
     /// Efficiency η [-].
     pub efficiency: f64,
-    /// Torque limit τmax before efficiency [N·m] (T_cont·g unless overridden).
+    /// Torque limit τmax before efficiency [N·m] (Kt·I_max·g unless overridden).
     pub torque_limit_nm: f64,
+    /// Supply voltage of the motor [V].
+    pub supply_voltage_v: f64,
+    /// Coil resistance [Ω].
+    pub resistance_ohm: f64,
+    /// Current limit I_max [A].
+    pub current_limit_a: f64,
 }
 
 impl ResolvedActuator {
@@ -481,8 +522,13 @@ impl ResolvedDesign {
 
 /// τmax = (Kt·I_cont)·g with Kt = 60/(2π·Kv) and the raw gear ratio (stage2-jump.md §4.2).
 pub fn torque_limit(motor: Motor, gear_ratio: f64) -> f64 {
-    let s = motor.spec();
-    s.kt() * s.i_cont * gear_ratio
+    torque_limit_at(motor, motor.spec().i_cont, gear_ratio)
+}
+
+/// τmax = (Kt·I_max)·g for the current limit `current_a` (the reference's with the continuous
+/// current, in its order of operations).
+pub fn torque_limit_at(motor: Motor, current_a: f64, gear_ratio: f64) -> f64 {
+    motor.spec().kt() * current_a * gear_ratio
 }
 
 fn resolve_one(
@@ -516,6 +562,8 @@ fn resolve_one(
             )
         }
     };
+    let spec = a.motor.spec();
+    let current_limit_a = a.current_limit_a.unwrap_or(spec.i_cont);
     Ok(ResolvedActuator {
         motor: a.motor,
         gear_ratio: a.gear_ratio,
@@ -524,7 +572,10 @@ fn resolve_one(
         efficiency: eff,
         torque_limit_nm: a
             .torque_limit_nm
-            .unwrap_or_else(|| torque_limit(a.motor, a.gear_ratio)),
+            .unwrap_or_else(|| torque_limit_at(a.motor, current_limit_a, a.gear_ratio)),
+        supply_voltage_v: a.supply_voltage_v.unwrap_or(spec.rated_voltage),
+        resistance_ohm: a.resistance_ohm.unwrap_or(spec.resistance),
+        current_limit_a,
     })
 }
 

@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::codesign::objectives::REFERENCE_POINT;
 use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
     check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
@@ -13,7 +12,7 @@ use crate::error::ConfigError;
 use crate::keys::KeyDoc;
 use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer};
 use crate::sim::audit::Physics;
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 
 /// The multi-objective algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -77,6 +76,10 @@ pub struct FrontConfig {
     /// are then the P10 of |X| and the P50 of the energy over them.
     #[serde(default)]
     pub robust_samples: usize,
+    /// The energy of the second objective (and of the cost column): mechanical or electrical.
+    /// Absent in runs made before it existed (mechanical).
+    #[serde(default)]
+    pub energy: Energy,
 }
 
 /// The value of [`FrontConfig::command`].
@@ -98,7 +101,8 @@ pub const KEYS: &[KeyDoc] = &[
     ("discrete", "Motor and gear-ratio coordinates: margin (discrete levels) or round"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
-    ("physics", "strict: non-physical jumps are infeasible; reference: nothing rejected"),
+    ("physics", "strict: the hips driven by their DC motors, non-physical jumps infeasible; strict-ideal: the same with the ideal torque source; reference: nothing rejected"),
+    ("energy", "The energy of the second objective: mechanical or electrical (the motors' draw); sets the default {max_energy_j} and the hypervolume's reference energy (60 J mechanical, 150 J electrical)"),
     ("robust_samples", "Robust front: each candidate is evaluated on N perturbed models (the uncertainties of `fivebar robustness`, common to a generation) and searched by the P10 of |X| and the P50 of the energy over them; 0: the plain jump"),
 ];
 
@@ -113,6 +117,14 @@ pub fn table(name: &dyn Fn(&str) -> String) -> String {
 }
 
 impl FrontConfig {
+    /// The same configuration counting `energy`, with its default largest energy (the
+    /// hypervolume's reference energy, [`Energy::reference_j`]).
+    pub fn with_energy(mut self, energy: Energy) -> FrontConfig {
+        self.energy = energy;
+        self.max_energy_j = energy.reference_j();
+        self
+    }
+
     /// The same configuration with `algorithm`, and its default population (pymoo's 100 for
     /// NSGA-II).
     pub fn with_algorithm(mut self, algorithm: Algorithm) -> FrontConfig {
@@ -139,22 +151,26 @@ impl FrontConfig {
             popsize: crate::moo::DEFAULT_MU,
             sigma0: DEFAULT_SIGMA0,
             max_evaluations: DEFAULT_MAX_EVALUATIONS,
-            max_energy_j: REFERENCE_POINT[1],
+            max_energy_j: Energy::Mechanical.reference_j(),
             discrete: DiscreteChoice::Margin,
             selection: crate::actuators::Selection::Reference,
             variant: crate::actuators::Variant::Reference,
             physics: Physics::Strict,
             robust_samples: 0,
+            energy: Energy::Mechanical,
         }
     }
 
     /// The `fivebar front` command line that runs this configuration.
     pub fn command_line(&self) -> String {
-        let robust = if self.robust_samples > 0 {
+        let mut robust = if self.robust_samples > 0 {
             format!(" --robust {}", self.robust_samples)
         } else {
             String::new()
         };
+        if self.energy != Energy::Mechanical {
+            robust.push_str(&format!(" --energy {}", self.energy.name()));
+        }
         format!(
             "fivebar front --case {} --bounds {} --lambda-distance {} --seed {} --algorithm {} --popsize {} --sigma0 {} --max-evals {} --max-energy {} --discrete {} --selection {} --variant {} --physics {}{robust}",
             self.case,
@@ -233,6 +249,7 @@ impl FrontConfig {
             discrete: self.discrete,
             lambda_distance: self.lambda_distance,
             k_distance: self.k_distance,
+            energy: self.energy,
             physics: self.physics,
             robust: (self.robust_samples > 0).then_some(Robust {
                 samples: self.robust_samples,

@@ -24,12 +24,14 @@ pub struct Outcome {
     pub front_size: usize,
     pub hypervolume: f64,
     pub dropped: usize,
+    /// The energy of the second objective (the hypervolume's reference follows it).
+    pub energy: crate::sim::cost::Energy,
 }
 
 impl Outcome {
     /// The run in a few lines, as `fivebar front` prints it.
     pub fn report(&self) -> String {
-        let r = crate::codesign::objectives::REFERENCE_POINT;
+        let r = crate::codesign::objectives::reference_point(self.energy);
         format!(
             "{} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)\n\
              front: {} designs, hypervolume {:.2} m·J against ({} m, {} J){}\nresults in {}\n",

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::checkpoint::{names, Member};
 use super::config::FrontConfig;
 use super::outcome::Outcome;
-use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
+use crate::codesign::objectives::{hypervolume_of, point, reference_point};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header};
 use crate::design::Design;
@@ -18,7 +18,7 @@ use crate::error::OutputError;
 use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
-use crate::sim::audit::{timestep_verdict, Physics};
+use crate::sim::audit::timestep_verdict;
 use crate::sim::Evaluation;
 
 /// The paper's Table I: case, |X| [m], E [J] as printed.
@@ -55,12 +55,17 @@ pub fn checked_front(
         .map(|m| {
             let mut m = m.clone();
             let resolved = m.sample.resolved.as_ref().ok_or_else(no_actuators)?;
-            let check = crate::sim::timestep_check("front", resolved, &m.sample.eval.jump)
-                .map_err(|e| {
-                    OutputError::Model(format!(
-                        "cannot re-simulate a front design at a quarter of the time step: {e}"
-                    ))
-                })?;
+            let check = crate::sim::timestep_check(
+                "front",
+                resolved,
+                &m.sample.eval.jump,
+                cfg.physics.drive(),
+            )
+            .map_err(|e| {
+                OutputError::Model(format!(
+                    "cannot re-simulate a front design at a quarter of the time step: {e}"
+                ))
+            })?;
             let why = timestep_verdict(&check);
             m.sample.eval.audit.timestep = Some(check);
             Ok((m, why))
@@ -71,12 +76,12 @@ pub fn checked_front(
     for r in checked {
         let (m, why) = r?;
         match why {
-            Some(why) if cfg.physics == Physics::Strict => dropped.push((m, why)),
+            Some(why) if cfg.physics.rejects() => dropped.push((m, why)),
             _ => kept.push(m),
         }
     }
     kept.sort_by(|a, b| {
-        let d = |m: &Member| point(&m.sample).map_or(f64::NAN, |p| p.0);
+        let d = |m: &Member| point(&m.sample, cfg.energy).map_or(f64::NAN, |p| p.0);
         d(a).total_cmp(&d(b)).then(a.id.cmp(&b.id))
     });
     Ok((kept, dropped))
@@ -130,20 +135,22 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, Ou
     );
     Ok(format!(
         "# Front point {k} of fivebar front, case {}, seed {} (generation {}, candidate {}).\n\
-         # distance {:+.6} m, energy {:.6} J, cost {:.6} with λ1 = {}.\n\
-         # Reproduce with: fivebar evaluate designs/{k}.toml --lambda-distance {} --physics {}\n\n{}",
+         # distance {:+.6} m, energy {:.6} J (electrical {:.6} J), cost {:.6} with λ1 = {}.\n\
+         # Reproduce with: fivebar evaluate designs/{k}.toml --lambda-distance {} --physics {}{}\n\n{}",
         cfg.case,
         cfg.seed,
         m.generation,
         m.index,
         s.eval.jump.distance_m,
         s.eval.jump.energy_j,
+        s.eval.jump.electrical.electrical_energy_j,
         s.eval.cost,
         cfg.lambda_distance,
         cfg.lambda_distance,
-        match cfg.physics {
-            Physics::Strict => "strict",
-            Physics::Reference => "reference",
+        cfg.physics.name(),
+        match cfg.energy {
+            crate::sim::cost::Energy::Mechanical => "",
+            crate::sim::cost::Energy::Electrical => " --energy electrical",
         },
         design.to_toml_string()
     ))
@@ -226,9 +233,9 @@ fn front_plot(
         format!(
             "{} non-dominated designs, hypervolume {:.1} m·J against ({} m, {} J)",
             front.len(),
-            hypervolume_of(front.iter().map(|m| &m.sample)),
-            REFERENCE_POINT[0],
-            REFERENCE_POINT[1]
+            hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
+            reference_point(cfg.energy)[0],
+            reference_point(cfg.energy)[1]
         ),
         "|X| (m)",
         "E (J)",
@@ -259,10 +266,7 @@ fn front_plot(
             "distance–energy front, case {}, seed {}, {} physics",
             cfg.case,
             cfg.seed,
-            match cfg.physics {
-                Physics::Strict => "strict",
-                Physics::Reference => "reference",
-            }
+            cfg.physics.name()
         ),
         1,
         vec![panel],
@@ -295,7 +299,8 @@ fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> Result<(), OutputError> {
             Panel::new(
                 format!(
                     "hypervolume of the archive against ({} m, {} J)",
-                    REFERENCE_POINT[0], REFERENCE_POINT[1]
+                    reference_point(cfg.energy)[0],
+                    reference_point(cfg.energy)[1]
                 ),
                 "evaluations",
                 "HV (m·J)",
@@ -333,7 +338,7 @@ pub fn write_all(
     write_output(&dir.join(files::SUMMARY), &summary)?;
     Ok((
         front.len(),
-        hypervolume_of(front.iter().map(|m| &m.sample)),
+        hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
         dropped.len(),
     ))
 }
@@ -384,15 +389,12 @@ fn summary(
          header. The cost column is J at λ1 = {}. Energies up to {} J were searched \
          (`--max-energy`).\n",
         front.len(),
-        hypervolume_of(front.iter().map(|m| &m.sample)),
-        REFERENCE_POINT[0],
-        REFERENCE_POINT[1],
+        hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
+        reference_point(cfg.energy)[0],
+        reference_point(cfg.energy)[1],
         o.archive.len(),
-        hypervolume_of(o.archive.iter().map(|m| &m.sample)),
-        match cfg.physics {
-            Physics::Strict => "strict",
-            Physics::Reference => "reference",
-        },
+        hypervolume_of(o.archive.iter().map(|m| &m.sample), cfg.energy),
+        cfg.physics.name(),
         cfg.lambda_distance,
         cfg.max_energy_j
     );

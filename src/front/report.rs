@@ -10,6 +10,7 @@ use super::checkpoint::names;
 use crate::codesign::objectives::hypervolume_points;
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::{files, RunError};
+use crate::sim::cost::Energy;
 
 /// One run as a set of (|X|, E) points.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +27,8 @@ pub struct FrontRun {
     pub evaluations: u64,
     /// Its non-dominated (|X|, E) points, by increasing |X|.
     pub points: Vec<(f64, f64)>,
+    /// The energy E of its points (the run's own).
+    pub energy: Energy,
 }
 
 /// The non-dominated points of `pts` (max |X|, min E), by increasing |X|; equal points once.
@@ -61,13 +64,17 @@ fn column(header: &::csv::StringRecord, name: &str, path: &Path) -> Result<usize
         .ok_or_else(|| unreadable(path, format!("no column {name}")))
 }
 
-/// (|X|, E) of the rows of a samples-style CSV, only the feasible ones.
-fn feasible_points(path: &Path) -> Result<(Vec<(f64, f64)>, u64), RunError> {
+/// (|X|, E) of the rows of a samples-style CSV, only the feasible ones, E the `energy`.
+fn feasible_points(path: &Path, energy: Energy) -> Result<(Vec<(f64, f64)>, u64), RunError> {
     let mut r = ::csv::Reader::from_path(path).map_err(|e| unreadable(path, e))?;
     let h = r.headers().map_err(|e| unreadable(path, e))?.clone();
+    let energy_column = match energy {
+        Energy::Mechanical => "energy_j",
+        Energy::Electrical => "electrical_energy_j",
+    };
     let (cd, ce, cf) = (
         column(&h, "distance_m", path)?,
-        column(&h, "energy_j", path)?,
+        column(&h, energy_column, path)?,
         column(&h, "feasible", path)?,
     );
     let mut pts = Vec::new();
@@ -92,11 +99,13 @@ pub fn read(dir: &Path) -> Result<FrontRun, RunError> {
         let cfg: super::config::FrontConfig =
             crate::run::config::read_config(dir, "front configuration")?;
         let (points, _) =
-            feasible_points(&dir.join(names::FRONT_CSV)).map_err(|_| RunError::Unreadable {
-                dir: dir.to_path_buf(),
-                why: "no front (the run has not written its outputs)".into(),
+            feasible_points(&dir.join(names::FRONT_CSV), cfg.energy).map_err(|_| {
+                RunError::Unreadable {
+                    dir: dir.to_path_buf(),
+                    why: "no front (the run has not written its outputs)".into(),
+                }
             })?;
-        let (_, evaluations) = feasible_points(&dir.join(files::SAMPLES))?;
+        let (_, evaluations) = feasible_points(&dir.join(files::SAMPLES), cfg.energy)?;
         Ok(FrontRun {
             name,
             kind: "front",
@@ -105,11 +114,12 @@ pub fn read(dir: &Path) -> Result<FrontRun, RunError> {
             method: format!("{:?} ({})", cfg.algorithm, cfg.popsize),
             evaluations,
             points: non_dominated(points),
+            energy: cfg.energy,
         })
     } else {
         let cfg: crate::optimize::config::OptimizeConfig =
             crate::run::config::read_config(dir, "run configuration")?;
-        let (points, evaluations) = feasible_points(&dir.join(files::SAMPLES))?;
+        let (points, evaluations) = feasible_points(&dir.join(files::SAMPLES), cfg.energy)?;
         Ok(FrontRun {
             name,
             kind: "optimize",
@@ -118,18 +128,35 @@ pub fn read(dir: &Path) -> Result<FrontRun, RunError> {
             method: format!("CMA-ES, restarts {:?}", cfg.restarts),
             evaluations,
             points: non_dominated(points),
+            energy: cfg.energy,
         })
     }
 }
 
+/// The energy every run of `runs` counts, or the first two that differ (fronts of different
+/// energies are not drawn or compared together).
+pub fn common_energy(runs: &[FrontRun]) -> Result<Energy, (&FrontRun, &FrontRun)> {
+    let first = &runs[0];
+    match runs.iter().find(|r| r.energy != first.energy) {
+        Some(other) => Err((first, other)),
+        None => Ok(first.energy),
+    }
+}
+
 /// The hypervolume table: one row per run, and the union of the optimisation runs' archives
-/// when there are several.
+/// when there are several (the runs count one energy, [`common_energy`]).
 pub fn table(runs: &[FrontRun]) -> String {
+    let energy = runs.first().map_or(Energy::Mechanical, |r| r.energy);
     let mut s = String::new();
+    let which = match energy {
+        Energy::Mechanical => "",
+        Energy::Electrical => " (E: the electrical energy the motors draw)",
+    };
     let _ = writeln!(
         s,
-        "## Distance–energy fronts\n\nHypervolume in the (|X|, E) plane against (0 m, 60 J), larger is better. A front run \
-         counts its reported front; an optimisation run the non-dominated set of its feasible samples.\n"
+        "## Distance–energy fronts\n\nHypervolume in the (|X|, E) plane{which} against (0 m, {} J), larger is better. A front run \
+         counts its reported front; an optimisation run the non-dominated set of its feasible samples.\n",
+        energy.reference_j()
     );
     let _ = writeln!(
         s,
@@ -147,7 +174,7 @@ pub fn table(runs: &[FrontRun]) -> String {
             r.evaluations,
             r.points.len(),
             r.points.iter().map(|p| p.0).fold(0.0, f64::max),
-            hypervolume_points(&r.points)
+            hypervolume_points(&r.points, energy)
         );
     }
     let opt: Vec<&FrontRun> = runs.iter().filter(|r| r.kind == "optimize").collect();
@@ -160,7 +187,7 @@ pub fn table(runs: &[FrontRun]) -> String {
             opt.iter().map(|r| r.evaluations).sum::<u64>(),
             union.len(),
             union.iter().map(|p| p.0).fold(0.0, f64::max),
-            hypervolume_points(&union)
+            hypervolume_points(&union, energy)
         );
     }
     s

@@ -13,13 +13,14 @@ use indicatif::ProgressBar;
 use super::checkpoint::{Checkpoint, CheckpointRef, Member};
 use super::config::FrontConfig;
 use super::outcome::Outcome;
-use crate::codesign::objectives::{hypervolume_of, point, REFERENCE_POINT};
+use crate::codesign::objectives::{hypervolume_of, point, reference_point};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::moo::{
     MoExecutor, MoObserver, MoReport, MoSolver, MoStop, MoTermination, ObserverError, Optimizer,
 };
 use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
+use crate::sim::cost::Energy;
 
 /// Columns of a front run's `generations.csv`.
 pub const GENERATIONS_HEADER: [&str; 7] = [
@@ -63,6 +64,8 @@ pub fn resume(
 struct FrontRecord {
     run: Run,
     front: Vec<Member>,
+    /// The energy of the search's second objective.
+    energy: Energy,
     /// Wall time over all sessions at the end of the last generation [s].
     elapsed_s: f64,
 }
@@ -70,11 +73,11 @@ struct FrontRecord {
 impl FrontRecord {
     /// The front's hypervolume [m·J] and its longest jump [m] (NaN when empty).
     fn figures(&self) -> (f64, f64) {
-        let hv = hypervolume_of(self.front.iter().map(|m| &m.sample));
+        let hv = hypervolume_of(self.front.iter().map(|m| &m.sample), self.energy);
         let best_distance = self
             .front
             .iter()
-            .filter_map(|m| point(&m.sample))
+            .filter_map(|m| point(&m.sample, self.energy))
             .map(|p| p.0)
             .fold(f64::NAN, f64::max);
         (hv, best_distance)
@@ -193,8 +196,8 @@ impl MoObserver<Optimizer, Sample> for Progress {
             "front {} HV {:.1} m·J (ref {} m, {} J) max |X| {:.3} m",
             rec.front.len(),
             hv,
-            REFERENCE_POINT[0],
-            REFERENCE_POINT[1],
+            reference_point(rec.energy)[0],
+            reference_point(rec.energy)[1],
             best_distance
         ));
         Ok(())
@@ -222,6 +225,7 @@ fn drive(
         let record: Shared = Rc::new(RefCell::new(FrontRecord {
             run,
             front,
+            energy: cfg.energy,
             elapsed_s: elapsed_before,
         }));
         let mut ex = MoExecutor::new(
@@ -255,6 +259,7 @@ fn drive(
         run,
         front,
         elapsed_s,
+        ..
     } = record;
     let interrupted = stop == MoStop::Interrupted;
     let wall = run.wall_s();
@@ -269,6 +274,7 @@ fn drive(
         front_size: 0,
         hypervolume: 0.0,
         dropped: 0,
+        energy: cfg.energy,
     };
     run.publish_logs()?;
     let (size, hv, dropped) =

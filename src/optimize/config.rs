@@ -16,7 +16,7 @@ use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
 use crate::keys::KeyDoc;
 use crate::sim::audit::Physics;
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 
 /// Restart strategy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -96,6 +96,10 @@ pub struct OptimizeConfig {
     /// The statistic of the perturbed costs minimised (`--robust-stat`).
     #[serde(default)]
     pub robust_stat: RobustStat,
+    /// The energy of the cost: mechanical (the paper's) or electrical. Absent in runs made
+    /// before it existed (mechanical).
+    #[serde(default)]
+    pub energy: Energy,
 }
 
 /// The physics of runs made before the audit existed.
@@ -120,7 +124,8 @@ pub const KEYS: &[KeyDoc] = &[
     ("max_restarts", "Most restarts of ipop and bipop"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
-    ("physics", "strict: a jump the physics audit finds non-physical is infeasible; reference: the published pipeline exactly (nothing rejected)"),
+    ("physics", "strict: the hips driven by their DC motors (current and voltage limits), and a jump the physics audit finds non-physical is infeasible; strict-ideal: the same with the published ideal torque source; reference: the published pipeline exactly (ideal source, nothing rejected)"),
+    ("energy", "The energy E of the cost: mechanical (the paper's positive work at the hips) or electrical (what the motors draw); both are reported"),
     ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
     ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
 ];
@@ -176,6 +181,7 @@ impl OptimizeConfig {
             physics: Physics::Strict,
             robust_samples: 0,
             robust_stat: RobustStat::Mean,
+            energy: Energy::Mechanical,
         }
     }
 
@@ -220,6 +226,9 @@ impl OptimizeConfig {
                 kebab(&self.robust_stat)
             ));
         }
+        if self.energy != Energy::Mechanical {
+            c.push_str(&format!(" --energy {}", self.energy.name()));
+        }
         c
     }
 
@@ -263,6 +272,7 @@ impl OptimizeConfig {
             discrete: self.discrete,
             lambda_distance: self.lambda_distance,
             k_distance: self.k_distance,
+            energy: self.energy,
             physics: self.physics,
             robust: (self.robust_samples > 0).then_some(Robust {
                 samples: self.robust_samples,

@@ -18,7 +18,9 @@ use crate::error::OutputError;
 use crate::fsutil::write_output;
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
-use crate::sim::cost::CostWeights;
+use crate::sim::audit::Physics;
+use crate::sim::cost::{CostWeights, Energy};
+use crate::sim::motor::DcMotor;
 use crate::sim::Evaluation;
 use crate::stats::median;
 
@@ -50,6 +52,27 @@ pub struct BestFile {
     pub robust: Option<crate::codesign::sample::RobustFigures>,
 }
 
+/// E's symbol in formulas: `E` (mechanical) or `E_el` (electrical).
+pub fn energy_symbol(energy: Energy) -> &'static str {
+    match energy {
+        Energy::Mechanical => "E",
+        Energy::Electrical => "E_el",
+    }
+}
+
+/// The flags `fivebar evaluate` needs besides λ1 to score as a run did: its physics unless
+/// strict (evaluate's default), its energy unless mechanical.
+pub fn evaluate_flags(physics: Physics, energy: Energy) -> String {
+    let mut f = String::new();
+    if physics != Physics::Strict {
+        f.push_str(&format!(" --physics {}", physics.name()));
+    }
+    if energy != Energy::Mechanical {
+        f.push_str(&format!(" --energy {}", energy.name()));
+    }
+    f
+}
+
 /// Write every output of a finished (or interrupted) run. `table` is the run's Stage-1 table
 /// (for the gearbox details of the summary).
 pub fn write_all(
@@ -79,6 +102,7 @@ pub fn write_all(
         CostWeights {
             lambda_distance: cfg.lambda_distance,
             k_distance: cfg.k_distance,
+            energy: cfg.energy,
         }
         .formula(),
         cfg.bounds,
@@ -108,20 +132,23 @@ pub fn write_all(
     // own default λ1 may differ from the run's).
     let header = format!(
         "# Best design of fivebar optimize, case {}, seed {}: generation {}, candidate {}.\n\
-         # distance {:+.6} m, energy {:.6} J, cost {:.6} with λ1 = {} \
-         (J = λ1·(−{}·|X|) + (1 − λ1)·E).\n\
-         # Reproduce in this directory with: fivebar evaluate {} --lambda-distance {}\n\n",
+         # distance {:+.6} m, energy {:.6} J (electrical {:.6} J), cost {:.6} with λ1 = {} \
+         (J = λ1·(−{}·|X|) + (1 − λ1)·{}).\n\
+         # Reproduce in this directory with: fivebar evaluate {} --lambda-distance {}{}\n\n",
         cfg.case,
         cfg.seed,
         best.generation,
         best.index,
         s.eval.jump.distance_m,
         s.eval.jump.energy_j,
+        s.eval.jump.electrical.electrical_energy_j,
         s.eval.cost,
         cfg.lambda_distance,
         cfg.k_distance,
+        energy_symbol(cfg.energy),
         names::BEST_TOML,
-        cfg.lambda_distance
+        cfg.lambda_distance,
+        evaluate_flags(cfg.physics, cfg.energy)
     );
     write_output(
         &dir.join(names::BEST_TOML),
@@ -146,11 +173,12 @@ pub fn write_all(
     // strict physics it was already, when it was chosen).
     eval.audit.timestep = Some(match check {
         Some(c) => c,
-        None => crate::sim::timestep_check("best", resolved, &s.eval.jump).map_err(|e| {
-            OutputError::Model(format!(
-                "cannot re-simulate the best design at a quarter of the time step: {e}"
-            ))
-        })?,
+        None => crate::sim::timestep_check("best", resolved, &s.eval.jump, cfg.physics.drive())
+            .map_err(|e| {
+                OutputError::Model(format!(
+                    "cannot re-simulate the best design at a quarter of the time step: {e}"
+                ))
+            })?,
     });
     let json = BestFile {
         eval: eval.clone(),
@@ -176,6 +204,7 @@ pub fn write_all(
     )?;
     crate::sim::trajectory::plot(
         &trace,
+        &[DcMotor::of(&resolved.left), DcMotor::of(&resolved.right)],
         &format!("best jump, case {}", cfg.case),
         &dir.join("trajectory.svg"),
     )

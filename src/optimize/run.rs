@@ -18,7 +18,6 @@ use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::error::OutputError;
 use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
-use crate::sim::audit::Physics;
 use crate::stats::median;
 
 /// Columns of `generations.csv`.
@@ -235,7 +234,7 @@ fn checked_best(
     } else {
         cp.elite.clone()
     };
-    if cfg.physics == Physics::Reference {
+    if !cfg.physics.rejects() {
         return Ok((elite.into_iter().next(), Vec::new()));
     }
     let mut passed_over = Vec::new();
@@ -243,12 +242,17 @@ fn checked_best(
         let Some(resolved) = &rec.sample.resolved else {
             continue;
         };
-        let check =
-            crate::sim::timestep_check("best", resolved, &rec.sample.eval.jump).map_err(|e| {
-                OutputError::Model(format!(
-                    "cannot re-simulate a best design at a quarter of the time step: {e}"
-                ))
-            })?;
+        let check = crate::sim::timestep_check(
+            "best",
+            resolved,
+            &rec.sample.eval.jump,
+            cfg.physics.drive(),
+        )
+        .map_err(|e| {
+            OutputError::Model(format!(
+                "cannot re-simulate a best design at a quarter of the time step: {e}"
+            ))
+        })?;
         // The check goes with the record (best.json reports it; it is not run again).
         let verdict = crate::sim::audit::timestep_verdict(&check);
         rec.sample.eval.audit.timestep = Some(check);

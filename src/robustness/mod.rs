@@ -44,7 +44,6 @@ pub use uncertainty::contact::MUJOCO_CONTACT_TIMECONST;
 pub use uncertainty::Uncertainty;
 
 use crate::design::ResolvedDesign;
-use crate::sim::cost::CostWeights;
 use crate::sim::model::ModelVariation;
 use crate::sim::{Evaluation, Scoring};
 use uncertainty::{actuator, contact, legs, timing};
@@ -284,20 +283,22 @@ impl Perturbation {
     }
 }
 
-/// One design evaluated on one perturbed model, judged in strict physics with `weights`.
+/// One design evaluated on one perturbed model, scored by `scoring` (a physics that rejects
+/// non-physical jumps: strict, or strict with the ideal source for comparison).
 pub fn evaluate_perturbed(
     name: &str,
     d: &ResolvedDesign,
     p: &Perturbation,
-    weights: &CostWeights,
+    scoring: &Scoring,
 ) -> Evaluation {
     let (built, model) = p.apply(d);
-    crate::sim::evaluate_varied(name, &built, &model, &Scoring::strict(*weights))
+    crate::sim::evaluate_varied(name, &built, &model, scoring)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::cost::CostWeights;
 
     #[test]
     fn samples_depend_on_the_seed_and_index_only() {
@@ -339,7 +340,10 @@ mod tests {
             let (built, model) = p.apply(&d);
             assert_eq!(model, ModelVariation::REFERENCE);
             assert_eq!(built, d);
-            assert_eq!(evaluate_perturbed("nominal", &d, &p, &w), plain);
+            assert_eq!(
+                evaluate_perturbed("nominal", &d, &p, &Scoring::strict(w)),
+                plain
+            );
         }
     }
 

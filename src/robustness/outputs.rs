@@ -16,7 +16,7 @@ use crate::error::{ConfigError, OutputError};
 use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::{RunError, RunLock};
-use crate::sim::cost::CostWeights;
+use crate::sim::cost::{CostWeights, Energy};
 use crate::sim::{Evaluation, Scoring};
 
 /// What a study evaluates.
@@ -116,6 +116,9 @@ pub struct StudyResult {
 pub struct SummaryFile {
     pub seed: u64,
     pub samples: usize,
+    /// The energy of the statistics (absent in studies made before it existed: mechanical).
+    #[serde(default)]
+    pub energy: Energy,
     pub uncertainties: Uncertainties,
     pub designs: Vec<DesignSummary>,
     pub paired: Vec<Paired>,
@@ -140,7 +143,7 @@ pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
         .par_iter()
         .map(|&(i, k)| {
             let (n, d) = &study.designs[i];
-            let e = evaluate_perturbed(n, d, &perts[k], &study.weights);
+            let e = evaluate_perturbed(n, d, &perts[k], &scoring);
             done();
             e
         })
@@ -154,7 +157,7 @@ pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
         .iter()
         .zip(&unperturbed)
         .zip(&evaluations)
-        .map(|(((n, _), u), e)| summarize(n, u, &perts, e))
+        .map(|(((n, _), u), e)| summarize(n, u, &perts, e, study.weights.energy))
         .collect();
     let paired = (1..study.designs.len())
         .map(|i| {
@@ -208,6 +211,7 @@ pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), Outp
     let summary = SummaryFile {
         seed: study.seed,
         samples: study.samples,
+        energy: study.weights.energy,
         uncertainties: study.uncertainties.clone(),
         designs: result.summaries.clone(),
         paired: result.paired.clone(),
@@ -230,9 +234,11 @@ pub fn summary_md(s: &SummaryFile) -> String {
     let mut t = format!(
         "# Robustness: {} samples per design (seed {})\n\n\
          Distances are |X| of the physical jumps (strict physics), a sample without one counting \
-         0 m; energies are over the physical jumps. The designs share their perturbations \
+         0 m; energies ({}) are over the physical jumps. The designs share their perturbations \
          (common random numbers).\n\n",
-        s.samples, s.seed
+        s.samples,
+        s.seed,
+        s.energy.name()
     );
     // `|` inside a cell is escaped, or it would end the cell.
     t.push_str("| design | unperturbed \\|X\\| (m) | physical | \\|X\\| P5 | P50 | P95 (m) | E P5 | P50 | P95 (J) |\n");
@@ -313,7 +319,7 @@ fn plots(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputEr
         .map(|e| {
             e.iter()
                 .filter(|e| e.feasible)
-                .map(|e| e.jump.energy_j)
+                .map(|e| study.weights.energy.of(&e.jump))
                 .collect()
         })
         .collect();

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::{inputs, Perturbation};
+use crate::sim::cost::Energy;
 use crate::sim::Evaluation;
 use crate::stats::quantile;
 
@@ -54,7 +55,7 @@ pub struct DesignSummary {
     pub physical_share: f64,
     /// |X| over all samples, a sample without a physical jump counting 0 m [m].
     pub distance_m: Percentiles,
-    /// Energy over the physical jumps [J] (`None`: none).
+    /// Energy over the physical jumps [J] (`None`: none): the study's energy (`--energy`).
     pub energy_j: Option<Percentiles>,
     /// The inputs ranked by |SRC|, largest first (inputs that do not vary are left out).
     pub sensitivity: Vec<Sensitivity>,
@@ -71,19 +72,20 @@ pub fn physical_distance(e: &Evaluation) -> f64 {
     }
 }
 
-/// The summary of `evals` (one per perturbation of `perts`, same order).
+/// The summary of `evals` (one per perturbation of `perts`, same order), its energies `energy`.
 pub fn summarize(
     name: &str,
     unperturbed: &Evaluation,
     perts: &[Perturbation],
     evals: &[Evaluation],
+    energy: Energy,
 ) -> DesignSummary {
     let n = evals.len();
     let x: Vec<f64> = evals.iter().map(physical_distance).collect();
     let e: Vec<f64> = evals
         .iter()
         .filter(|e| e.feasible)
-        .map(|e| e.jump.energy_j)
+        .map(|e| energy.of(&e.jump))
         .collect();
     let (sensitivity, r2) = src(perts, &x);
     DesignSummary {

@@ -16,13 +16,56 @@ pub const INFEASIBLE_COST: f64 = 1e6;
 /// Minimum recorded height for a jump to count [m].
 pub const MIN_HEIGHT: f64 = 0.01;
 
-/// Cost weights J = λ1·(−K_d·|X|) + λ2·E.
+/// Which energy a search counts: the paper's positive mechanical work at the hips, or the
+/// positive electrical energy the motors draw (docs/motors.md). Both are always reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Energy {
+    /// `energy_j`: Σ dt·max(0, τ·ω) over the push-off, both hips (the paper's E).
+    #[default]
+    Mechanical,
+    /// `electrical_energy_j`: Σ dt·max(0, V·I) over the push-off, both motors.
+    Electrical,
+}
+
+impl Energy {
+    /// The energy of a jump [J] (1e6 if none was completed).
+    pub fn of(self, j: &Jump) -> f64 {
+        match self {
+            Energy::Mechanical => j.energy_j,
+            Energy::Electrical => j.electrical.electrical_energy_j,
+        }
+    }
+
+    /// The name `--energy` gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Energy::Mechanical => "mechanical",
+            Energy::Electrical => "electrical",
+        }
+    }
+
+    /// The hypervolume's reference energy and the front's default largest energy [J]: 60 J
+    /// mechanical (the published designs take at most 27 J), 150 J electrical (they draw at
+    /// most 76 J: the same margin of about 2×, README "The distance–energy front").
+    pub const fn reference_j(self) -> f64 {
+        match self {
+            Energy::Mechanical => 60.0,
+            Energy::Electrical => 150.0,
+        }
+    }
+}
+
+/// Cost weights J = λ1·(−K_d·|X|) + λ2·E, and which energy E is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CostWeights {
     /// Weight of distance λ1 (λ2 = 1 − λ1).
     pub lambda_distance: f64,
     /// Distance scale K_d.
     pub k_distance: f64,
+    /// The energy E counts.
+    #[serde(default)]
+    pub energy: Energy,
 }
 
 impl Default for CostWeights {
@@ -30,6 +73,7 @@ impl Default for CostWeights {
         CostWeights {
             lambda_distance: LAMBDA_DISTANCE,
             k_distance: K_DISTANCE,
+            energy: Energy::Mechanical,
         }
     }
 }
@@ -48,19 +92,31 @@ impl CostWeights {
         Ok(CostWeights {
             lambda_distance,
             k_distance: K_DISTANCE,
+            energy: Energy::Mechanical,
         })
     }
 
-    /// The formula J = λ1·(−K_d·|X|) + λ2·E with its numbers, for a reader. λ2 is shown rounded
-    /// to 12 decimals, so that 1 − 0.55 reads 0.45 and not 0.44999999999999996; the cost itself
-    /// uses the unrounded 1 − λ1, as the reference does.
+    /// The same weights counting `energy`.
+    pub fn with_energy(mut self, energy: Energy) -> CostWeights {
+        self.energy = energy;
+        self
+    }
+
+    /// The formula J = λ1·(−K_d·|X|) + λ2·E with its numbers, for a reader (E_el for the
+    /// electrical energy). λ2 is shown rounded to 12 decimals, so that 1 − 0.55 reads 0.45 and
+    /// not 0.44999999999999996; the cost itself uses the unrounded 1 − λ1, as the reference
+    /// does.
     pub fn formula(&self) -> String {
         let l2 = (1e12 * (1.0 - self.lambda_distance)).round() / 1e12;
         format!(
-            "{}·(−{}·|X|) + {}·E",
+            "{}·(−{}·|X|) + {}·{}",
             crate::error::num(self.lambda_distance),
             crate::error::num(self.k_distance),
-            crate::error::num(l2)
+            crate::error::num(l2),
+            match self.energy {
+                Energy::Mechanical => "E",
+                Energy::Electrical => "E_el",
+            }
         )
     }
 
@@ -78,7 +134,7 @@ impl CostWeights {
         }
         let l1 = self.lambda_distance;
         let l2 = 1.0 - l1;
-        Ok(l1 * (-self.k_distance * j.distance_m.abs()) + l2 * j.energy_j)
+        Ok(l1 * (-self.k_distance * j.distance_m.abs()) + l2 * self.energy.of(j))
     }
 }
 
@@ -121,6 +177,7 @@ mod tests {
             takeoff_step: 100,
             landing_step: 499,
             done_step: 500,
+            ..Jump::NONE
         }
     }
 

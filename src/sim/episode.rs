@@ -10,6 +10,7 @@ use super::audit::{Audit, AuditEvent, AuditStep, Auditor};
 use super::error::SimError;
 use super::jump::{Frame, Jump, Phase, StepRecord, MAX_STEPS};
 use super::model::{BuiltModel, ModelIds, ModelVariation};
+use super::motor::{DcMotor, Drive, Meter, MotorStep};
 use crate::controller::{StanceController, StanceInput};
 use crate::design::ResolvedDesign;
 use crate::mujoco::{self, Data};
@@ -43,6 +44,11 @@ pub struct HipLimits {
     pub torque_limit: [f64; 2],
     /// Efficiency per side [-].
     pub efficiency: [f64; 2],
+    /// The motors behind the hips (their figures are always reported; they clip the controls
+    /// when `drive` is [`Drive::DcMotor`]).
+    pub motors: [DcMotor; 2],
+    /// How the hips are driven.
+    pub drive: Drive,
 }
 
 /// Everything one episode needs besides the model.
@@ -71,6 +77,8 @@ impl EpisodeSetup {
             limits: HipLimits {
                 torque_limit: [d.left.torque_limit_nm, d.right.torque_limit_nm],
                 efficiency: [d.left.efficiency, d.right.efficiency],
+                motors: [DcMotor::of(&d.left), DcMotor::of(&d.right)],
+                drive: Drive::Ideal,
             },
             pd_ground: PdHold::REFERENCE,
             pd_air: PdHold::REFERENCE,
@@ -120,6 +128,7 @@ impl Episode {
         let mut setup = EpisodeSetup::for_design(d)?;
         setup.substeps = v.substeps.max(1);
         setup.control_delay = v.control_delay;
+        setup.limits.drive = v.drive;
         let (built, xml) = BuiltModel::with_variation(name, d, v)?;
         Ok((
             Episode {
@@ -212,6 +221,8 @@ pub fn run_episode(
     let dt = data.model().timestep() * substeps as f64;
     let step_dt = data.model().timestep();
     let mut auditor = Auditor::new(data.model().gravity());
+    let mut meter = Meter::default();
+    let mut electrical_energy = None;
     // The velocities of the state the stale kinematics describe (the previous iteration's), for
     // the mechanical energy at the start and at takeoff.
     let mut prev_qvel = vec![0.0; nv];
@@ -272,6 +283,7 @@ pub fn run_episode(
                 completed = true;
                 jump.distance_m = x - x_start;
                 jump.energy_j = energy;
+                electrical_energy = Some(meter.push_off_energy());
                 jump.height_m = z_max;
                 jump.done_step = iter;
                 started = false;
@@ -314,22 +326,36 @@ pub fn run_episode(
         let computed = [0, 1].map(|s| lim.efficiency[s] * tau[s]);
         // With a control delay the control applied now is the one computed `delay` periods ago
         // (zero before the first).
-        let ctrl = if setup.control_delay == 0 {
+        let asked = if setup.control_delay == 0 {
             computed
         } else {
             delayed.push_back(computed);
             delayed.pop_front().unwrap_or([0.0; 2])
         };
+        // The motors give what they can at the hips' speeds now (strict physics); the ideal
+        // source gives what is asked.
+        let qd = [data.qvel()[hip_v[0]], data.qvel()[hip_v[1]]];
+        let ctrl = match lim.drive {
+            Drive::Ideal => asked,
+            // Within the model's ctrlrange (η·τmax) too, as MuJoCo applies it.
+            Drive::DcMotor => [0, 1].map(|s| {
+                let range = lim.efficiency[s] * lim.torque_limit[s];
+                lim.motors[s].clip(asked[s], qd[s]).0.clamp(-range, range)
+            }),
+        };
 
-        // d. ctrl and energy (positive mechanical power while pushing off upward)
+        // d. ctrl and energy (positive mechanical power while pushing off upward), and what the
+        // step asks of the motors
         for (s, &u) in ctrl.iter().enumerate() {
             data.ctrl_mut()[ids.motors[s]] = u;
         }
-        let qd = [data.qvel()[hip_v[0]], data.qvel()[hip_v[1]]];
         let work = dt * (ctrl[0] * qd[0]).max(0.0) + dt * (ctrl[1] * qd[1]).max(0.0);
-        if started && ground && vz > 0.0 && phase != Phase::Landing {
+        let push_off = started && ground && vz > 0.0 && phase != Phase::Landing;
+        if push_off {
             energy += work;
         }
+        let motor: [MotorStep; 2] = [0, 1].map(|s| lim.motors[s].step(ctrl[s], qd[s]));
+        meter.record(&lim.motors, &motor, qd, dt, push_off);
 
         // e. audit: the stale forward pass describes the state one step back
         let in_air = started && phase == Phase::Air;
@@ -366,6 +392,9 @@ pub fn run_episode(
                 z,
                 q: ids.joint_qpos.map(|a| q[a]),
                 tau: ctrl,
+                hip_speed: qd,
+                current_a: motor.map(|m| m.current_a),
+                voltage_v: motor.map(|m| m.voltage_v),
                 phase,
                 on_ground: ground,
                 energy: if started || completed { energy } else { 0.0 },
@@ -379,6 +408,7 @@ pub fn run_episode(
         }
     }
     jump.steps = iter;
+    jump.electrical = meter.finish(electrical_energy);
     if !completed {
         jump.distance_m = Jump::NONE.distance_m;
         jump.energy_j = Jump::NONE.energy_j;

@@ -1,8 +1,10 @@
 //! What one jump episode produces, shared by every file of the simulation stage: the phases,
-//! the per-step records and the figures of the jump. It is the bottom of `sim/` and names no
-//! other file of it.
+//! the per-step records and the figures of the jump. It is the bottom of `sim/` with
+//! [`super::motor`] (the electrical figures), the only file of `sim/` it names.
 
 use serde::{Deserialize, Serialize};
+
+use super::motor::Electrical;
 
 /// Maximum number of control iterations of one episode: 2 s at 1 ms.
 pub const MAX_STEPS: usize = 2000;
@@ -53,6 +55,12 @@ pub struct StepRecord {
     pub q: [f64; 4],
     /// Applied hip torques η·τ (left, right) [N·m].
     pub tau: [f64; 2],
+    /// Hip speeds the torques were applied at (left, right) [rad/s].
+    pub hip_speed: [f64; 2],
+    /// Motor currents (left, right) [A].
+    pub current_a: [f64; 2],
+    /// Motor terminal voltages asked for (left, right) [V].
+    pub voltage_v: [f64; 2],
     /// Phase after this iteration's update.
     pub phase: Phase,
     /// Foot-floor contact flag.
@@ -96,6 +104,9 @@ pub struct Jump {
     pub landing_step: usize,
     /// Iteration in which the jump completed (0: none).
     pub done_step: usize,
+    /// The electrical figures of the motors.
+    #[serde(flatten)]
+    pub electrical: Electrical,
 }
 
 impl Jump {
@@ -111,6 +122,7 @@ impl Jump {
         takeoff_step: 0,
         landing_step: 0,
         done_step: 0,
+        electrical: Electrical::NONE,
     };
 
     /// Whether a jump was completed (it has a done step).

@@ -21,6 +21,7 @@ pub mod episode;
 pub mod error;
 pub mod jump;
 pub mod model;
+pub mod motor;
 pub mod summary;
 pub mod trajectory;
 
@@ -34,6 +35,7 @@ use episode::{Episode, EpisodeResult};
 use error::SimError;
 use jump::{Jump, StepRecord};
 use model::ModelVariation;
+use motor::Drive;
 
 /// How candidates are scored: the cost weights, the physics mode, and whether every jump is
 /// also re-simulated at a quarter of the time step.
@@ -100,7 +102,7 @@ impl Evaluation {
 
     /// The columns of an evaluation in `samples.csv` and `robustness.csv`: the jump's distance,
     /// energy, height and steps, the cost, feasibility and reason, then the audit's
-    /// ([`Audit::csv_columns`]).
+    /// ([`Audit::csv_columns`]) and the motors' ([`motor::Electrical::csv_columns`]).
     pub fn csv_columns() -> Vec<String> {
         [
             "distance_m",
@@ -114,6 +116,7 @@ impl Evaluation {
         .iter()
         .map(|s| s.to_string())
         .chain(Audit::csv_columns())
+        .chain(motor::Electrical::csv_columns())
         .collect()
     }
 
@@ -130,6 +133,7 @@ impl Evaluation {
             self.reason.clone(),
         ];
         f.extend(self.audit.csv_fields());
+        f.extend(self.jump.electrical.csv_fields());
         f
     }
 
@@ -137,16 +141,14 @@ impl Evaluation {
     /// the cost, or the reason it is infeasible; under strict physics a jump the audit rejects
     /// is infeasible.
     pub fn from_episode(r: &EpisodeResult, scoring: &Scoring) -> Evaluation {
-        let verdict = scoring
-            .weights
-            .cost(&r.jump)
-            .and_then(|c| match scoring.physics {
-                Physics::Strict => match audit::verdict(&r.audit, &r.jump) {
-                    Some(why) => Err(why),
-                    None => Ok(c),
-                },
-                Physics::Reference => Ok(c),
-            });
+        let verdict =
+            scoring
+                .weights
+                .cost(&r.jump)
+                .and_then(|c| match audit::verdict(&r.audit, &r.jump) {
+                    Some(why) if scoring.physics.rejects() => Err(why),
+                    _ => Ok(c),
+                });
         let (cost, feasible, reason) = match verdict {
             Ok(c) => (c, true, String::new()),
             Err(why) => (INFEASIBLE_COST, false, why),
@@ -214,12 +216,13 @@ pub fn evaluate(
     scoring: &Scoring,
     trace: Option<&mut Vec<StepRecord>>,
 ) -> Evaluation {
-    let mut r = match simulate(name, design, &ModelVariation::REFERENCE, trace) {
+    let driven = ModelVariation::driven(scoring.physics.drive());
+    let mut r = match simulate(name, design, &driven, trace) {
         Ok(r) => r,
         Err(e) => return Evaluation::failed(e.to_string()),
     };
     if scoring.timestep_audit {
-        r.audit.timestep = Some(match timestep_check(name, design, &r.jump) {
+        r.audit.timestep = Some(match timestep_check(name, design, &r.jump, driven.drive) {
             Ok(c) => c,
             Err(e) => return Evaluation::failed(format!("timestep re-simulation: {e}")),
         });
@@ -227,14 +230,19 @@ pub fn evaluate(
     Evaluation::from_episode(&r, scoring)
 }
 
-/// One jump of `design` on the model varied by `v` (a robustness sample), scored by `scoring`.
+/// One jump of `design` on the model varied by `v` (a robustness sample), its hips driven as
+/// `scoring`'s physics says, scored by `scoring`.
 pub fn evaluate_varied(
     name: &str,
     design: &ResolvedDesign,
     v: &ModelVariation,
     scoring: &Scoring,
 ) -> Evaluation {
-    match simulate(name, design, v, None) {
+    let v = ModelVariation {
+        drive: scoring.physics.drive(),
+        ..*v
+    };
+    match simulate(name, design, &v, None) {
         Ok(r) => Evaluation::from_episode(&r, scoring),
         Err(e) => Evaluation::failed(e.to_string()),
     }
@@ -244,16 +252,17 @@ pub fn evaluate_varied(
 /// this many steps.
 pub const TIMESTEP_AUDIT_SUBSTEPS: usize = 4;
 
-/// The jump of `design` re-simulated at a quarter of the time step, against its 1 ms figures
-/// `jump`.
+/// The jump of `design` re-simulated at a quarter of the time step with the hips driven as
+/// `drive`, against its 1 ms figures `jump`.
 pub fn timestep_check(
     name: &str,
     design: &ResolvedDesign,
     jump: &Jump,
+    drive: Drive,
 ) -> Result<TimestepCheck, SimError> {
     let fine = ModelVariation {
         substeps: TIMESTEP_AUDIT_SUBSTEPS,
-        ..ModelVariation::REFERENCE
+        ..ModelVariation::driven(drive)
     };
     let f = simulate(name, design, &fine, None)?;
     Ok(TimestepCheck {

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::SimError;
+use super::motor::Drive;
 use crate::design::ResolvedDesign;
 use crate::error::OutputError;
 use crate::mjcf::names;
@@ -24,6 +25,9 @@ pub struct ModelVariation {
     pub contact_timeconst: Option<f64>,
     /// Factors on the masses of the thighs and of the shanks.
     pub link_mass_scale: [f64; 2],
+    /// How the hips are driven: the published ideal torque source, or the DC-motor model that
+    /// clips each control to what the motor can do at the hip's speed (strict physics).
+    pub drive: Drive,
 }
 
 impl ModelVariation {
@@ -34,7 +38,16 @@ impl ModelVariation {
         friction_scale: 1.0,
         contact_timeconst: None,
         link_mass_scale: [1.0, 1.0],
+        drive: Drive::Ideal,
     };
+
+    /// The reference model and episode with the hips driven as `drive`.
+    pub fn driven(drive: Drive) -> ModelVariation {
+        ModelVariation {
+            drive,
+            ..ModelVariation::REFERENCE
+        }
+    }
 
     /// Apply the model-side variations to an MJCF document of the five-bar.
     pub fn apply(&self, mjcf: &mut crate::mjcf::Mjcf) {

@@ -4,10 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use super::jump::StepRecord;
+use super::motor::DcMotor;
 use crate::plot::PlotError;
 
-/// CSV header of a trajectory file.
-pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m";
+/// CSV header of a trajectory file. `tau_*_nm` is the applied hip torque; the hip speed is the
+/// one it was applied at, and current, voltage and power are what that step asked of the motor
+/// (docs/motors.md).
+pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m,hip_speed_left_radps,hip_speed_right_radps,current_left_a,current_right_a,voltage_left_v,voltage_right_v,power_left_w,power_right_w";
 
 /// The trajectory as CSV text (full-precision numbers).
 pub fn to_csv(records: &[StepRecord]) -> String {
@@ -29,6 +32,14 @@ pub fn to_csv(records: &[StepRecord]) -> String {
             r.energy.to_string(),
             r.frame.com[0].to_string(),
             r.frame.com[1].to_string(),
+            r.hip_speed[0].to_string(),
+            r.hip_speed[1].to_string(),
+            r.current_a[0].to_string(),
+            r.current_a[1].to_string(),
+            r.voltage_v[0].to_string(),
+            r.voltage_v[1].to_string(),
+            (r.voltage_v[0] * r.current_a[0]).to_string(),
+            (r.voltage_v[1] * r.current_a[1]).to_string(),
         ]
     });
     crate::fsutil::csv_text(header.chain(rows))
@@ -41,9 +52,15 @@ pub fn plot_paths(path: &Path) -> [PathBuf; 2] {
 }
 
 /// Plot a trajectory (base x/z, hip and knee angles, hip torques, energy and phase against
-/// time, like the paper's trajectory figure) to the SVG and PNG files of [`plot_paths`]. Both
-/// are rendered before either is written.
-pub fn plot(records: &[StepRecord], title: &str, path: &Path) -> Result<(), PlotError> {
+/// time, like the paper's trajectory figure, and each hip's torque–speed plane with its motor's
+/// envelope, `motors`) to the SVG and PNG files of [`plot_paths`]. Both are rendered before
+/// either is written.
+pub fn plot(
+    records: &[StepRecord],
+    motors: &[DcMotor; 2],
+    title: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
     use crate::plot::{Figure, Panel, Series, Style};
     let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
         Series::new(
@@ -74,10 +91,76 @@ pub fn plot(records: &[StepRecord], title: &str, path: &Path) -> Result<(), Plot
         )
         .with(series("phase", &|r| f64::from(r.phase.code())))
         .with(series("on ground", &|r| f64::from(u8::from(r.on_ground)))),
+        torque_speed(records, &motors[0], 0, "left"),
+        torque_speed(records, &motors[1], 1, "right"),
     ];
     let fig = Figure::new(title, 2, panels);
     crate::plot::write_svg_and_png(&fig, &path.with_extension(""))?;
     Ok(())
+}
+
+/// Points of each envelope curve of [`torque_speed`].
+const ENVELOPE_POINTS: usize = 201;
+
+/// The torque–speed plane of hip `side`: the torque the motor `m` can give at each hip speed
+/// (the voltage envelope at the supply, the current limit, and the two together), and the jump's
+/// path of (speed, applied torque).
+fn torque_speed(
+    records: &[StepRecord],
+    m: &DcMotor,
+    side: usize,
+    name: &str,
+) -> crate::plot::Panel {
+    use crate::plot::{Panel, Series, Style};
+    let path: Vec<(f64, f64)> = records
+        .iter()
+        .map(|r| (r.hip_speed[side], r.tau[side]))
+        .collect();
+    let w_path = path.iter().fold(0.0_f64, |a, p| a.max(p.0.abs()));
+    let t_path = path.iter().fold(0.0_f64, |a, p| a.max(p.1.abs()));
+    let w_max = 1.1 * w_path.max(m.no_load_speed());
+    let speeds: Vec<f64> = (0..ENVELOPE_POINTS)
+        .map(|k| -w_max + 2.0 * w_max * k as f64 / (ENVELOPE_POINTS - 1) as f64)
+        .collect();
+    // The curves are clipped to a band around the path, so that the stall torque (tens of times
+    // the current limit) does not flatten the picture.
+    let t_cap = 1.5 * t_path.max(m.hip_torque(m.kt * m.current_limit_a, 1.0));
+    // Upper and lower bound as one series, split by a gap (a non-finite point).
+    let bounds = |f: &dyn Fn(f64, f64) -> f64| -> Vec<(f64, f64)> {
+        let one = |sign: f64| {
+            speeds
+                .iter()
+                .map(move |&w| (w, f(w, sign).clamp(-t_cap, t_cap)))
+        };
+        one(1.0)
+            .chain(std::iter::once((f64::NAN, f64::NAN)))
+            .chain(one(-1.0))
+            .collect()
+    };
+    let imax = m.kt * m.current_limit_a;
+    let voltage = |w: f64, sign: f64| {
+        let (lo, hi) = m.voltage_window(w);
+        m.hip_torque(if sign > 0.0 { hi } else { lo }, w)
+    };
+    Panel::new(
+        format!(
+            "{name} hip: torque–speed ({} V, {} A)",
+            m.supply_v, m.current_limit_a
+        ),
+        "hip speed (rad/s)",
+        "applied torque (N·m)",
+    )
+    .with(Series::new(
+        "voltage envelope",
+        Style::Line,
+        bounds(&voltage),
+    ))
+    .with(Series::new(
+        "current limit",
+        Style::Line,
+        bounds(&|w, sign| m.hip_torque(sign * imax, w)),
+    ))
+    .with(Series::new("jump", Style::Highlight, path))
 }
 
 /// Simulation steps between two pictures of [`animate`] (20 ms at the 1 ms step: real time at

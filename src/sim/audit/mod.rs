@@ -39,15 +39,22 @@ pub use com_accel::GRAVITY_Z;
 pub use timestep::{timestep_verdict, TimestepCheck};
 
 use crate::sim::jump::Jump;
+use crate::sim::motor::Drive;
 
 /// How strictly a jump must be physical to count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Physics {
-    /// A jump that the audit finds non-physical is infeasible (its figures are still reported).
+    /// The hips are driven by their DC motors (each control clipped to the current limit and
+    /// the voltage envelope at the hip's speed), and a jump that the audit finds non-physical
+    /// is infeasible (its figures are still reported).
     #[default]
     Strict,
-    /// The reference's pipeline exactly: the audit is reported and rejects nothing.
+    /// As strict, with the published ideal torque source instead of the motors: the physics
+    /// before the motor model, for comparison.
+    StrictIdeal,
+    /// The reference's pipeline exactly: the ideal torque source, and the audit is reported and
+    /// rejects nothing.
     Reference,
 }
 
@@ -56,7 +63,21 @@ impl Physics {
     pub fn name(self) -> &'static str {
         match self {
             Physics::Strict => "strict",
+            Physics::StrictIdeal => "strict-ideal",
             Physics::Reference => "reference",
+        }
+    }
+
+    /// Whether a jump the audit finds non-physical is infeasible.
+    pub fn rejects(self) -> bool {
+        self != Physics::Reference
+    }
+
+    /// How the hips are driven.
+    pub fn drive(self) -> Drive {
+        match self {
+            Physics::Strict => Drive::DcMotor,
+            Physics::StrictIdeal | Physics::Reference => Drive::Ideal,
         }
     }
 }
