@@ -146,10 +146,11 @@ fn a_short_front_is_physical_reproducible_and_thread_independent() {
             .iter()
             .any(|&(d2, e2)| d2 >= d && e2 <= e && (d2 > d || e2 < e)));
     }
-    // The archive design whose quarter-step re-simulation disagrees is in dropped.csv, with its
-    // reason, and not in the front.
+    // The archive designs whose quarter-step re-simulation disagrees are in dropped.csv, with
+    // their reason, and not in the front (this run has two with the motors; it had one with the
+    // ideal torque source).
     let dropped = rows(&a.join("dropped.csv"));
-    assert_eq!(dropped.len(), 1);
+    assert_eq!(dropped.len(), 2);
     for r in &dropped {
         assert!(
             r["timestep_reason"].contains("quarter of the time step"),

@@ -198,8 +198,10 @@ fn short_run_writes_every_output_and_is_thread_independent() {
         polyline_lengths(&trajectory).filter(|&n| n > 100).count() >= 11,
         "eleven curves of the trajectory"
     );
-    for png in ["convergence.png", "trajectory.png"] {
-        png_is_a_picture(&a.join(png));
+    // The convergence figure has three rows of panels, the trajectory four (its last the two
+    // hips' torque–speed planes), 320 px each and the title band.
+    for (png, height) in [("convergence.png", 1000), ("trajectory.png", 1320)] {
+        png_is_a_picture(&a.join(png), height);
     }
 }
 
@@ -229,13 +231,13 @@ fn polyline_lengths(svg: &str) -> impl Iterator<Item = usize> + '_ {
     })
 }
 
-/// The PNG decodes, has the figure size (1000 × 1000) and is not blank: mostly white
+/// The PNG decodes, has the figure size (1000 × `height`) and is not blank: mostly white
 /// background, some black text and axes, and coloured curves.
-fn png_is_a_picture(path: &Path) {
+fn png_is_a_picture(path: &Path, height: u32) {
     let img = image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .to_rgb8();
-    assert_eq!(img.dimensions(), (1000, 1000), "{}", path.display());
+    assert_eq!(img.dimensions(), (1000, height), "{}", path.display());
     let (mut white, mut dark, mut coloured) = (0usize, 0usize, 0usize);
     for p in img.pixels() {
         let [r, g, b] = p.0;

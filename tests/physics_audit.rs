@@ -1,6 +1,8 @@
 //! The physics audit through the real binary: the published designs pass strict physics with
 //! their published figures, non-physical designs found by fivebar's own searches are rejected
-//! with a reason naming the failing figure, and reference physics rejects nothing.
+//! with a reason naming the failing figure, and reference physics rejects nothing. The audit's
+//! own figures are compared with the ideal torque source (`strict-ideal`), which simulates as
+//! the reference does; strict physics adds the motors (tests/motors.rs).
 
 mod common;
 
@@ -79,11 +81,15 @@ fn the_audit_object_has_exactly_the_documented_keys() {
 #[test]
 fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() {
     for (design, x, e) in [PUBLISHED[0], PUBLISHED[2], PUBLISHED[3]] {
-        let strict = eval(design, &["--audit", "timestep"]);
+        let strict = eval(
+            design,
+            &["--physics", "strict-ideal", "--audit", "timestep"],
+        );
         assert_eq!(strict["feasible"], Value::Bool(true), "{design}: {strict}");
         assert!((f(&strict, "distance_m") - x).abs() < 1e-6, "{design}");
         assert!((f(&strict, "energy_j") - e).abs() < 1e-5, "{design}");
-        // Strict and reference physics give the same figures; only the verdict can differ.
+        // With the ideal source, strict and reference physics give the same figures; only the
+        // verdict can differ.
         let reference = eval(design, &["--physics", "reference", "--audit", "timestep"]);
         assert_eq!(strict, reference, "{design}");
         // A free flight accelerates at g: −9.81 m/s² less the slides' damping (≤ 0.1 m/s²).
@@ -101,6 +107,16 @@ fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() 
         // The hips cannot do less work over the whole episode than over the push-off.
         assert!(f(a, "energy_total_j") >= f(&strict, "energy_j"), "{design}");
     }
+    // Nominal and C ask less than their motors' supply at every step: with the motors, strict
+    // physics is the reference's simulation bit for bit.
+    for (design, _, _) in [PUBLISHED[0], PUBLISHED[3]] {
+        let motors = eval(design, &["--audit", "timestep"]);
+        let ideal = eval(
+            design,
+            &["--physics", "strict-ideal", "--audit", "timestep"],
+        );
+        assert_eq!(motors, ideal, "{design}");
+    }
 }
 
 #[test]
@@ -113,16 +129,19 @@ fn published_a_floats_in_flight_and_strict_physics_rejects_it() {
     // Its in-air hold chatters: the COM falls at about −9.33 m/s², 0.48 off g.
     let z = f(&reference["audit"], "com_accel_z_mps2");
     assert!((z + 9.33).abs() < 0.01, "{z}");
-    let strict = eval(design, &[]);
-    assert_eq!(strict["feasible"], Value::Bool(false));
-    assert_eq!(f(&strict, "cost"), 1e6);
-    let reason = strict["reason"].as_str().unwrap();
-    assert!(
-        reason.starts_with("non-physical: COM z'' -9.33"),
-        "{reason}"
-    );
+    for physics in ["strict-ideal", "strict"] {
+        let strict = eval(design, &["--physics", physics]);
+        assert_eq!(strict["feasible"], Value::Bool(false), "{physics}");
+        assert_eq!(f(&strict, "cost"), 1e6);
+        let reason = strict["reason"].as_str().unwrap();
+        assert!(
+            reason.starts_with("non-physical: COM z'' -9.33"),
+            "{physics}: {reason}"
+        );
+    }
     // Figures are still reported.
-    assert_eq!(f(&strict, "distance_m"), f(&reference, "distance_m"));
+    let ideal = eval(design, &["--physics", "strict-ideal"]);
+    assert_eq!(f(&ideal, "distance_m"), f(&reference, "distance_m"));
 }
 
 /// (design file, the start of the strict reason, reference distance at least [m]).
@@ -150,13 +169,25 @@ fn artefacts_found_by_fivebars_own_searches_are_rejected_naming_the_figure() {
         let reference = eval(design, &["--physics", "reference"]);
         assert_eq!(reference["feasible"], Value::Bool(true), "{design}");
         assert!(f(&reference, "distance_m").abs() > far, "{design}");
-        let strict = eval(design, &[]);
+        let strict = eval(design, &["--physics", "strict-ideal"]);
         assert_eq!(strict["feasible"], Value::Bool(false), "{design}");
         assert_eq!(f(&strict, "cost"), 1e6, "{design}");
         let why = strict["reason"].as_str().unwrap();
         assert!(why.starts_with(reason), "{design}: {why}");
         for k in ["distance_m", "energy_j", "height_m"] {
             assert_eq!(strict[k], reference[k], "{design} {k}");
+        }
+        // With the motors the artefact is gone: its hips asked for far more than their
+        // motors' supply (the ballistic one 296 V of 48 V). Either the audit still rejects the
+        // jump, naming the same figure, or what is left is a physical jump far shorter.
+        let motors = eval(design, &[]);
+        let figure = &reason[..reason.rfind(' ').unwrap()];
+        if motors["feasible"] == Value::Bool(false) {
+            let why = motors["reason"].as_str().unwrap();
+            assert!(why.starts_with(figure), "{design}: {why}");
+        } else {
+            let (m, r) = (f(&motors, "distance_m"), f(&reference, "distance_m"));
+            assert!(m.abs() < 0.5 * r.abs(), "{design}: {m} against {r}");
         }
     }
 }
@@ -208,12 +239,12 @@ fn batch_writes_the_audit_columns_and_applies_the_physics_mode() {
     assert!(strict[1][col("reason")].starts_with("non-physical: COM z''"));
     let (_, reference) = run("reference");
     assert_eq!(&reference[1][col("feasible")], "true");
-    assert_eq!(
-        strict[1][col("distance_m")],
-        reference[1][col("distance_m")]
-    );
-    // The nominal row is the same in both.
+    let (_, ideal) = run("strict-ideal");
+    assert_eq!(&ideal[1][col("feasible")], "false");
+    assert_eq!(ideal[1][col("distance_m")], reference[1][col("distance_m")]);
+    // The nominal row is the same in all three (its motors are never at their limits).
     assert_eq!(strict[0], reference[0]);
+    assert_eq!(ideal[0], reference[0]);
 }
 
 #[test]

@@ -86,7 +86,10 @@ torque_limit_l_nm,torque_limit_r_nm,distance_m,energy_j,height_m,steps,cost,feas
 com_accel_x_mps2,com_accel_z_mps2,ballistic_error_m,loop_gap_max_m,energy_balance_j,energy_total_j,\
 timestep_distance_m,timestep_energy_j,timestep_distance_change_m,timestep_energy_change_j,\
 timestep_com_accel_x_mps2,timestep_com_accel_z_mps2,timestep_ballistic_error_m,\
-robust_unperturbed_cost,robust_cost_p10,robust_cost_p50,robust_cost_p90,robust_distance_p10_m,\
+electrical_energy_j,electrical_energy_total_j,copper_loss_j,voltage_peak_v_left,voltage_peak_v_right,\
+current_peak_a_left,current_peak_a_right,current_rms_a_left,current_rms_a_right,\
+hip_speed_peak_radps_left,hip_speed_peak_radps_right,voltage_limited_share_left,\
+voltage_limited_share_right,robust_unperturbed_cost,robust_cost_p10,robust_cost_p50,robust_cost_p90,robust_distance_p10_m,\
 robust_distance_p50_m,robust_energy_p50_j,robust_physical_share";
 
 /// Every column of every samples.csv row of two short runs (CMA-ES with margin, whose gear
@@ -228,6 +231,12 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
                 "cost",
                 "feasible",
                 "reason",
+                "electrical_energy_j",
+                "copper_loss_j",
+                "voltage_peak_v_left",
+                "voltage_peak_v_right",
+                "current_rms_a_left",
+                "voltage_limited_share_right",
             ] {
                 assert_eq!(row[col], b[col], "{name} row {i} {col}");
             }

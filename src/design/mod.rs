@@ -483,6 +483,8 @@ pub struct ResolvedActuator {
     pub resistance_ohm: f64,
     /// Current limit I_max [A].
     pub current_limit_a: f64,
+    /// Torque constant Kt = Ke of the motor [N·m/A] (60/(2π·kv)).
+    pub kt_nm_per_a: f64,
 }
 
 impl ResolvedActuator {
@@ -576,6 +578,7 @@ fn resolve_one(
         supply_voltage_v: a.supply_voltage_v.unwrap_or(spec.rated_voltage),
         resistance_ohm: a.resistance_ohm.unwrap_or(spec.resistance),
         current_limit_a,
+        kt_nm_per_a: spec.kt(),
     })
 }
 

@@ -46,7 +46,7 @@ pub use uncertainty::Uncertainty;
 use crate::design::ResolvedDesign;
 use crate::sim::model::ModelVariation;
 use crate::sim::{Evaluation, Scoring};
-use uncertainty::{actuator, contact, legs, timing};
+use uncertainty::{actuator, contact, electrical, legs, timing};
 
 /// Every uncertainty, in the order of the uncertainty file, of the random draws and of the
 /// inputs ([`inputs`]).
@@ -61,6 +61,8 @@ pub static UNCERTAINTIES: &[&dyn Uncertainty] = &[
     &legs::LinkLength,
     &timing::ControlDelay,
     &timing::FineTimestep,
+    &electrical::SupplySag,
+    &electrical::CoilTemperature,
 ];
 
 /// The keys of [`UNCERTAINTIES`], in order.

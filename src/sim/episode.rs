@@ -337,11 +337,7 @@ pub fn run_episode(
         let qd = [data.qvel()[hip_v[0]], data.qvel()[hip_v[1]]];
         let ctrl = match lim.drive {
             Drive::Ideal => asked,
-            // Within the model's ctrlrange (η·τmax) too, as MuJoCo applies it.
-            Drive::DcMotor => [0, 1].map(|s| {
-                let range = lim.efficiency[s] * lim.torque_limit[s];
-                lim.motors[s].clip(asked[s], qd[s]).0.clamp(-range, range)
-            }),
+            Drive::DcMotor => [0, 1].map(|s| lim.motors[s].clip(asked[s], qd[s]).0),
         };
 
         // d. ctrl and energy (positive mechanical power while pushing off upward), and what the
@@ -390,6 +386,7 @@ pub fn run_episode(
                 time: data.time(),
                 x,
                 z,
+                vz,
                 q: ids.joint_qpos.map(|a| q[a]),
                 tau: ctrl,
                 hip_speed: qd,

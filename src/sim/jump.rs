@@ -51,6 +51,8 @@ pub struct StepRecord {
     pub x: f64,
     /// Base z relative to the start height (slide_z) [m].
     pub z: f64,
+    /// Base vertical velocity (slide_z) [m/s].
+    pub vz: f64,
     /// Joint angles hip_left, knee_left, hip_right, knee_right [rad].
     pub q: [f64; 4],
     /// Applied hip torques η·τ (left, right) [N·m].

@@ -25,6 +25,9 @@ use serde::{Deserialize, Serialize};
 /// Relative margin under which a voltage counts as at the supply's (rounding of the clip).
 pub const AT_LIMIT: f64 = 1e-9;
 
+/// Relative margin within which a motor torque counts as within its limit (rounding).
+const CLIP_SLACK: f64 = 1e-12;
+
 /// How the episode drives the hips.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -68,11 +71,11 @@ pub struct MotorStep {
 }
 
 impl DcMotor {
-    /// The motor of a resolved actuator: its motor's Kt, and the actuator's resistance, supply,
-    /// current limit, ratio and efficiency.
+    /// The motor of a resolved actuator: its Kt, resistance, supply, current limit, ratio and
+    /// efficiency.
     pub fn of(a: &crate::design::ResolvedActuator) -> DcMotor {
         DcMotor {
-            kt: a.motor.spec().kt(),
+            kt: a.kt_nm_per_a,
             resistance_ohm: a.resistance_ohm,
             supply_v: a.supply_voltage_v,
             current_limit_a: a.current_limit_a,
@@ -147,10 +150,13 @@ impl DcMotor {
         let tau_m = self.motor_torque(tau, omega);
         let (lo, hi) = self.torque_window(omega);
         let (vlo, vhi) = self.voltage_window(omega);
-        let clipped = tau_m.clamp(lo, hi);
-        if clipped == tau_m {
+        // A torque within rounding of a limit is within it: the reference's torque limit is
+        // Kt·I_max·g, and τmax/(η·g)·η can come out one ulp above Kt·I_max.
+        let slack = |b: f64| CLIP_SLACK * b.abs();
+        if tau_m <= hi + slack(hi) && tau_m >= lo - slack(lo) {
             return (tau, false);
         }
+        let clipped = tau_m.clamp(lo, hi);
         let by_voltage = (tau_m > hi && hi == vhi) || (tau_m < lo && lo == vlo);
         (self.hip_torque(clipped, omega), by_voltage)
     }

@@ -9,8 +9,8 @@ use crate::plot::PlotError;
 
 /// CSV header of a trajectory file. `tau_*_nm` is the applied hip torque; the hip speed is the
 /// one it was applied at, and current, voltage and power are what that step asked of the motor
-/// (docs/motors.md).
-pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m,hip_speed_left_radps,hip_speed_right_radps,current_left_a,current_right_a,voltage_left_v,voltage_right_v,power_left_w,power_right_w";
+/// (docs/motors.md); `vz_mps` is the base's vertical velocity the phase logic read.
+pub const HEADER: &str = "step,time_s,x_m,z_m,hip_left_rad,knee_left_rad,hip_right_rad,knee_right_rad,tau_left_nm,tau_right_nm,phase,on_ground,energy_j,com_x_m,com_z_m,hip_speed_left_radps,hip_speed_right_radps,current_left_a,current_right_a,voltage_left_v,voltage_right_v,power_left_w,power_right_w,vz_mps";
 
 /// The trajectory as CSV text (full-precision numbers).
 pub fn to_csv(records: &[StepRecord]) -> String {
@@ -40,6 +40,7 @@ pub fn to_csv(records: &[StepRecord]) -> String {
             r.voltage_v[1].to_string(),
             (r.voltage_v[0] * r.current_a[0]).to_string(),
             (r.voltage_v[1] * r.current_a[1]).to_string(),
+            r.vz.to_string(),
         ]
     });
     crate::fsutil::csv_text(header.chain(rows))

@@ -59,7 +59,8 @@ impl Uncertainty for Efficiency {
 }
 
 /// Motor torque constant: × U[1 − a, 1 + a] per side (default a = 0.1): data-sheet Kt
-/// tolerances of hobby motors are ±10 %; the torque limit scales with it.
+/// tolerances of hobby motors are ±10 %; the torque limit scales with it, and so does the
+/// back-EMF constant (Ke = Kt), which moves the voltage envelope.
 #[derive(Debug)]
 pub struct TorqueConstant;
 
@@ -82,5 +83,7 @@ impl Uncertainty for TorqueConstant {
     fn apply(&self, _w: f64, v: &[f64], d: &mut ResolvedDesign, _m: &mut ModelVariation) {
         d.left.torque_limit_nm *= v[0];
         d.right.torque_limit_nm *= v[1];
+        d.left.kt_nm_per_a *= v[0];
+        d.right.kt_nm_per_a *= v[1];
     }
 }

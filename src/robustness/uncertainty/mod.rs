@@ -6,6 +6,7 @@
 
 pub mod actuator;
 pub mod contact;
+pub mod electrical;
 pub mod legs;
 pub mod timing;
 
