@@ -43,7 +43,7 @@ fn the_same_seed_gives_the_same_samples_on_one_and_two_threads() {
     // Header + 40 samples of each design, the two designs on the same perturbations.
     let rows: Vec<&str> = one.lines().collect();
     assert_eq!(rows.len(), 1 + 80);
-    let inputs = |l: &str| l.split(',').skip(2).take(16).collect::<Vec<_>>().join(",");
+    let inputs = |l: &str| l.split(',').skip(2).take(19).collect::<Vec<_>>().join(",");
     for k in 0..40 {
         assert_eq!(inputs(rows[1 + k]), inputs(rows[41 + k]), "sample {k}");
     }
@@ -141,7 +141,7 @@ fn default_uncertainties_spread_the_jump_and_rank_the_inputs() {
     assert!(p("p5") < 1.03 && p("p95") > 1.03, "{d}");
     assert!(p("p5") <= p("p50") && p("p50") <= p("p95"));
     let ranked = d["sensitivity"].as_array().unwrap();
-    assert_eq!(ranked.len(), 16, "every input varies");
+    assert_eq!(ranked.len(), 19, "every input varies");
     let mags: Vec<f64> = ranked
         .iter()
         .map(|x| x["src"].as_f64().unwrap().abs())

@@ -89,7 +89,7 @@ timestep_com_accel_x_mps2,timestep_com_accel_z_mps2,timestep_ballistic_error_m,\
 electrical_energy_j,electrical_energy_total_j,copper_loss_j,voltage_peak_v_left,voltage_peak_v_right,\
 current_peak_a_left,current_peak_a_right,current_rms_a_left,current_rms_a_right,\
 hip_speed_peak_radps_left,hip_speed_peak_radps_right,voltage_limited_share_left,\
-voltage_limited_share_right,robust_unperturbed_cost,robust_cost_p10,robust_cost_p50,robust_cost_p90,robust_distance_p10_m,\
+voltage_limited_share_right,overdriven_steps_left,overdriven_steps_right,robust_unperturbed_cost,robust_cost_p10,robust_cost_p50,robust_cost_p90,robust_distance_p10_m,\
 robust_distance_p50_m,robust_energy_p50_j,robust_physical_share";
 
 /// Every column of every samples.csv row of two short runs (CMA-ES with margin, whose gear

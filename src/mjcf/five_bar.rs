@@ -207,12 +207,12 @@ pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
             Motor {
                 name: names::MOTORS[0].into(),
                 joint: names::HIPS[0].into(),
-                ctrl_limit: Some(d.left.ctrl_limit()),
+                ctrl_limit: d.left.ctrl_limit(),
             },
             Motor {
                 name: names::MOTORS[1].into(),
                 joint: names::HIPS[1].into(),
-                ctrl_limit: Some(d.right.ctrl_limit()),
+                ctrl_limit: d.right.ctrl_limit(),
             },
         ],
         // The start pose (slides at 0, hips and knees from the inverse kinematics), so that a

@@ -86,8 +86,8 @@ pub struct Connect {
 pub struct Motor {
     pub name: String,
     pub joint: String,
-    /// Symmetric control range ±limit [N·m]; `None`: not limited (`ctrllimited="false"`).
-    pub ctrl_limit: Option<f64>,
+    /// Symmetric control range ±limit [N·m].
+    pub ctrl_limit: f64,
 }
 
 /// A keyframe: a named state that viewers (`mujoco-simulate`'s Load key) and
@@ -327,19 +327,17 @@ impl Mjcf {
         if !self.motors.is_empty() {
             open(&mut w, "actuator", &[]);
             for m in &self.motors {
-                let mut attrs = vec![
-                    ("name", m.name.clone()),
-                    ("joint", m.joint.clone()),
-                    ("gear", "1".into()),
-                ];
-                match m.ctrl_limit {
-                    Some(l) => {
-                        attrs.push(("ctrllimited", "true".into()));
-                        attrs.push(("ctrlrange", fmt_vec(&[-l, l])));
-                    }
-                    None => attrs.push(("ctrllimited", "false".into())),
-                }
-                empty(&mut w, "motor", &attrs);
+                empty(
+                    &mut w,
+                    "motor",
+                    &[
+                        ("name", m.name.clone()),
+                        ("joint", m.joint.clone()),
+                        ("gear", "1".into()),
+                        ("ctrllimited", "true".into()),
+                        ("ctrlrange", fmt_vec(&[-m.ctrl_limit, m.ctrl_limit])),
+                    ],
+                );
             }
             close(&mut w, "actuator");
         }

@@ -308,8 +308,9 @@ mod tests {
         assert_eq!(u.sample(3, 7), u.sample(3, 7));
         assert_ne!(u.sample(3, 7), u.sample(3, 8));
         assert_ne!(u.sample(3, 7), u.sample(4, 7));
-        assert_eq!(inputs().len(), 16);
-        assert_eq!(u.sample(3, 7).values.len(), 16);
+        // 16 inputs of the model and the hips, and 3 of the motors' electrical side.
+        assert_eq!(inputs().len(), 19);
+        assert_eq!(u.sample(3, 7).values.len(), 19);
         // Within their ranges.
         for k in 0..200 {
             let p = u.sample(1, k);
@@ -320,6 +321,11 @@ mod tests {
             assert!(x("start_height_change_m").abs() <= 0.005);
             for l in ["l1_change_m", "l2_change_m", "l3_change_m"] {
                 assert!(x(l).abs() <= 0.0005);
+            }
+            // A sag of up to 15 %, a coil up to 60 K warmer.
+            assert!((0.85..=1.0).contains(&x("supply_scale")));
+            for t in ["coil_temperature_rise_l_k", "coil_temperature_rise_r_k"] {
+                assert!((0.0..=60.0).contains(&x(t)));
             }
         }
         // Changing one width leaves the other draws alone.

@@ -337,7 +337,12 @@ pub fn run_episode(
         let qd = [data.qvel()[hip_v[0]], data.qvel()[hip_v[1]]];
         let ctrl = match lim.drive {
             Drive::Ideal => asked,
-            Drive::DcMotor => [0, 1].map(|s| lim.motors[s].clip(asked[s], qd[s]).0),
+            // Within the model's ctrlrange (η·τmax) too, as MuJoCo applies it: it binds only
+            // where the load overdrives a motor, which strict physics rejects.
+            Drive::DcMotor => [0, 1].map(|s| {
+                let range = lim.efficiency[s] * lim.torque_limit[s];
+                lim.motors[s].clip(asked[s], qd[s]).tau.clamp(-range, range)
+            }),
         };
 
         // d. ctrl and energy (positive mechanical power while pushing off upward), and what the

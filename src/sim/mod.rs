@@ -141,14 +141,17 @@ impl Evaluation {
     /// the cost, or the reason it is infeasible; under strict physics a jump the audit rejects
     /// is infeasible.
     pub fn from_episode(r: &EpisodeResult, scoring: &Scoring) -> Evaluation {
-        let verdict =
-            scoring
-                .weights
-                .cost(&r.jump)
-                .and_then(|c| match audit::verdict(&r.audit, &r.jump) {
-                    Some(why) if scoring.physics.rejects() => Err(why),
-                    _ => Ok(c),
-                });
+        let verdict = scoring
+            .weights
+            .cost(&r.jump)
+            .and_then(|c| match r.jump.electrical.verdict() {
+                Some(why) if scoring.physics.drive() == Drive::DcMotor => Err(why),
+                _ => Ok(c),
+            })
+            .and_then(|c| match audit::verdict(&r.audit, &r.jump) {
+                Some(why) if scoring.physics.rejects() => Err(why),
+                _ => Ok(c),
+            });
         let (cost, feasible, reason) = match verdict {
             Ok(c) => (c, true, String::new()),
             Err(why) => (INFEASIBLE_COST, false, why),

@@ -49,17 +49,8 @@ impl ModelVariation {
         }
     }
 
-    /// Apply the model-side variations to an MJCF document of the five-bar. Driven by the DC
-    /// motors, the hips' controls are not limited by MuJoCo: the motor model gives each step
-    /// what the motor can, and a motor turned beyond its no-load speed brakes harder than the
-    /// ideal source's η·τmax (its back-EMF drives current through the bridge whatever the
-    /// driver does).
+    /// Apply the model-side variations to an MJCF document of the five-bar.
     pub fn apply(&self, mjcf: &mut crate::mjcf::Mjcf) {
-        if self.drive == Drive::DcMotor {
-            for m in &mut mjcf.motors {
-                m.ctrl_limit = None;
-            }
-        }
         mjcf.option.timestep /= self.substeps.max(1) as f64;
         mjcf.defaults.geom_friction[0] *= self.friction_scale;
         if let Some(tc) = self.contact_timeconst {

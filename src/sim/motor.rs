@@ -57,6 +57,17 @@ pub struct DcMotor {
     pub efficiency: f64,
 }
 
+/// What the motor gives for an asked hip torque ([`DcMotor::clip`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clip {
+    /// The hip torque it gives [N·m].
+    pub tau: f64,
+    /// Whether the voltage limited it.
+    pub by_voltage: bool,
+    /// Whether the hip turns beyond the motor's reach ([`DcMotor::overdriven`]).
+    pub overdriven: bool,
+}
+
 /// What one step asks of a motor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotorStep {
@@ -144,21 +155,36 @@ impl DcMotor {
         }
     }
 
-    /// The hip torque the motor gives for the asked hip torque `tau` at hip speed `omega`, and
-    /// whether the voltage limited it.
-    pub fn clip(&self, tau: f64, omega: f64) -> (f64, bool) {
+    /// The hip torque the motor gives for the asked hip torque `tau` at hip speed `omega`.
+    pub fn clip(&self, tau: f64, omega: f64) -> Clip {
         let tau_m = self.motor_torque(tau, omega);
         let (lo, hi) = self.torque_window(omega);
         let (vlo, vhi) = self.voltage_window(omega);
+        let overdriven = self.overdriven(omega);
         // A torque within rounding of a limit is within it: the reference's torque limit is
         // Kt·I_max·g, and τmax/(η·g)·η can come out one ulp above Kt·I_max.
         let slack = |b: f64| CLIP_SLACK * b.abs();
         if tau_m <= hi + slack(hi) && tau_m >= lo - slack(lo) {
-            return (tau, false);
+            return Clip {
+                tau,
+                by_voltage: false,
+                overdriven,
+            };
         }
         let clipped = tau_m.clamp(lo, hi);
-        let by_voltage = (tau_m > hi && hi == vhi) || (tau_m < lo && lo == vlo);
-        (self.hip_torque(clipped, omega), by_voltage)
+        Clip {
+            tau: self.hip_torque(clipped, omega),
+            by_voltage: (tau_m > hi && hi == vhi) || (tau_m < lo && lo == vlo),
+            overdriven,
+        }
+    }
+
+    /// Whether the hip speed `omega` is beyond the motor's reach: its back-EMF exceeds what the
+    /// supply can hold at the current limit (|Ke·ω_m| > V + R·I_max), so that the current and
+    /// voltage limits do not overlap. Only the load can turn a motor that fast.
+    pub fn overdriven(&self, omega: f64) -> bool {
+        (self.kt * self.gear_ratio * omega).abs()
+            > self.supply_v + self.resistance_ohm * self.current_limit_a
     }
 
     /// Motor speed at no load and the supply voltage, at the hip [rad/s].
@@ -194,6 +220,9 @@ pub struct Electrical {
     pub hip_speed_peak_radps: [f64; 2],
     /// Share of the push-off's steps at or beyond the supply voltage [-].
     pub voltage_limited_share: [f64; 2],
+    /// Steps of the episode in which the hip turned beyond its motor's reach
+    /// ([`DcMotor::overdriven`]).
+    pub overdriven_steps: [f64; 2],
 }
 
 impl Electrical {
@@ -207,6 +236,7 @@ impl Electrical {
         current_rms_a: [0.0; 2],
         hip_speed_peak_radps: [0.0; 2],
         voltage_limited_share: [0.0; 2],
+        overdriven_steps: [0.0; 2],
     };
 
     /// The CSV columns, in order (per-side figures as `<figure>_left`, `<figure>_right`).
@@ -237,24 +267,39 @@ impl Electrical {
         f
     }
 
-    fn side_values(&self) -> [[f64; 2]; 5] {
+    fn side_values(&self) -> [[f64; 2]; 6] {
         [
             self.voltage_peak_v,
             self.current_peak_a,
             self.current_rms_a,
             self.hip_speed_peak_radps,
             self.voltage_limited_share,
+            self.overdriven_steps,
         ]
+    }
+
+    /// Why strict physics cannot take the jump as the motors' (a hip overdriven by the load),
+    /// if it cannot.
+    pub fn verdict(&self) -> Option<String> {
+        let side = (0..2).find(|&s| self.overdriven_steps[s] > 0.0)?;
+        Some(format!(
+            "motor overdriven: the load turned the {} hip faster than its motor's supply can hold \
+             back ({} steps, up to {:.1} rad/s)",
+            ["left", "right"][side],
+            self.overdriven_steps[side],
+            self.hip_speed_peak_radps[side]
+        ))
     }
 }
 
 /// The per-side figures' names, in the order of [`Electrical`].
-const SIDE_FIGURES: [&str; 5] = [
+const SIDE_FIGURES: [&str; 6] = [
     "voltage_peak_v",
     "current_peak_a",
     "current_rms_a",
     "hip_speed_peak_radps",
     "voltage_limited_share",
+    "overdriven_steps",
 ];
 
 /// The electrical bookkeeping of one episode, step by step.
@@ -268,6 +313,7 @@ pub struct Meter {
     peak_w: [f64; 2],
     sum_i2: [f64; 2],
     limited: [usize; 2],
+    overdriven: [usize; 2],
     push_off_steps: usize,
 }
 
@@ -289,6 +335,9 @@ impl Meter {
             self.peak_v[s] = self.peak_v[s].max(m.voltage_v.abs());
             self.peak_i[s] = self.peak_i[s].max(m.current_a.abs());
             self.peak_w[s] = self.peak_w[s].max(omega[s].abs());
+            if motors[s].overdriven(omega[s]) {
+                self.overdriven[s] += 1;
+            }
             if push_off {
                 self.energy_push_off += positive;
                 self.copper += dt * m.current_a * m.current_a * motors[s].resistance_ohm;
@@ -322,6 +371,7 @@ impl Meter {
             current_rms_a: per(self.sum_i2, &|s| (s / n).sqrt()),
             hip_speed_peak_radps: self.peak_w,
             voltage_limited_share: per(self.limited.map(|c| c as f64), &|c| c / n),
+            overdriven_steps: self.overdriven.map(|c| c as f64),
         }
     }
 }
@@ -386,7 +436,11 @@ mod tests {
         close(m.no_load_speed(), 24.0 / (m.kt * 6.0));
         for w in [-60.0, -41.0, -20.0, 0.0, 10.0, 30.0, 41.0, 45.0, 60.0] {
             for tau in [-40.0, -20.0, -1.0, 0.0, 1.0, 20.0, 40.0] {
-                let (u, limited) = m.clip(tau, w);
+                let Clip {
+                    tau: u,
+                    by_voltage: limited,
+                    ..
+                } = m.clip(tau, w);
                 let v = m.step(u, w).voltage_v;
                 let beyond = m.step(tau, w).voltage_v.abs() > 24.0 * (1.0 + 1e-12);
                 assert!(v.abs() <= 24.0 * (1.0 + 1e-12), "{tau} at {w}: {v} V");
@@ -400,18 +454,31 @@ mod tests {
         }
         // At 30 rad/s the voltage would allow Kt·(24 − Kt·180)/0.1 = 6.5 N·m (68 A): the current
         // limit, Kt·36 = 3.44 N·m, binds.
-        let (u, limited) = m.clip(40.0, 30.0);
+        let Clip {
+            tau: u,
+            by_voltage: limited,
+            ..
+        } = m.clip(40.0, 30.0);
         close(u, 0.95 * 6.0 * m.kt * 36.0);
         assert!(!limited);
         // At 38 rad/s the voltage binds: Kt·(24 − Kt·228)/0.1 = 2.13 N·m (22.3 A).
-        let (u, limited) = m.clip(40.0, 38.0);
+        let Clip {
+            tau: u,
+            by_voltage: limited,
+            ..
+        } = m.clip(40.0, 38.0);
         let hi = m.kt * (24.0 - m.kt * 228.0) / 0.1;
         assert!((hi / m.kt - 22.3).abs() < 0.1, "{}", hi / m.kt);
         close(u, 0.95 * 6.0 * hi);
         assert!(limited);
         // Beyond the no-load speed the motor brakes whatever is asked.
-        let (u, _) = m.clip(10.0, 45.0);
-        assert!(u < 0.0, "{u}");
+        let c = m.clip(10.0, 45.0);
+        assert!(c.tau < 0.0, "{c:?}");
+        assert!(!c.overdriven);
+        // Overdriven: Ke·g·ω beyond V + R·I_max = 27.6 V, i.e. ω > 48.17 rad/s.
+        let edge = (24.0 + 0.1 * 36.0) / (m.kt * 6.0);
+        assert!(!m.overdriven(edge * 0.999) && m.overdriven(edge * 1.001));
+        assert!(m.clip(10.0, 50.0).overdriven);
     }
 
     #[test]
