@@ -178,13 +178,18 @@ fn artefacts_found_by_fivebars_own_searches_are_rejected_naming_the_figure() {
             assert_eq!(strict[k], reference[k], "{design} {k}");
         }
         // With the motors the artefact is gone: its hips asked for far more than their
-        // motors' supply (the ballistic one 296 V of 48 V). Either the audit still rejects the
-        // jump, naming the same figure, or what is left is a physical jump far shorter.
+        // motors' supply (the ballistic one 296 V of 48 V). Either the jump is rejected,
+        // naming the same audit figure or the overdriven motor (a load that spins a hip past
+        // what its supply can brake), or what is left is a physical jump far shorter.
         let motors = eval(design, &[]);
         let figure = &reason[..reason.rfind(' ').unwrap()];
         if motors["feasible"] == Value::Bool(false) {
             let why = motors["reason"].as_str().unwrap();
-            assert!(why.starts_with(figure), "{design}: {why}");
+            assert!(
+                why.starts_with(figure) || why.starts_with("motor overdriven: "),
+                "{design}: {why}"
+            );
+            assert_eq!(f(&motors, "cost"), 1e6, "{design}");
         } else {
             let (m, r) = (f(&motors, "distance_m"), f(&reference, "distance_m"));
             assert!(m.abs() < 0.5 * r.abs(), "{design}: {m} against {r}");

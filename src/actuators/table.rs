@@ -136,12 +136,18 @@ pub struct TableRow {
     pub efficiency_unrounded: f64,
     /// The per-type sweep target that produced the row [-].
     pub sweep_target: f64,
+    /// Output speed at no load on the rated voltage, V/(Kt·t) [rad/s] (docs/motors.md).
+    pub no_load_speed_radps: f64,
+    /// Output torque at stall on the rated voltage, η·t·Kt·V/R [N·m]: the voltage's limit at
+    /// standstill (at a current V/R far beyond the continuous one; the torque limit is that).
+    pub stall_torque_nm: f64,
 }
 
 impl TableRow {
     fn new(motor: Motor, t: f64, row: &TypeRow) -> TableRow {
         let d = &row.design;
-        let torque = motor.spec().torque_cont();
+        let spec = motor.spec();
+        let torque = spec.torque_cont();
         let eff = row.eff_rounded();
         let opt = |v: u32| (v != 0).then_some(v);
         TableRow {
@@ -166,6 +172,8 @@ impl TableRow {
             mass_kg_unrounded: row.eval.mass_kg,
             efficiency_unrounded: row.eval.efficiency,
             sweep_target: row.target,
+            no_load_speed_radps: spec.rated_voltage / (spec.kt() * t),
+            stall_torque_nm: eff * t * spec.kt() * spec.rated_voltage / spec.resistance,
         }
     }
 }

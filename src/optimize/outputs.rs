@@ -218,6 +218,8 @@ pub fn write_all(
     crate::sim::model::write_model_files("best", resolved, dir)?;
 
     summary.push_str(&tables(resolved, &eval, |m, g| table.lookup(m, g).cloned()));
+    summary.push('\n');
+    summary.push_str(&crate::sim::summary::motors_markdown(resolved, &eval));
     summary.push_str(&crate::sim::audit::report::markdown(
         &eval.audit,
         &eval.jump,

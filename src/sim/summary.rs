@@ -1,10 +1,52 @@
 //! An evaluation in words, as `fivebar evaluate` prints it: the design as simulated, the jump,
-//! the cost and the physics audit.
+//! the cost, the motors' electrical figures and the physics audit; and the motors' table of a
+//! run's `summary.md`.
 
 use std::fmt::Write as _;
 
+use super::motor::DcMotor;
 use super::Evaluation;
 use crate::design::ResolvedDesign;
+
+/// The motors' figures of an evaluation as a Markdown section: per hip the supply, current
+/// limit and no-load speed, what the jump asked (peak voltage, peak and RMS current, peak hip
+/// speed, share of the push-off at the supply voltage), and the electrical energy.
+pub fn motors_markdown(d: &ResolvedDesign, e: &Evaluation) -> String {
+    let el = &e.jump.electrical;
+    let mut s = String::from("## Motors\n\n");
+    s.push_str(
+        "| side | motor | supply (V) | R (Ω) | current limit (A) | no-load hip speed (rad/s) | \
+         peak voltage asked (V) | peak / RMS current (A) | peak hip speed (rad/s) | push-off at the \
+         supply voltage |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (k, (side, a)) in [("left", &d.left), ("right", &d.right)]
+        .into_iter()
+        .enumerate()
+    {
+        let m = DcMotor::of(a);
+        let _ = writeln!(
+            s,
+            "| {side} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} / {:.1} | {:.1} | {:.0} % |",
+            a.motor,
+            a.supply_voltage_v,
+            a.resistance_ohm,
+            a.current_limit_a,
+            m.no_load_speed(),
+            el.voltage_peak_v[k],
+            el.current_peak_a[k],
+            el.current_rms_a[k],
+            el.hip_speed_peak_radps[k],
+            100.0 * el.voltage_limited_share[k]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nElectrical energy of the push-off {:.2} J (copper loss {:.2} J; whole episode {:.2} J) \
+         for {:.2} J of mechanical work at the hips (docs/motors.md).",
+        el.electrical_energy_j, el.copper_loss_j, el.electrical_energy_total_j, e.jump.energy_j
+    );
+    s
+}
 
 impl Evaluation {
     /// The evaluation of the design `d` (named `name`) in a few lines.
@@ -50,6 +92,31 @@ impl Evaluation {
             j.steps, j.start_step, j.takeoff_step, j.landing_step, j.done_step
         );
         let _ = writeln!(s, "cost     {:.6}", e.cost);
+        let el = &j.electrical;
+        let _ = writeln!(
+            s,
+            "motors   electrical {:.3} J (copper {:.3} J, whole episode {:.3} J)",
+            el.electrical_energy_j, el.copper_loss_j, el.electrical_energy_total_j
+        );
+        for (k, (side, a)) in [("left", &d.left), ("right", &d.right)]
+            .into_iter()
+            .enumerate()
+        {
+            let m = DcMotor::of(a);
+            let _ = writeln!(
+                s,
+                "  {side:<6} peak {:.1} V of {} V, {:.1} A (RMS {:.1} A of {} A), {:.1} rad/s (no-load {:.1}), \
+                 {:.0} % of the push-off at the supply voltage",
+                el.voltage_peak_v[k],
+                a.supply_voltage_v,
+                el.current_peak_a[k],
+                el.current_rms_a[k],
+                a.current_limit_a,
+                el.hip_speed_peak_radps[k],
+                m.no_load_speed(),
+                100.0 * el.voltage_limited_share[k]
+            );
+        }
         s.push_str(&super::audit::report::text(&e.audit, &e.jump));
         s
     }
