@@ -1,7 +1,9 @@
 //! Simulation throughput (`fivebar bench`): raw `mj_step` of a model next to episode throughput on
 //! the same built model (the same steps: the raw loop replays the episode's recorded controls, so
 //! MuJoCo does exactly the same work), on one thread and on all threads of a pool; and the full
-//! per-candidate cost (MJCF generation + load + episode) as candidates per second.
+//! per-candidate cost (MJCF generation + load + episode) as candidates per second. The episodes
+//! and candidates drive the hips as the given physics does (`--physics`; by default strict, the
+//! DC-motor model), so `--physics strict-ideal` against `strict` is the motor model's cost.
 //!
 //! Targets (2-core machine, release build): episode ≥ 90% of raw steps/s; all threads ≥ 1.8× one
 //! thread.
@@ -14,8 +16,10 @@ use serde::Serialize;
 use crate::design::ResolvedDesign;
 use crate::mjcf::names;
 use crate::mujoco::{Data, ObjType};
+use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 use crate::sim::episode::{run_episode, Episode};
+use crate::sim::model::ModelVariation;
 use crate::sim::{evaluate, Scoring};
 
 /// One measurement.
@@ -38,6 +42,8 @@ pub struct Measurement {
 /// All measurements and the derived ratios.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The physics mode whose drive the episodes and candidates use (`--physics`).
+    pub physics: &'static str,
     /// Steps per episode.
     pub steps_per_episode: usize,
     /// Raw, episode and candidate measurements.
@@ -62,8 +68,15 @@ pub enum BenchError {
     #[error(transparent)]
     Mujoco(#[from] crate::mujoco::Error),
     /// Two runs of the same work gave different results.
-    #[error("{0} is not deterministic")]
-    NotDeterministic(&'static str),
+    #[error("{what} is not deterministic: {first} steps, then {again}")]
+    NotDeterministic {
+        /// What was run twice.
+        what: &'static str,
+        /// The steps of the first run.
+        first: usize,
+        /// What a later run gave.
+        again: String,
+    },
 }
 
 /// Largest number of episodes per measurement: about an hour on one core.
@@ -88,9 +101,9 @@ impl Report {
     pub fn text(&self, name: &str, episodes: usize, threads: usize) -> String {
         use std::fmt::Write as _;
         let mut t = format!(
-            "fivebar bench: {name}, {} steps per episode, {episodes} episodes per measurement, \
-             {threads} threads\n",
-            self.steps_per_episode
+            "fivebar bench: {name}, {} physics, {} steps per episode, {episodes} episodes per \
+             measurement, {threads} threads\n",
+            self.physics, self.steps_per_episode
         );
         let _ = writeln!(
             t,
@@ -135,9 +148,11 @@ pub fn measure(
     name: &str,
     design: &ResolvedDesign,
     episodes: usize,
+    physics: Physics,
     pool: &rayon::ThreadPool,
 ) -> Result<Report, BenchError> {
-    let (episode, _) = Episode::new(name, design)?;
+    let (episode, _) =
+        Episode::with_variation(name, design, &ModelVariation::driven(physics.drive()))?;
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
     let result = episode.run(Some(&mut trace))?;
@@ -189,17 +204,25 @@ pub fn measure(
                 None,
             )?;
             if r.jump.steps != steps {
-                return Err(BenchError::NotDeterministic("the episode"));
+                return Err(BenchError::NotDeterministic {
+                    what: "the episode",
+                    first: steps,
+                    again: format!("{} steps", r.jump.steps),
+                });
             }
         }
         Ok(())
     };
-    let scoring = Scoring::strict(CostWeights::default());
+    let scoring = Scoring::new(CostWeights::default(), physics);
     let candidate_chunk = |n: usize| -> Result<(), BenchError> {
         for _ in 0..n {
             let e = evaluate(name, design, &scoring, None);
             if e.jump.steps != steps {
-                return Err(BenchError::NotDeterministic("the candidate evaluation"));
+                return Err(BenchError::NotDeterministic {
+                    what: "the candidate evaluation",
+                    first: steps,
+                    again: format!("{} steps ({})", e.jump.steps, e.reason),
+                });
             }
         }
         Ok(())
@@ -270,6 +293,7 @@ pub fn measure(
     );
     let rate = |i: usize| ms[i].steps_per_s;
     Ok(Report {
+        physics: physics.name(),
         steps_per_episode: steps,
         episode_over_raw_1: rate(1) / rate(0),
         episode_over_raw_all: rate(3) / rate(2),

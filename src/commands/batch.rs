@@ -1,5 +1,5 @@
 //! `fivebar batch DESIGNS... [--threads N] [--out FILE.csv] [--quiet] [--lambda-distance L]
-//! [--physics strict|reference] [--audit timestep]`:
+//! [--energy mechanical|electrical] [--physics strict|strict-ideal|reference] [--audit timestep]`:
 //! headless evaluation of many designs in parallel ([`crate::batch`]). Inputs are design files
 //! (TOML/JSON) or CSV files with one design per row ([`crate::design::csv`]).
 

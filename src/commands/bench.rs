@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use super::common;
 use crate::bench::{check_episodes, measure};
+use crate::sim::audit::Physics;
 
 /// Measure simulation throughput.
 #[derive(Debug, clap::Args)]
@@ -19,6 +20,10 @@ pub struct Args {
     /// Threads for the parallel measurements (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// How the hips are driven in the episodes and candidates: strict (the DC motors),
+    /// strict-ideal or reference (the ideal torque source).
+    #[arg(long, value_enum, default_value_t = Physics::Strict)]
+    pub physics: Physics,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -41,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     let pool = crate::parallel::thread_pool(args.threads)?;
-    let report = measure(&name, &design, args.episodes, &pool)?;
+    let report = measure(&name, &design, args.episodes, args.physics, &pool)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -1,5 +1,6 @@
 //! `fivebar evaluate DESIGN [--json] [--trajectory FILE.csv] [--plot PATH] [--animate FILE.gif]
-//! [--lambda-distance L] [--physics strict|reference] [--audit timestep]`
+//! [--lambda-distance L] [--energy mechanical|electrical] [--physics strict|strict-ideal|reference]
+//! [--audit timestep]`
 //!
 //! `--plot PATH` writes PATH with its extension replaced by `.svg` and by `.png` (see
 //! [`crate::sim::trajectory::plot_paths`]). No output may be the design file or another output:

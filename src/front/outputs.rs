@@ -444,8 +444,11 @@ fn summary(
     let heads: String = params.iter().map(|p| format!(" {} |", p.symbol)).collect();
     let _ = writeln!(
         s,
-        "## Along the front\n\n| k | \\|X\\| (m) | E (J) | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r |{heads} cost |\n|{}",
-        "---|".repeat(11 + params.len())
+        "## Along the front\n\nE_el is the electrical energy the motors draw over the push-off, V_peak the \
+         highest voltage each hip asked for (a searched design runs its motors at the rated \
+         voltage of `models/motors.toml`: 24 V for U8 and U10, 48 V for the others; docs/motors.md).\n\n\
+         | k | \\|X\\| (m) | E (J) | E_el (J) | V_peak l / r (V) | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r |{heads} cost |\n|{}",
+        "---|".repeat(13 + params.len())
     );
     let n = front.len();
     let picks: Vec<usize> = if n <= 12 {
@@ -469,10 +472,13 @@ fn summary(
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}/{} | {:.1} / {:.1} |{cells} {:.4} |",
+            "| {} | {:.3} | {:.2} | {:.2} | {:.1} / {:.1} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}/{} | {:.1} / {:.1} |{cells} {:.4} |",
             k + 1,
             e.jump.distance_m.abs(),
             e.jump.energy_j,
+            e.jump.electrical.electrical_energy_j,
+            e.jump.electrical.voltage_peak_v[0],
+            e.jump.electrical.voltage_peak_v[1],
             e.jump.height_m,
             l.l1,
             l.l2,
@@ -487,7 +493,7 @@ fn summary(
     }
     let _ = writeln!(
         s,
-        "\n## The published designs\n\nEvaluated as this run evaluates candidates (`models/designs`):\n\n| design | \\|X\\| (m) | E (J) | physics audit | on the front |\n|---|---|---|---|---|"
+        "\n## The published designs\n\nEvaluated as this run evaluates candidates (`models/designs`):\n\n| design | \\|X\\| (m) | E (J) | E_el (J) | physics audit | on the front |\n|---|---|---|---|---|---|"
     );
     for p in published {
         let j = &p.eval.jump;
@@ -510,10 +516,11 @@ fn summary(
         };
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.2} | {verdict} | {on_front} |",
+            "| {} | {:.3} | {:.2} | {:.2} | {verdict} | {on_front} |",
             p.name,
             j.distance_m.abs(),
-            j.energy_j
+            j.energy_j,
+            j.electrical.electrical_energy_j
         );
     }
     let _ = writeln!(
