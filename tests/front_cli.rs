@@ -31,15 +31,20 @@ fn rows(path: &Path) -> Vec<Row> {
 /// The exact 2-D hypervolume of (|X|, E) points against (0 m, 60 J), written here from the
 /// definition: the area of the union of the rectangles [0, |X|] × [E, 60].
 fn hypervolume(points: &[(f64, f64)]) -> f64 {
+    hypervolume_against(points, 60.0)
+}
+
+/// The same against (0 m, `e_ref` J).
+fn hypervolume_against(points: &[(f64, f64)], e_ref: f64) -> f64 {
     let mut p: Vec<(f64, f64)> = points
         .iter()
         .copied()
-        .filter(|&(d, e)| d > 0.0 && e < 60.0)
+        .filter(|&(d, e)| d > 0.0 && e < e_ref)
         .collect();
     // By decreasing distance: each point adds the strip between its energy and the lowest
     // energy seen so far, as wide as its distance.
     p.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let (mut area, mut level) = (0.0, 60.0);
+    let (mut area, mut level) = (0.0, e_ref);
     for (d, e) in p {
         if e < level {
             area += d * (level - e);
@@ -206,7 +211,7 @@ fn a_short_front_is_physical_reproducible_and_thread_independent() {
     }
     // The published nominal design passes the audit and is compared with the front.
     assert!(
-        summary.contains("| nominal | 0.726 | 26.70 | passes |"),
+        summary.contains("| nominal | 0.726 | 26.70 | 76.30 | passes |"),
         "{summary}"
     );
 }
@@ -501,4 +506,86 @@ fn an_interrupted_front_writes_its_outputs_and_resumes() {
         generations_without_time(&stopped),
         generations_without_time(&whole)
     );
+}
+
+/// `--energy electrical`: the front is searched and reported in (|X|, electrical energy), with
+/// its cap and hypervolume reference at 150 J (docs/motors.md); the cost column counts the
+/// electrical energy; the published designs are compared in it; and `report` refuses to draw
+/// an electrical front together with a mechanical one.
+#[test]
+fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let el = tmp.path().join("el");
+    front(
+        &el,
+        &[
+            "--energy",
+            "electrical",
+            "--max-evals",
+            "200",
+            "--seed",
+            "3",
+        ],
+    );
+    let config = fs::read_to_string(el.join("config.toml")).unwrap();
+    assert!(config.contains("energy = \"electrical\""), "{config}");
+    assert!(config.contains("max_energy_j = 150"), "{config}");
+    let fr = rows(&el.join("front.csv"));
+    assert!(!fr.is_empty());
+    let pts: Vec<(f64, f64)> = fr
+        .iter()
+        .map(|r| (num(r, "distance_m").abs(), num(r, "electrical_energy_j")))
+        .collect();
+    for (i, (r, a)) in fr.iter().zip(&pts).enumerate() {
+        assert_eq!(r["feasible"], "true");
+        assert!(a.1 < 150.0, "row {}: {}", i + 1, a.1);
+        // The cost of the spec with E the electrical energy.
+        let want = spec_cost(0.55, a.0, a.1);
+        assert!(
+            (num(r, "cost") - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "row {}",
+            i + 1
+        );
+        for (j, b) in pts.iter().enumerate() {
+            assert!(
+                i == j || !(b.0 >= a.0 && b.1 <= a.1 && (b.0 > a.0 || b.1 < a.1)),
+                "front row {} is dominated by row {} in the electrical energy",
+                i + 1,
+                j + 1
+            );
+        }
+    }
+    let summary = fs::read_to_string(el.join("summary.md")).unwrap();
+    let hv = hypervolume_against(&pts, 150.0);
+    assert!(
+        summary.contains(&format!(
+            "hypervolume **{hv:.2} m·J** against (|X|, E) = (0 m, 150 J)"
+        )),
+        "{hv}: {summary}"
+    );
+    // The published nominal design (0.726 m, 76.30 J electrical by tests/motors.rs' working)
+    // is compared in the electrical energy: the front design named does as well in both.
+    let line = summary
+        .lines()
+        .find(|l| l.starts_with("| nominal |"))
+        .unwrap_or_else(|| panic!("{summary}"));
+    if let Some(rest) = line.split("matched or dominated by k = ").nth(1) {
+        let k: usize = rest.split(' ').next().unwrap().parse().unwrap();
+        let (d, e) = pts[k - 1];
+        assert!(d >= 0.726 && e <= 76.31, "{line}: row {k} is {d} m, {e} J");
+        assert!(rest.contains("J electrical)"), "{line}");
+    }
+    // An electrical and a mechanical front are not drawn together.
+    let mech = tmp.path().join("mech");
+    front(&mech, &["--max-evals", "100", "--seed", "3"]);
+    let out = fivebar()
+        .arg("report")
+        .arg(&el)
+        .arg(&mech)
+        .arg("--out")
+        .arg(tmp.path().join("mixed.md"))
+        .output()
+        .unwrap();
+    refused(&out, "energ");
+    assert!(!tmp.path().join("mixed.md").exists());
 }

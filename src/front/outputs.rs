@@ -19,6 +19,7 @@ use crate::fsutil::{csv_text, write_output};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
 use crate::sim::audit::timestep_verdict;
+use crate::sim::cost::Energy;
 use crate::sim::Evaluation;
 
 /// The paper's Table I: case, |X| [m], E [J] as printed.
@@ -149,8 +150,8 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, Ou
         cfg.lambda_distance,
         cfg.physics.name(),
         match cfg.energy {
-            crate::sim::cost::Energy::Mechanical => "",
-            crate::sim::cost::Energy::Electrical => " --energy electrical",
+            Energy::Mechanical => "",
+            Energy::Electrical => " --energy electrical",
         },
         design.to_toml_string()
     ))
@@ -161,6 +162,7 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, Ou
 pub fn published(
     problem: &CodesignProblem,
     front: &[Member],
+    energy: Energy,
 ) -> Result<Vec<Published>, OutputError> {
     PUBLISHED
         .iter()
@@ -181,7 +183,7 @@ pub fn published(
                 front.iter().position(|m| {
                     let f = &m.sample.eval.jump;
                     f.distance_m.abs() >= eval.jump.distance_m.abs()
-                        && f.energy_j <= eval.jump.energy_j
+                        && energy.of(f) <= energy.of(&eval.jump)
                 })
             });
             Ok(Published {
@@ -225,7 +227,7 @@ fn front_plot(
         .map(|m| {
             (
                 m.sample.eval.jump.distance_m.abs(),
-                m.sample.eval.jump.energy_j,
+                cfg.energy.of(&m.sample.eval.jump),
             )
         })
         .collect();
@@ -238,7 +240,10 @@ fn front_plot(
             reference_point(cfg.energy)[1]
         ),
         "|X| (m)",
-        "E (J)",
+        match cfg.energy {
+            Energy::Mechanical => "E (J)",
+            Energy::Electrical => "E_el (J)",
+        },
     )
     .with(Series::new("front", Style::LineAndMarkers, pts));
     for p in published {
@@ -251,16 +256,19 @@ fn front_plot(
             panel = panel.with(Series::new(
                 label,
                 Style::Highlight,
-                vec![(p.eval.jump.distance_m.abs(), p.eval.jump.energy_j)],
+                vec![(p.eval.jump.distance_m.abs(), cfg.energy.of(&p.eval.jump))],
             ));
         }
     }
-    let paper: Vec<(f64, f64)> = PAPER_TABLE_I.iter().map(|&(_, d, e)| (d, e)).collect();
-    panel = panel.with(Series::new(
-        "paper Table I (A, B, C, Nominal)",
-        Style::Markers,
-        paper,
-    ));
+    // The paper's Table I gives mechanical energies only.
+    if cfg.energy == Energy::Mechanical {
+        let paper: Vec<(f64, f64)> = PAPER_TABLE_I.iter().map(|&(_, d, e)| (d, e)).collect();
+        panel = panel.with(Series::new(
+            "paper Table I (A, B, C, Nominal)",
+            Style::Markers,
+            paper,
+        ));
+    }
     let fig = Figure::new(
         format!(
             "distance–energy front, case {}, seed {}, {} physics",
@@ -331,7 +339,7 @@ pub fn write_all(
     write_output(&dir.join(names::FRONT_CSV), &front_csv(&vars, &front))?;
     write_output(&dir.join(names::DROPPED_CSV), &dropped_csv(&vars, &dropped))?;
     write_designs(cfg, dir, &front)?;
-    let published = published(problem, &front)?;
+    let published = published(problem, &front, cfg.energy)?;
     front_plot(cfg, dir, &front, &published)?;
     hypervolume_plot(cfg, dir)?;
     let summary = summary(cfg, outcome, &front, &dropped, &published);
@@ -507,9 +515,13 @@ fn summary(
             (true, Some(k)) => {
                 let f = &front[k - 1].sample.eval.jump;
                 format!(
-                    "matched or dominated by k = {k} ({:.3} m, {:.2} J)",
+                    "matched or dominated by k = {k} ({:.3} m, {:.2} J{})",
                     f.distance_m.abs(),
-                    f.energy_j
+                    cfg.energy.of(f),
+                    match cfg.energy {
+                        Energy::Mechanical => "",
+                        Energy::Electrical => " electrical",
+                    }
                 )
             }
             (true, None) => "**not dominated by the front**".to_string(),
