@@ -327,3 +327,48 @@ fn a_current_limit_override_raises_the_torque_limit_and_a_low_supply_clips_the_j
     assert!(err.contains("actuator.left.resistance_ohm"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// `--energy electrical` puts the electrical energy into the cost (the spec's formula with E the
+/// electrical energy) for `evaluate` and `batch` alike; the default counts the mechanical work.
+#[test]
+fn the_energy_option_chooses_the_cost_s_energy() {
+    let design = Path::new("models/designs/published_B.toml");
+    let mech = evaluate_json(design, &[]);
+    let el = evaluate_json(design, &["--energy", "electrical"]);
+    let (d, e, e_el) = (
+        num_json(&mech, "distance_m"),
+        num_json(&mech, "energy_j"),
+        num_json(&mech, "electrical_energy_j"),
+    );
+    // Both figures are reported either way; only the cost changes.
+    for k in [
+        "distance_m",
+        "energy_j",
+        "electrical_energy_j",
+        "copper_loss_j",
+    ] {
+        assert_eq!(mech[k], el[k], "{k}");
+    }
+    assert!(e_el > e, "{e_el} against {e}");
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert!(close(
+        num_json(&mech, "cost"),
+        common::spec_cost(0.55, d, e)
+    ));
+    assert!(close(
+        num_json(&el, "cost"),
+        common::spec_cost(0.55, d, e_el)
+    ));
+
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("b.csv");
+    let out = fivebar()
+        .args(["batch", "--quiet", "--energy", "electrical", "--out"])
+        .arg(&csv)
+        .arg(design)
+        .output()
+        .unwrap();
+    succeeded(&out);
+    let rows = csv_rows(&std::fs::read_to_string(&csv).unwrap());
+    assert_eq!(num(&rows[0], "cost"), num_json(&el, "cost"));
+}
