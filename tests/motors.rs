@@ -187,7 +187,20 @@ fn no_strict_step_asks_more_than_the_supply_voltage() {
                 "{design}: strict reaches the supply, {strict}"
             );
         }
-    }
+    } // A design whose load turns a hip beyond no-load speed so fast that the braking its supply
+      // forces exceeds what the model applies (its ctrlrange): the applied torque asks more than
+      // the supply, and strict physics rejects the jump rather than report it.
+    let design = "tests/data/braking_limit.toml";
+    let strict = worst_voltage_ratio(design, "strict");
+    assert!(strict > 1.0 + 1e-9, "{design}: {strict}");
+    let v = evaluate_json(Path::new(design), &[]);
+    assert_eq!(v["feasible"], serde_json::Value::Bool(false));
+    let why = v["reason"].as_str().unwrap();
+    assert!(
+        why.starts_with("motor overdriven: the load turned the right hip"),
+        "{why}"
+    );
+    assert_eq!(v["cost"], serde_json::json!(1e6));
 }
 
 #[test]

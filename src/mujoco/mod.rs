@@ -283,6 +283,18 @@ impl Model {
     pub fn neq(&self) -> usize {
         self.raw().neq as usize
     }
+    /// Size of an `mjData`'s stack in mjtNums (`<size nstack>`).
+    pub fn nstack(&self) -> usize {
+        self.raw().nstack as usize
+    }
+    /// Rows available in the constraint Jacobian (`<size njmax>`).
+    pub fn njmax(&self) -> usize {
+        self.raw().njmax as usize
+    }
+    /// Contacts available in the contact list (`<size nconmax>`).
+    pub fn nconmax(&self) -> usize {
+        self.raw().nconmax as usize
+    }
     /// Simulation time step [s].
     pub fn timestep(&self) -> f64 {
         self.raw().opt.timestep
@@ -512,6 +524,19 @@ impl<'m> Data<'m> {
         self.warnings_seen = [0; sys::mjtWarning__mjNWARNING as usize];
         self.poisoned.set(false);
         clear_messages();
+    }
+
+    /// The most of the stack used since the data was made or reset, in mjtNums.
+    pub fn maxuse_stack(&self) -> usize {
+        self.raw().maxuse_stack as usize
+    }
+    /// The most constraint rows used since the data was made or reset.
+    pub fn maxuse_efc(&self) -> usize {
+        self.raw().maxuse_efc as usize
+    }
+    /// The most contacts used since the data was made or reset.
+    pub fn maxuse_con(&self) -> usize {
+        self.raw().maxuse_con as usize
     }
 
     /// Whether an earlier call failed (every call fails until [`Data::reset`]).

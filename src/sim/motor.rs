@@ -179,12 +179,17 @@ impl DcMotor {
         }
     }
 
-    /// Whether the hip speed `omega` is beyond the motor's reach: its back-EMF exceeds what the
-    /// supply can hold at the current limit (|Ke·ω_m| > V + R·I_max), so that the current and
-    /// voltage limits do not overlap. Only the load can turn a motor that fast.
+    /// Whether the hip speed `omega` is beyond what the model can follow: the back-EMF exceeds
+    /// the supply by more than the braking the model can apply holds back,
+    /// |Ke·ω_m| > V + η²·R·I_max. Beyond no-load speed a motor must brake (its least braking
+    /// torque is the voltage window's bound nearest zero), and the model applies at most the
+    /// reference's ctrlrange η·τmax at the hip, which back-driven is η²·Kt·I_max at the motor.
+    /// Faster than this, the applied torque would ask more than the supply voltage. Only the
+    /// load can turn a motor that fast.
     pub fn overdriven(&self, omega: f64) -> bool {
         (self.kt * self.gear_ratio * omega).abs()
-            > self.supply_v + self.resistance_ohm * self.current_limit_a
+            > self.supply_v
+                + self.efficiency * self.efficiency * self.resistance_ohm * self.current_limit_a
     }
 
     /// Motor speed at no load and the supply voltage, at the hip [rad/s].
@@ -284,9 +289,14 @@ impl Electrical {
         let side = (0..2).find(|&s| self.overdriven_steps[s] > 0.0)?;
         Some(format!(
             "motor overdriven: the load turned the {} hip faster than its motor's supply can hold \
-             back ({} steps, up to {:.1} rad/s)",
+             back ({} step{}, up to {:.1} rad/s)",
             ["left", "right"][side],
             self.overdriven_steps[side],
+            if self.overdriven_steps[side] == 1.0 {
+                ""
+            } else {
+                "s"
+            },
             self.hip_speed_peak_radps[side]
         ))
     }
@@ -475,9 +485,16 @@ mod tests {
         let c = m.clip(10.0, 45.0);
         assert!(c.tau < 0.0, "{c:?}");
         assert!(!c.overdriven);
-        // Overdriven: Ke·g·ω beyond V + R·I_max = 27.6 V, i.e. ω > 48.17 rad/s.
-        let edge = (24.0 + 0.1 * 36.0) / (m.kt * 6.0);
+        // Overdriven: Ke·g·ω beyond V + η²·R·I_max = 24 + 0.9025·3.6 = 27.249 V, i.e.
+        // ω > 47.55 rad/s. Below it the clipped torque, held within the model's ctrlrange
+        // η·τmax as MuJoCo applies it, asks at most the supply; above it, more.
+        let edge = (24.0 + 0.95 * 0.95 * 0.1 * 36.0) / (m.kt * 6.0);
         assert!(!m.overdriven(edge * 0.999) && m.overdriven(edge * 1.001));
+        let range = 0.95 * 6.0 * m.kt * 36.0;
+        let applied = |w: f64| m.clip(0.0, w).tau.clamp(-range, range);
+        let v = |w: f64| m.step(applied(w), w).voltage_v;
+        assert!(v(edge * 0.999) <= 24.0, "{}", v(edge * 0.999));
+        assert!(v(edge * 1.001) > 24.0, "{}", v(edge * 1.001));
         assert!(m.clip(10.0, 50.0).overdriven);
     }
 
