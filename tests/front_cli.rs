@@ -152,10 +152,10 @@ fn a_short_front_is_physical_reproducible_and_thread_independent() {
             .any(|&(d2, e2)| d2 >= d && e2 <= e && (d2 > d || e2 < e)));
     }
     // The archive designs whose quarter-step re-simulation disagrees are in dropped.csv, with
-    // their reason, and not in the front (this run has two with the motors; it had one with the
-    // ideal torque source).
+    // their reason, and not in the front (this run has one, with the motors as with the ideal
+    // torque source).
     let dropped = rows(&a.join("dropped.csv"));
-    assert_eq!(dropped.len(), 2);
+    assert_eq!(dropped.len(), 1);
     for r in &dropped {
         assert!(
             r["timestep_reason"].contains("quarter of the time step"),

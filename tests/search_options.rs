@@ -335,9 +335,11 @@ fn bench_json_reports_consistent_measurements() {
             "episode_over_raw_all",
             "episode_scaling",
             "measurements",
+            "physics",
             "steps_per_episode"
         ]
     );
+    assert_eq!(v["physics"], "strict");
     assert_eq!(v["steps_per_episode"], 590);
     let ms = v["measurements"].as_array().unwrap();
     let expect = [
