@@ -48,13 +48,13 @@ impl Outcome {
             self.hypervolume,
             r[0],
             r[1],
-            if self.dropped > 0 {
-                format!(
-                    "; {} archive designs left out (their quarter-step re-simulation disagrees)",
-                    self.dropped
-                )
-            } else {
-                String::new()
+            match self.dropped {
+                0 => String::new(),
+                1 => "; 1 archive design left out (its quarter-step re-simulation disagrees)"
+                    .to_string(),
+                n => format!(
+                    "; {n} archive designs left out (their quarter-step re-simulation disagrees)"
+                ),
             },
             self.dir.display()
         )
