@@ -478,6 +478,9 @@ pub struct Data<'m> {
     warnings_seen: [i32; sys::mjtWarning__mjNWARNING as usize],
     /// Set when a call returned an error; cleared by [`Data::reset`].
     poisoned: std::cell::Cell<bool>,
+    /// Whether the data is in the state `mj_makeData` or `mj_resetData` left it (nothing has
+    /// been stepped, computed or written since), so that a reset has nothing to do.
+    fresh: std::cell::Cell<bool>,
 }
 
 // SAFETY: an mjData is plain memory owned by this handle; moving it to another thread is fine.
@@ -503,6 +506,7 @@ impl<'m> Data<'m> {
             ptr,
             warnings_seen: [0; sys::mjtWarning__mjNWARNING as usize],
             poisoned: std::cell::Cell::new(false),
+            fresh: std::cell::Cell::new(true),
         })
     }
 
@@ -518,9 +522,15 @@ impl<'m> Data<'m> {
 
     /// Reset to the reference state (`mj_resetData`); also clears the poisoned state and the
     /// warnings captured on this thread.
+    /// Fresh data (made, or reset, and not touched since) is not reset again: `mj_makeData` ends
+    /// with `mj_resetData`, so the state is the same, and the reset (which zeroes the whole
+    /// stack) is a tenth of a candidate's instructions.
     pub fn reset(&mut self) {
-        // SAFETY: valid model and data of that model.
-        unsafe { sys::mj_resetData(self.model.ptr, self.ptr) };
+        if !self.fresh.get() {
+            // SAFETY: valid model and data of that model.
+            unsafe { sys::mj_resetData(self.model.ptr, self.ptr) };
+            self.fresh.set(true);
+        }
         self.warnings_seen = [0; sys::mjtWarning__mjNWARNING as usize];
         self.poisoned.set(false);
         clear_messages();
@@ -558,6 +568,7 @@ impl<'m> Data<'m> {
 
     /// Full step: `mj_step`.
     pub fn step(&mut self) -> Result<()> {
+        self.fresh.set(false);
         if self.poisoned.get() {
             return Err(Error::Poisoned);
         }
@@ -570,6 +581,7 @@ impl<'m> Data<'m> {
 
     /// `mj_step` without the divergence check, for benchmarks that measure MuJoCo alone.
     pub fn step_unchecked(&mut self) -> Result<()> {
+        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| guard("mj_step", unsafe { sys::fb_step(self.model.ptr, self.ptr) }))
     }
@@ -577,6 +589,7 @@ impl<'m> Data<'m> {
     /// First half of a step (`mj_step1`): positions, velocities, contacts, everything that does
     /// not depend on the control. Set controls between `step1` and `step2`. Not valid for RK4.
     pub fn step1(&mut self) -> Result<()> {
+        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| {
             guard("mj_step1", unsafe {
@@ -587,6 +600,7 @@ impl<'m> Data<'m> {
 
     /// Second half of a step (`mj_step2`).
     pub fn step2(&mut self) -> Result<()> {
+        self.fresh.set(false);
         if self.poisoned.get() {
             return Err(Error::Poisoned);
         }
@@ -599,6 +613,7 @@ impl<'m> Data<'m> {
 
     /// `mj_forward`.
     pub fn forward(&mut self) -> Result<()> {
+        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| {
             guard("mj_forward", unsafe {
@@ -653,6 +668,7 @@ impl<'m> Data<'m> {
         unsafe { std::slice::from_raw_parts(p, n) }
     }
     fn slice_mut(&mut self, p: *mut f64, n: usize) -> &mut [f64] {
+        self.fresh.set(false);
         if n == 0 || p.is_null() {
             return &mut [];
         }
@@ -708,6 +724,7 @@ impl<'m> Data<'m> {
     /// (`mj_subtreeVel`) from the velocities of the last forward pass. It writes only
     /// `subtree_linvel` and `subtree_angmom`, which no later step reads.
     pub fn subtree_linvel(&mut self, body: usize) -> Result<[f64; 3]> {
+        self.fresh.set(false);
         // SAFETY: valid model/data pair; mj_subtreeVel writes only subtree_linvel/angmom.
         self.checked(|| {
             guard("mj_subtreeVel", unsafe {
@@ -720,6 +737,7 @@ impl<'m> Data<'m> {
     /// `M·vec` with the joint-space inertia matrix of the last forward pass (`mj_mulM`); `vec`
     /// must hold nv values.
     pub fn mul_m(&self, vec: &[f64]) -> Result<Vec<f64>> {
+        self.fresh.set(false);
         let nv = self.model.nv();
         assert_eq!(vec.len(), nv, "vec must hold nv values");
         let mut res = vec![0.0; nv];
@@ -739,6 +757,7 @@ impl<'m> Data<'m> {
 
     /// Translational site Jacobian (3 × nv, row-major) into `jacp`, which must hold 3·nv values.
     pub fn jac_site(&self, site: usize, jacp: &mut [f64]) -> Result<()> {
+        self.fresh.set(false);
         let nv = self.model.nv();
         assert_eq!(jacp.len(), 3 * nv, "jacp must hold 3*nv values");
         let nsite = self.model.raw().nsite as usize;
@@ -782,6 +801,7 @@ impl<'m> Data<'m> {
 
     /// Contact force of contact `i` in the contact frame: (normal, tangent1, tangent2, torques).
     pub fn contact_force(&self, i: usize) -> Result<[f64; 6]> {
+        self.fresh.set(false);
         assert!(i < self.ncon(), "contact index out of range");
         let mut out = [0.0; 6];
         self.checked(|| {
