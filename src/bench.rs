@@ -46,6 +46,8 @@ pub struct Report {
     pub physics: &'static str,
     /// Steps per episode.
     pub steps_per_episode: usize,
+    /// The `mjData` stack: its size and the most of it one episode used.
+    pub stack: Stack,
     /// Raw, episode and candidate measurements.
     pub measurements: Vec<Measurement>,
     /// Episode / raw steps/s on one thread.
@@ -56,6 +58,15 @@ pub struct Report {
     pub episode_scaling: f64,
     /// All threads / one thread, candidates.
     pub candidate_scaling: f64,
+}
+
+/// The size of an `mjData` stack and its use, in mjtNums (8 bytes each).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stack {
+    /// The stack's size (`nstack`).
+    pub nstack: usize,
+    /// The most of it one episode used (`maxuse_stack`).
+    pub maxuse_stack: usize,
 }
 
 /// Why a measurement failed.
@@ -128,6 +139,13 @@ impl Report {
              1.8x on 2 cores",
             self.episode_scaling, self.candidate_scaling
         );
+        let _ = writeln!(
+            t,
+            "mjData stack: {} of {} mjtNums used by one episode ({:.2} %)",
+            self.stack.maxuse_stack,
+            self.stack.nstack,
+            100.0 * self.stack.maxuse_stack as f64 / self.stack.nstack.max(1) as f64
+        );
         t
     }
 }
@@ -155,7 +173,19 @@ pub fn measure(
         Episode::with_variation(name, design, &ModelVariation::driven(physics.drive()))?;
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
-    let result = episode.run(Some(&mut trace))?;
+    let mut first = Data::new(&episode.built.model)?;
+    let result = run_episode(
+        &mut first,
+        &episode.built.ids,
+        &episode.setup,
+        episode.controller.as_ref(),
+        Some(&mut trace),
+    )?;
+    let stack = Stack {
+        nstack: episode.built.model.nstack(),
+        maxuse_stack: first.maxuse_stack(),
+    };
+    drop(first);
     let steps = result.jump.steps;
     let controls: Vec<[f64; 2]> = trace.iter().map(|r| r.tau).collect();
     let pose = episode.setup.pose;
@@ -295,6 +325,7 @@ pub fn measure(
     Ok(Report {
         physics: physics.name(),
         steps_per_episode: steps,
+        stack,
         episode_over_raw_1: rate(1) / rate(0),
         episode_over_raw_all: rate(3) / rate(2),
         episode_scaling: rate(3) / rate(1),

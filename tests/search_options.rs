@@ -336,9 +336,16 @@ fn bench_json_reports_consistent_measurements() {
             "episode_scaling",
             "measurements",
             "physics",
+            "stack",
             "steps_per_episode"
         ]
     );
+    // The stack the episode used fits in the stack it has.
+    let (used, size) = (
+        v["stack"]["maxuse_stack"].as_u64().unwrap(),
+        v["stack"]["nstack"].as_u64().unwrap(),
+    );
+    assert!(used > 0 && used <= size, "{used} of {size}");
     assert_eq!(v["physics"], "strict");
     assert_eq!(v["steps_per_episode"], 590);
     let ms = v["measurements"].as_array().unwrap();
