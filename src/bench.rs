@@ -18,7 +18,7 @@ use crate::mjcf::names;
 use crate::mujoco::{Data, ObjType};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
-use crate::sim::episode::{run_episode, Episode};
+use crate::sim::episode::Episode;
 use crate::sim::model::ModelVariation;
 use crate::sim::{evaluate, Scoring};
 
@@ -174,13 +174,7 @@ pub fn measure(
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
     let mut first = Data::new(&episode.built.model)?;
-    let result = run_episode(
-        &mut first,
-        &episode.built.ids,
-        &episode.setup,
-        episode.controller.as_ref(),
-        Some(&mut trace),
-    )?;
+    let result = episode.run_on(&mut first, Some(&mut trace))?;
     let stack = Stack {
         nstack: episode.built.model.nstack(),
         maxuse_stack: first.maxuse_stack(),
@@ -226,13 +220,7 @@ pub fn measure(
     let episode_chunk = |n: usize| -> Result<(), BenchError> {
         let mut d = Data::new(&built.model)?;
         for _ in 0..n {
-            let r = run_episode(
-                &mut d,
-                &ids,
-                &episode.setup,
-                episode.controller.as_ref(),
-                None,
-            )?;
+            let r = episode.run_on(&mut d, None)?;
             if r.jump.steps != steps {
                 return Err(BenchError::NotDeterministic {
                     what: "the episode",

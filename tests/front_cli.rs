@@ -569,12 +569,15 @@ fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
         .lines()
         .find(|l| l.starts_with("| nominal |"))
         .unwrap_or_else(|| panic!("{summary}"));
-    if let Some(rest) = line.split("matched or dominated by k = ").nth(1) {
-        let k: usize = rest.split(' ').next().unwrap().parse().unwrap();
-        let (d, e) = pts[k - 1];
-        assert!(d >= 0.726 && e <= 76.31, "{line}: row {k} is {d} m, {e} J");
-        assert!(rest.contains("J electrical)"), "{line}");
-    }
+    // (This run's front holds such a design, so the comparison is always made.)
+    let rest = line
+        .split("matched or dominated by k = ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{line}"));
+    let k: usize = rest.split(' ').next().unwrap().parse().unwrap();
+    let (d, e) = pts[k - 1];
+    assert!(d >= 0.726 && e <= 76.31, "{line}: row {k} is {d} m, {e} J");
+    assert!(rest.contains("J electrical)"), "{line}");
     // An electrical and a mechanical front are not drawn together.
     let mech = tmp.path().join("mech");
     front(&mech, &["--max-evals", "100", "--seed", "3"]);

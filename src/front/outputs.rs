@@ -454,7 +454,7 @@ fn summary(
         s,
         "## Along the front\n\nE_el is the electrical energy the motors draw over the push-off, V_peak the \
          highest voltage each hip asked for (a searched design runs its motors at the rated \
-         voltage of `models/motors.toml`: 24 V for U8 and U10, 48 V for the others; docs/motors.md).\n\n\
+         voltage of `models/motors.toml`; docs/motors.md).\n\n\
          | k | \\|X\\| (m) | E (J) | E_el (J) | V_peak l / r (V) | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r |{heads} cost |\n|{}",
         "---|".repeat(13 + params.len())
     );

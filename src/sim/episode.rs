@@ -142,9 +142,18 @@ impl Episode {
 
     /// Run one episode on fresh data.
     pub fn run(&self, trace: Option<&mut Vec<StepRecord>>) -> Result<EpisodeResult, SimError> {
-        let mut data = Data::new(&self.built.model)?;
+        self.run_on(&mut Data::new(&self.built.model)?, trace)
+    }
+
+    /// Run one episode on `data` of this episode's model (reset first), which the caller may
+    /// reuse or inspect afterwards.
+    pub fn run_on(
+        &self,
+        data: &mut Data<'_>,
+        trace: Option<&mut Vec<StepRecord>>,
+    ) -> Result<EpisodeResult, SimError> {
         run_episode(
-            &mut data,
+            data,
             &self.built.ids,
             &self.setup,
             self.controller.as_ref(),
