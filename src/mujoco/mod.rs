@@ -479,7 +479,8 @@ pub struct Data<'m> {
     /// Set when a call returned an error; cleared by [`Data::reset`].
     poisoned: std::cell::Cell<bool>,
     /// Whether the data is in the state `mj_makeData` or `mj_resetData` left it (nothing has
-    /// been stepped, computed or written since), so that a reset has nothing to do.
+    /// been stepped, computed or written since), so that a reset has nothing to do. Every
+    /// method that passes the mjData to MuJoCo or hands out a mutable view of it clears it.
     fresh: std::cell::Cell<bool>,
 }
 
