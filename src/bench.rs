@@ -18,7 +18,7 @@ use crate::mjcf::names;
 use crate::mujoco::{Data, ObjType};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
-use crate::sim::episode::Episode;
+use crate::sim::episode::{Episode, Footprint};
 use crate::sim::model::ModelVariation;
 use crate::sim::{evaluate, Scoring};
 
@@ -46,8 +46,8 @@ pub struct Report {
     pub physics: &'static str,
     /// Steps per episode.
     pub steps_per_episode: usize,
-    /// The `mjData` stack: its size and the most of it one episode used.
-    pub stack: Stack,
+    /// The `mjData` sizes and the most of them one episode used.
+    pub footprint: Footprint,
     /// Raw, episode and candidate measurements.
     pub measurements: Vec<Measurement>,
     /// Episode / raw steps/s on one thread.
@@ -58,15 +58,6 @@ pub struct Report {
     pub episode_scaling: f64,
     /// All threads / one thread, candidates.
     pub candidate_scaling: f64,
-}
-
-/// The size of an `mjData` stack and its use, in mjtNums (8 bytes each).
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Stack {
-    /// The stack's size (`nstack`).
-    pub nstack: usize,
-    /// The most of it one episode used (`maxuse_stack`).
-    pub maxuse_stack: usize,
 }
 
 /// Why a measurement failed.
@@ -139,12 +130,12 @@ impl Report {
              1.8x on 2 cores",
             self.episode_scaling, self.candidate_scaling
         );
+        let f = &self.footprint;
         let _ = writeln!(
             t,
-            "mjData stack: {} of {} mjtNums used by one episode ({:.2} %)",
-            self.stack.maxuse_stack,
-            self.stack.nstack,
-            100.0 * self.stack.maxuse_stack as f64 / self.stack.nstack.max(1) as f64
+            "mjData used by one episode: stack {} of {} mjtNums, constraint rows {} of {}, \
+             contacts {} of {}",
+            f.maxuse_stack, f.nstack, f.maxuse_efc, f.njmax, f.maxuse_con, f.nconmax
         );
         t
     }
@@ -175,10 +166,7 @@ pub fn measure(
     let mut trace = Vec::new();
     let mut first = Data::new(&episode.built.model)?;
     let result = episode.run_on(&mut first, Some(&mut trace))?;
-    let stack = Stack {
-        nstack: episode.built.model.nstack(),
-        maxuse_stack: first.maxuse_stack(),
-    };
+    let footprint = result.footprint;
     drop(first);
     let steps = result.jump.steps;
     let controls: Vec<[f64; 2]> = trace.iter().map(|r| r.tau).collect();
@@ -313,11 +301,176 @@ pub fn measure(
     Ok(Report {
         physics: physics.name(),
         steps_per_episode: steps,
-        stack,
+        footprint,
         episode_over_raw_1: rate(1) / rate(0),
         episode_over_raw_all: rate(3) / rate(2),
         episode_scaling: rate(3) / rate(1),
         candidate_scaling: ms[5].items_per_s / ms[4].items_per_s,
         measurements: ms,
     })
+}
+
+/// Robustness samples per design in [`footprint_study`].
+pub const FOOTPRINT_ROBUSTNESS_SAMPLES: u64 = 4;
+
+/// One kind of simulation in a [`FootprintStudy`]: the most of its `mjData` any design used.
+#[derive(Debug, Clone, Serialize)]
+pub struct FootprintRow {
+    /// The kind of simulation.
+    pub what: &'static str,
+    /// Simulations that ran to their end.
+    pub simulations: usize,
+    /// Simulations that stopped with an error (the design's own failure: an impossible start,
+    /// a diverged step; a full stack or contact list would be counted here too).
+    pub failed: usize,
+    /// Failures that were MuJoCo running out of room (the stack, the contacts, the constraint
+    /// rows): a size too small for the model. Must be 0.
+    pub out_of_room: usize,
+    /// The sizes (those of the last simulation: they are the same for every design).
+    pub size: Footprint,
+    /// The most any simulation used, per quantity.
+    pub most: Footprint,
+    /// The design that used the most stack.
+    pub most_stack_design: String,
+}
+
+/// What the simulations of many designs used of their `mjData`, per kind of simulation: the
+/// 1 ms episode (as `physics` drives it, and with the ideal source of the reference), the
+/// quarter-step re-simulation, and [`FOOTPRINT_ROBUSTNESS_SAMPLES`] robustness samples per design
+/// at the default uncertainties (the trajectory replays of `evaluate --trajectory` and the
+/// published replays run the 1 ms episode).
+#[derive(Debug, Clone, Serialize)]
+pub struct FootprintStudy {
+    /// Designs simulated.
+    pub designs: usize,
+    /// One row per kind of simulation.
+    pub rows: Vec<FootprintRow>,
+}
+
+/// Run [`FootprintStudy`] over `designs` (name, resolved design) on `pool`.
+pub fn footprint_study(
+    designs: &[(String, ResolvedDesign)],
+    physics: Physics,
+    pool: &rayon::ThreadPool,
+) -> FootprintStudy {
+    use crate::robustness::Uncertainties;
+    use crate::sim::{simulate, TIMESTEP_AUDIT_SUBSTEPS};
+    let drive = physics.drive();
+    let uncertainties = Uncertainties::default();
+    let kinds: [&'static str; 4] = [
+        "1 ms episode",
+        "1 ms episode, ideal source (reference)",
+        "quarter-step re-simulation",
+        "robustness samples",
+    ];
+    // Per design and kind, the outcomes of its simulations.
+    type Outcome = Result<Footprint, String>;
+    let per_design: Vec<[Vec<Outcome>; 4]> = pool.install(|| {
+        designs
+            .par_iter()
+            .map(|(name, d)| {
+                let run = |d: &ResolvedDesign, v: &ModelVariation| -> Outcome {
+                    simulate(name, d, v, None)
+                        .map(|r| r.footprint)
+                        .map_err(|e| e.to_string())
+                };
+                let driven = ModelVariation::driven(drive);
+                let ideal = ModelVariation::driven(Physics::Reference.drive());
+                let fine = ModelVariation {
+                    substeps: TIMESTEP_AUDIT_SUBSTEPS,
+                    ..driven
+                };
+                let robust = (0..FOOTPRINT_ROBUSTNESS_SAMPLES)
+                    .map(|k| {
+                        let (p, v) = uncertainties.sample(1, k).apply(d);
+                        run(&p, &ModelVariation { drive, ..v })
+                    })
+                    .collect();
+                [
+                    vec![run(d, &driven)],
+                    vec![run(d, &ideal)],
+                    vec![run(d, &fine)],
+                    robust,
+                ]
+            })
+            .collect()
+    });
+    let rows = kinds
+        .iter()
+        .enumerate()
+        .map(|(k, &what)| {
+            let mut row = FootprintRow {
+                what,
+                simulations: 0,
+                failed: 0,
+                out_of_room: 0,
+                size: Footprint::default(),
+                most: Footprint::default(),
+                most_stack_design: String::new(),
+            };
+            for ((name, _), outcomes) in designs.iter().zip(&per_design) {
+                for o in &outcomes[k] {
+                    match o {
+                        Ok(f) => {
+                            row.simulations += 1;
+                            row.size = Footprint {
+                                maxuse_stack: 0,
+                                maxuse_efc: 0,
+                                maxuse_con: 0,
+                                ..*f
+                            };
+                            if f.maxuse_stack > row.most.maxuse_stack {
+                                row.most_stack_design = name.clone();
+                            }
+                            let m = &mut row.most;
+                            m.maxuse_stack = m.maxuse_stack.max(f.maxuse_stack);
+                            m.maxuse_efc = m.maxuse_efc.max(f.maxuse_efc);
+                            m.maxuse_con = m.maxuse_con.max(f.maxuse_con);
+                        }
+                        Err(e) => {
+                            row.failed += 1;
+                            if e.contains("ran out of room") || e.contains("Stack overflow") {
+                                row.out_of_room += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            row
+        })
+        .collect();
+    FootprintStudy {
+        designs: designs.len(),
+        rows,
+    }
+}
+
+impl FootprintStudy {
+    /// The study as a table.
+    pub fn text(&self) -> String {
+        use std::fmt::Write;
+        let mut t = String::new();
+        let _ = writeln!(t, "mjData use over {} designs", self.designs);
+        let _ = writeln!(
+            t,
+            "{:<40} {:>6} {:>6} {:>6} {:>16} {:>10} {:>10}  most stack",
+            "simulation", "ran", "failed", "room", "stack", "rows", "contacts"
+        );
+        for r in &self.rows {
+            let (m, s) = (&r.most, &r.size);
+            let _ = writeln!(
+                t,
+                "{:<40} {:>6} {:>6} {:>6} {:>16} {:>10} {:>10}  {}",
+                r.what,
+                r.simulations,
+                r.failed,
+                r.out_of_room,
+                format!("{}/{}", m.maxuse_stack, s.nstack),
+                format!("{}/{}", m.maxuse_efc, s.njmax),
+                format!("{}/{}", m.maxuse_con, s.nconmax),
+                r.most_stack_design
+            );
+        }
+        t
+    }
 }

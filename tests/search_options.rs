@@ -334,16 +334,16 @@ fn bench_json_reports_consistent_measurements() {
             "episode_over_raw_1",
             "episode_over_raw_all",
             "episode_scaling",
+            "footprint",
             "measurements",
             "physics",
-            "stack",
             "steps_per_episode"
         ]
     );
     // The stack the episode used fits in the stack it has.
     let (used, size) = (
-        v["stack"]["maxuse_stack"].as_u64().unwrap(),
-        v["stack"]["nstack"].as_u64().unwrap(),
+        v["footprint"]["maxuse_stack"].as_u64().unwrap(),
+        v["footprint"]["nstack"].as_u64().unwrap(),
     );
     assert!(used > 0 && used <= size, "{used} of {size}");
     assert_eq!(v["physics"], "strict");
@@ -412,4 +412,44 @@ fn bench_json_reports_consistent_measurements() {
         v["steps_per_episode"],
         common::evaluate_json(c, &[])["steps"]
     );
+}
+
+#[test]
+fn bench_footprint_finds_room_to_spare_for_every_kind_of_simulation() {
+    // 40 random designs and the four published ones, every kind of simulation a design gets.
+    let out = fivebar()
+        .args(["bench", "--json", "--threads", "2", "--footprint"])
+        .arg("tests/data/random40.csv")
+        .args([
+            "models/designs/nominal.toml",
+            "models/designs/published_A.toml",
+            "models/designs/published_B.toml",
+            "models/designs/published_C.toml",
+        ])
+        .output()
+        .unwrap();
+    succeeded(&out);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let designs = v["designs"].as_u64().unwrap();
+    assert_eq!(designs, 44);
+    let rows = v["rows"].as_array().unwrap();
+    let per_design = [1, 1, 1, 4];
+    assert_eq!(rows.len(), per_design.len());
+    let n = |r: &Value, k: &str| r[k].as_u64().unwrap_or_else(|| panic!("{k} in {r}"));
+    for (r, k) in rows.iter().zip(per_design) {
+        assert_eq!(n(r, "simulations") + n(r, "failed"), k * designs, "{r}");
+        assert_eq!(n(r, "out_of_room"), 0, "{r}");
+        let (m, s) = (&r["most"], &r["size"]);
+        assert_eq!(
+            (n(s, "nstack"), n(s, "njmax"), n(s, "nconmax")),
+            (8192, 75, 18),
+            "{r}"
+        );
+        // Four times the stack any simulation used, at least.
+        assert!(
+            n(m, "maxuse_stack") > 0 && 4 * n(m, "maxuse_stack") <= 8192,
+            "{r}"
+        );
+        assert!(n(m, "maxuse_efc") <= 75 && n(m, "maxuse_con") <= 18, "{r}");
+    }
 }

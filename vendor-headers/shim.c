@@ -60,56 +60,55 @@ void fb_clear_messages(void) {
     fb_jump = saved;                   \
   } while (0)
 
-/* A heap-allocated VFS (mjVFS is about 2 MB: keep it off the stack) holding one file `name` with
- * the `len` bytes at `data`; NULL (message in fb_error_msg) if it cannot be made. */
-static mjVFS* fb_vfs_holding(const char* name, const void* data, int len) {
+/* A heap-allocated, empty VFS (mjVFS is about 2 MB: it lives on the heap, and mj_defaultVFS
+ * zeroes all of it, so a caller that loads many models makes one and reuses it); NULL (message
+ * in fb_error_msg) if out of memory. */
+mjVFS* fb_vfs_new(void) {
   mjVFS* vfs = (mjVFS*)malloc(sizeof(mjVFS));
   if (!vfs) {
     fb_copy(fb_error_msg, "out of memory allocating mjVFS");
     return NULL;
   }
   mj_defaultVFS(vfs);
-  if (mj_makeEmptyFileVFS(vfs, name, len) != 0) {
-    free(vfs);
-    fb_copy(fb_error_msg, "could not create the in-memory model file");
-    return NULL;
-  }
-  memcpy(vfs->filedata[mj_findFileVFS(vfs, name)], data, (size_t)len);
   return vfs;
 }
 
-static void fb_vfs_free(mjVFS* vfs) {
-  mj_deleteVFS(vfs);
-  free(vfs);
+void fb_vfs_free(mjVFS* vfs) {
+  if (vfs) {
+    mj_deleteVFS(vfs);
+    free(vfs);
+  }
 }
 
 #define FB_XML_NAME "fivebar_model.xml"
 #define FB_MJB_NAME "fivebar_model.mjb"
 
-/* Load the model file `name` (MJCF, or MJB when `mjb`) from an in-memory VFS holding `len` bytes
- * at `data`, under setjmp. 0 and *out set on success, 1 on failure (message in fb_error_msg, and
- * for MJCF in `error`). */
-static int fb_load_guarded(const char* name, const void* data, int len, int mjb, mjModel** out,
-                           char* error, int error_sz) {
+/* Load the model file `name` (MJCF, or MJB when `mjb`) holding the `len` bytes at `data`
+ * through `vfs`, under setjmp. The file is put into `vfs` for the load and taken out again, so
+ * `vfs` is empty before and after. 0 and *out set on success, 1 on failure (message in
+ * fb_error_msg, and for MJCF in `error`). */
+static int fb_load_guarded(mjVFS* vfs, const char* name, const void* data, int len, int mjb,
+                           mjModel** out, char* error, int error_sz) {
   mjModel* m = NULL;
   *out = NULL;
-  mjVFS* vfs = fb_vfs_holding(name, data, len);
-  if (!vfs) {
+  if (mj_makeEmptyFileVFS(vfs, name, len) != 0) {
+    fb_copy(fb_error_msg, "could not create the in-memory model file");
     return 1;
   }
+  memcpy(vfs->filedata[mj_findFileVFS(vfs, name)], data, (size_t)len);
   {
     jmp_buf env;
     jmp_buf* saved = fb_jump;
     if (setjmp(env)) {
       fb_jump = saved;
-      fb_vfs_free(vfs);
+      mj_deleteFileVFS(vfs, name);
       return 1;
     }
     fb_jump = &env;
     m = mjb ? mj_loadModel(name, vfs) : mj_loadXML(name, vfs, error, error_sz);
     fb_jump = saved;
   }
-  fb_vfs_free(vfs);
+  mj_deleteFileVFS(vfs, name);
   if (!m) {
     if (mjb && !fb_error_msg[0]) fb_copy(fb_error_msg, "mj_loadModel could not read the MJB buffer");
     return 1;
@@ -118,12 +117,13 @@ static int fb_load_guarded(const char* name, const void* data, int len, int mjb,
   return 0;
 }
 
-int fb_load_xml_string(const char* xml, int xml_len, mjModel** out, char* error, int error_sz) {
-  return fb_load_guarded(FB_XML_NAME, xml, xml_len, 0, out, error, error_sz);
+int fb_load_xml_string(mjVFS* vfs, const char* xml, int xml_len, mjModel** out, char* error,
+                       int error_sz) {
+  return fb_load_guarded(vfs, FB_XML_NAME, xml, xml_len, 0, out, error, error_sz);
 }
 
-int fb_load_mjb_buffer(const void* buf, int buf_len, mjModel** out) {
-  return fb_load_guarded(FB_MJB_NAME, buf, buf_len, 1, out, NULL, 0);
+int fb_load_mjb_buffer(mjVFS* vfs, const void* buf, int buf_len, mjModel** out) {
+  return fb_load_guarded(vfs, FB_MJB_NAME, buf, buf_len, 1, out, NULL, 0);
 }
 
 int fb_make_data(const mjModel* m, mjData** out) {

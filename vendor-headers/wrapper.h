@@ -21,11 +21,17 @@ const char* fb_last_error(void);
 const char* fb_last_warning(void);
 void fb_clear_messages(void);
 
+/* An empty in-memory file system for the loaders (heap-allocated; NULL if out of memory), and
+ * its release. The loaders put the model file in, load it, and take it out again. */
+mjVFS* fb_vfs_new(void);
+void fb_vfs_free(mjVFS* vfs);
+
 /* Guarded calls: each runs the MuJoCo function under setjmp, so that mju_error returns here
  * instead of exiting the process. Return 0 on success, 1 if MuJoCo raised an error
  * (message in fb_last_error). */
-int fb_load_xml_string(const char* xml, int xml_len, mjModel** out, char* error, int error_sz);
-int fb_load_mjb_buffer(const void* buf, int buf_len, mjModel** out);
+int fb_load_xml_string(mjVFS* vfs, const char* xml, int xml_len, mjModel** out, char* error,
+                       int error_sz);
+int fb_load_mjb_buffer(mjVFS* vfs, const void* buf, int buf_len, mjModel** out);
 int fb_make_data(const mjModel* m, mjData** out);
 int fb_step(const mjModel* m, mjData* d);
 int fb_step1(const mjModel* m, mjData* d);

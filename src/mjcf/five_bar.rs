@@ -8,7 +8,7 @@
 //! changes `body_invweight0` and so the published numbers; that is why this layout is kept.
 
 use super::writer::{
-    Body, Connect, Defaults, Geom, Joint, Keyframe, Mjcf, Motor, Options, Shape, Site,
+    Body, Connect, Defaults, Geom, Joint, Keyframe, Mjcf, Motor, Options, Shape, Site, Size,
 };
 use crate::design::ResolvedDesign;
 use crate::linkmass::link_mass;
@@ -126,6 +126,50 @@ fn leg(s: usize, hip_x: f64, l1: f64, l2: f64, m1: f64, m2: f64) -> Body {
     }
 }
 
+/// The scratch stack of every `mjData`, in mjtNums (64 KiB). `fivebar bench --footprint` over
+/// 721 random designs and the published ones (the 1 ms episode strict and with the ideal
+/// source, the quarter-step re-simulation, 4 robustness samples each: 5047 simulations) found at
+/// most 1020 in use, the same in every simulation: it does not grow with the contacts (35 to 43
+/// constraint rows gave the same figure), so even the [`size`] bound of 75 rows would leave a
+/// margin above 4×. MuJoCo's default for this model is 1 286 005 (10 MB), which `mj_makeData`
+/// zeroes twice per candidate (fivebar's data and the compiler's): a fifth of a candidate's
+/// instructions before this was set. A stack that ran out would fail the simulation with
+/// MuJoCo's error, never change a result.
+pub const NSTACK: usize = 8192;
+
+/// Contacts one geom of a body can make with the floor, the only geom it collides with (the
+/// contact bits pair every body geom with the floor and no two body geoms): MuJoCo's plane–
+/// sphere test gives one, plane–capsule two (its end caps), plane–box at most its eight corners.
+fn floor_contacts(shape: &Shape) -> usize {
+    match shape {
+        Shape::Sphere { .. } => 1,
+        Shape::Capsule { .. } => 2,
+        Shape::Box { .. } => 8,
+        Shape::Plane { .. } => 0,
+    }
+}
+
+/// The `<size>` of the model: room for every contact its geoms can make and every constraint
+/// row, so that MuJoCo can never drop one (a full list is an error of the step anyway,
+/// [`crate::mujoco::Error::Full`]), and the [`NSTACK`] stack. The rows are the loop's `connect`
+/// (3) and, per contact, the 4 of a pyramidal friction cone of condim 3 (the default, never
+/// changed); the model has no joint limits, friction loss or tendons.
+fn size(root: &Body) -> Size {
+    fn contacts(b: &Body) -> usize {
+        b.geoms
+            .iter()
+            .map(|g| floor_contacts(&g.shape))
+            .sum::<usize>()
+            + b.children.iter().map(contacts).sum::<usize>()
+    }
+    let nconmax = contacts(root);
+    Size {
+        njmax: 3 + 4 * nconmax,
+        nconmax,
+        nstack: NSTACK,
+    }
+}
+
 /// The five-bar monoped of stage2-jump.md §1 for a resolved design.
 pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
     let l = &d.design.legs;
@@ -177,6 +221,7 @@ pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
             timestep: 0.001,
             integrator: "implicit",
         },
+        size: Some(size(&root)),
         defaults: Defaults {
             joint_damping: 0.1,
             geom_friction: [2.0, 0.005, 0.0001],

@@ -15,6 +15,18 @@ pub struct Options {
     pub integrator: &'static str,
 }
 
+/// `size` element: what MuJoCo allocates in every `mjData` of the model (fivebar's and the one
+/// the compiler makes inside `mj_loadXML`), instead of its defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    /// Constraint rows (`njmax`).
+    pub njmax: usize,
+    /// Contacts (`nconmax`).
+    pub nconmax: usize,
+    /// The scratch stack, in mjtNums (`nstack`).
+    pub nstack: usize,
+}
+
 /// A joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
@@ -115,6 +127,8 @@ pub struct Defaults {
 pub struct Mjcf {
     pub model: String,
     pub option: Options,
+    /// `None` leaves MuJoCo's default sizes.
+    pub size: Option<Size>,
     pub defaults: Defaults,
     pub world_geoms: Vec<Geom>,
     pub bodies: Vec<Body>,
@@ -271,6 +285,17 @@ impl Mjcf {
                 ("integrator", self.option.integrator.into()),
             ],
         );
+        if let Some(size) = &self.size {
+            empty(
+                &mut w,
+                "size",
+                &[
+                    ("njmax", size.njmax.to_string()),
+                    ("nconmax", size.nconmax.to_string()),
+                    ("nstack", size.nstack.to_string()),
+                ],
+            );
+        }
         open(&mut w, "default", &[]);
         empty(
             &mut w,

@@ -40,6 +40,10 @@ pub enum Error {
     /// The simulation went bad: a warning counter for bad qpos/qvel/qacc/ctrl or a non-finite state.
     #[error("simulation diverged at time {time:.3} s: {what}")]
     Diverged { time: f64, what: String },
+    /// The contact list or the constraint rows the model sized (`<size nconmax njmax>`) were
+    /// full, so MuJoCo dropped contacts or constraints: the step was not the model's physics.
+    #[error("MuJoCo ran out of room at time {time:.3} s: {what}")]
+    Full { time: f64, what: String },
     /// A call on a [`Data`] after an earlier call on it failed, without a reset in between.
     #[error("MuJoCo data used after an error without a reset")]
     Poisoned,
@@ -165,6 +169,40 @@ impl Drop for Model {
     }
 }
 
+/// An in-memory file system for the loaders (`mjVFS`, about 2 MB on the heap).
+struct Vfs(*mut sys::mjVFS);
+
+impl Drop for Vfs {
+    fn drop(&mut self) {
+        // SAFETY: the pointer came from fb_vfs_new and is freed exactly once.
+        unsafe { sys::fb_vfs_free(self.0) };
+    }
+}
+
+thread_local! {
+    /// The calling thread's [`Vfs`], made on its first load and freed with the thread. One per
+    /// load would cost more than the load: `mj_defaultVFS` and `mj_deleteVFS` each go over all
+    /// 2 MB (80 M of the 20 random candidates' 794 M instructions, docs/performance.md).
+    static THREAD_VFS: std::cell::RefCell<Option<Vfs>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Run `load` with this thread's VFS (empty before and after each load).
+fn with_vfs<T>(load: impl FnOnce(*mut sys::mjVFS) -> T) -> Result<T> {
+    THREAD_VFS.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        if slot.is_none() {
+            // SAFETY: plain allocation; NULL (with the message) when out of memory.
+            let ptr = unsafe { sys::fb_vfs_new() };
+            if ptr.is_null() {
+                return Err(Error::Load(one_line(&last_error())));
+            }
+            *slot = Some(Vfs(ptr));
+        }
+        let vfs = slot.as_ref().map(|v| v.0).expect("set above");
+        Ok(load(vfs))
+    })
+}
+
 /// Options written into a freshly loaded model before it is frozen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverOverrides {
@@ -197,17 +235,19 @@ impl Model {
             c_int::try_from(xml.len()).map_err(|_| Error::Load("MJCF text too large".into()))?;
         let mut err = vec![0u8; 1024];
         let mut ptr: *mut sys::mjModel = std::ptr::null_mut();
-        // SAFETY: xml points to len readable bytes; err is a writable buffer of the given size;
-        // the shim copies the text into a heap-allocated VFS and never retains our pointers.
-        let rc = unsafe {
+        // SAFETY: vfs is this thread's valid, empty VFS; xml points to len readable bytes; err
+        // is a writable buffer of the given size; the shim copies the text into the VFS, takes
+        // it out after the load and never retains our pointers.
+        let rc = with_vfs(|vfs| unsafe {
             sys::fb_load_xml_string(
+                vfs,
                 xml.as_ptr().cast(),
                 len,
                 &mut ptr,
                 err.as_mut_ptr().cast(),
                 err.len() as c_int,
             )
-        };
+        })?;
         if rc != 0 || ptr.is_null() {
             let text = CStr::from_bytes_until_nul(&err)
                 .map(|c| c.to_string_lossy().trim().to_string())
@@ -226,8 +266,11 @@ impl Model {
         clear_messages();
         let len = c_int::try_from(bytes.len()).map_err(|_| Error::Load("MJB too large".into()))?;
         let mut ptr: *mut sys::mjModel = std::ptr::null_mut();
-        // SAFETY: bytes points to len readable bytes, copied by the shim into its own VFS.
-        let rc = unsafe { sys::fb_load_mjb_buffer(bytes.as_ptr().cast(), len, &mut ptr) };
+        // SAFETY: vfs is this thread's valid, empty VFS; bytes points to len readable bytes,
+        // copied by the shim into the VFS and taken out after the load.
+        let rc = with_vfs(|vfs| unsafe {
+            sys::fb_load_mjb_buffer(vfs, bytes.as_ptr().cast(), len, &mut ptr)
+        })?;
         if rc != 0 || ptr.is_null() {
             return Err(Error::Load(one_line(&last_error())));
         }
@@ -624,8 +667,28 @@ impl<'m> Data<'m> {
     }
 
     /// Report divergence: a new bad-qpos/qvel/qacc/ctrl warning (with MuJoCo's text, e.g. the
-    /// dof and the time), or a non-finite state.
+    /// dof and the time), or a non-finite state; and a full contact list or constraint rows.
     fn check_divergence(&mut self) -> Result<()> {
+        let full = [
+            (
+                sys::mjtWarning__mjWARN_CONTACTFULL,
+                "the contact list (nconmax) is full",
+            ),
+            (
+                sys::mjtWarning__mjWARN_CNSTRFULL,
+                "the constraint rows (njmax) are full",
+            ),
+        ];
+        for (w, what) in full {
+            let n = self.raw().warning[w as usize].number;
+            if n > self.warnings_seen[w as usize] {
+                self.warnings_seen[w as usize] = n;
+                return Err(Error::Full {
+                    time: self.time(),
+                    what: what.into(),
+                });
+            }
+        }
         let bad = [
             (sys::mjtWarning__mjWARN_BADQPOS, "bad qpos"),
             (sys::mjtWarning__mjWARN_BADQVEL, "bad qvel"),

@@ -97,6 +97,43 @@ pub struct EpisodeResult {
     pub jump: Jump,
     /// The physics audit.
     pub audit: Audit,
+    /// How much of its `mjData` the episode used (not an output: for sizing the model).
+    #[serde(skip)]
+    pub footprint: Footprint,
+}
+
+/// The room an episode's `mjData` had and the most of it the episode used: the scratch stack
+/// (mjtNums), the constraint rows and the contacts. The MJCF sizes them
+/// ([`crate::mjcf::five_bar`]); `fivebar bench --footprint` measures the use over many designs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Footprint {
+    /// `nstack`.
+    pub nstack: usize,
+    /// `maxuse_stack`.
+    pub maxuse_stack: usize,
+    /// `njmax`.
+    pub njmax: usize,
+    /// `maxuse_efc`.
+    pub maxuse_efc: usize,
+    /// `nconmax`.
+    pub nconmax: usize,
+    /// `maxuse_con`.
+    pub maxuse_con: usize,
+}
+
+impl Footprint {
+    /// The sizes of `data`'s model and what `data` used since it was made or reset.
+    pub fn of(data: &Data<'_>) -> Footprint {
+        let m = data.model();
+        Footprint {
+            nstack: m.nstack(),
+            maxuse_stack: data.maxuse_stack(),
+            njmax: m.njmax(),
+            maxuse_efc: data.maxuse_efc(),
+            nconmax: m.nconmax(),
+            maxuse_con: data.maxuse_con(),
+        }
+    }
 }
 
 /// A design ready to jump: its built model, the episode set-up and its stance controller.
@@ -428,6 +465,7 @@ pub fn run_episode(
     Ok(EpisodeResult {
         jump,
         audit: auditor.finish(),
+        footprint: Footprint::of(data),
     })
 }
 
@@ -479,6 +517,65 @@ mod tests {
         let r = b.run(None).unwrap().jump;
         assert!((r.distance_m - -0.024).abs() < 5e-4, "{r:?}");
         assert!((r.energy_j - 0.91).abs() < 5e-3, "{r:?}");
+    }
+
+    /// The nominal episode on its MJCF with `size` instead of the sizes the model gets.
+    fn nominal_sized(size: crate::mjcf::Size) -> Result<EpisodeResult, SimError> {
+        let d = nominal();
+        let mut mjcf = crate::mjcf::five_bar("nominal", &d);
+        mjcf.size = Some(size);
+        let (mut b, _) = Episode::new("nominal", &d).unwrap();
+        b.built.model = Model::from_xml_str_patched(
+            &mjcf.to_xml(),
+            &crate::mjcf::anchor_patch(d.design.legs.l2),
+        )?;
+        b.built.ids = ModelIds::new(&b.built.model).unwrap();
+        b.run(None)
+    }
+
+    #[test]
+    fn the_sized_model_has_room_for_every_contact_and_row() {
+        // Counted by hand from the model: a box torso (up to 8 corners on the floor), four
+        // capsule links (2 end caps each), two foot spheres (1 each): 18 contacts; 4 rows each
+        // (pyramidal cone, condim 3) and the loop's 3.
+        let r = Episode::new("nominal", &nominal())
+            .unwrap()
+            .0
+            .run(None)
+            .unwrap();
+        let f = r.footprint;
+        assert_eq!(
+            (f.nconmax, f.njmax, f.nstack),
+            (18, 75, crate::mjcf::NSTACK)
+        );
+        assert!(f.maxuse_con >= 1 && f.maxuse_con <= f.nconmax, "{f:?}");
+        assert!(f.maxuse_efc >= 3 && f.maxuse_efc <= f.njmax, "{f:?}");
+        // The margin the NSTACK doc comment claims.
+        assert!(
+            f.maxuse_stack > 0 && 4 * f.maxuse_stack <= f.nstack,
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn a_model_that_runs_out_of_room_fails_instead_of_dropping_physics() {
+        let sized = |njmax, nconmax, nstack| crate::mjcf::Size {
+            njmax,
+            nconmax,
+            nstack,
+        };
+        let full = |r: Result<EpisodeResult, SimError>| match r {
+            Err(e) => e.to_string(),
+            Ok(r) => panic!("ran to the end: {:?}", r.footprint),
+        };
+        // The nominal design touches down with both feet: two contacts.
+        let e = full(nominal_sized(sized(75, 1, crate::mjcf::NSTACK)));
+        assert!(e.contains("contact list (nconmax) is full"), "{e}");
+        let e = full(nominal_sized(sized(5, 18, crate::mjcf::NSTACK)));
+        assert!(e.contains("constraint rows (njmax) are full"), "{e}");
+        let e = full(nominal_sized(sized(75, 18, 200)));
+        // The compiler's own mjData already overflows: the load fails.
+        assert!(e.contains("Stack overflow"), "{e}");
     }
 
     /// What the controller saw at its first stance call.

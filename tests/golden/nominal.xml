@@ -2,6 +2,7 @@
 <mujoco model="nominal">
   <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
   <option timestep="0.001" integrator="implicit"/>
+  <size njmax="75" nconmax="18" nstack="8192"/>
   <default>
     <joint damping="0.1"/>
     <geom friction="2 0.005 0.0001" contype="1" conaffinity="2"/>
