@@ -22,6 +22,22 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     result
 }
 
+/// Copy the file `from` to `to` atomically, as [`write_atomic`] writes: a temporary sibling of
+/// `to`, flushed, renamed over it. The bytes go file to file (the kernel's copy), never through
+/// memory: a run's published logs are tens of MB.
+pub fn copy_atomic(from: &Path, to: &Path) -> io::Result<()> {
+    let tmp = temp_path(to);
+    let result = (|| {
+        fs::copy(from, &tmp)?;
+        fs::File::open(&tmp)?.sync_all()?;
+        fs::rename(&tmp, to)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
 /// [`write_atomic`] of an output: the error names the file.
 pub fn write_output(path: &Path, text: &str) -> Result<(), crate::error::OutputError> {
     write_atomic_str(path, text).map_err(|source| crate::error::OutputError::Write {
@@ -175,5 +191,24 @@ mod tests {
         let missing = dir.path().join("no/such/dir/a.txt");
         assert!(write_atomic_str(&missing, "x").is_err());
         assert!(!missing.exists());
+    }
+
+    #[test]
+    fn copy_atomic_copies_every_byte_and_a_failed_copy_leaves_the_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let (from, to) = (dir.path().join("log.csv"), dir.path().join("out.csv"));
+        // Larger than any buffer a copy might use, and not a multiple of a page.
+        let bytes: Vec<u8> = (0..3_000_001u32).map(|i| (i * 7 % 251) as u8).collect();
+        fs::write(&from, &bytes).unwrap();
+        fs::write(&to, "old").unwrap();
+        copy_atomic(&from, &to).unwrap();
+        assert_eq!(fs::read(&to).unwrap(), bytes);
+        assert!(copy_atomic(&dir.path().join("missing.csv"), &to).is_err());
+        assert_eq!(fs::read(&to).unwrap(), bytes);
+        let names: Vec<_> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 2, "no temporary file left: {names:?}");
     }
 }

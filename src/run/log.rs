@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::error::RunError;
-use crate::fsutil::{csv_text, write_atomic, write_atomic_str};
+use crate::fsutil::{copy_atomic, csv_text, write_atomic_str};
 
 /// One append-only log.
 #[derive(Debug, Clone)]
@@ -81,10 +81,17 @@ impl AppendLog {
         self.bytes
     }
 
-    /// Copy the log to its published name `to`, atomically.
+    /// Copy the log to its published name `to`, atomically (file to file: a default run's
+    /// samples are 26 MB, which reading them into memory added to the run's peak).
     pub fn publish(&self, to: &Path) -> Result<(), RunError> {
-        let bytes = std::fs::read(&self.path).map_err(|e| RunError::io(&self.path, "read", e))?;
-        write_atomic(to, &bytes).map_err(|e| RunError::io(to, "write", e))
+        if !self.path.is_file() {
+            return Err(RunError::io(
+                &self.path,
+                "read",
+                std::io::Error::from(std::io::ErrorKind::NotFound),
+            ));
+        }
+        copy_atomic(&self.path, to).map_err(|e| RunError::io(to, "write", e))
     }
 
     /// Remove the partial log (the run is final).
