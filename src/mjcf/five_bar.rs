@@ -271,6 +271,7 @@ pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
             })
             .into_iter()
             .collect(),
+        light: true,
     }
 }
 

@@ -135,6 +135,8 @@ pub struct Mjcf {
     pub equality: Vec<Connect>,
     pub motors: Vec<Motor>,
     pub keyframes: Vec<Keyframe>,
+    /// Write a directional light (display only: `mujoco-simulate` shows the model lit).
+    pub light: bool,
 }
 
 fn fmt_vec(v: &[f64]) -> String {
@@ -248,6 +250,15 @@ impl Body {
 }
 
 impl Body {
+    fn clear_colours(&mut self) {
+        for g in &mut self.geoms {
+            g.rgba = None;
+        }
+        for c in &mut self.children {
+            c.clear_colours();
+        }
+    }
+
     fn geom_mut(&mut self, name: &str) -> Option<&mut Geom> {
         if let Some(g) = self.geoms.iter_mut().find(|g| g.name == name) {
             return Some(g);
@@ -257,6 +268,23 @@ impl Body {
 }
 
 impl Mjcf {
+    /// Leave out what only a viewer uses: the light, the geoms' colours and the keyframes (none
+    /// of them enters the physics, and `mj_step` never reads them). MuJoCo parses each number
+    /// through a string stream, and these are a tenth of what a load costs (docs/performance.md),
+    /// so the model a candidate simulates goes without them; the files written for inspection
+    /// keep them.
+    pub fn without_display(mut self) -> Mjcf {
+        self.light = false;
+        self.keyframes.clear();
+        for g in &mut self.world_geoms {
+            g.rgba = None;
+        }
+        for b in &mut self.bodies {
+            b.clear_colours();
+        }
+        self
+    }
+
     /// The geom called `name`, anywhere in the body tree.
     pub fn geom_mut(&mut self, name: &str) -> Option<&mut Geom> {
         self.bodies.iter_mut().find_map(|b| b.geom_mut(name))
@@ -313,17 +341,18 @@ impl Mjcf {
         empty(&mut w, "geom", &geom);
         close(&mut w, "default");
         open(&mut w, "worldbody", &[]);
-        // Display only: a light so that mujoco-simulate shows the model lit.
-        empty(
-            &mut w,
-            "light",
-            &[
-                ("name", "sun".into()),
-                ("pos", "0 0 3".into()),
-                ("dir", "0 0 -1".into()),
-                ("directional", "true".into()),
-            ],
-        );
+        if self.light {
+            empty(
+                &mut w,
+                "light",
+                &[
+                    ("name", "sun".into()),
+                    ("pos", "0 0 3".into()),
+                    ("dir", "0 0 -1".into()),
+                    ("directional", "true".into()),
+                ],
+            );
+        }
         for g in &self.world_geoms {
             g.write(&mut w);
         }

@@ -534,6 +534,28 @@ mod tests {
     }
 
     #[test]
+    fn the_display_elements_do_not_change_the_jump() {
+        // Candidates simulate the MJCF without light, colours and keyframe; the files written
+        // for inspection have them. The same jump, bit for bit, and the text does differ.
+        let d = nominal();
+        let (b, bare_xml) = Episode::new("nominal", &d).unwrap();
+        let shown_xml = crate::mjcf::five_bar("nominal", &d).to_xml();
+        assert!(shown_xml.contains("<light") && shown_xml.contains("rgba"));
+        assert!(!bare_xml.contains("<light") && !bare_xml.contains("rgba"));
+        assert!(!bare_xml.contains("<keyframe"));
+        let bare = b.run(None).unwrap();
+        let (mut shown, _) = Episode::new("nominal", &d).unwrap();
+        shown.built.model =
+            Model::from_xml_str_patched(&shown_xml, &crate::mjcf::anchor_patch(d.design.legs.l2))
+                .unwrap();
+        shown.built.ids = ModelIds::new(&shown.built.model).unwrap();
+        let shown = shown.run(None).unwrap();
+        assert_eq!(bare.jump, shown.jump);
+        assert_eq!(bare.audit, shown.audit);
+        assert!(bare.jump.distance_m > 0.7, "{:?}", bare.jump);
+    }
+
+    #[test]
     fn the_sized_model_has_room_for_every_contact_and_row() {
         // Counted by hand from the model: a box torso (up to 8 corners on the floor), four
         // capsule links (2 end caps each), two foot spheres (1 each): 18 contacts; 4 rows each

@@ -161,8 +161,23 @@ impl BuiltModel {
         d: &ResolvedDesign,
         v: &ModelVariation,
     ) -> Result<(BuiltModel, String), SimError> {
+        Self::build(name, d, v, false)
+    }
+
+    /// The model of `d` as simulated, with what only a viewer uses (light, colours, the start
+    /// keyframe, [`crate::mjcf::Mjcf::without_display`]) kept when `display`: the files written
+    /// for inspection have it, the candidates go without. The physics is the same either way.
+    fn build(
+        name: &str,
+        d: &ResolvedDesign,
+        v: &ModelVariation,
+        display: bool,
+    ) -> Result<(BuiltModel, String), SimError> {
         let mut mjcf = crate::mjcf::five_bar(name, d);
         v.apply(&mut mjcf);
+        if !display {
+            mjcf = mjcf.without_display();
+        }
         let xml = mjcf.to_xml();
         let model =
             Model::from_xml_str_patched(&xml, &crate::mjcf::anchor_patch(d.design.legs.l2))?;
@@ -179,7 +194,7 @@ pub fn write_model_files(
     design: &ResolvedDesign,
     dir: &std::path::Path,
 ) -> Result<([std::path::PathBuf; 2], BuiltModel), OutputError> {
-    let (built, xml) = BuiltModel::new(name, design)
+    let (built, xml) = BuiltModel::build(name, design, &ModelVariation::REFERENCE, true)
         .map_err(|e| OutputError::Model(format!("cannot build the model: {e}")))?;
     let xml_path = dir.join(format!("{name}.xml"));
     let mjb_path = dir.join(format!("{name}.mjb"));
