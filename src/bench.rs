@@ -164,10 +164,8 @@ pub fn measure(
         Episode::with_variation(name, design, &ModelVariation::driven(physics.drive()))?;
     // Record the controls of one episode; the raw loop replays them.
     let mut trace = Vec::new();
-    let mut first = Data::new(&episode.built.model)?;
-    let result = episode.run_on(&mut first, Some(&mut trace))?;
+    let result = episode.run(Some(&mut trace))?;
     let footprint = result.footprint;
-    drop(first);
     let steps = result.jump.steps;
     let controls: Vec<[f64; 2]> = trace.iter().map(|r| r.tau).collect();
     let pose = episode.setup.pose;
@@ -326,9 +324,10 @@ pub struct FootprintRow {
     /// Failures that were MuJoCo running out of room (the stack, the contacts, the constraint
     /// rows): a size too small for the model. Must be 0.
     pub out_of_room: usize,
-    /// The sizes (those of the last simulation: they are the same for every design).
+    /// The sizes (`nstack`, `njmax`, `nconmax`: the same for every design) and what the last
+    /// simulation used.
     pub size: Footprint,
-    /// The most any simulation used, per quantity.
+    /// The most any simulation used, per quantity (its `maxuse_*`; the sizes are not set).
     pub most: Footprint,
     /// The design that used the most stack.
     pub most_stack_design: String,
@@ -363,8 +362,9 @@ pub fn footprint_study(
         "quarter-step re-simulation",
         "robustness samples",
     ];
-    // Per design and kind, the outcomes of its simulations.
-    type Outcome = Result<Footprint, String>;
+    // Per design and kind, the outcomes of its simulations (a failure: whether it was MuJoCo
+    // running out of room).
+    type Outcome = Result<Footprint, bool>;
     let per_design: Vec<[Vec<Outcome>; 4]> = pool.install(|| {
         designs
             .par_iter()
@@ -372,10 +372,17 @@ pub fn footprint_study(
                 let run = |d: &ResolvedDesign, v: &ModelVariation| -> Outcome {
                     simulate(name, d, v, None)
                         .map(|r| r.footprint)
-                        .map_err(|e| e.to_string())
+                        .map_err(|e| e.is_out_of_room())
                 };
                 let driven = ModelVariation::driven(drive);
-                let ideal = ModelVariation::driven(Physics::Reference.drive());
+                let first = run(d, &driven);
+                // With the ideal source already driving, the reference's episode is that one.
+                let ideal_drive = Physics::Reference.drive();
+                let ideal = if drive == ideal_drive {
+                    first
+                } else {
+                    run(d, &ModelVariation::driven(ideal_drive))
+                };
                 let fine = ModelVariation {
                     substeps: TIMESTEP_AUDIT_SUBSTEPS,
                     ..driven
@@ -386,12 +393,7 @@ pub fn footprint_study(
                         run(&p, &ModelVariation { drive, ..v })
                     })
                     .collect();
-                [
-                    vec![run(d, &driven)],
-                    vec![run(d, &ideal)],
-                    vec![run(d, &fine)],
-                    robust,
-                ]
+                [vec![first], vec![ideal], vec![run(d, &fine)], robust]
             })
             .collect()
     });
@@ -410,15 +412,9 @@ pub fn footprint_study(
             };
             for ((name, _), outcomes) in designs.iter().zip(&per_design) {
                 for o in &outcomes[k] {
-                    match o {
+                    match *o {
                         Ok(f) => {
                             row.simulations += 1;
-                            row.size = Footprint {
-                                maxuse_stack: 0,
-                                maxuse_efc: 0,
-                                maxuse_con: 0,
-                                ..*f
-                            };
                             if f.maxuse_stack > row.most.maxuse_stack {
                                 row.most_stack_design = name.clone();
                             }
@@ -426,12 +422,11 @@ pub fn footprint_study(
                             m.maxuse_stack = m.maxuse_stack.max(f.maxuse_stack);
                             m.maxuse_efc = m.maxuse_efc.max(f.maxuse_efc);
                             m.maxuse_con = m.maxuse_con.max(f.maxuse_con);
+                            row.size = f;
                         }
-                        Err(e) => {
+                        Err(out_of_room) => {
                             row.failed += 1;
-                            if e.contains("ran out of room") || e.contains("Stack overflow") {
-                                row.out_of_room += 1;
-                            }
+                            row.out_of_room += usize::from(out_of_room);
                         }
                     }
                 }

@@ -9,29 +9,27 @@ use std::path::{Path, PathBuf};
 /// disk, then rename it over `path`. On error the temporary file is removed and `path` is left
 /// as it was.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let tmp = temp_path(path);
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
+    replace_via_temp(path, |tmp| {
+        let mut f = fs::File::create(tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+        f.sync_all()
+    })
 }
 
-/// Copy the file `from` to `to` atomically, as [`write_atomic`] writes: a temporary sibling of
-/// `to`, flushed, renamed over it. The bytes go file to file (the kernel's copy), never through
-/// memory: a run's published logs are tens of MB.
+/// Copy the file `from` to `to` atomically, as [`write_atomic`] writes. The bytes go file to
+/// file (the kernel's copy), never through memory: a run's published logs are tens of MB.
 pub fn copy_atomic(from: &Path, to: &Path) -> io::Result<()> {
-    let tmp = temp_path(to);
-    let result = (|| {
-        fs::copy(from, &tmp)?;
-        fs::File::open(&tmp)?.sync_all()?;
-        fs::rename(&tmp, to)
-    })();
+    replace_via_temp(to, |tmp| {
+        fs::copy(from, tmp)?;
+        fs::File::open(tmp)?.sync_all()
+    })
+}
+
+/// Let `fill` write and flush the temporary sibling of `path`, then rename it over `path`; on
+/// any error remove the temporary file and leave `path` as it was.
+fn replace_via_temp(path: &Path, fill: impl FnOnce(&Path) -> io::Result<()>) -> io::Result<()> {
+    let tmp = temp_path(path);
+    let result = fill(&tmp).and_then(|()| fs::rename(&tmp, path));
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }

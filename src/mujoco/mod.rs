@@ -61,6 +61,18 @@ pub enum Error {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
+impl Error {
+    /// Whether MuJoCo ran out of the room the model gives it: a full contact list or constraint
+    /// set ([`Error::Full`]), or the stack (MuJoCo's "Stack overflow", in a load or a step).
+    pub fn is_out_of_room(&self) -> bool {
+        match self {
+            Error::Full { .. } => true,
+            Error::Load(m) | Error::Mujoco { message: m, .. } => m.contains("Stack overflow"),
+            _ => false,
+        }
+    }
+}
+
 static INIT: Once = Once::new();
 
 /// Install the error/warning handlers and check the library version. Called by every loader;
@@ -190,15 +202,18 @@ thread_local! {
 fn with_vfs<T>(load: impl FnOnce(*mut sys::mjVFS) -> T) -> Result<T> {
     THREAD_VFS.with(|cell| {
         let mut slot = cell.borrow_mut();
-        if slot.is_none() {
-            // SAFETY: plain allocation; NULL (with the message) when out of memory.
-            let ptr = unsafe { sys::fb_vfs_new() };
-            if ptr.is_null() {
-                return Err(Error::Load(one_line(&last_error())));
+        let vfs = match &*slot {
+            Some(v) => v.0,
+            None => {
+                // SAFETY: plain allocation; NULL (with the message) when out of memory.
+                let ptr = unsafe { sys::fb_vfs_new() };
+                if ptr.is_null() {
+                    return Err(Error::Load(one_line(&last_error())));
+                }
+                *slot = Some(Vfs(ptr));
+                ptr
             }
-            *slot = Some(Vfs(ptr));
-        }
-        let vfs = slot.as_ref().map(|v| v.0).expect("set above");
+        };
         Ok(load(vfs))
     })
 }
@@ -598,8 +613,10 @@ impl<'m> Data<'m> {
         self.poisoned.get()
     }
 
-    /// Run `call` unless poisoned; poison on its error.
+    /// Run `call` (which passes the mjData to MuJoCo) unless poisoned; poison on its error.
+    /// The data is no longer fresh.
     fn checked<T>(&self, call: impl FnOnce() -> Result<T>) -> Result<T> {
+        self.fresh.set(false);
         if self.poisoned.get() {
             return Err(Error::Poisoned);
         }
@@ -625,7 +642,6 @@ impl<'m> Data<'m> {
 
     /// `mj_step` without the divergence check, for benchmarks that measure MuJoCo alone.
     pub fn step_unchecked(&mut self) -> Result<()> {
-        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| guard("mj_step", unsafe { sys::fb_step(self.model.ptr, self.ptr) }))
     }
@@ -633,7 +649,6 @@ impl<'m> Data<'m> {
     /// First half of a step (`mj_step1`): positions, velocities, contacts, everything that does
     /// not depend on the control. Set controls between `step1` and `step2`. Not valid for RK4.
     pub fn step1(&mut self) -> Result<()> {
-        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| {
             guard("mj_step1", unsafe {
@@ -657,7 +672,6 @@ impl<'m> Data<'m> {
 
     /// `mj_forward`.
     pub fn forward(&mut self) -> Result<()> {
-        self.fresh.set(false);
         // SAFETY: as step.
         self.checked(|| {
             guard("mj_forward", unsafe {
@@ -680,9 +694,7 @@ impl<'m> Data<'m> {
             ),
         ];
         for (w, what) in full {
-            let n = self.raw().warning[w as usize].number;
-            if n > self.warnings_seen[w as usize] {
-                self.warnings_seen[w as usize] = n;
+            if self.new_warning(w) {
                 return Err(Error::Full {
                     time: self.time(),
                     what: what.into(),
@@ -695,12 +707,9 @@ impl<'m> Data<'m> {
             (sys::mjtWarning__mjWARN_BADQACC, "bad qacc"),
             (sys::mjtWarning__mjWARN_BADCTRL, "bad ctrl"),
         ];
-        let d = self.raw();
         for (w, what) in bad {
-            let n = d.warning[w as usize].number;
-            if n > self.warnings_seen[w as usize] {
-                let time = d.time;
-                self.warnings_seen[w as usize] = n;
+            if self.new_warning(w) {
+                let time = self.time();
                 let text = last_warning();
                 let what = if text.is_empty() {
                     what.to_string()
@@ -717,6 +726,14 @@ impl<'m> Data<'m> {
             });
         }
         Ok(())
+    }
+
+    /// Whether MuJoCo raised warning `w` since the last look (or the reset); records its count.
+    fn new_warning(&mut self, w: sys::mjtWarning_) -> bool {
+        let n = self.raw().warning[w as usize].number;
+        let new = n > self.warnings_seen[w as usize];
+        self.warnings_seen[w as usize] = n;
+        new
     }
 
     /// Simulation time [s].
@@ -788,7 +805,6 @@ impl<'m> Data<'m> {
     /// (`mj_subtreeVel`) from the velocities of the last forward pass. It writes only
     /// `subtree_linvel` and `subtree_angmom`, which no later step reads.
     pub fn subtree_linvel(&mut self, body: usize) -> Result<[f64; 3]> {
-        self.fresh.set(false);
         // SAFETY: valid model/data pair; mj_subtreeVel writes only subtree_linvel/angmom.
         self.checked(|| {
             guard("mj_subtreeVel", unsafe {
@@ -801,7 +817,6 @@ impl<'m> Data<'m> {
     /// `M·vec` with the joint-space inertia matrix of the last forward pass (`mj_mulM`); `vec`
     /// must hold nv values.
     pub fn mul_m(&self, vec: &[f64]) -> Result<Vec<f64>> {
-        self.fresh.set(false);
         let nv = self.model.nv();
         assert_eq!(vec.len(), nv, "vec must hold nv values");
         let mut res = vec![0.0; nv];
@@ -821,7 +836,6 @@ impl<'m> Data<'m> {
 
     /// Translational site Jacobian (3 × nv, row-major) into `jacp`, which must hold 3·nv values.
     pub fn jac_site(&self, site: usize, jacp: &mut [f64]) -> Result<()> {
-        self.fresh.set(false);
         let nv = self.model.nv();
         assert_eq!(jacp.len(), 3 * nv, "jacp must hold 3*nv values");
         let nsite = self.model.raw().nsite as usize;
@@ -865,7 +879,6 @@ impl<'m> Data<'m> {
 
     /// Contact force of contact `i` in the contact frame: (normal, tangent1, tangent2, torques).
     pub fn contact_force(&self, i: usize) -> Result<[f64; 6]> {
-        self.fresh.set(false);
         assert!(i < self.ncon(), "contact index out of range");
         let mut out = [0.0; 6];
         self.checked(|| {

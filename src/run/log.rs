@@ -84,13 +84,8 @@ impl AppendLog {
     /// Copy the log to its published name `to`, atomically (file to file: a default run's
     /// samples are 26 MB, which reading them into memory added to the run's peak).
     pub fn publish(&self, to: &Path) -> Result<(), RunError> {
-        if !self.path.is_file() {
-            return Err(RunError::io(
-                &self.path,
-                "read",
-                std::io::Error::from(std::io::ErrorKind::NotFound),
-            ));
-        }
+        // A missing log is named as such, not as a failed write of `to`.
+        std::fs::metadata(&self.path).map_err(|e| RunError::io(&self.path, "read", e))?;
         copy_atomic(&self.path, to).map_err(|e| RunError::io(to, "write", e))
     }
 
