@@ -296,6 +296,8 @@ fn bad_front_input_is_refused_in_one_line() {
         &[
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "1",
             "--case",
@@ -344,6 +346,8 @@ fn report_compares_fronts_and_optimisation_archives_by_hypervolume() {
             &[
                 "--restarts",
                 "none",
+                "--popsize",
+                "8",
                 "--max-generations",
                 "10",
                 "--seed",

@@ -254,6 +254,8 @@ fn best_toml_header_gives_the_command_that_reproduces_its_cost() {
             "--quiet",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "2",
             "--case",
@@ -310,6 +312,8 @@ fn report_marks_interrupted_runs() {
                 "nominal",
                 "--restarts",
                 "none",
+                "--popsize",
+                "8",
                 "--max-generations",
                 "2",
             ])

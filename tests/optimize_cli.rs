@@ -43,6 +43,8 @@ fn short_run_writes_every_output_and_is_thread_independent() {
     let args = [
         "--restarts",
         "none",
+        "--popsize",
+        "8",
         "--max-generations",
         "4",
         "--seed",
@@ -269,6 +271,8 @@ fn best_toml_reproduces_the_recorded_jump_exactly() {
         &[
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "3",
             "--case",
@@ -304,6 +308,8 @@ fn killed_and_resumed_run_ends_like_an_uninterrupted_one() {
     let args = [
         "--restarts",
         "none",
+        "--popsize",
+        "8",
         "--max-generations",
         "40",
         "--seed",
@@ -347,6 +353,8 @@ fn interrupted_run_writes_outputs_and_resumes() {
     let args = [
         "--restarts",
         "none",
+        "--popsize",
+        "8",
         "--max-generations",
         "200",
         "--seed",
@@ -440,6 +448,8 @@ fn report_compares_runs_against_nominal() {
             "nominal",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "3",
         ],
@@ -451,6 +461,8 @@ fn report_compares_runs_against_nominal() {
             "C",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "3",
         ],
@@ -495,7 +507,14 @@ fn a_run_in_progress_is_locked_against_a_second_process() {
     let dir = tmp.path().join("live");
     let mut child = spawn_until_generation(
         &dir,
-        &["--restarts", "none", "--max-generations", "100000"],
+        &[
+            "--restarts",
+            "none",
+            "--popsize",
+            "8",
+            "--max-generations",
+            "100000",
+        ],
         2,
     );
     let d = dir.display().to_string();
@@ -532,7 +551,14 @@ fn a_resume_checks_the_configuration_and_the_checkpoint() {
     let base = tmp.path().join("base");
     let mut child = spawn_until_generation(
         &base,
-        &["--restarts", "none", "--max-generations", "100000"],
+        &[
+            "--restarts",
+            "none",
+            "--popsize",
+            "8",
+            "--max-generations",
+            "100000",
+        ],
         2,
     );
     child.kill().unwrap();
@@ -635,7 +661,17 @@ fn a_directory_whose_run_never_finished_a_generation_can_be_reused() {
         &["--resume", &dir.display().to_string()],
         "never finished a generation",
     );
-    let out = optimize(&dir, &["--restarts", "none", "--max-generations", "2"]);
+    let out = optimize(
+        &dir,
+        &[
+            "--restarts",
+            "none",
+            "--popsize",
+            "8",
+            "--max-generations",
+            "2",
+        ],
+    );
     assert!(out.status.success());
     assert!(dir.join("best.json").is_file());
 }
@@ -650,6 +686,8 @@ fn runs_started_together_without_out_get_their_own_directories() {
             "--quiet",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "100000",
         ])
@@ -670,6 +708,8 @@ fn runs_started_together_without_out_get_their_own_directories() {
             "--quiet",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "2",
         ])
@@ -700,6 +740,8 @@ fn the_lock_leaves_other_files_and_live_temporaries_alone() {
             "nominal",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "1",
         ],

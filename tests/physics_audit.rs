@@ -342,7 +342,15 @@ fn reference_physics_reproduces_the_results_from_before_the_audit() {
             "--seed",
             "5",
         ])
-        .args(["--restarts", "none", "--max-generations", "3", "--out"])
+        .args([
+            "--restarts",
+            "none",
+            "--popsize",
+            "8",
+            "--max-generations",
+            "3",
+            "--out",
+        ])
         .arg(&run)
         .output()
         .unwrap();

@@ -36,14 +36,16 @@ fn the_readme_tables_of_defaults_are_the_configurations_own() {
         std::fs::write(&path, readme).expect("write README.md");
     }
     // The tables name real defaults: spot checks against the published set-up (stage2-jump.md
-    // §8.3: σ0 0.1, λ 8, seed 5, λ1 0.55) and the README's prose (BIPOP in 40 000 evaluations).
+    // §8.3: σ0 0.1, λ 8, seed 5, λ1 0.55) and the README's prose (explore-refine with λ 16 and
+    // the quarter-step confirmation, in 40 000 evaluations; docs/search.md).
     let [(_, optimize), (_, front)] = fivebar::commands::common::defaults_tables();
     for row in [
         "| `--sigma0` | `0.1` | same |",
-        "| `--popsize` | `8` | same |",
+        "| `--popsize` | `16` | `8` |",
         "| `--seed` | `5` | same |",
         "| `--lambda-distance` | `0.55` | same |",
-        "| `--restarts` | `bipop` | `none` |",
+        "| `--restarts` | `explore-refine` | `none` |",
+        "| `--confirm-timestep` | `true` | `false` |",
         "| `--max-evals` | `40000` | `0` |",
         "| `--max-generations` | `1000` | same |",
     ] {

@@ -199,6 +199,8 @@ fn robust_optimize_is_thread_independent_and_minimises_its_statistic() {
         "p10",
         "--restarts",
         "none",
+        "--popsize",
+        "8",
         "--max-generations",
         "3",
         "--seed",

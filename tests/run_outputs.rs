@@ -122,7 +122,18 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
         let dir = tmp.path().join(name);
         optimize(
             &dir,
-            &[&["--restarts", "none", "--max-generations", "3"][..], args].concat(),
+            &[
+                &[
+                    "--restarts",
+                    "none",
+                    "--popsize",
+                    "8",
+                    "--max-generations",
+                    "3",
+                ][..],
+                args,
+            ]
+            .concat(),
         );
         let text = fs::read_to_string(dir.join("samples.csv")).unwrap();
         assert_eq!(csv_header(&text).join(","), SAMPLES_COLUMNS);
@@ -360,6 +371,8 @@ fn generations_csv_summarises_each_generations_samples() {
             "7",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "4",
         ],
@@ -412,6 +425,8 @@ fn summary_md_shows_the_values_of_best_json() {
             "0.99",
             "--restarts",
             "none",
+            "--popsize",
+            "8",
             "--max-generations",
             "3",
         ],
@@ -545,7 +560,18 @@ fn report_changes_are_relative_to_the_nominal_run() {
         let dir = tmp.path().join(name);
         optimize(
             &dir,
-            &[args, &["--restarts", "none", "--max-generations", "3"][..]].concat(),
+            &[
+                args,
+                &[
+                    "--restarts",
+                    "none",
+                    "--popsize",
+                    "8",
+                    "--max-generations",
+                    "3",
+                ][..],
+            ]
+            .concat(),
         );
         dirs.push(dir);
     }

@@ -53,6 +53,8 @@ fn the_published_setup_starts_at_the_reference_x0_with_the_code_bounds() {
                 "1e-12",
                 "--restarts",
                 "none",
+                "--popsize",
+                "8",
                 "--max-generations",
                 "1",
             ],
@@ -110,6 +112,8 @@ fn the_published_setup_starts_at_the_reference_x0_with_the_code_bounds() {
         "7",
         "--restarts",
         "none",
+        "--popsize",
+        "8",
         "--max-generations",
         "3",
     ];
@@ -452,4 +456,86 @@ fn bench_footprint_finds_room_to_spare_for_every_kind_of_simulation() {
         );
         assert!(n(m, "maxuse_efc") <= 75 && n(m, "maxuse_con") <= 18, "{r}");
     }
+}
+
+/// The default search, explore-refine (docs/search.md), on Case B: an explore instance from
+/// x0, then one scan per side of every motor and gear ratio (6 × 211 = 1266 candidates in one
+/// generation, the other coordinates at the incumbent) and a local CMA-ES with the four
+/// actuator coordinates held. The budget is never passed (the last generation is cut to it), the
+/// run is the same on one and two threads, and a run killed inside the refinement resumes to
+/// the uninterrupted end.
+#[test]
+fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "--case",
+        "B",
+        "--seed",
+        "2",
+        "--max-evals",
+        "3600",
+        "--explore-share",
+        "0.05",
+        "--explore-tol",
+        "0.05",
+        "--refine-evals",
+        "320",
+    ];
+    let one = tmp.path().join("one");
+    let two = tmp.path().join("two");
+    optimize(&one, &[&args[..], &["--threads", "1"]].concat());
+    optimize(&two, &[&args[..], &["--threads", "2"]].concat());
+    assert_same_run(&two, &one);
+
+    let samples = csv_rows(&fs::read_to_string(one.join("samples.csv")).unwrap());
+    assert_eq!(samples.len(), 3600, "exactly the budget");
+    let gens = csv_rows(&fs::read_to_string(one.join("generations.csv")).unwrap());
+    let sizes: Vec<usize> = gens.iter().map(|g| num(g, "popsize") as usize).collect();
+    let first_scan = sizes.iter().position(|&p| p == 1266).expect("a scan");
+    assert!(first_scan > 0, "explore first");
+    assert!(sizes[..first_scan].iter().all(|&p| p == 16));
+    assert_eq!(sizes[first_scan + 1], 1266, "then the other side");
+    assert!(
+        sizes[first_scan + 2..].iter().all(|&p| p <= 16),
+        "{sizes:?}"
+    );
+    // Each scan holds every coordinate but one side's motor and ratio at the incumbent.
+    for (k, side) in [(first_scan, "l"), (first_scan + 1, "r")] {
+        let generation = &gens[k]["generation"];
+        let rows: Vec<&Row> = samples
+            .iter()
+            .filter(|r| &r["generation"] == generation)
+            .collect();
+        let pairs: std::collections::HashSet<(String, String)> = rows
+            .iter()
+            .map(|r| {
+                (
+                    r[&format!("motor_{side}")].clone(),
+                    r[&format!("g_{side}")].clone(),
+                )
+            })
+            .collect();
+        assert_eq!(pairs.len(), 1266, "every motor at every ratio");
+        let other = if side == "l" { "r" } else { "l" };
+        for col in ["z0", "l0", "alpha0", "K", "C", "T", &format!("g_{other}")] {
+            assert!(rows.iter().all(|r| r[col] == rows[0][col]), "{col} varies");
+        }
+    }
+    let summary = fs::read_to_string(one.join("summary.md")).unwrap();
+    assert!(summary.contains("| 2 | scan | 1266 |"), "{summary}");
+    assert!(summary.contains("refine (M_l "), "{summary}");
+
+    let killed = tmp.path().join("killed");
+    let mut child = spawn_until_generation(&killed, &args, first_scan + 4);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let cp = json_file(&killed.join("checkpoint.json"));
+    assert_eq!(cp["complete"], Value::Bool(false), "killed before the end");
+    let out = fivebar()
+        .args(["optimize", "--quiet", "--resume"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    succeeded(&out);
+    assert_same_run(&killed, &one);
 }

@@ -169,6 +169,7 @@ impl BenchSettings {
                     ..StopCriteria::default()
                 },
                 restarts,
+                explore_refine: None,
             },
         })
     }

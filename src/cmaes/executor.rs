@@ -35,6 +35,85 @@ pub enum Restarts {
         /// Maximal number of restarts (both regimes).
         max_restarts: u32,
     },
+    /// Explore, then refine ([`ExploreRefine`], in [`ExecutorConfig::explore_refine`]): CMA-ES
+    /// instances from x0 until each has found a basin, then local instances from the best of
+    /// them with some coordinates held fixed. Needs an evaluation budget; `max_restarts` does
+    /// not apply.
+    ExploreRefine,
+}
+
+/// The parameters of [`Restarts::ExploreRefine`].
+///
+/// **Exploration.** CMA-ES instances of the first run's λ and σ0, each from x0 on its own
+/// random stream, each ending as soon as the spread of its continuous coordinates
+/// ([`CmaEs::continuous_spread`]) is below `explore_tol` (or at any other criterion): it has
+/// found its basin. New explore instances start while fewer than `explore_share` of the budget
+/// are spent; the best point of each goes to the archive.
+///
+/// **Refinement** of the `refine_starts` best archived points, one after the other, each in
+/// cycles: for each group of `scan_groups` in turn, every combination of the group's grid
+/// levels is evaluated with the other coordinates at the incumbent (one generation), and the
+/// best becomes the incumbent; then a local CMA-ES (same λ, σ0 `refine_sigma`, at most
+/// `refine_evals` evaluations) searches the other coordinates with `refine_fixed` held at the
+/// incumbent's values, until its spread is below `refine_tol`. A cycle that improves the
+/// incumbent by more than [`CYCLE_GAIN`] (relative) is followed by another. When every start is
+/// refined and budget remains, one more explore instance runs and its best is refined if it
+/// ranks among the `refine_starts` best of the archive; and so on until the budget is spent.
+///
+/// Scans are for coordinates whose neighbours on the grid are not their neighbours in the
+/// cost: in the co-design, a motor and its gear ratio (each ratio has its own gearbox, with its
+/// own mass and efficiency).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExploreRefine {
+    /// Share of the evaluation budget under which new explore instances start, in (0, 1].
+    pub explore_share: f64,
+    /// An explore instance ends when its continuous spread is below this.
+    pub explore_tol: f64,
+    /// How many of the best archived points are refined (≥ 1).
+    pub refine_starts: usize,
+    /// σ0 of the refinement's CMA-ES instances.
+    pub refine_sigma: f64,
+    /// A refinement instance ends when its continuous spread is below this.
+    pub refine_tol: f64,
+    /// Evaluation allowance of one refinement instance.
+    pub refine_evals: u64,
+    /// Coordinates held at the incumbent's values by the refinement's CMA-ES, ascending.
+    pub refine_fixed: Vec<usize>,
+    /// Groups of discrete coordinates scanned jointly (every combination of their levels).
+    pub scan_groups: Vec<Vec<usize>>,
+}
+
+/// A refinement cycle that lowers the incumbent's cost by more than this share of its
+/// magnitude (at least 1e-9 absolute) is followed by another.
+pub const CYCLE_GAIN: f64 = 1e-2;
+
+/// The largest scan (combinations of one group's levels) [`Restarts::ExploreRefine`] accepts.
+pub const MAX_SCAN: usize = 100_000;
+
+/// What an instance is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Role {
+    /// The first run or a restart of none/IPOP/BIPOP (runs written before roles existed).
+    #[default]
+    Restart,
+    /// An exploration instance of [`Restarts::ExploreRefine`].
+    Explore,
+    /// A refinement instance of [`Restarts::ExploreRefine`].
+    Refine,
+    /// A scan of one group of discrete coordinates ([`ExploreRefine::scan_groups`]): a single
+    /// generation of every combination of their levels.
+    Scan,
+}
+
+/// The refinement in progress ([`Restarts::ExploreRefine`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Refinement {
+    /// The best point of this refinement so far.
+    incumbent: Best,
+    /// The incumbent's cost when the current cycle began.
+    cycle_start: f64,
+    /// The scan group being evaluated (when the role is [`Role::Scan`]).
+    group: usize,
 }
 
 /// Factor by which IPOP (and BIPOP's large regime) increases λ at each restart (IPOP paper).
@@ -59,6 +138,10 @@ pub struct ExecutorConfig {
     pub stop: StopCriteria,
     /// Restart strategy.
     pub restarts: Restarts,
+    /// The parameters of [`Restarts::ExploreRefine`] (absent otherwise, and in configurations
+    /// written before it existed).
+    #[serde(default)]
+    pub explore_refine: Option<ExploreRefine>,
 }
 
 /// Summary of one CMA-ES instance (the first run or a restart).
@@ -78,6 +161,12 @@ pub struct RunSummary {
     pub best_f: Option<f64>,
     /// Why it stopped.
     pub termination: Termination,
+    /// What it was for.
+    #[serde(default)]
+    pub role: Role,
+    /// The coordinates it held fixed, with their values.
+    #[serde(default)]
+    pub fixed: Vec<(usize, f64)>,
 }
 
 /// The complete state of an optimisation: configuration, current solver (RNG included),
@@ -106,6 +195,25 @@ pub struct ExecutorState {
     best: Option<Best>,
     runs: Vec<RunSummary>,
     finished: Option<Termination>,
+    /// What the current instance is for.
+    #[serde(default)]
+    role: Role,
+    /// The coordinates the current instance holds fixed (index in x, value), ascending: its
+    /// solver searches the others.
+    #[serde(default)]
+    fixed: Vec<(usize, f64)>,
+    /// The best point of every finished explore instance, in order.
+    #[serde(default)]
+    archive: Vec<Best>,
+    /// Archived points waiting for their refinement, best first.
+    #[serde(default)]
+    refine_queue: Vec<Best>,
+    /// The refinement in progress.
+    #[serde(default)]
+    refinement: Option<Refinement>,
+    /// The points of the current scan (when the role is [`Role::Scan`]).
+    #[serde(default)]
+    scan: Vec<Vec<f64>>,
 }
 
 impl ExecutorState {
@@ -132,12 +240,27 @@ impl ExecutorState {
     /// Check that a deserialised state is one a run can continue from (see
     /// [`CmaEs::check_state`]); a checkpoint edited by hand may not be.
     pub fn check(&self) -> Result<(), String> {
-        if self.solver.dim() != self.config.solver.x0.len() {
+        let n = self.config.solver.x0.len();
+        if self.role == Role::Scan {
+            if self.scan.is_empty() || self.scan.iter().any(|x| x.len() != n) {
+                return Err(format!("a scan without points of dimension {n}"));
+            }
+            if self.refinement.is_none() {
+                return Err("a scan outside a refinement".into());
+            }
+        } else if self.solver.dim() + self.fixed.len() != n {
             return Err(format!(
-                "the solver has dimension {}, the configuration {}",
+                "the solver has dimension {} and {} fixed coordinates, the configuration {n}",
                 self.solver.dim(),
-                self.config.solver.x0.len()
+                self.fixed.len(),
             ));
+        }
+        if self.fixed.iter().any(|&(i, v)| i >= n || !v.is_finite())
+            || self.fixed.windows(2).any(|w| w[0].0 >= w[1].0)
+        {
+            return Err(
+                "the fixed coordinates are not ascending indices with finite values".into(),
+            );
         }
         if self.solver.evaluations() > self.evaluations {
             return Err("the solver counts more evaluations than the run".into());
@@ -155,6 +278,39 @@ impl ExecutorState {
     /// The final termination reason, once the optimisation has ended.
     pub fn finished(&self) -> Option<Termination> {
         self.finished
+    }
+    /// What the current instance is for.
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
+    /// The point of the whole space for a point `y` of the current solver: the fixed
+    /// coordinates inserted.
+    fn expand(&self, y: &[f64]) -> DVector<f64> {
+        let n = y.len() + self.fixed.len();
+        let mut out = Vec::with_capacity(n);
+        let (mut k, mut f) = (0, 0);
+        for i in 0..n {
+            if f < self.fixed.len() && self.fixed[f].0 == i {
+                out.push(self.fixed[f].1);
+                f += 1;
+            } else {
+                out.push(y[k]);
+                k += 1;
+            }
+        }
+        DVector::from_vec(out)
+    }
+
+    /// The spread below which the current instance ends ([`Termination::Converged`]).
+    fn spread_tol(&self) -> Option<f64> {
+        let er = self.config.explore_refine.as_ref()?;
+        match self.role {
+            Role::Restart => None,
+            Role::Explore => Some(er.explore_tol),
+            Role::Refine => Some(er.refine_tol),
+            Role::Scan => None,
+        }
     }
 }
 
@@ -279,6 +435,10 @@ impl<'p, P: Problem> Executor<'p, P> {
     /// A new optimisation of `problem`.
     pub fn new(problem: &'p P, config: ExecutorConfig) -> Result<Self, CmaesError> {
         let solver = CmaEs::new(&config.solver)?;
+        let explore_refine = config.restarts == Restarts::ExploreRefine;
+        if explore_refine {
+            check_explore_refine(&config)?;
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(config.solver.seed);
         rng.set_stream(u64::MAX);
         let state = ExecutorState {
@@ -297,6 +457,16 @@ impl<'p, P: Problem> Executor<'p, P> {
             best: None,
             runs: Vec::new(),
             finished: None,
+            role: if explore_refine {
+                Role::Explore
+            } else {
+                Role::Restart
+            },
+            fixed: Vec::new(),
+            archive: Vec::new(),
+            refine_queue: Vec::new(),
+            refinement: None,
+            scan: Vec::new(),
             config,
         };
         Ok(Executor {
@@ -371,28 +541,94 @@ impl<'p, P: Problem> Executor<'p, P> {
             {
                 return Ok(self.result(Termination::Interrupted));
             }
-            let xs = self.state.solver.ask();
+            let scanning = self.state.role == Role::Scan;
+            let mut xs: Vec<DVector<f64>> = if scanning {
+                self.state
+                    .scan
+                    .iter()
+                    .map(|x| DVector::from_column_slice(x))
+                    .collect()
+            } else {
+                let asked = self.state.solver.ask();
+                if self.state.fixed.is_empty() {
+                    asked
+                } else {
+                    asked
+                        .iter()
+                        .map(|y| self.state.expand(y.as_slice()))
+                        .collect()
+                }
+            };
+            // Explore-refine never passes its budget: the last generation is cut to what is
+            // left (the run ends with it, so the solver is not told).
+            let cut = self.state.config.restarts == Restarts::ExploreRefine
+                && self.state.config.stop.max_evaluations.is_some_and(|m| {
+                    let left = m.saturating_sub(self.state.evaluations) as usize;
+                    let cut = left < xs.len();
+                    xs.truncate(left);
+                    cut
+                });
             let problem = self.problem;
             let generation = self.state.generations + 1;
             let evaluated: Vec<(f64, P::Info)> = xs
                 .par_iter()
                 .map(|x| problem.evaluate_in(x.as_slice(), generation))
                 .collect();
+            let evaluated = if problem.confirms() {
+                // Below the best cost found before this generation (deterministic: fixed for
+                // the whole generation), the problem has a second look.
+                let bar = self.state.best.as_ref().map_or(f64::INFINITY, |b| b.f);
+                evaluated
+                    .into_par_iter()
+                    .zip(xs.par_iter())
+                    .map(|((f, info), x)| {
+                        if f < bar {
+                            problem.confirm(x.as_slice(), f, info)
+                        } else {
+                            (f, info)
+                        }
+                    })
+                    .collect()
+            } else {
+                evaluated
+            };
             let (costs, infos): (Vec<f64>, Vec<P::Info>) = evaluated.into_iter().unzip();
-            self.state.solver.tell(&costs)?;
+            if !scanning && !cut {
+                self.state.solver.tell(&costs)?;
+            }
 
             let st = &mut self.state;
             st.evaluations += costs.len() as u64;
             st.generations += 1;
-            if let Some(b) = st.solver.best() {
+            // The best point of this instance (or scan) so far, in the whole space.
+            let instance_best = if scanning {
+                costs
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, f)| f.is_finite())
+                    .min_by(|a, b| a.1.total_cmp(b.1))
+                    .map(|(i, &f)| Best {
+                        x: xs[i].iter().copied().collect(),
+                        f,
+                    })
+            } else {
+                st.solver.best().map(|b| Best {
+                    x: st.expand(&b.x).iter().copied().collect(),
+                    f: b.f,
+                })
+            };
+            if let Some(b) = &instance_best {
                 if st.best.as_ref().is_none_or(|g| b.f < g.f) {
                     st.best = Some(b.clone());
                 }
             }
             let run = st.run_index;
-            let popsize = st.solver.popsize();
-            let run_generation = st.solver.generation();
-            let sigma = st.solver.sigma();
+            let popsize = xs.len();
+            let (run_generation, sigma) = if scanning {
+                (1, 0.0)
+            } else {
+                (st.solver.generation(), st.solver.sigma())
+            };
 
             let stop = &st.config.stop;
             let gen_best = costs
@@ -411,6 +647,8 @@ impl<'p, P: Problem> Executor<'p, P> {
             };
             let local = if global.is_some() {
                 None
+            } else if scanning {
+                Some(Termination::Scanned)
             } else if st.run_budget.is_some_and(|b| st.solver.evaluations() >= b) {
                 Some(Termination::RunBudget)
             } else if stop
@@ -418,12 +656,17 @@ impl<'p, P: Problem> Executor<'p, P> {
                 .is_some_and(|m| st.solver.generation() >= m)
             {
                 Some(Termination::RunIterations)
+            } else if st
+                .spread_tol()
+                .is_some_and(|tol| st.solver.continuous_spread().is_some_and(|s| s < tol))
+            {
+                Some(Termination::Converged)
             } else {
                 st.solver.termination(stop)
             };
             let run_termination = global.or(local);
             if let Some(t) = run_termination {
-                self.end_instance(t)?;
+                self.end_instance(t, instance_best)?;
             }
             let report = Report {
                 run,
@@ -450,18 +693,42 @@ impl<'p, P: Problem> Executor<'p, P> {
     }
 
     /// Record the end of the current instance and either finish or start the next one.
-    fn end_instance(&mut self, t: Termination) -> Result<(), CmaesError> {
+    /// `best` is the instance's (or scan's) best point, in the whole space.
+    fn end_instance(&mut self, t: Termination, best: Option<Best>) -> Result<(), CmaesError> {
         let st = &mut self.state;
         let s = &st.solver;
-        st.runs.push(RunSummary {
-            popsize: s.popsize(),
-            sigma0: s.sigma0(),
-            small_regime: st.small_regime,
-            generations: s.generation(),
-            evaluations: s.evaluations(),
-            best_f: s.best().map(|b| b.f),
-            termination: t,
+        st.runs.push(if st.role == Role::Scan {
+            RunSummary {
+                popsize: st.scan.len(),
+                sigma0: 0.0,
+                small_regime: false,
+                generations: 1,
+                evaluations: st.scan.len() as u64,
+                best_f: best.as_ref().map(|b| b.f),
+                termination: t,
+                role: Role::Scan,
+                fixed: Vec::new(),
+            }
+        } else {
+            RunSummary {
+                popsize: s.popsize(),
+                sigma0: s.sigma0(),
+                small_regime: st.small_regime,
+                generations: s.generation(),
+                evaluations: s.evaluations(),
+                best_f: s.best().map(|b| b.f),
+                termination: t,
+                role: st.role,
+                fixed: st.fixed.clone(),
+            }
         });
+        if st.config.restarts == Restarts::ExploreRefine {
+            if t.is_global() {
+                st.finished = Some(t);
+                return Ok(());
+            }
+            return self.next_explore_refine(best);
+        }
         if st.small_regime {
             st.evals_small += s.evaluations();
         } else {
@@ -471,6 +738,7 @@ impl<'p, P: Problem> Executor<'p, P> {
         let max_restarts = match st.config.restarts {
             Restarts::None => 0,
             Restarts::Ipop { max_restarts } | Restarts::Bipop { max_restarts } => max_restarts,
+            Restarts::ExploreRefine => unreachable!("handled above"),
         };
         if t.is_global() || st.run_index >= max_restarts {
             st.finished = Some(t);
@@ -501,6 +769,262 @@ impl<'p, P: Problem> Executor<'p, P> {
         st.run_budget = budget;
         Ok(())
     }
+
+    /// The step after one of [`Restarts::ExploreRefine`] (not the last), given the best point
+    /// of the step that ended: another explore instance while the budget's explore share
+    /// lasts, then the refinements in turn (scans, then a local CMA-ES, in cycles), then an
+    /// explore instance and its refinement, and so on.
+    fn next_explore_refine(&mut self, ended: Option<Best>) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let er =
+            st.config.explore_refine.clone().ok_or_else(|| {
+                CmaesError::Config("explore-refine without its parameters".into())
+            })?;
+        st.run_index += 1;
+        match st.role {
+            Role::Explore => {
+                let Some(b) = ended else {
+                    return self.begin_explore();
+                };
+                st.archive.push(b.clone());
+                // Points of the archive strictly better than this one (earlier ones win ties).
+                let rank = st.archive.iter().filter(|a| a.f < b.f).count();
+                let refined_before = st.runs.iter().any(|r| r.role == Role::Refine);
+                if refined_before {
+                    // A late explore instance: refined if it is among the best of the archive.
+                    if rank < er.refine_starts {
+                        return self.begin_refinement(b);
+                    }
+                    return self.begin_explore();
+                }
+                let budget = st.config.stop.max_evaluations.unwrap_or(0) as f64;
+                if (st.evaluations as f64) < er.explore_share * budget {
+                    return self.begin_explore();
+                }
+                let mut starts = st.archive.clone();
+                starts.sort_by(|a, b| a.f.total_cmp(&b.f));
+                starts.truncate(er.refine_starts.max(1));
+                st.refine_queue = starts;
+                self.next_start()
+            }
+            Role::Scan | Role::Refine => {
+                let was_scan = st.role == Role::Scan;
+                let r = st.refinement.as_mut().ok_or_else(|| {
+                    CmaesError::Config("a refinement step without its state".into())
+                })?;
+                if let Some(b) = ended {
+                    if b.f < r.incumbent.f {
+                        r.incumbent = b;
+                    }
+                }
+                if was_scan {
+                    let next = r.group + 1;
+                    if next < er.scan_groups.len() && self.scan_fits(next) {
+                        if let Some(r) = self.state.refinement.as_mut() {
+                            r.group = next;
+                        }
+                        return self.begin_scan();
+                    }
+                    return self.begin_local();
+                }
+                let gain = r.cycle_start - r.incumbent.f;
+                if gain > (CYCLE_GAIN * r.incumbent.f.abs()).max(1e-9) {
+                    r.cycle_start = r.incumbent.f;
+                    return self.begin_cycle();
+                }
+                st.refinement = None;
+                self.next_start()
+            }
+            Role::Restart => Err(CmaesError::Config(
+                "explore-refine cannot continue a plain restart".into(),
+            )),
+        }
+    }
+
+    /// The next queued refinement, or an explore instance when none is left.
+    fn next_start(&mut self) -> Result<(), CmaesError> {
+        if self.state.refine_queue.is_empty() {
+            return self.begin_explore();
+        }
+        let b = self.state.refine_queue.remove(0);
+        self.begin_refinement(b)
+    }
+
+    fn begin_explore(&mut self) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let cfg = &st.config.solver;
+        st.solver =
+            CmaEs::with_overrides(cfg, cfg.resolved_popsize(), cfg.sigma0, st.run_index as u64)?;
+        st.role = Role::Explore;
+        st.fixed.clear();
+        st.scan.clear();
+        st.run_budget = None;
+        Ok(())
+    }
+
+    fn begin_refinement(&mut self, start: Best) -> Result<(), CmaesError> {
+        self.state.refinement = Some(Refinement {
+            cycle_start: start.f,
+            incumbent: start,
+            group: 0,
+        });
+        self.begin_cycle()
+    }
+
+    /// A refinement cycle: the scans, then the local CMA-ES (only the latter without groups).
+    fn begin_cycle(&mut self) -> Result<(), CmaesError> {
+        let groups = self
+            .state
+            .config
+            .explore_refine
+            .as_ref()
+            .map_or(0, |er| er.scan_groups.len());
+        if let Some(r) = self.state.refinement.as_mut() {
+            r.group = 0;
+        }
+        if groups > 0 && self.scan_fits(0) {
+            self.begin_scan()
+        } else {
+            self.begin_local()
+        }
+    }
+
+    /// Whether the scan of group `g` fits in what is left of the budget (a scan cut short
+    /// would favour the first levels; the local CMA-ES runs instead).
+    fn scan_fits(&self, g: usize) -> bool {
+        let st = &self.state;
+        let Some(er) = &st.config.explore_refine else {
+            return false;
+        };
+        let size: usize = er.scan_groups[g]
+            .iter()
+            .map(|&i| {
+                st.config
+                    .solver
+                    .discrete
+                    .iter()
+                    .find(|d| d.index == i)
+                    .map_or(1, |d| d.levels.len())
+            })
+            .product();
+        let left = st
+            .config
+            .stop
+            .max_evaluations
+            .map_or(u64::MAX, |m| m.saturating_sub(st.evaluations));
+        size as u64 <= left
+    }
+
+    /// The scan of the current group around the incumbent: every combination of the group's
+    /// levels, the first coordinate's levels varying slowest.
+    fn begin_scan(&mut self) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
+            return Err(CmaesError::Config("a scan outside a refinement".into()));
+        };
+        let mut points = vec![r.incumbent.x.clone()];
+        for &i in &er.scan_groups[r.group] {
+            let d = st
+                .config
+                .solver
+                .discrete
+                .iter()
+                .find(|d| d.index == i)
+                .ok_or_else(|| {
+                    CmaesError::Config(format!("scan coordinate {i} is not discrete"))
+                })?;
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    d.levels.iter().map(move |&v| {
+                        let mut q = p.clone();
+                        q[i] = v;
+                        q
+                    })
+                })
+                .collect();
+        }
+        st.scan = points;
+        st.role = Role::Scan;
+        st.fixed.clear();
+        st.run_budget = None;
+        Ok(())
+    }
+
+    /// The local CMA-ES of a cycle, from the incumbent, with `refine_fixed` held.
+    fn begin_local(&mut self) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
+            return Err(CmaesError::Config(
+                "a refinement step without its state".into(),
+            ));
+        };
+        let start = r.incumbent.x.clone();
+        let cfg = &st.config.solver;
+        let lambda = cfg.resolved_popsize();
+        st.fixed = er.refine_fixed.iter().map(|&i| (i, start[i])).collect();
+        let reduced = SolverConfig {
+            x0: start,
+            ..cfg.clone()
+        }
+        .without(&er.refine_fixed);
+        st.solver = CmaEs::with_overrides(&reduced, lambda, er.refine_sigma, st.run_index as u64)?;
+        st.role = Role::Refine;
+        st.scan.clear();
+        st.run_budget = Some(er.refine_evals.max(lambda as u64));
+        Ok(())
+    }
+}
+
+/// Check the parameters of [`Restarts::ExploreRefine`] against the configuration.
+fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
+    let bad = |m: String| Err(CmaesError::Config(format!("explore-refine: {m}")));
+    let Some(er) = &config.explore_refine else {
+        return bad("its parameters are missing".into());
+    };
+    if config.stop.max_evaluations.is_none() {
+        return bad("needs an evaluation budget".into());
+    }
+    if !(er.explore_share > 0.0 && er.explore_share <= 1.0) {
+        return bad(format!(
+            "explore share {} is not in (0, 1]",
+            er.explore_share
+        ));
+    }
+    for (name, v) in [
+        ("explore tolerance", er.explore_tol),
+        ("refine sigma", er.refine_sigma),
+        ("refine tolerance", er.refine_tol),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return bad(format!("{name} {v} is not positive"));
+        }
+    }
+    let n = config.solver.x0.len();
+    for g in &er.scan_groups {
+        let mut size = 1usize;
+        for &i in g {
+            let Some(d) = config.solver.discrete.iter().find(|d| d.index == i) else {
+                return bad(format!("scan coordinate {i} is not a discrete coordinate"));
+            };
+            size = size.saturating_mul(d.levels.len());
+        }
+        if g.is_empty() || size > MAX_SCAN {
+            return bad(format!(
+                "a scan group must have 1 to {MAX_SCAN} combinations, {g:?} has {size}"
+            ));
+        }
+    }
+    let mut fixed = er.refine_fixed.clone();
+    fixed.sort_unstable();
+    fixed.dedup();
+    if fixed != er.refine_fixed || fixed.iter().any(|&i| i >= n) || fixed.len() >= n {
+        return bad(format!(
+            "the fixed coordinates {:?} are not distinct ascending indices below {n} leaving one free",
+            er.refine_fixed
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -527,11 +1051,16 @@ mod tests {
                 ..StopCriteria::default()
             },
             restarts: Restarts::None,
+            explore_refine: None,
         }
     }
 
     /// Every cost of every generation, as bits, plus the result.
-    fn trace(problem: &Fun, cfg: ExecutorConfig, threads: usize) -> (Vec<Vec<u64>>, RunResult) {
+    fn trace<P: Problem>(
+        problem: &P,
+        cfg: ExecutorConfig,
+        threads: usize,
+    ) -> (Vec<Vec<u64>>, RunResult) {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -857,5 +1386,162 @@ mod tests {
             .run();
         assert!(matches!(r, Err(CmaesError::Observer(_))));
         assert_eq!(*calls.lock().unwrap(), 1);
+    }
+
+    /// A mixed problem whose two discrete coordinates are categorical: 5 levels each, a cost
+    /// table with its minimum (−1) at levels (1, 3), far from the table's other good cells,
+    /// plus a sphere in the three continuous coordinates centred at 0.3 + 0.1·(first level).
+    struct Categorical;
+    const TABLE: [[f64; 5]; 5] = [
+        [0.2, 0.9, 0.1, 0.8, 0.3],
+        [0.7, 0.6, 0.9, -1.0, 0.8],
+        [0.05, 0.8, 0.7, 0.9, 0.6],
+        [0.9, 0.4, 0.8, 0.7, 0.9],
+        [0.3, 0.9, 0.2, 0.8, 0.0],
+    ];
+    impl Problem for Categorical {
+        type Info = ();
+        fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+            let level = |v: f64| ((v * 4.0).round() as usize).min(4);
+            let (a, b) = (level(x[3]), level(x[4]));
+            let c = 0.3 + 0.1 * a as f64;
+            let sphere: f64 = x[..3].iter().map(|v| (v - c).powi(2)).sum();
+            (sphere + TABLE[a][b], ())
+        }
+    }
+
+    fn explore_refine_config(seed: u64, budget: u64) -> ExecutorConfig {
+        let mut solver = SolverConfig::new(vec![0.5; 5], 0.2, seed);
+        solver.popsize = Some(8);
+        solver.bounds = Some((vec![0.0; 5], vec![1.0; 5]));
+        solver.discrete = vec![
+            Discrete::uniform(3, 0.0, 1.0, 5),
+            Discrete::uniform(4, 0.0, 1.0, 5),
+        ];
+        solver.discrete_mode = DiscreteMode::Margin { alpha: None };
+        ExecutorConfig {
+            solver,
+            stop: StopCriteria {
+                max_evaluations: Some(budget),
+                ..StopCriteria::default()
+            },
+            restarts: Restarts::ExploreRefine,
+            explore_refine: Some(ExploreRefine {
+                explore_share: 0.3,
+                explore_tol: 0.05,
+                refine_starts: 2,
+                refine_sigma: 0.05,
+                refine_tol: 1e-4,
+                refine_evals: 600,
+                refine_fixed: vec![3, 4],
+                scan_groups: vec![vec![3, 4]],
+            }),
+        }
+    }
+
+    #[test]
+    fn explore_refine_scans_every_combination_and_finds_the_categorical_optimum() {
+        let (gens, result) = trace(&Categorical, explore_refine_config(3, 6000), 2);
+        // The optimum: table cell (1, 3) = −1 with the sphere at 0.4 (cost −1).
+        let best = result.best.clone().unwrap();
+        assert!((best.f + 1.0).abs() < 1e-6, "{best:?}");
+        assert!((best.x[3] - 0.25).abs() < 1e-12 && (best.x[4] - 0.75).abs() < 1e-12);
+        for v in &best.x[..3] {
+            assert!((v - 0.4).abs() < 1e-3, "{best:?}");
+        }
+        // Explore instances first, then scans of all 25 combinations and local instances with
+        // both discrete coordinates held.
+        let roles: Vec<Role> = result.runs.iter().map(|r| r.role).collect();
+        assert_eq!(roles[0], Role::Explore);
+        let scans: Vec<&RunSummary> = result
+            .runs
+            .iter()
+            .filter(|r| r.role == Role::Scan)
+            .collect();
+        assert!(!scans.is_empty());
+        assert!(scans.iter().all(|r| r.popsize == 25 && r.evaluations == 25));
+        let local = result.runs.iter().find(|r| r.role == Role::Refine).unwrap();
+        assert_eq!(
+            local.fixed.iter().map(|f| f.0).collect::<Vec<_>>(),
+            vec![3, 4]
+        );
+        assert_eq!(
+            result.evaluations, 6000,
+            "the last generation is cut to the budget"
+        );
+        assert_eq!(gens.len() as u64, result.generations);
+    }
+
+    #[test]
+    fn explore_refine_is_deterministic_and_resumes_bit_for_bit_inside_a_refinement() {
+        let cfg = explore_refine_config(11, 4000);
+        let (full, full_result) = trace(&Categorical, cfg.clone(), 2);
+        let (one, one_result) = trace(&Categorical, cfg.clone(), 1);
+        assert_eq!(full, one);
+        assert_eq!(full_result, one_result);
+        // Interrupt at the generation right after the first scan (inside a refinement).
+        let mut evals = 0;
+        let mut cut = 0;
+        for (k, r) in full_result.runs.iter().enumerate() {
+            evals += r.generations;
+            if r.role == Role::Scan {
+                cut = evals + 3;
+                assert!(k > 0);
+                break;
+            }
+        }
+        assert!(cut > 0, "no scan in {:?}", full_result.runs);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.json");
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let mut before = Vec::new();
+        Executor::new(&Categorical, cfg)
+            .unwrap()
+            .observer(CheckpointWriter::new(&path))
+            .observe_with(|r| {
+                before.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
+                if r.generation == cut {
+                    flag.store(true, Ordering::SeqCst);
+                }
+                Ok(())
+            })
+            .stop_flag(stop)
+            .run()
+            .unwrap();
+        let state = load_checkpoint(&path).unwrap();
+        state.check().unwrap();
+        assert_eq!(state.role(), Role::Refine);
+        let mut after = Vec::new();
+        let resumed = Executor::resume(&Categorical, state)
+            .observe_with(|r| {
+                after.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
+                Ok(())
+            })
+            .run()
+            .unwrap();
+        before.extend(after);
+        assert_eq!(before, full);
+        assert_eq!(resumed, full_result);
+    }
+
+    #[test]
+    fn explore_refine_refuses_what_it_cannot_run() {
+        let err = |cfg: ExecutorConfig| match Executor::new(&Categorical, cfg) {
+            Err(CmaesError::Config(m)) => m,
+            other => panic!(
+                "expected a configuration error, got {:?}",
+                other.map(|_| ())
+            ),
+        };
+        let mut cfg = explore_refine_config(1, 1000);
+        cfg.stop.max_evaluations = None;
+        assert!(err(cfg).contains("evaluation budget"));
+        let mut cfg = explore_refine_config(1, 1000);
+        cfg.explore_refine.as_mut().unwrap().scan_groups = vec![vec![0]];
+        assert!(err(cfg).contains("coordinate 0 is not a discrete coordinate"));
+        let mut cfg = explore_refine_config(1, 1000);
+        cfg.explore_refine = None;
+        assert!(err(cfg).contains("parameters are missing"));
     }
 }

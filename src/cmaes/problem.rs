@@ -28,6 +28,20 @@ pub trait Problem: Sync {
         let _ = generation;
         self.evaluate(x)
     }
+
+    /// Whether [`Problem::confirm`] does anything; the executor skips the pass when not.
+    fn confirms(&self) -> bool {
+        false
+    }
+
+    /// A second, dearer look at a candidate whose cost is below the best cost found before its
+    /// generation (the candidates that would steer the search, or become its result): the
+    /// confirmed cost and information. The executor calls it in parallel after a generation's
+    /// evaluations, before the solver sees the costs. By default the cost stands.
+    fn confirm(&self, x: &[f64], cost: f64, info: Self::Info) -> (f64, Self::Info) {
+        let _ = x;
+        (cost, info)
+    }
 }
 
 /// Errors of the CMA-ES module.

@@ -59,6 +59,31 @@ impl SolverConfig {
         self
     }
 
+    /// The same configuration with the coordinates `fixed` (indices, ascending) removed: x0,
+    /// bounds and discrete coordinates of the others, in their order (discrete indices
+    /// renumbered). The caller inserts the fixed values back into every point it evaluates.
+    pub fn without(&self, fixed: &[usize]) -> SolverConfig {
+        let keep: Vec<usize> = (0..self.x0.len()).filter(|i| !fixed.contains(i)).collect();
+        let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        SolverConfig {
+            x0: pick(&self.x0),
+            bounds: self.bounds.as_ref().map(|(lo, hi)| (pick(lo), pick(hi))),
+            discrete: self
+                .discrete
+                .iter()
+                .filter_map(|d| {
+                    keep.iter()
+                        .position(|&i| i == d.index)
+                        .map(|index| Discrete {
+                            index,
+                            levels: d.levels.clone(),
+                        })
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
+
     /// The population size this configuration resolves to.
     pub fn resolved_popsize(&self) -> usize {
         self.popsize
@@ -170,6 +195,12 @@ pub enum Termination {
     RunIterations,
     /// The stop flag was raised (e.g. Ctrl-C); the last checkpoint can be resumed.
     Interrupted,
+    /// The spread of the continuous coordinates fell below the instance's tolerance
+    /// ([`crate::cmaes::ExploreRefine`]): the instance has found its basin (exploration) or
+    /// its optimum to the precision asked (refinement).
+    Converged,
+    /// A scan of discrete coordinates ([`crate::cmaes::ExploreRefine`]) was evaluated.
+    Scanned,
 }
 
 impl Termination {
@@ -205,6 +236,8 @@ impl fmt::Display for Termination {
             Termination::RunBudget => "run budget",
             Termination::RunIterations => "run generation limit",
             Termination::Interrupted => "interrupted",
+            Termination::Converged => "converged",
+            Termination::Scanned => "scanned",
         };
         f.write_str(s)
     }
@@ -443,6 +476,17 @@ impl CmaEs {
         };
         s.apply_margin();
         Ok(s)
+    }
+
+    /// The largest standard deviation of the search distribution over the continuous
+    /// coordinates, σ·A_i·√C_ii, in the units of x (internal units: the boundary transformation
+    /// is the identity inside the box). Discrete coordinates under margin are left out: the
+    /// margin keeps their spread from shrinking. `None` when every coordinate is discrete.
+    pub fn continuous_spread(&self) -> Option<f64> {
+        (0..self.params.n)
+            .filter(|&i| self.margin.is_none() || self.discrete_of[i].is_none())
+            .map(|i| self.sigma * self.a[i] * self.c[(i, i)].sqrt())
+            .reduce(f64::max)
     }
 
     /// Dimension n.

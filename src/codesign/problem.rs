@@ -27,6 +27,10 @@ pub struct CodesignProblem {
     /// The largest energy a multi-objective search searches [J] (`front --max-energy`; a
     /// single-objective search has no cap: infinity).
     pub max_energy_j: f64,
+    /// Confirm every candidate below the best cost so far at a quarter of the time step
+    /// ([`Problem::confirm`]; strict physics only): a jump that only the 1 ms step makes
+    /// cheap then neither steers the search nor becomes its result.
+    pub confirm_timestep: bool,
 }
 
 impl CodesignProblem {
@@ -110,6 +114,20 @@ impl Problem for CodesignProblem {
 
     fn evaluate_in(&self, x: &[f64], generation: u64) -> (f64, Sample) {
         let s = self.sample(x, generation);
+        (s.eval.cost, s)
+    }
+
+    fn confirms(&self) -> bool {
+        self.confirm_timestep && self.scoring.physics.rejects() && self.robust.is_none()
+    }
+
+    fn confirm(&self, _x: &[f64], cost: f64, mut s: Sample) -> (f64, Sample) {
+        if !self.confirms() {
+            return (cost, s);
+        }
+        if let Some(r) = &s.resolved {
+            s.eval.confirm_timestep("candidate", r, &self.scoring);
+        }
         (s.eval.cost, s)
     }
 }

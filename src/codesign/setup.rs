@@ -98,6 +98,7 @@ impl Setup {
             scoring: self.scoring(),
             robust: self.robust,
             max_energy_j: self.max_energy_j,
+            confirm_timestep: false,
         }
     }
 }

@@ -291,6 +291,55 @@ impl Space {
             .collect()
     }
 
+    /// Per side, the positions (in the free vector) of its free actuator coordinates, motor
+    /// first, then gear ratio: the groups of coordinates that pick one actuator from the
+    /// table. Sides without free actuator coordinates are left out.
+    pub fn actuator_groups(&self) -> Vec<Vec<usize>> {
+        (0..2)
+            .map(|side| {
+                let pos = |want: VarKind| {
+                    self.free
+                        .iter()
+                        .position(|&i| self.variables[i].role == want)
+                };
+                [pos(VarKind::Motor(side)), pos(VarKind::GearRatio(side))]
+                    .into_iter()
+                    .flatten()
+                    .collect::<Vec<usize>>()
+            })
+            .filter(|g| !g.is_empty())
+            .collect()
+    }
+
+    /// Coordinates of the free vector held at values (normalised), as a reader writes them:
+    /// "M_l U8, g_l 4.0" (motors by name, the others in design units).
+    pub fn describe_fixed(&self, fixed: &[(usize, f64)]) -> String {
+        fixed
+            .iter()
+            .filter_map(|&(pos, v)| {
+                let i = *self.free.get(pos)?;
+                let var = &self.variables[i];
+                let (lo, hi) = self.bounds[i];
+                let y = lo + v.clamp(0.0, 1.0) * (hi - lo);
+                Some(match var.role {
+                    VarKind::Motor(_) => format!("{} {}", var.name, motor_from_index(y)),
+                    _ => format!("{} {}", var.name, round1(y)),
+                })
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Positions (in the free vector) of the motor coordinates, ascending.
+    pub fn motor_positions(&self) -> Vec<usize> {
+        self.free
+            .iter()
+            .enumerate()
+            .filter(|(_, &i)| matches!(self.variables[i].role, VarKind::Motor(_)))
+            .map(|(pos, _)| pos)
+            .collect()
+    }
+
     /// Positions (in the free vector) and grids of the discrete coordinates: motor indices
     /// (6 levels) and gear ratios (0.1 grid), as (position, levels in normalised units).
     pub fn discrete_levels(&self) -> Vec<(usize, Vec<f64>)> {

@@ -59,6 +59,20 @@ pub struct Args {
     pub robust_stat: Option<RobustStat>,
     #[arg(long, value_enum, help = help("energy"))]
     pub energy: Option<Energy>,
+    #[arg(long, value_name = "BOOL", action = clap::ArgAction::Set, help = help("confirm_timestep"))]
+    pub confirm_timestep: Option<bool>,
+    #[arg(long, help = help("explore_share"))]
+    pub explore_share: Option<f64>,
+    #[arg(long, help = help("explore_tol"))]
+    pub explore_tol: Option<f64>,
+    #[arg(long, help = help("refine_starts"))]
+    pub refine_starts: Option<usize>,
+    #[arg(long, help = help("refine_sigma"))]
+    pub refine_sigma: Option<f64>,
+    #[arg(long, help = help("refine_tol"))]
+    pub refine_tol: Option<f64>,
+    #[arg(long, help = help("refine_evals"))]
+    pub refine_evals: Option<u64>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -84,7 +98,9 @@ impl Args {
             max_evals => max_evaluations, discrete => discrete, restarts => restarts,
             max_restarts => max_restarts, selection => selection, variant => variant,
             physics => physics, robust => robust_samples, robust_stat => robust_stat,
-            energy => energy);
+            energy => energy, confirm_timestep => confirm_timestep, explore_share => explore_share, explore_tol => explore_tol,
+            refine_starts => refine_starts, refine_sigma => refine_sigma,
+            refine_tol => refine_tol, refine_evals => refine_evals);
         // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
         if self.selection.is_none() && c.variant == Variant::Paper {
             c.selection = Selection::MinCost;

@@ -28,6 +28,9 @@ pub enum RestartChoice {
     Ipop,
     /// BIPOP: alternate large and small populations.
     Bipop,
+    /// Explore, then refine: CMA-ES instances from x0 until each has found its basin, then
+    /// local instances from the best of them with the motors held fixed (docs/search.md).
+    ExploreRefine,
 }
 
 /// The evaluation budget of a default run (BIPOP restarts): about 100 s of Case C on 2 cores
@@ -100,6 +103,53 @@ pub struct OptimizeConfig {
     /// before it existed (mechanical).
     #[serde(default)]
     pub energy: Energy,
+    /// Strict physics: every candidate below the best cost found before its generation is
+    /// re-simulated at a quarter of the time step during the search, and one the check rejects
+    /// is infeasible. Absent in runs made before it existed (off).
+    #[serde(default)]
+    pub confirm_timestep: bool,
+    /// Explore-refine: new explore instances start while fewer than this share of the
+    /// evaluation budget are spent.
+    #[serde(default = "defaults::explore_share")]
+    pub explore_share: f64,
+    /// Explore-refine: an explore instance ends when the spread of its continuous coordinates
+    /// (normalised units) is below this.
+    #[serde(default = "defaults::explore_tol")]
+    pub explore_tol: f64,
+    /// Explore-refine: how many of the best explore results are refined.
+    #[serde(default = "defaults::refine_starts")]
+    pub refine_starts: usize,
+    /// Explore-refine: σ0 of a refinement (normalised units).
+    #[serde(default = "defaults::refine_sigma")]
+    pub refine_sigma: f64,
+    /// Explore-refine: a refinement ends when its continuous spread is below this.
+    #[serde(default = "defaults::refine_tol")]
+    pub refine_tol: f64,
+    /// Explore-refine: the evaluation allowance of one local CMA-ES of a refinement.
+    #[serde(default = "defaults::refine_evals")]
+    pub refine_evals: u64,
+}
+
+/// The defaults of the explore-refine keys (also for configurations written before them).
+mod defaults {
+    pub fn explore_share() -> f64 {
+        0.25
+    }
+    pub fn explore_tol() -> f64 {
+        0.02
+    }
+    pub fn refine_starts() -> usize {
+        5
+    }
+    pub fn refine_sigma() -> f64 {
+        0.03
+    }
+    pub fn refine_tol() -> f64 {
+        1e-3
+    }
+    pub fn refine_evals() -> u64 {
+        2000
+    }
 }
 
 /// The physics of runs made before the audit existed.
@@ -115,12 +165,12 @@ pub const KEYS: &[KeyDoc] = &[
     ("bounds", "Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35, l0 0–10)"),
     ("lambda_distance", "Weight λ1 of distance in the cost (λ2 = 1 − λ1); the published Nominal and A runs behave as if λ1 ≈ 0.99 (see the README)"),
     ("seed", "Random seed"),
-    ("popsize", "Population size λ of the first CMA-ES instance (the restarts change it)"),
+    ("popsize", "Population size λ of the CMA-ES instances (ipop and bipop change it at each restart)"),
     ("sigma0", "Initial step size in normalised units"),
     ("max_generations", "Generation limit of each CMA-ES instance (without restarts: of the run)"),
-    ("max_evaluations", "Evaluation budget of the whole run, checked after each generation, so the last generation is completed (0: none)"),
+    ("max_evaluations", "Evaluation budget of the whole run (0: none); explore-refine cuts its last generation to it, the other strategies check it after each generation and complete the last one"),
     ("discrete", "Motor and gear-ratio coordinates: margin (CMA-ES with margin) or round (plain rounding at decode time, as the reference)"),
-    ("restarts", "Restart strategy: none, ipop or bipop"),
+    ("restarts", "Search strategy: explore-refine (explore instances from x0, then scans of each side's motor and gear ratio and local CMA-ES with the actuators held; docs/search.md), or one CMA-ES instance with restarts none, ipop or bipop"),
     ("max_restarts", "Most restarts of ipop and bipop"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
@@ -128,6 +178,13 @@ pub const KEYS: &[KeyDoc] = &[
     ("energy", "The energy E of the cost: mechanical (the paper's positive work at the hips) or electrical (what the motors draw); both are reported"),
     ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
     ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
+    ("confirm_timestep", "Strict physics: re-simulate every candidate that beats the best cost so far at a quarter of the time step during the search; one the check rejects is infeasible (a jump only the 1 ms step makes cheap neither steers the search nor becomes its result)"),
+    ("explore_share", "explore-refine: new explore instances start while fewer than this share of {max_evaluations} are spent"),
+    ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
+    ("refine_starts", "explore-refine: how many of the best explore results are refined"),
+    ("refine_sigma", "explore-refine: initial step size of a refinement, in normalised units"),
+    ("refine_tol", "explore-refine: a refinement ends when its continuous spread is below this"),
+    ("refine_evals", "explore-refine: the evaluation allowance of one local CMA-ES of a refinement"),
 ];
 
 /// The help text of `key`: what it means, its default and, where it differs, the published
@@ -168,13 +225,13 @@ impl OptimizeConfig {
             lambda_distance: crate::sim::cost::LAMBDA_DISTANCE,
             k_distance: crate::sim::cost::K_DISTANCE,
             seed: 5,
-            popsize: 8,
+            popsize: 16,
             sigma0: 0.1,
             max_generations: 1000,
             generation_limit: GenerationLimit::PerInstance,
             max_evaluations: DEFAULT_MAX_EVALUATIONS,
             discrete: DiscreteChoice::Margin,
-            restarts: RestartChoice::Bipop,
+            restarts: RestartChoice::ExploreRefine,
             max_restarts: 9,
             selection: crate::actuators::Selection::Reference,
             variant: crate::actuators::Variant::Reference,
@@ -182,6 +239,13 @@ impl OptimizeConfig {
             robust_samples: 0,
             robust_stat: RobustStat::Mean,
             energy: Energy::Mechanical,
+            confirm_timestep: true,
+            explore_share: defaults::explore_share(),
+            explore_tol: defaults::explore_tol(),
+            refine_starts: defaults::refine_starts(),
+            refine_sigma: defaults::refine_sigma(),
+            refine_tol: defaults::refine_tol(),
+            refine_evals: defaults::refine_evals(),
         }
     }
 
@@ -192,8 +256,10 @@ impl OptimizeConfig {
             bounds: BoundsKind::Reference,
             discrete: DiscreteChoice::Round,
             restarts: RestartChoice::None,
+            popsize: 8,
             max_generations: 1000,
             max_evaluations: 0,
+            confirm_timestep: false,
             ..OptimizeConfig::defaults(case)
         }
     }
@@ -229,6 +295,15 @@ impl OptimizeConfig {
         if self.energy != Energy::Mechanical {
             c.push_str(&format!(" --energy {}", self.energy.name()));
         }
+        if self.confirm_timestep {
+            c.push_str(" --confirm-timestep true");
+        }
+        if self.restarts == RestartChoice::ExploreRefine {
+            c.push_str(&format!(
+                 " --explore-share {} --explore-tol {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
+                self.explore_share, self.explore_tol, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
+            ));
+        }
         c
     }
 
@@ -251,6 +326,28 @@ impl OptimizeConfig {
             ));
         }
         check_robust(self.robust_samples, self.physics)?;
+        if !(self.explore_share > 0.0 && self.explore_share <= 1.0) {
+            return Err(ConfigError::new(
+                "explore_share",
+                self.explore_share,
+                "must be in (0, 1]",
+            ));
+        }
+        for (key, v) in [
+            ("explore_tol", self.explore_tol),
+            ("refine_sigma", self.refine_sigma),
+            ("refine_tol", self.refine_tol),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 1.0) {
+                return Err(ConfigError::new(key, v, "must be in (0, 1]"));
+            }
+        }
+        if self.refine_evals == 0 {
+            return Err(ConfigError::new("refine_evals", 0, "must be at least 1"));
+        }
+        if self.refine_starts == 0 {
+            return Err(ConfigError::new("refine_starts", 0, "must be at least 1"));
+        }
         if self.restarts != RestartChoice::None
             && self.generation_limit == GenerationLimit::PerInstance
             && self.max_evaluations == 0
@@ -280,6 +377,17 @@ impl OptimizeConfig {
                 seed: self.seed,
             }),
             max_energy_j: f64::INFINITY,
+        }
+    }
+
+    /// The co-design problem the run searches, on the actuator table `table`.
+    pub fn problem(
+        &self,
+        table: std::sync::Arc<crate::actuators::ActuatorTable>,
+    ) -> crate::codesign::problem::CodesignProblem {
+        crate::codesign::problem::CodesignProblem {
+            confirm_timestep: self.confirm_timestep,
+            ..self.setup().problem(table)
         }
     }
 
@@ -317,7 +425,30 @@ impl OptimizeConfig {
                 RestartChoice::Bipop => Restarts::Bipop {
                     max_restarts: self.max_restarts,
                 },
+                RestartChoice::ExploreRefine => Restarts::ExploreRefine,
             },
+            explore_refine: (self.restarts == RestartChoice::ExploreRefine).then(|| {
+                crate::cmaes::ExploreRefine {
+                    explore_share: self.explore_share,
+                    explore_tol: self.explore_tol,
+                    refine_starts: self.refine_starts,
+                    refine_sigma: self.refine_sigma,
+                    refine_tol: self.refine_tol,
+                    refine_evals: self.refine_evals,
+                    refine_fixed: {
+                        let mut f: Vec<usize> = match self.discrete {
+                            DiscreteChoice::Margin => setup.space().actuator_groups().concat(),
+                            DiscreteChoice::Round => setup.space().motor_positions(),
+                        };
+                        f.sort_unstable();
+                        f
+                    },
+                    scan_groups: match self.discrete {
+                        DiscreteChoice::Margin => setup.space().actuator_groups(),
+                        DiscreteChoice::Round => Vec::new(),
+                    },
+                }
+            }),
         }
     }
 }

@@ -108,7 +108,7 @@ pub fn write_all(
         cfg.bounds,
         cfg.discrete
     );
-    summary.push_str(&instances_section(&outcome.instances));
+    summary.push_str(&instances_section(&outcome.instances, &problem.space));
     let Some(best) = &outcome.best else {
         summary.push_str("No feasible candidate was found.\n");
         write_output(&dir.join(files::SUMMARY), &summary)?;
@@ -271,7 +271,10 @@ pub fn write_all(
 
 /// The CMA-ES instances of a run with restarts: the spread of their best costs (best, median,
 /// worst) and a row per instance. Empty for a single instance.
-pub fn instances_section(runs: &[crate::cmaes::RunSummary]) -> String {
+pub fn instances_section(
+    runs: &[crate::cmaes::RunSummary],
+    space: &crate::codesign::space::Space,
+) -> String {
     if runs.len() < 2 {
         return String::new();
     }
@@ -282,10 +285,16 @@ pub fn instances_section(runs: &[crate::cmaes::RunSummary]) -> String {
     if let (Some(lo), Some(mid), Some(hi)) = (best.first(), median(&best), best.last()) {
         let _ = writeln!(
             s,
-            "{} CMA-ES instances (the first run and its restarts). Their lowest costs: best \
-             {lo:.4}, median {mid:.4}, worst {hi:.4} (each instance's lowest cost, before the \
-             quarter-step re-simulation that picks the reported design).\n",
-            runs.len()
+            "{} {}. Their lowest costs: best {lo:.4}, median {mid:.4}, worst {hi:.4} (each \
+             step's lowest cost, before the quarter-step re-simulation that picks the reported \
+             design).\n",
+            runs.len(),
+            if runs.iter().all(|r| r.role == crate::cmaes::Role::Restart) {
+                "CMA-ES instances (the first run and its restarts)"
+            } else {
+                "search steps (explore instances from x0, then refinements: scans of each side's \
+                 motor and gear ratio, and local CMA-ES instances with the actuators held)"
+            }
         );
     }
     let _ = writeln!(
@@ -297,7 +306,15 @@ pub fn instances_section(runs: &[crate::cmaes::RunSummary]) -> String {
             s,
             "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
             k + 1,
-            if r.small_regime { "small" } else { "large" },
+            match r.role {
+                crate::cmaes::Role::Explore => "explore".to_string(),
+                crate::cmaes::Role::Scan => "scan".to_string(),
+                crate::cmaes::Role::Refine if r.fixed.is_empty() => "refine".to_string(),
+                crate::cmaes::Role::Refine =>
+                    format!("refine ({})", space.describe_fixed(&r.fixed)),
+                crate::cmaes::Role::Restart if r.small_regime => "small".to_string(),
+                crate::cmaes::Role::Restart => "large".to_string(),
+            },
             r.popsize,
             r.sigma0,
             r.generations,

@@ -38,7 +38,7 @@ const GENERATIONS_HEADER: [&str; 12] = [
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
 pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {
-    let problem = cfg.setup().problem(opts.table.clone());
+    let problem = cfg.problem(opts.table.clone());
     let run = Run::start(
         dir,
         "optimize",
@@ -65,7 +65,7 @@ pub fn resume(
     opts: &RunOptions,
 ) -> Result<Outcome, SearchError> {
     let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
-    let problem = cfg.setup().problem(opts.table.clone());
+    let problem = cfg.problem(opts.table.clone());
     drive(
         cfg,
         run,
@@ -242,17 +242,21 @@ fn checked_best(
         let Some(resolved) = &rec.sample.resolved else {
             continue;
         };
-        let check = crate::sim::timestep_check(
-            "best",
-            resolved,
-            &rec.sample.eval.jump,
-            cfg.physics.drive(),
-        )
-        .map_err(|e| {
-            OutputError::Model(format!(
-                "cannot re-simulate a best design at a quarter of the time step: {e}"
-            ))
-        })?;
+        // A candidate confirmed during the search (`confirm_timestep`) has its check already.
+        let check = match &rec.sample.eval.audit.timestep {
+            Some(c) => c.clone(),
+            None => crate::sim::timestep_check(
+                "best",
+                resolved,
+                &rec.sample.eval.jump,
+                cfg.physics.drive(),
+            )
+            .map_err(|e| {
+                OutputError::Model(format!(
+                    "cannot re-simulate a best design at a quarter of the time step: {e}"
+                ))
+            })?,
+        };
         // The check goes with the record (best.json reports it; it is not run again).
         let verdict = crate::sim::audit::timestep_verdict(&check);
         rec.sample.eval.audit.timestep = Some(check);

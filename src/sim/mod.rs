@@ -166,6 +166,33 @@ impl Evaluation {
     }
 }
 
+impl Evaluation {
+    /// Re-simulate a feasible jump at a quarter of the time step (as `--audit timestep` does)
+    /// and judge it again with that re-simulation: under strict physics a jump it finds
+    /// non-physical becomes infeasible. An infeasible evaluation, or one already re-simulated,
+    /// is left as it is; a re-simulation that fails makes the jump infeasible with its reason.
+    pub fn confirm_timestep(&mut self, name: &str, design: &ResolvedDesign, scoring: &Scoring) {
+        if !self.feasible || self.audit.timestep.is_some() {
+            return;
+        }
+        let check = match timestep_check(name, design, &self.jump, scoring.physics.drive()) {
+            Ok(c) => c,
+            Err(e) => {
+                *self = Evaluation::failed(format!("timestep re-simulation: {e}"));
+                return;
+            }
+        };
+        self.audit.timestep = Some(check);
+        if let Some(why) = audit::verdict(&self.audit, &self.jump) {
+            if scoring.physics.rejects() {
+                self.cost = INFEASIBLE_COST;
+                self.feasible = false;
+                self.reason = why;
+            }
+        }
+    }
+}
+
 /// A design after evaluation: its resolved actuators (if the Stage-1 lookup succeeded) and the
 /// outcome.
 #[derive(Debug, Clone, PartialEq)]
