@@ -69,6 +69,10 @@ pub struct ExploreRefine {
     pub explore_share: f64,
     /// An explore instance ends when its continuous spread is below this.
     pub explore_tol: f64,
+    /// Explore instances after the first start from points drawn uniformly in the bounds
+    /// instead of x0 (absent in configurations written before it existed: x0).
+    #[serde(default)]
+    pub explore_random: bool,
     /// How many of the best archived points are refined (≥ 1).
     pub refine_starts: usize,
     /// σ0 of the refinement's CMA-ES instances.
@@ -852,9 +856,30 @@ impl<'p, P: Problem> Executor<'p, P> {
 
     fn begin_explore(&mut self) -> Result<(), CmaesError> {
         let st = &mut self.state;
-        let cfg = &st.config.solver;
-        st.solver =
-            CmaEs::with_overrides(cfg, cfg.resolved_popsize(), cfg.sigma0, st.run_index as u64)?;
+        let random = st
+            .config
+            .explore_refine
+            .as_ref()
+            .is_some_and(|er| er.explore_random);
+        let cfg = match (&st.config.solver.bounds, random) {
+            // Every explore instance after the first from a point drawn uniformly in the box
+            // (from the strategy's own stream, which the checkpoint keeps).
+            (Some((lo, hi)), true) => SolverConfig {
+                x0: lo
+                    .iter()
+                    .zip(hi)
+                    .map(|(&l, &h)| st.rng.gen_range(l..=h))
+                    .collect(),
+                ..st.config.solver.clone()
+            },
+            _ => st.config.solver.clone(),
+        };
+        st.solver = CmaEs::with_overrides(
+            &cfg,
+            cfg.resolved_popsize(),
+            cfg.sigma0,
+            st.run_index as u64,
+        )?;
         st.role = Role::Explore;
         st.fixed.clear();
         st.scan.clear();
@@ -1429,6 +1454,7 @@ mod tests {
             explore_refine: Some(ExploreRefine {
                 explore_share: 0.3,
                 explore_tol: 0.05,
+                explore_random: false,
                 refine_starts: 2,
                 refine_sigma: 0.05,
                 refine_tol: 1e-4,
@@ -1474,7 +1500,9 @@ mod tests {
 
     #[test]
     fn explore_refine_is_deterministic_and_resumes_bit_for_bit_inside_a_refinement() {
-        let cfg = explore_refine_config(11, 4000);
+        // Random explore starts: the strategy's stream must survive the checkpoint too.
+        let mut cfg = explore_refine_config(11, 4000);
+        cfg.explore_refine.as_mut().unwrap().explore_random = true;
         let (full, full_result) = trace(&Categorical, cfg.clone(), 2);
         let (one, one_result) = trace(&Categorical, cfg.clone(), 1);
         assert_eq!(full, one);

@@ -65,6 +65,8 @@ pub struct Args {
     pub explore_share: Option<f64>,
     #[arg(long, help = help("explore_tol"))]
     pub explore_tol: Option<f64>,
+    #[arg(long, value_name = "BOOL", action = clap::ArgAction::Set, help = help("explore_random"))]
+    pub explore_random: Option<bool>,
     #[arg(long, help = help("refine_starts"))]
     pub refine_starts: Option<usize>,
     #[arg(long, help = help("refine_sigma"))]
@@ -99,7 +101,7 @@ impl Args {
             max_restarts => max_restarts, selection => selection, variant => variant,
             physics => physics, robust => robust_samples, robust_stat => robust_stat,
             energy => energy, confirm_timestep => confirm_timestep, explore_share => explore_share, explore_tol => explore_tol,
-            refine_starts => refine_starts, refine_sigma => refine_sigma,
+            explore_random => explore_random, refine_starts => refine_starts, refine_sigma => refine_sigma,
             refine_tol => refine_tol, refine_evals => refine_evals);
         // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
         if self.selection.is_none() && c.variant == Variant::Paper {

@@ -116,6 +116,10 @@ pub struct OptimizeConfig {
     /// (normalised units) is below this.
     #[serde(default = "defaults::explore_tol")]
     pub explore_tol: f64,
+    /// Explore-refine: explore instances after the first start at points drawn uniformly in
+    /// the box instead of x0. Absent in runs made before it existed (x0).
+    #[serde(default)]
+    pub explore_random: bool,
     /// Explore-refine: how many of the best explore results are refined.
     #[serde(default = "defaults::refine_starts")]
     pub refine_starts: usize,
@@ -181,6 +185,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("confirm_timestep", "Strict physics: re-simulate every candidate that beats the best cost so far at a quarter of the time step during the search; one the check rejects is infeasible (a jump only the 1 ms step makes cheap neither steers the search nor becomes its result)"),
     ("explore_share", "explore-refine: new explore instances start while fewer than this share of {max_evaluations} are spent"),
     ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
+    ("explore_random", "explore-refine: explore instances after the first start at points drawn uniformly in the box instead of x0"),
     ("refine_starts", "explore-refine: how many of the best explore results are refined"),
     ("refine_sigma", "explore-refine: initial step size of a refinement, in normalised units"),
     ("refine_tol", "explore-refine: a refinement ends when its continuous spread is below this"),
@@ -242,6 +247,7 @@ impl OptimizeConfig {
             confirm_timestep: true,
             explore_share: defaults::explore_share(),
             explore_tol: defaults::explore_tol(),
+            explore_random: false,
             refine_starts: defaults::refine_starts(),
             refine_sigma: defaults::refine_sigma(),
             refine_tol: defaults::refine_tol(),
@@ -300,8 +306,8 @@ impl OptimizeConfig {
         }
         if self.restarts == RestartChoice::ExploreRefine {
             c.push_str(&format!(
-                 " --explore-share {} --explore-tol {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
-                self.explore_share, self.explore_tol, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
+                 " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
+                self.explore_share, self.explore_tol, self.explore_random, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
             ));
         }
         c
@@ -431,6 +437,7 @@ impl OptimizeConfig {
                 crate::cmaes::ExploreRefine {
                     explore_share: self.explore_share,
                     explore_tol: self.explore_tol,
+                    explore_random: self.explore_random,
                     refine_starts: self.refine_starts,
                     refine_sigma: self.refine_sigma,
                     refine_tol: self.refine_tol,
