@@ -223,17 +223,35 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
             ));
         }
         // Every row again through `batch`: the printed numbers are shortest round-trip
-        // decimals, so equal strings are equal bits.
+        // decimals, so equal strings are equal bits. A candidate the search confirmed at a
+        // quarter of the time step (its timestep columns filled: it beat the best cost so far)
+        // is judged with that re-simulation, as `batch --audit timestep` judges it.
         let file = write(tmp.path(), &format!("{name}.csv"), &batch_csv);
-        let out = fivebar()
-            .args(["batch", "--quiet"])
-            .arg(&file)
-            .output()
-            .unwrap();
-        succeeded(&out);
-        let again = csv_rows(&String::from_utf8(out.stdout).unwrap());
-        assert_eq!(again.len(), rows.len());
-        for (i, (row, b)) in rows.iter().zip(&again).enumerate() {
+        let through_batch = |extra: &[&str]| {
+            let out = fivebar()
+                .args(["batch", "--quiet"])
+                .args(extra)
+                .arg(&file)
+                .output()
+                .unwrap();
+            succeeded(&out);
+            csv_rows(&String::from_utf8(out.stdout).unwrap())
+        };
+        let plain = through_batch(&[]);
+        let audited = through_batch(&["--audit", "timestep"]);
+        assert_eq!(plain.len(), rows.len());
+        let confirmed = rows
+            .iter()
+            .filter(|r| !r["timestep_distance_m"].is_empty())
+            .count();
+        assert!(confirmed > 0, "{name}: the first generation is confirmed");
+        for (i, row) in rows.iter().enumerate() {
+            let b = if row["timestep_distance_m"].is_empty() {
+                &plain[i]
+            } else {
+                assert_eq!(row["timestep_energy_j"], audited[i]["timestep_energy_j"]);
+                &audited[i]
+            };
             for col in [
                 "distance_m",
                 "energy_j",

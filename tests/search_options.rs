@@ -187,7 +187,18 @@ fn ipop_restarts_double_the_population() {
     let dir = tmp.path().join("ipop");
     optimize(
         &dir,
-        &[&RESTART[..], &["--restarts", "ipop", "--max-restarts", "3"]].concat(),
+        &[
+            &RESTART[..],
+            &[
+                "--restarts",
+                "ipop",
+                "--max-restarts",
+                "3",
+                "--popsize",
+                "8",
+            ],
+        ]
+        .concat(),
     );
     assert_eq!(
         instances(&dir),
@@ -215,7 +226,14 @@ fn bipop_alternates_large_and_small_populations() {
         &dir,
         &[
             &RESTART[..],
-            &["--restarts", "bipop", "--max-restarts", "8"],
+            &[
+                "--restarts",
+                "bipop",
+                "--max-restarts",
+                "8",
+                "--popsize",
+                "8",
+            ],
         ]
         .concat(),
     );
