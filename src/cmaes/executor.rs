@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::margin::Discrete;
 use super::problem::{CmaesError, ObserverError, Problem};
 use super::solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
 
@@ -310,10 +311,9 @@ impl ExecutorState {
     fn spread_tol(&self) -> Option<f64> {
         let er = self.config.explore_refine.as_ref()?;
         match self.role {
-            Role::Restart => None,
             Role::Explore => Some(er.explore_tol),
             Role::Refine => Some(er.refine_tol),
-            Role::Scan => None,
+            Role::Restart | Role::Scan => None,
         }
     }
 }
@@ -701,30 +701,22 @@ impl<'p, P: Problem> Executor<'p, P> {
     fn end_instance(&mut self, t: Termination, best: Option<Best>) -> Result<(), CmaesError> {
         let st = &mut self.state;
         let s = &st.solver;
-        st.runs.push(if st.role == Role::Scan {
-            RunSummary {
-                popsize: st.scan.len(),
-                sigma0: 0.0,
-                small_regime: false,
-                generations: 1,
-                evaluations: st.scan.len() as u64,
-                best_f: best.as_ref().map(|b| b.f),
-                termination: t,
-                role: Role::Scan,
-                fixed: Vec::new(),
-            }
+        // A scan is one generation of its points, without a solver.
+        let (popsize, sigma0, generations, evaluations) = if st.role == Role::Scan {
+            (st.scan.len(), 0.0, 1, st.scan.len() as u64)
         } else {
-            RunSummary {
-                popsize: s.popsize(),
-                sigma0: s.sigma0(),
-                small_regime: st.small_regime,
-                generations: s.generation(),
-                evaluations: s.evaluations(),
-                best_f: s.best().map(|b| b.f),
-                termination: t,
-                role: st.role,
-                fixed: st.fixed.clone(),
-            }
+            (s.popsize(), s.sigma0(), s.generation(), s.evaluations())
+        };
+        st.runs.push(RunSummary {
+            popsize,
+            sigma0,
+            small_regime: st.small_regime,
+            generations,
+            evaluations,
+            best_f: best.as_ref().map(|b| b.f),
+            termination: t,
+            role: st.role,
+            fixed: st.fixed.clone(),
         });
         if st.config.restarts == Restarts::ExploreRefine {
             if t.is_global() {
@@ -918,20 +910,14 @@ impl<'p, P: Problem> Executor<'p, P> {
     /// would favour the first levels; the local CMA-ES runs instead).
     fn scan_fits(&self, g: usize) -> bool {
         let st = &self.state;
-        let Some(er) = &st.config.explore_refine else {
+        let Some(size) = st
+            .config
+            .explore_refine
+            .as_ref()
+            .and_then(|er| scan_size(&st.config.solver, &er.scan_groups[g]))
+        else {
             return false;
         };
-        let size: usize = er.scan_groups[g]
-            .iter()
-            .map(|&i| {
-                st.config
-                    .solver
-                    .discrete
-                    .iter()
-                    .find(|d| d.index == i)
-                    .map_or(1, |d| d.levels.len())
-            })
-            .product();
         let left = st
             .config
             .stop
@@ -949,15 +935,9 @@ impl<'p, P: Problem> Executor<'p, P> {
         };
         let mut points = vec![r.incumbent.x.clone()];
         for &i in &er.scan_groups[r.group] {
-            let d = st
-                .config
-                .solver
-                .discrete
-                .iter()
-                .find(|d| d.index == i)
-                .ok_or_else(|| {
-                    CmaesError::Config(format!("scan coordinate {i} is not discrete"))
-                })?;
+            let d = discrete_of(&st.config.solver, i).ok_or_else(|| {
+                CmaesError::Config(format!("scan coordinate {i} is not discrete"))
+            })?;
             points = points
                 .into_iter()
                 .flat_map(|p| {
@@ -1001,6 +981,19 @@ impl<'p, P: Problem> Executor<'p, P> {
     }
 }
 
+/// The discrete coordinate `i` of `config`, if it is one.
+fn discrete_of(config: &SolverConfig, i: usize) -> Option<&Discrete> {
+    config.discrete.iter().find(|d| d.index == i)
+}
+
+/// The number of points of a scan of `group` (every combination of its coordinates' levels);
+/// `None` if one of them is not discrete.
+fn scan_size(config: &SolverConfig, group: &[usize]) -> Option<usize> {
+    group.iter().try_fold(1usize, |n, &i| {
+        discrete_of(config, i).map(|d| n.saturating_mul(d.levels.len()))
+    })
+}
+
 /// Check the parameters of [`Restarts::ExploreRefine`] against the configuration.
 fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
     let bad = |m: String| Err(CmaesError::Config(format!("explore-refine: {m}")));
@@ -1027,13 +1020,13 @@ fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
     }
     let n = config.solver.x0.len();
     for g in &er.scan_groups {
-        let mut size = 1usize;
-        for &i in g {
-            let Some(d) = config.solver.discrete.iter().find(|d| d.index == i) else {
-                return bad(format!("scan coordinate {i} is not a discrete coordinate"));
-            };
-            size = size.saturating_mul(d.levels.len());
+        if let Some(&i) = g
+            .iter()
+            .find(|&&i| discrete_of(&config.solver, i).is_none())
+        {
+            return bad(format!("scan coordinate {i} is not a discrete coordinate"));
         }
+        let size = scan_size(&config.solver, g).unwrap_or(0);
         if g.is_empty() || size > MAX_SCAN {
             return bad(format!(
                 "a scan group must have 1 to {MAX_SCAN} combinations, {g:?} has {size}"
@@ -1134,14 +1127,33 @@ mod tests {
         let (full, full_result) = trace(&p, cfg.clone(), 2);
         assert!(full_result.runs.len() >= 2, "{:?}", full_result.runs);
 
+        let first_run_gens = full_result.runs[0].generations;
+        let cut = first_run_gens + 7;
+        let (mut before, interrupted, state) = interrupted_at(&p, cfg, cut);
+        assert_eq!(interrupted.termination, Termination::Interrupted);
+        assert_eq!(interrupted.generations, cut);
+        assert_eq!(state.generations(), cut);
+        assert_eq!(state.restarts(), 1);
+        let (after, resumed) = resumed(&p, state);
+        before.extend(after);
+        assert_eq!(before, full);
+        assert_eq!(resumed, full_result);
+    }
+
+    /// Run `cfg` with a checkpoint after every generation and the stop flag raised at
+    /// generation `cut`: every generation's costs (as bits), the result, and the state read
+    /// back from the checkpoint.
+    fn interrupted_at<P: Problem>(
+        p: &P,
+        cfg: ExecutorConfig,
+        cut: u64,
+    ) -> (Vec<Vec<u64>>, RunResult, ExecutorState) {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("state.json");
         let stop = Arc::new(AtomicBool::new(false));
-        let first_run_gens = full_result.runs[0].generations;
-        let cut = first_run_gens + 7;
-        let mut before = Vec::new();
         let flag = stop.clone();
-        let interrupted = Executor::new(&p, cfg.clone())
+        let mut before = Vec::new();
+        let result = Executor::new(p, cfg)
             .unwrap()
             .observer(CheckpointWriter::new(&path))
             .observe_with(|r| {
@@ -1154,23 +1166,20 @@ mod tests {
             .stop_flag(stop)
             .run()
             .unwrap();
-        assert_eq!(interrupted.termination, Termination::Interrupted);
-        assert_eq!(interrupted.generations, cut);
+        (before, result, load_checkpoint(&path).unwrap())
+    }
 
-        let state = load_checkpoint(&path).unwrap();
-        assert_eq!(state.generations(), cut);
-        assert_eq!(state.restarts(), 1);
+    /// Continue `state` to its end: every generation's costs (as bits) and the result.
+    fn resumed<P: Problem>(p: &P, state: ExecutorState) -> (Vec<Vec<u64>>, RunResult) {
         let mut after = Vec::new();
-        let resumed = Executor::resume(&p, state)
+        let result = Executor::resume(p, state)
             .observe_with(|r| {
                 after.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
                 Ok(())
             })
             .run()
             .unwrap();
-        before.extend(after);
-        assert_eq!(before, full);
-        assert_eq!(resumed, full_result);
+        (after, result)
     }
 
     #[test]
@@ -1507,47 +1516,23 @@ mod tests {
         let (one, one_result) = trace(&Categorical, cfg.clone(), 1);
         assert_eq!(full, one);
         assert_eq!(full_result, one_result);
-        // Interrupt at the generation right after the first scan (inside a refinement).
-        let mut evals = 0;
+        // Interrupt three generations after the first scan (inside a refinement).
+        let mut generations = 0;
         let mut cut = 0;
         for (k, r) in full_result.runs.iter().enumerate() {
-            evals += r.generations;
+            generations += r.generations;
             if r.role == Role::Scan {
-                cut = evals + 3;
+                cut = generations + 3;
                 assert!(k > 0);
                 break;
             }
         }
         assert!(cut > 0, "no scan in {:?}", full_result.runs);
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("state.json");
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
-        let mut before = Vec::new();
-        Executor::new(&Categorical, cfg)
-            .unwrap()
-            .observer(CheckpointWriter::new(&path))
-            .observe_with(|r| {
-                before.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
-                if r.generation == cut {
-                    flag.store(true, Ordering::SeqCst);
-                }
-                Ok(())
-            })
-            .stop_flag(stop)
-            .run()
-            .unwrap();
-        let state = load_checkpoint(&path).unwrap();
+        let (mut before, interrupted, state) = interrupted_at(&Categorical, cfg, cut);
+        assert_eq!(interrupted.termination, Termination::Interrupted);
         state.check().unwrap();
         assert_eq!(state.role(), Role::Refine);
-        let mut after = Vec::new();
-        let resumed = Executor::resume(&Categorical, state)
-            .observe_with(|r| {
-                after.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
-                Ok(())
-            })
-            .run()
-            .unwrap();
+        let (after, resumed) = resumed(&Categorical, state);
         before.extend(after);
         assert_eq!(before, full);
         assert_eq!(resumed, full_result);

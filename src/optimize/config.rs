@@ -29,12 +29,13 @@ pub enum RestartChoice {
     /// BIPOP: alternate large and small populations.
     Bipop,
     /// Explore, then refine: CMA-ES instances from x0 until each has found its basin, then
-    /// local instances from the best of them with the motors held fixed (docs/search.md).
+    /// scans of each side's actuator and local instances with the actuators held, from the
+    /// best of them (docs/search.md).
     ExploreRefine,
 }
 
-/// The evaluation budget of a default run (BIPOP restarts): about 100 s of Case C on 2 cores
-/// (measured in the README, "A default that is not a lottery").
+/// The evaluation budget of a default run (explore-refine): 100–150 s of Case C on 2 cores
+/// (measured in the README, "A default that is not a lottery", and docs/search.md).
 pub const DEFAULT_MAX_EVALUATIONS: u64 = 40_000;
 
 pub use crate::codesign::setup::MAX_ROBUST_SAMPLES;
@@ -301,9 +302,8 @@ impl OptimizeConfig {
         if self.energy != Energy::Mechanical {
             c.push_str(&format!(" --energy {}", self.energy.name()));
         }
-        if self.confirm_timestep {
-            c.push_str(" --confirm-timestep true");
-        }
+        // Always written: the default (on) is not the value of runs made before it (off).
+        c.push_str(&format!(" --confirm-timestep {}", self.confirm_timestep));
         if self.restarts == RestartChoice::ExploreRefine {
             c.push_str(&format!(
                  " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
