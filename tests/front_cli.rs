@@ -109,8 +109,8 @@ fn assert_physical_front(front: &[Row]) {
 fn a_short_front_is_physical_reproducible_and_thread_independent() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    // Seed 1: one archive design of these 300 evaluations fails the quarter-step re-simulation.
-    let args = ["--max-evals", "300", "--seed", "1"];
+    // Seed 2: one archive design of these 300 evaluations fails the quarter-step re-simulation.
+    let args = ["--max-evals", "300", "--seed", "2"];
     front(&a, &[&args[..], &["--threads", "1"]].concat());
     front(&b, &[&args[..], &["--threads", "2"]].concat());
     for f in ["front.csv", "samples.csv", "summary.md"] {

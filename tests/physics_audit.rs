@@ -69,13 +69,16 @@ fn the_audit_object_has_exactly_the_documented_keys() {
             "com_accel_z_mps2",
             "energy_balance_j",
             "energy_total_j",
+            "flight_rise_m",
+            "flight_time_s",
+            "ground_distance_m",
             "loop_gap_max_m"
         ]
     );
     // --audit timestep adds the re-simulation, and only it.
     let v = eval("models/designs/nominal.toml", &["--audit", "timestep"]);
     assert!(v["audit"]["timestep"].is_object(), "{v}");
-    assert_eq!(v["audit"].as_object().unwrap().len(), 7);
+    assert_eq!(v["audit"].as_object().unwrap().len(), 10);
 }
 
 #[test]
@@ -145,7 +148,7 @@ fn published_a_floats_in_flight_and_strict_physics_rejects_it() {
 }
 
 /// (design file, the start of the strict reason, reference distance at least [m]).
-const ARTEFACTS: [(&str, &str, f64); 3] = [
+const ARTEFACTS: [(&str, &str, f64); 4] = [
     (
         "tests/data/artefact_float.toml",
         "non-physical: COM z'' -1.11",
@@ -160,6 +163,11 @@ const ARTEFACTS: [(&str, &str, f64); 3] = [
         "tests/data/artefact_hop.toml",
         "non-physical: the push-off gains 0.25 J",
         0.15,
+    ),
+    (
+        "tests/data/ground_shuffle.toml",
+        "not a jump: the COM rises 0.0000 m",
+        0.35,
     ),
 ];
 
@@ -371,4 +379,54 @@ fn reference_physics_reproduces_the_results_from_before_the_audit() {
         Path::new("tests/golden/reference_batch_random40.csv"),
         &batch,
     );
+}
+
+/// The flight figures against the trajectory the same episode writes: the ground shuffle's
+/// body falls along the floor and leaves it for four steps while still falling, and the
+/// nominal design's COM rises as a ballistic flight from its takeoff speed.
+#[test]
+fn the_flight_rise_is_the_coms_rise_in_the_air_and_a_shuffle_has_none() {
+    let tmp = tempfile::tempdir().unwrap();
+    let traj = |design: &str, name: &str| {
+        let path = tmp.path().join(name);
+        let out = fivebar()
+            .args(["evaluate", "--json", "--physics", "strict-ideal", design])
+            .arg("--trajectory")
+            .arg(&path)
+            .output()
+            .unwrap();
+        succeeded(&out);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        (v, common::csv_rows(&fs::read_to_string(path).unwrap()))
+    };
+    let (shuffle, rows) = traj("tests/data/ground_shuffle.toml", "shuffle.csv");
+    let air: Vec<_> = rows.iter().filter(|r| r["phase"] == "air").collect();
+    assert!(air.len() <= 5, "{} air rows", air.len());
+    let takeoff = f(&shuffle, "takeoff_step") as usize;
+    assert!(takeoff > 800, "{shuffle}");
+    let z = |r: &std::collections::HashMap<String, String>| common::num(r, "com_z_m");
+    // The COM is lower at every step of the air phase than where it left the floor.
+    let z_takeoff = z(air[0]);
+    assert!(air.iter().all(|r| z(r) <= z_takeoff), "{air:?}");
+    assert_eq!(shuffle["audit"]["flight_rise_m"], Value::from(0.0));
+    assert!(shuffle["reason"]
+        .as_str()
+        .unwrap()
+        .starts_with("not a jump"));
+
+    let (nominal, rows) = traj("models/designs/nominal.toml", "nominal.csv");
+    assert_eq!(nominal["feasible"], Value::Bool(true), "{nominal}");
+    let air: Vec<_> = rows.iter().filter(|r| r["phase"] == "air").collect();
+    let apex = air.iter().map(|r| z(r)).fold(f64::MIN, f64::max);
+    let rise = f(&nominal["audit"], "flight_rise_m");
+    // The flight starts when the last foot lets go, a few steps after the declared takeoff: the
+    // rise is at most the apex over the takeoff row, and within 2 cm of it.
+    let over_takeoff = apex - z(air[0]);
+    assert!(rise <= over_takeoff + 1e-9, "{rise} {over_takeoff}");
+    assert!(over_takeoff - rise < 0.02, "{rise} {over_takeoff}");
+    // A ballistic flight of time T that lands at its takeoff height rises g·T²/8; one that
+    // lands lower (the legs fold back to the start pose in the air) rises less.
+    let t = f(&nominal["audit"], "flight_time_s");
+    assert!(t > 0.2, "{t}");
+    assert!(rise > 0.02 && rise < 9.81 * t * t / 8.0, "{rise} {t}");
 }

@@ -222,6 +222,21 @@ fn floor_contact(d: &Data<'_>, ids: &ModelIds) -> bool {
     })
 }
 
+/// Whether a contact with the floor carries force (one in the list may not: a geom separating
+/// from it).
+fn floor_pushes(d: &Data<'_>, ids: &ModelIds) -> Result<bool, mujoco::Error> {
+    for i in 0..d.ncon() {
+        let c = d.contact(i);
+        if c.geom1 == ids.floor || c.geom2 == ids.floor {
+            let f = d.contact_force(i)?;
+            if f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0 {
+                return Ok(true);
+            }
+        }
+    }
+    Ok(false)
+}
+
 /// Kinetic + potential energy of the state the last forward pass describes [J]: Σ m·(−g)·x_com
 /// over the bodies, plus ½ q̇ᵀ M q̇ with that pass's inertia matrix and `qvel`, its velocities.
 fn mechanical_energy(d: &Data<'_>, qvel: &[f64]) -> Result<f64, mujoco::Error> {
@@ -407,6 +422,7 @@ pub fn run_episode(
         // e. audit: the stale forward pass describes the state one step back
         let in_air = started && phase == Phase::Air;
         let floor = in_air && floor_contact(data, ids);
+        let floor_force = floor && floor_pushes(data, ids)?;
         let free = in_air && !floor;
         // A contact-free run of the flight starts: its COM velocity starts the ballistic flight.
         let com_velocity = if free && !was_free {
@@ -420,6 +436,7 @@ pub fn run_episode(
             com: data.subtree_com(0),
             tips: ids.tips.map(|s| data.site_xpos(s)),
             floor_contact: floor,
+            floor_force,
             in_air,
             stance: started && phase == Phase::GroundContact,
             work,

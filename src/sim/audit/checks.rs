@@ -2,7 +2,10 @@
 //! (docs/extending.md).
 
 use super::check::Check;
-use super::{ballistic, com_accel, energy_balance, loop_gap, total_work};
+use super::{
+    ballistic, com_accel, energy_balance, flight_rise, flight_time, ground_distance, loop_gap,
+    total_work,
+};
 
 /// Every audit check, in the order of the figures in JSON objects and CSV columns.
 pub static CHECKS: &[&dyn Check] = &[
@@ -12,6 +15,9 @@ pub static CHECKS: &[&dyn Check] = &[
     &loop_gap::LoopGap,
     &energy_balance::EnergyBalance,
     &total_work::TotalWork,
+    &flight_time::FlightTime,
+    &ground_distance::GroundDistance,
+    &flight_rise::FlightRise,
 ];
 
 /// The check whose figure is `key`, if any.

@@ -24,6 +24,9 @@ pub mod check;
 pub mod checks;
 pub mod com_accel;
 pub mod energy_balance;
+pub mod flight_rise;
+pub mod flight_time;
+pub mod ground_distance;
 pub mod loop_gap;
 pub mod report;
 pub mod timestep;
@@ -310,6 +313,9 @@ mod tests {
             ("loop_gap_max_m", 0.002),
             ("energy_balance_j", -1.0),
             ("energy_total_j", 25.0),
+            ("flight_time_s", 0.45),
+            ("ground_distance_m", 0.08),
+            ("flight_rise_m", 0.25),
         ] {
             assert!(a.set(k, Some(v)), "{k}");
         }
@@ -347,6 +353,16 @@ mod tests {
         assert!(e.contains("2.01 J"), "{e}");
         let g = fails(with("loop_gap_max_m", 0.051));
         assert_eq!(g, "non-physical: the leg loop opens 0.051 m (at most 0.05)");
+        // The published minimum height, 0.01 m, counted in the flight.
+        assert!(verdict(&with("flight_rise_m", 0.0101), &j).is_none());
+        let r = fails(with("flight_rise_m", 0.0099));
+        assert_eq!(
+            r,
+            "not a jump: the COM rises 0.0099 m in flight (at least 0.01, the published minimum height)"
+        );
+        // A flight time or a ground distance alone is reported, not judged.
+        assert!(verdict(&with("flight_time_s", 0.001), &j).is_none());
+        assert!(verdict(&with("ground_distance_m", 0.9), &j).is_none());
         // Missing figures (no flight to fit) do not fail.
         let mut none = physical();
         for k in [
@@ -378,22 +394,24 @@ mod tests {
         let json = serde_json::to_string(&a).unwrap();
         assert_eq!(
             json,
-            r#"{"com_accel_x_mps2":-0.05,"com_accel_z_mps2":-9.8,"ballistic_error_m":0.005,"loop_gap_max_m":0.002,"energy_balance_j":-1.0,"energy_total_j":25.0}"#
+            r#"{"com_accel_x_mps2":-0.05,"com_accel_z_mps2":-9.8,"ballistic_error_m":0.005,"loop_gap_max_m":0.002,"energy_balance_j":-1.0,"energy_total_j":25.0,"flight_time_s":0.45,"ground_distance_m":0.08,"flight_rise_m":0.25}"#
         );
         assert_eq!(serde_json::from_str::<Audit>(&json).unwrap(), a);
         assert!(serde_json::from_str::<Audit>(r#"{"frob": 1}"#).is_err());
         let cols = Audit::csv_columns();
-        assert_eq!(cols.len(), 13);
-        assert_eq!(cols[6], "timestep_distance_m");
-        assert_eq!(cols[12], "timestep_ballistic_error_m");
+        assert_eq!(cols.len(), 16);
+        assert_eq!(cols[8], "flight_rise_m");
+        assert_eq!(cols[9], "timestep_distance_m");
+        assert_eq!(cols[15], "timestep_ballistic_error_m");
         let fields = a.csv_fields();
-        assert_eq!(fields.len(), 13);
+        assert_eq!(fields.len(), 16);
         assert_eq!(fields[1], "-9.8");
-        assert_eq!(fields[12], "");
+        assert_eq!(fields[8], "0.25");
+        assert_eq!(fields[15], "");
         let un = serde_json::to_string(&Audit::unmeasured()).unwrap();
         assert_eq!(
             un,
-            r#"{"com_accel_x_mps2":null,"com_accel_z_mps2":null,"ballistic_error_m":null,"loop_gap_max_m":0.0,"energy_balance_j":null,"energy_total_j":0.0}"#
+            r#"{"com_accel_x_mps2":null,"com_accel_z_mps2":null,"ballistic_error_m":null,"loop_gap_max_m":0.0,"energy_balance_j":null,"energy_total_j":0.0,"flight_time_s":null,"ground_distance_m":null,"flight_rise_m":null}"#
         );
     }
 
@@ -451,6 +469,7 @@ mod tests {
                 com: [0.0; 3],
                 tips: [[0.0; 3]; 2],
                 floor_contact: true,
+                floor_force: true,
                 in_air: false,
                 stance: false,
                 work,
