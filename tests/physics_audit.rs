@@ -72,13 +72,14 @@ fn the_audit_object_has_exactly_the_documented_keys() {
             "flight_rise_m",
             "flight_time_s",
             "ground_distance_m",
-            "loop_gap_max_m"
+            "loop_gap_max_m",
+            "pushoff_work_j"
         ]
     );
     // --audit timestep adds the re-simulation, and only it.
     let v = eval("models/designs/nominal.toml", &["--audit", "timestep"]);
     assert!(v["audit"]["timestep"].is_object(), "{v}");
-    assert_eq!(v["audit"].as_object().unwrap().len(), 10);
+    assert_eq!(v["audit"].as_object().unwrap().len(), 11);
 }
 
 #[test]
@@ -148,7 +149,7 @@ fn published_a_floats_in_flight_and_strict_physics_rejects_it() {
 }
 
 /// (design file, the start of the strict reason, reference distance at least [m]).
-const ARTEFACTS: [(&str, &str, f64); 4] = [
+const ARTEFACTS: [(&str, &str, f64); 5] = [
     (
         "tests/data/artefact_float.toml",
         "non-physical: COM z'' -1.11",
@@ -168,6 +169,11 @@ const ARTEFACTS: [(&str, &str, f64); 4] = [
         "tests/data/ground_shuffle.toml",
         "not a jump: the COM rises 0.0000 m",
         0.35,
+    ),
+    (
+        "tests/data/uncounted_pushoff.toml",
+        "energy not counted: the published energy misses more than",
+        0.24,
     ),
 ];
 

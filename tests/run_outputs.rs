@@ -84,7 +84,7 @@ const SAMPLES_COLUMNS: &str = "generation,index,run,l1,l2,l3,z0,l0,alpha0,M_l,M_
 motor_l,motor_r,gearbox_l,gearbox_r,mass_l_kg,mass_r_kg,efficiency_l,efficiency_r,\
 torque_limit_l_nm,torque_limit_r_nm,distance_m,energy_j,height_m,steps,cost,feasible,reason,\
 com_accel_x_mps2,com_accel_z_mps2,ballistic_error_m,loop_gap_max_m,energy_balance_j,energy_total_j,\
-flight_time_s,ground_distance_m,flight_rise_m,\
+flight_time_s,ground_distance_m,flight_rise_m,pushoff_work_j,\
 timestep_distance_m,timestep_energy_j,timestep_distance_change_m,timestep_energy_change_j,\
 timestep_com_accel_x_mps2,timestep_com_accel_z_mps2,timestep_ballistic_error_m,\
 electrical_energy_j,electrical_energy_total_j,copper_loss_j,voltage_peak_v_left,voltage_peak_v_right,\

@@ -4,7 +4,7 @@
 use super::check::Check;
 use super::{
     ballistic, com_accel, energy_balance, flight_rise, flight_time, ground_distance, loop_gap,
-    total_work,
+    pushoff_work, total_work,
 };
 
 /// Every audit check, in the order of the figures in JSON objects and CSV columns.
@@ -18,6 +18,7 @@ pub static CHECKS: &[&dyn Check] = &[
     &flight_time::FlightTime,
     &ground_distance::GroundDistance,
     &flight_rise::FlightRise,
+    &pushoff_work::PushoffWork,
 ];
 
 /// The check whose figure is `key`, if any.

@@ -28,6 +28,7 @@ pub mod flight_rise;
 pub mod flight_time;
 pub mod ground_distance;
 pub mod loop_gap;
+pub mod pushoff_work;
 pub mod report;
 pub mod timestep;
 pub mod total_work;
@@ -316,6 +317,7 @@ mod tests {
             ("flight_time_s", 0.45),
             ("ground_distance_m", 0.08),
             ("flight_rise_m", 0.25),
+            ("pushoff_work_j", 20.5),
         ] {
             assert!(a.set(k, Some(v)), "{k}");
         }
@@ -360,6 +362,13 @@ mod tests {
             r,
             "not a jump: the COM rises 0.0099 m in flight (at least 0.01, the published minimum height)"
         );
+        // The published energy (20 J here) may miss max(0.1 J, 10 %) of the push-off's work.
+        assert!(verdict(&with("pushoff_work_j", 22.2), &j).is_none());
+        let w = fails(with("pushoff_work_j", 22.3));
+        assert_eq!(
+            w,
+            "energy not counted: the published energy misses more than 2.23 J of the hips' 22.30 J of positive push-off work"
+        );
         // A flight time or a ground distance alone is reported, not judged.
         assert!(verdict(&with("flight_time_s", 0.001), &j).is_none());
         assert!(verdict(&with("ground_distance_m", 0.9), &j).is_none());
@@ -394,24 +403,24 @@ mod tests {
         let json = serde_json::to_string(&a).unwrap();
         assert_eq!(
             json,
-            r#"{"com_accel_x_mps2":-0.05,"com_accel_z_mps2":-9.8,"ballistic_error_m":0.005,"loop_gap_max_m":0.002,"energy_balance_j":-1.0,"energy_total_j":25.0,"flight_time_s":0.45,"ground_distance_m":0.08,"flight_rise_m":0.25}"#
+            r#"{"com_accel_x_mps2":-0.05,"com_accel_z_mps2":-9.8,"ballistic_error_m":0.005,"loop_gap_max_m":0.002,"energy_balance_j":-1.0,"energy_total_j":25.0,"flight_time_s":0.45,"ground_distance_m":0.08,"flight_rise_m":0.25,"pushoff_work_j":20.5}"#
         );
         assert_eq!(serde_json::from_str::<Audit>(&json).unwrap(), a);
         assert!(serde_json::from_str::<Audit>(r#"{"frob": 1}"#).is_err());
         let cols = Audit::csv_columns();
-        assert_eq!(cols.len(), 16);
+        assert_eq!(cols.len(), 17);
         assert_eq!(cols[8], "flight_rise_m");
-        assert_eq!(cols[9], "timestep_distance_m");
-        assert_eq!(cols[15], "timestep_ballistic_error_m");
+        assert_eq!(cols[10], "timestep_distance_m");
+        assert_eq!(cols[16], "timestep_ballistic_error_m");
         let fields = a.csv_fields();
-        assert_eq!(fields.len(), 16);
+        assert_eq!(fields.len(), 17);
         assert_eq!(fields[1], "-9.8");
         assert_eq!(fields[8], "0.25");
-        assert_eq!(fields[15], "");
+        assert_eq!(fields[16], "");
         let un = serde_json::to_string(&Audit::unmeasured()).unwrap();
         assert_eq!(
             un,
-            r#"{"com_accel_x_mps2":null,"com_accel_z_mps2":null,"ballistic_error_m":null,"loop_gap_max_m":0.0,"energy_balance_j":null,"energy_total_j":0.0,"flight_time_s":null,"ground_distance_m":null,"flight_rise_m":null}"#
+            r#"{"com_accel_x_mps2":null,"com_accel_z_mps2":null,"ballistic_error_m":null,"loop_gap_max_m":0.0,"energy_balance_j":null,"energy_total_j":0.0,"flight_time_s":null,"ground_distance_m":null,"flight_rise_m":null,"pushoff_work_j":null}"#
         );
     }
 
