@@ -69,17 +69,25 @@ pub fn read_input(path: &Path) -> Result<Vec<Item>, BatchError> {
             design: Design::from_file(path).map_err(|e| e.to_string()),
         }]);
     }
-    let stem = design_name(path);
     let rows = crate::design::csv::read(path)?;
-    Ok(rows
-        .into_iter()
+    Ok(csv_items(
+        rows,
+        &design_name(path),
+        &path.display().to_string(),
+    ))
+}
+
+/// The items of a designs CSV's rows: named by their `name` cell, or `<stem>-<row>`; their
+/// source is `<origin>:<line>`.
+pub fn csv_items(rows: Vec<crate::design::csv::Row>, stem: &str, origin: &str) -> Vec<Item> {
+    rows.into_iter()
         .enumerate()
         .map(|(k, row)| Item {
             name: row.name.unwrap_or_else(|| format!("{stem}-{}", k + 1)),
-            source: format!("{}:{}", path.display(), row.line),
+            source: format!("{origin}:{}", row.line),
             design: row.design,
         })
-        .collect())
+        .collect()
 }
 
 /// Evaluate every item in the current rayon pool, in input order; `done` is called once per

@@ -47,14 +47,33 @@ pub struct Row {
 /// Read every row of a designs CSV.
 pub fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
     let display = path.display().to_string();
+    let reader = ::csv::ReaderBuilder::new()
+        .trim(::csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| CsvError::Read {
+            path: display.clone(),
+            message: e.to_string(),
+        })?;
+    read_rows(reader, display)
+}
+
+/// Read every row of a designs CSV given as text (the Python module's tables); `origin` names
+/// it in the errors as a file's path would.
+pub fn read_text(text: &str, origin: &str) -> Result<Vec<Row>, CsvError> {
+    let reader = ::csv::ReaderBuilder::new()
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes());
+    read_rows(reader, origin.to_string())
+}
+
+fn read_rows<R: std::io::Read>(
+    mut reader: ::csv::Reader<R>,
+    display: String,
+) -> Result<Vec<Row>, CsvError> {
     let read_err = |e: ::csv::Error| CsvError::Read {
         path: display.clone(),
         message: e.to_string(),
     };
-    let mut reader = ::csv::ReaderBuilder::new()
-        .trim(::csv::Trim::All)
-        .from_path(path)
-        .map_err(read_err)?;
     let headers = reader.headers().map_err(read_err)?.clone();
     let columns = check_header(&headers).map_err(|message| CsvError::Header {
         path: display.clone(),

@@ -1,0 +1,220 @@
+"""fivebar from Python: the audited jump evaluator, batch evaluation and the Stage-1 actuator table.
+
+Every function runs the code the ``fivebar`` command runs, so that its figures are the command
+line's bit for bit: ``evaluate`` returns what ``fivebar evaluate --json`` prints, ``batch`` the
+columns of ``fivebar batch``'s CSV. Simulations run in Rust with the GIL released. Bad arguments
+raise ``ValueError`` with the one-line message the command line prints; a design that fails
+inside ``batch`` is a row with its reason, never an exception.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _fivebar
+
+__all__ = ["evaluate", "batch", "actuator_table", "actuator", "__version__"]
+__version__: str = _fivebar.__version__
+
+Design = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+
+#: Result columns whose values are counts (integers); the others are floats, but ``name``,
+#: ``source``, ``reason`` (text) and ``feasible`` (bool).
+_INT_COLUMNS = {
+    "index",
+    "steps",
+    "start_step",
+    "takeoff_step",
+    "landing_step",
+    "done_step",
+    "overdriven_steps_left",
+    "overdriven_steps_right",
+}
+_TEXT_COLUMNS = {"name", "source", "reason"}
+
+
+def _scoring(physics: str, lambda_distance: float, energy: str, audit_timestep: bool) -> dict:
+    if not isinstance(physics, str):
+        raise ValueError(f"physics must be a string, not {type(physics).__name__}")
+    if not isinstance(energy, str):
+        raise ValueError(f"energy must be a string, not {type(energy).__name__}")
+    return dict(
+        physics=physics,
+        lambda_distance=float(lambda_distance),
+        energy=energy,
+        audit_timestep=bool(audit_timestep),
+    )
+
+
+def _columns(text: str) -> Dict[str, List[str]]:
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], rows[1:]
+    return {h: [r[k] for r in body] for k, h in enumerate(header)}
+
+
+def _typed(name: str, cells: Sequence[str]) -> np.ndarray:
+    if name in _TEXT_COLUMNS:
+        return np.array(cells, dtype=object)
+    if name == "feasible":
+        return np.array([c == "true" for c in cells], dtype=bool)
+    if name in _INT_COLUMNS:
+        return np.array([int(c) if c else 0 for c in cells], dtype=np.int64)
+    return np.array([float(c) if c else math.nan for c in cells], dtype=np.float64)
+
+
+def _is_path(design: Any) -> bool:
+    return isinstance(design, (str, os.PathLike))
+
+
+def evaluate(
+    design: Design,
+    *,
+    physics: str = "strict",
+    lambda_distance: float = 0.55,
+    audit_timestep: bool = False,
+    trajectory: bool = False,
+    energy: str = "mechanical",
+) -> Dict[str, Any]:
+    """Simulate one design for one jump.
+
+    ``design`` is a dict with the design file's keys (``{"legs": {...}, "controller": {...},
+    "actuator": {"left": {...}, "right": {...}}}``) or the path of a design file (TOML, or JSON
+    with a ``.json`` extension). Returns the object ``fivebar evaluate --json`` prints, as a dict;
+    with ``trajectory=True`` it also holds ``"trajectory"``, the columns of ``evaluate
+    --trajectory``'s CSV as numpy arrays (``phase`` as strings).
+    """
+    kw = _scoring(physics, lambda_distance, energy, audit_timestep)
+    if _is_path(design):
+        out, traj = _fivebar.evaluate(path=os.fspath(design), trajectory=bool(trajectory), **kw)
+    elif isinstance(design, Mapping):
+        out, traj = _fivebar.evaluate(
+            design_json=json.dumps(design), trajectory=bool(trajectory), **kw
+        )
+    else:
+        raise ValueError(
+            f"a design is a dict with the design file's keys or a path, not {type(design).__name__}"
+        )
+    result = json.loads(out)
+    if traj is not None:
+        cols = _columns(traj)
+        result["trajectory"] = {
+            k: (np.array(v, dtype=object) if k == "phase" else np.array([float(c) for c in v]))
+            for k, v in cols.items()
+        }
+    return result
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, bool):
+        raise ValueError(f"a design value cannot be a bool ({v!r})")
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, np.floating):
+        return repr(float(v))
+    if v is None:
+        return ""
+    return str(v)
+
+
+def _csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([_cell(v) for v in r])
+    return buf.getvalue()
+
+
+def _is_nested(d: Mapping[str, Any]) -> bool:
+    return any(isinstance(v, Mapping) for v in d.values())
+
+
+def batch(
+    designs: Any,
+    *,
+    threads: Optional[int] = None,
+    physics: str = "strict",
+    lambda_distance: float = 0.55,
+    audit_timestep: bool = False,
+    energy: str = "mechanical",
+    as_frame: Optional[bool] = None,
+) -> Any:
+    """Evaluate many designs in parallel (GIL released), in input order.
+
+    ``designs`` is a list of dicts, each either flat with the batch CSV's column names (``l1``,
+    ``left.motor``, ...; numbers as numbers) or nested as a design file, or a pandas DataFrame
+    with those columns. Returns the columns of ``fivebar batch``'s CSV: a dict of numpy arrays,
+    or a pandas DataFrame when pandas is installed (``as_frame`` forces either). A design that
+    fails is a row with ``feasible`` False and its ``reason``.
+    """
+    kw = _scoring(physics, lambda_distance, energy, audit_timestep)
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)):
+            raise ValueError(f"threads must be an integer, not {type(threads).__name__}")
+        threads = int(threads)
+        if threads < 1:
+            raise ValueError(f"--threads {threads}: must be at least 1")
+    frame_type = _pandas_frame()
+    if frame_type is not None and isinstance(designs, frame_type):
+        header = [str(c) for c in designs.columns]
+        text = _csv_text(header, designs.itertuples(index=False, name=None))
+        out = _fivebar.batch(csv_text=text, origin="dataframe", threads=threads, **kw)
+    else:
+        if isinstance(designs, Mapping) or _is_path(designs):
+            raise ValueError("designs must be a list of dicts or a DataFrame")
+        items = list(designs)
+        if not items:
+            raise ValueError("no designs: the list is empty")
+        if not all(isinstance(d, Mapping) for d in items):
+            raise ValueError("every design must be a dict")
+        if all(_is_nested(d) for d in items):
+            names = [str(d.get("name", f"designs-{k + 1}")) for k, d in enumerate(items)]
+            jsons = [json.dumps({k: v for k, v in d.items() if k != "name"}) for d in items]
+            out = _fivebar.batch(designs_json=jsons, names=names, threads=threads, **kw)
+        elif any(_is_nested(d) for d in items):
+            raise ValueError("designs mix flat rows and nested design dicts")
+        else:
+            header: List[str] = []
+            for d in items:
+                header.extend(k for k in d if k not in header)
+            text = _csv_text(header, ([d.get(k) for k in header] for d in items))
+            out = _fivebar.batch(csv_text=text, threads=threads, **kw)
+    cols = {k: _typed(k, v) for k, v in _columns(out).items()}
+    if as_frame is None:
+        as_frame = frame_type is not None
+    if as_frame:
+        import pandas as pd
+
+        return pd.DataFrame(cols)
+    return cols
+
+
+def _pandas_frame():
+    try:
+        import pandas as pd
+    except ImportError:
+        return None
+    return pd.DataFrame
+
+
+def actuator_table() -> List[Dict[str, Any]]:
+    """The reference Stage-1 table's rows (``actuator_table.json``): one dict per motor and
+    target ratio, with the selected gearbox, its mass, efficiency and torque limit."""
+    return json.loads(_fivebar.actuator_table_json())
+
+
+def actuator(motor: str, gear_ratio: float) -> Dict[str, Any]:
+    """The Stage-1 row a design with ``motor`` at ``gear_ratio`` uses (the ratio rounded to the
+    0.1 grid, stage2-jump.md §4.3)."""
+    if not isinstance(motor, str):
+        raise ValueError(f"motor must be a string, not {type(motor).__name__}")
+    return json.loads(_fivebar.actuator_json(motor, float(gear_ratio)))

@@ -1,0 +1,207 @@
+//! `fivebar._fivebar`: the Rust half of the Python package `fivebar` (`pysrc/fivebar/`). Every
+//! function runs the code the command line runs and hands back what the command prints (the
+//! JSON of `evaluate --json`, the CSV of `batch`, the Stage-1 table's rows as JSON), so that the
+//! figures are the CLI's bit for bit; the Python side turns the text into dicts and numpy
+//! arrays. Simulations run with the GIL released. Bad arguments raise `ValueError` with the
+//! one-line message the CLI prints after `fivebar: error: `.
+
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+use anyhow::Context;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use fivebar::actuators::ActuatorTable;
+use fivebar::batch::{csv_items, evaluate_all, results_csv, Item};
+use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
+use fivebar::design::Design;
+use fivebar::error::{bad_input, error_line};
+use fivebar::motors::Motor;
+use fivebar::sim::audit::Physics;
+use fivebar::sim::cost::Energy;
+use fivebar::sim::Scoring;
+
+/// The exception of an error: `ValueError` with the CLI's one line.
+fn value_error(e: anyhow::Error) -> PyErr {
+    PyValueError::new_err(error_line(&e))
+}
+
+/// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
+fn table() -> anyhow::Result<Arc<ActuatorTable>> {
+    static TABLE: OnceLock<Arc<ActuatorTable>> = OnceLock::new();
+    if let Some(t) = TABLE.get() {
+        return Ok(t.clone());
+    }
+    let t = common::actuator_table_reference()?;
+    Ok(TABLE.get_or_init(|| t).clone())
+}
+
+fn physics(name: &str) -> anyhow::Result<Physics> {
+    [Physics::Strict, Physics::StrictIdeal, Physics::Reference]
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| {
+            bad_input(format!(
+                "invalid value '{name}' for physics: expected strict, strict-ideal or reference"
+            ))
+        })
+}
+
+fn energy(name: &str) -> anyhow::Result<Energy> {
+    [Energy::Mechanical, Energy::Electrical]
+        .into_iter()
+        .find(|e| e.name() == name)
+        .ok_or_else(|| {
+            bad_input(format!(
+                "invalid value '{name}' for energy: expected mechanical or electrical"
+            ))
+        })
+}
+
+/// The scoring of `evaluate` and `batch`, checked as their flags are.
+fn scoring(
+    physics_name: &str,
+    lambda_distance: f64,
+    energy_name: &str,
+    audit_timestep: bool,
+) -> anyhow::Result<Scoring> {
+    ScoringArgs {
+        lambda_distance,
+        physics: physics(physics_name)?,
+        audit: audit_timestep.then_some(ExtraAudit::Timestep),
+        energy: energy(energy_name)?,
+    }
+    .scoring()
+}
+
+/// Evaluate one design, given as design-file JSON or as a path: (the JSON `evaluate --json`
+/// prints, the trajectory CSV `evaluate --trajectory` writes if asked for).
+#[pyfunction]
+#[pyo3(signature = (*, design_json=None, path=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false, trajectory=false))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate(
+    py: Python<'_>,
+    design_json: Option<String>,
+    path: Option<String>,
+    physics: &str,
+    lambda_distance: f64,
+    energy: &str,
+    audit_timestep: bool,
+    trajectory: bool,
+) -> PyResult<(String, Option<String>)> {
+    let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
+    py.detach(move || -> anyhow::Result<(String, Option<String>)> {
+        let table = table()?;
+        let (name, design) = match (design_json, path) {
+            (Some(json), None) => {
+                let design = Design::from_json_str(&json)
+                    .and_then(|d| d.resolve(table.as_ref()))
+                    .map_err(|e| bad_input(e.to_string()))?;
+                ("design".to_string(), design)
+            }
+            (None, Some(p)) => {
+                let p = Path::new(&p);
+                (
+                    common::design_name(p),
+                    common::load_design(p, table.as_ref())?,
+                )
+            }
+            _ => return Err(bad_input("give a design or a path, not both")),
+        };
+        let mut trace = Vec::new();
+        let eval =
+            fivebar::sim::evaluate(&name, &design, &scoring, trajectory.then_some(&mut trace));
+        Ok((
+            serde_json::to_string(&eval)?,
+            trajectory.then(|| fivebar::sim::trajectory::to_csv(&trace)),
+        ))
+    })
+    .map_err(value_error)
+}
+
+/// Evaluate many designs in parallel, in input order: a designs CSV as text (the columns of
+/// `batch`'s CSV input), or design-file JSON texts. Returns `batch`'s result CSV. A design that
+/// fails is a row with its reason.
+#[pyfunction]
+#[pyo3(signature = (*, csv_text=None, designs_json=None, names=None, origin="designs", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
+#[allow(clippy::too_many_arguments)]
+fn batch(
+    py: Python<'_>,
+    csv_text: Option<String>,
+    designs_json: Option<Vec<String>>,
+    names: Option<Vec<String>>,
+    origin: &str,
+    threads: Option<usize>,
+    physics: &str,
+    lambda_distance: f64,
+    energy: &str,
+    audit_timestep: bool,
+) -> PyResult<String> {
+    let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
+    fivebar::parallel::check_threads(threads)
+        .map_err(common::flag_error)
+        .map_err(value_error)?;
+    let origin = origin.to_string();
+    py.detach(move || -> anyhow::Result<String> {
+        let items: Vec<Item> = match (csv_text, designs_json) {
+            (Some(text), None) => {
+                let rows = fivebar::design::csv::read_text(&text, &origin)
+                    .map_err(|e| bad_input(e.to_string()))?;
+                csv_items(rows, &origin, &origin)
+            }
+            (None, Some(jsons)) => jsons
+                .iter()
+                .enumerate()
+                .map(|(k, j)| Item {
+                    name: names
+                        .as_ref()
+                        .and_then(|n| n.get(k).cloned())
+                        .unwrap_or_else(|| format!("{origin}-{}", k + 1)),
+                    source: format!("{origin}[{k}]"),
+                    design: Design::from_json_str(j).map_err(|e| e.to_string()),
+                })
+                .collect(),
+            _ => return Err(bad_input("give a designs CSV or design JSON texts")),
+        };
+        let table = table()?;
+        let pool = fivebar::parallel::thread_pool(threads)?;
+        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
+        Ok(results_csv(&items, &results))
+    })
+    .map_err(value_error)
+}
+
+/// The reference Stage-1 table's rows as JSON (`actuator_table.json`'s rows).
+#[pyfunction]
+fn actuator_table_json(py: Python<'_>) -> PyResult<String> {
+    py.detach(|| -> anyhow::Result<String> { Ok(serde_json::to_string(table()?.rows())?) })
+        .map_err(value_error)
+}
+
+/// The table row a design with `motor` at `gear_ratio` uses (stage2-jump.md §4.3), as JSON.
+#[pyfunction]
+fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<String> {
+    let name = motor.to_string();
+    py.detach(move || -> anyhow::Result<String> {
+        let m: Motor = name.parse().map_err(|e| bad_input(format!("{e}")))?;
+        let table = table()?;
+        let row = table
+            .lookup(m, gear_ratio)
+            .with_context(|| format!("no actuator for {name} at gear ratio {gear_ratio}"))
+            .map_err(|e| bad_input(e.to_string()))?;
+        Ok(serde_json::to_string(row)?)
+    })
+    .map_err(value_error)
+}
+
+/// The module.
+#[pymodule]
+fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(batch, m)?)?;
+    m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
+    m.add_function(wrap_pyfunction!(actuator_json, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,159 @@
+"""``fivebar.batch`` against ``fivebar batch``, bit for bit, on the published designs and 1000
+random designs; its inputs (flat dicts, nested dicts, a DataFrame), its errors and its thread
+count."""
+
+import csv
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import fivebar
+from conftest import csv_columns
+
+# Columns that name where a row came from: the CLI's file and line, the module's origin.
+ORIGIN = {"source"}
+
+
+@pytest.fixture(scope="module")
+def random_csv(root, tmp_path_factory):
+    path = tmp_path_factory.mktemp("random") / "random1000.csv"
+    text = subprocess.run(
+        [sys.executable, str(root / "scripts" / "random-designs"), "1000", "11"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    path.write_text(text)
+    return path
+
+
+def flat_rows(path):
+    """The CSV's rows as flat dicts, numbers as numbers (the floats as Python reads them)."""
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            d = {}
+            for k, v in r.items():
+                try:
+                    d[k] = float(v) if k not in ("name",) and not k.endswith("motor") else v
+                except ValueError:
+                    d[k] = v
+            rows.append(d)
+    return rows
+
+
+def assert_same(got, want_text, skip=ORIGIN, renamed=None):
+    """`got` has the CLI's columns and values; a reason that names the CLI's input file names
+    the module's origin instead (`renamed`: (the CLI's path, the module's origin))."""
+    want = csv_columns(want_text)
+    if renamed:
+        want["reason"] = [r.replace(f"{renamed[0]}:", f"{renamed[1]}:", 1) for r in want["reason"]]
+    assert list(got) == list(want)
+    for k, cells in want.items():
+        if k in skip:
+            continue
+        g = got[k]
+        if g.dtype == object:
+            assert list(g) == cells, k
+        elif g.dtype == bool:
+            assert list(g) == [c == "true" for c in cells], k
+        else:
+            w = np.array([float(c) if c else np.nan for c in cells])
+            # Bit for bit: the same doubles, NaN where the CLI writes nothing.
+            assert np.array_equal(g.astype(np.float64), w, equal_nan=True), k
+
+
+def test_1000_random_designs_are_the_clis_rows(cli, random_csv, tmp_path):
+    out = tmp_path / "cli.csv"
+    cli("batch", "--quiet", "--out", out, random_csv)
+    got = fivebar.batch(flat_rows(random_csv), as_frame=False)
+    assert_same(got, out.read_text(), renamed=(random_csv, "designs"))
+    assert len(got["cost"]) == 1000
+    assert sum(r.startswith("designs:") for r in got["reason"]) > 0
+    # The random designs exercise both outcomes.
+    assert 0 < got["feasible"].sum() < 1000
+
+
+def test_a_dataframe_and_nested_dicts_are_the_same_designs(cli, root, tmp_path):
+    paths = [root / "models" / "designs" / f"{n}.toml" for n in ("nominal", "published_B", "published_C")]
+    out = tmp_path / "cli.csv"
+    cli("batch", "--quiet", "--physics", "reference", "--out", out, *paths)
+    nested = []
+    for p in paths:
+        with open(p, "rb") as f:
+            d = tomllib.load(f)
+        d["name"] = p.stem
+        nested.append(d)
+    got = fivebar.batch(nested, physics="reference", as_frame=False)
+    assert_same(got, out.read_text())
+
+    flat = []
+    for d in nested:
+        flat.append(
+            {
+                "name": d["name"],
+                **d["legs"],
+                **d["controller"],
+                **{f"{s}.{k}": v for s in ("left", "right") for k, v in d["actuator"][s].items()},
+            }
+        )
+    frame = fivebar.batch(pd.DataFrame(flat), physics="reference")
+    assert isinstance(frame, pd.DataFrame)
+    assert list(frame["cost"]) == list(got["cost"])
+    assert list(frame["name"]) == ["nominal", "published_B", "published_C"]
+
+
+def test_a_design_that_fails_is_a_row_with_its_reason(cli, tmp_path):
+    rows = [
+        {"l1": 0.297, "l2": 0.302, "l3": 0.125, "z0": 0.3, "K": 197.4, "C": 7.7, "T": 11.0,
+         "l0": 4.2, "alpha0": 1.5, "left.motor": "U10", "left.gear_ratio": 6.0,
+         "right.motor": m, "right.gear_ratio": 6.0}
+        for m in ("U10", "U99")
+    ]
+    got = fivebar.batch(rows, as_frame=False)
+    assert list(got["feasible"]) == [True, False]
+    assert "U99" in got["reason"][1] and got["cost"][1] == 1e6
+    # The same rows through the CLI give the same reason.
+    path = tmp_path / "two.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    out = tmp_path / "cli.csv"
+    cli("batch", "--quiet", "--out", out, path)
+    want = csv_columns(out.read_text())
+    assert want["reason"][1].split(": ", 1)[1] == got["reason"][1].split(": ", 1)[1]
+
+
+def test_bad_arguments_raise_value_error(cli, root):
+    nominal = root / "models" / "designs" / "nominal.toml"
+    p = cli("batch", "--threads", "0", nominal, check=False)
+    assert p.returncode == 2
+    with pytest.raises(ValueError) as e:
+        fivebar.batch([{"l1": 0.3}], threads=0)
+    assert "threads" in str(e.value)
+    p = cli("batch", "--lambda-distance", "-0.5", nominal, check=False)
+    with pytest.raises(ValueError) as e:
+        fivebar.batch([{"l1": 0.3}], lambda_distance=-0.5)
+    assert str(e.value) == p.stderr.strip().removeprefix("fivebar: error: ")
+    # A header the CLI refuses as a whole is refused the same way.
+    with pytest.raises(ValueError, match="unknown column 'frob'"):
+        fivebar.batch([{"frob": 1.0}])
+    for bad in ([], {"l1": 0.3}, "designs.csv", [1, 2]):
+        with pytest.raises(ValueError):
+            fivebar.batch(bad)
+
+
+def test_the_thread_count_changes_nothing(random_csv):
+    rows = flat_rows(random_csv)[:200]
+    one = fivebar.batch(rows, threads=1, as_frame=False)
+    two = fivebar.batch(rows, threads=2, as_frame=False)
+    for k in one:
+        if one[k].dtype == np.float64:
+            assert np.array_equal(one[k], two[k], equal_nan=True), k
+        else:
+            assert list(one[k]) == list(two[k]), k
