@@ -1,0 +1,38 @@
+"""Type stubs of the Rust half of ``fivebar`` (python/src/lib.rs). Use the functions of
+``fivebar`` itself; these hand back the command line's text (JSON, CSV)."""
+
+from typing import List, Optional, Tuple
+
+__version__: str
+
+def evaluate(
+    *,
+    design_json: Optional[str] = None,
+    path: Optional[str] = None,
+    physics: str = "strict",
+    lambda_distance: float = 0.55,
+    energy: str = "mechanical",
+    audit_timestep: bool = False,
+    trajectory: bool = False,
+) -> Tuple[str, Optional[str]]:
+    """(the JSON of ``evaluate --json``, the CSV of ``evaluate --trajectory`` if asked for)."""
+
+def batch(
+    *,
+    csv_text: Optional[str] = None,
+    designs_json: Optional[List[str]] = None,
+    names: Optional[List[str]] = None,
+    origin: str = "designs",
+    threads: Optional[int] = None,
+    physics: str = "strict",
+    lambda_distance: float = 0.55,
+    energy: str = "mechanical",
+    audit_timestep: bool = False,
+) -> str:
+    """The result CSV of ``fivebar batch``."""
+
+def actuator_table_json() -> str:
+    """The reference Stage-1 table's rows as JSON."""
+
+def actuator_json(motor: str, gear_ratio: float) -> str:
+    """One row of the table, as a design with ``motor`` at ``gear_ratio`` resolves it, as JSON."""
