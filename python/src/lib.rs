@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 
 use fivebar::actuators::ActuatorTable;
 use fivebar::batch::{csv_items, evaluate_all, results_csv, Item};
+use fivebar::codesign::space::{BoundsKind, Case, Space};
 use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
 use fivebar::design::Design;
 use fivebar::error::{bad_input, error_line};
@@ -172,6 +173,75 @@ fn batch(
     .map_err(value_error)
 }
 
+/// The 13 variables of the full search space (Case C), in column order, and their bounds.
+fn full_space(bounds: &str) -> anyhow::Result<Space> {
+    let kind = match bounds {
+        "paper" => BoundsKind::Paper,
+        "reference" => BoundsKind::Reference,
+        other => {
+            return Err(bad_input(format!(
+                "invalid value '{other}' for bounds: expected paper or reference"
+            )))
+        }
+    };
+    Ok(Space::new(Case::C, kind))
+}
+
+/// The names of the search space's 13 variables, in the columns' order.
+#[pyfunction]
+fn space_names() -> Vec<&'static str> {
+    Space::new(Case::C, BoundsKind::Paper).names()
+}
+
+/// Evaluate the rows of a 2-D array of normalised points of the 13-variable search space
+/// (Case C's, every variable free), decoded as every search decodes its candidates: clipped to
+/// [0, 1], scaled to `bounds`, z0 clipped to reach, gains rounded to 0.1, motor indices rounded.
+/// Returns `batch`'s result CSV; row k is named `x-<k+1>`.
+#[pyfunction]
+#[pyo3(signature = (x, *, bounds="paper", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
+#[allow(clippy::too_many_arguments)]
+fn batch_array(
+    py: Python<'_>,
+    x: Vec<Vec<f64>>,
+    bounds: &str,
+    threads: Option<usize>,
+    physics: &str,
+    lambda_distance: f64,
+    energy: &str,
+    audit_timestep: bool,
+) -> PyResult<String> {
+    let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
+    fivebar::parallel::check_threads(threads)
+        .map_err(common::flag_error)
+        .map_err(value_error)?;
+    let space = full_space(bounds).map_err(value_error)?;
+    if let Some((k, row)) = x.iter().enumerate().find(|(_, r)| r.len() != space.dim()) {
+        return Err(PyValueError::new_err(format!(
+            "row {} has {} columns; the search space has {} ({})",
+            k + 1,
+            row.len(),
+            space.dim(),
+            space.names().join(", ")
+        )));
+    }
+    py.detach(move || -> anyhow::Result<String> {
+        let items: Vec<Item> = x
+            .iter()
+            .enumerate()
+            .map(|(k, row)| Item {
+                name: format!("x-{}", k + 1),
+                source: format!("array[{k}]"),
+                design: Ok(space.decode(row).design),
+            })
+            .collect();
+        let table = table()?;
+        let pool = fivebar::parallel::thread_pool(threads)?;
+        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
+        Ok(results_csv(&items, &results))
+    })
+    .map_err(value_error)
+}
+
 /// The reference Stage-1 table's rows as JSON (`actuator_table.json`'s rows).
 #[pyfunction]
 fn actuator_table_json(py: Python<'_>) -> PyResult<String> {
@@ -200,6 +270,8 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
 fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(batch, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_array, m)?)?;
+    m.add_function(wrap_pyfunction!(space_names, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

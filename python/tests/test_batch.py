@@ -157,3 +157,40 @@ def test_the_thread_count_changes_nothing(random_csv):
             assert np.array_equal(one[k], two[k], equal_nan=True), k
         else:
             assert list(one[k]) == list(two[k]), k
+
+
+def test_an_array_of_normalised_points_is_decoded_as_the_searches_decode(cli, tmp_path):
+    # The columns are the search space's; a row is decoded as a search decodes a candidate
+    # (z0 clipped to reach, gains rounded to 0.1, motor indices rounded).
+    assert fivebar.SPACE == [
+        "l1", "l2", "l3", "z0", "l0", "alpha0", "M_l", "M_r", "g_l", "g_r", "K", "C", "T",
+    ]
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 1.0, size=(64, 13))
+    got = fivebar.batch(x, as_frame=False)
+    assert list(got["name"]) == [f"x-{k + 1}" for k in range(64)]
+    # Thread count independence on the array path too.
+    again = fivebar.batch(x, threads=1, as_frame=False)
+    assert np.array_equal(got["cost"], again["cost"])
+    # An optimize run's samples.csv holds every candidate's design and its cost: its rows,
+    # normalised back with the paper's bounds, are the same candidates.
+    run = tmp_path / "run"
+    cli("optimize", "--case", "C", "--restarts", "none", "--popsize", "8", "--max-generations", "2",
+        "--seed", "4", "--confirm-timestep", "false", "--quiet", "--out", run)
+    with open(run / "samples.csv") as f:
+        samples = list(csv.DictReader(f))
+    bounds = {"l1": (0.15, 0.35), "l2": (0.15, 0.35), "l3": (0.05, 0.15), "z0": (0.3, 0.6),
+              "l0": (0.2, 7.0), "alpha0": (-np.pi / 2, np.pi / 2), "M_l": (1.0, 6.0),
+              "M_r": (1.0, 6.0), "g_l": (4.0, 25.0), "g_r": (4.0, 25.0), "K": (50.0, 1000.0),
+              "C": (0.0, 10.0), "T": (10.0, 50.0)}
+    names = fivebar.SPACE
+    assert set(names) == set(bounds)
+    pts = np.array([[(float(s[n]) - bounds[n][0]) / (bounds[n][1] - bounds[n][0]) for n in names]
+                    for s in samples])
+    res = fivebar.batch(pts, as_frame=False)
+    want = np.array([float(s["cost"]) for s in samples])
+    assert np.allclose(res["cost"], want, rtol=1e-9, atol=1e-9), (res["cost"], want)
+    with pytest.raises(ValueError, match="13"):
+        fivebar.batch(np.zeros((2, 12)))
+    with pytest.raises(ValueError, match="bounds"):
+        fivebar.batch(x, bounds="wide")

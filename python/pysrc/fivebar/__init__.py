@@ -20,8 +20,11 @@ import numpy as np
 
 from . import _fivebar
 
-__all__ = ["evaluate", "batch", "actuator_table", "actuator", "__version__"]
+__all__ = ["evaluate", "batch", "actuator_table", "actuator", "SPACE", "__version__"]
 __version__: str = _fivebar.__version__
+
+#: The 13 variables of the search space, in the columns' order of an array of designs.
+SPACE: List[str] = list(_fivebar.space_names())
 
 Design = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 
@@ -147,12 +150,15 @@ def batch(
     audit_timestep: bool = False,
     energy: str = "mechanical",
     as_frame: Optional[bool] = None,
+    bounds: str = "paper",
 ) -> Any:
     """Evaluate many designs in parallel (GIL released), in input order.
 
     ``designs`` is a list of dicts, each either flat with the batch CSV's column names (``l1``,
     ``left.motor``, ...; numbers as numbers) or nested as a design file, or a pandas DataFrame
-    with those columns. Returns the columns of ``fivebar batch``'s CSV: a dict of numpy arrays,
+    with those columns, or a 2-D numpy array whose rows are normalised points of the 13-variable
+    search space (columns :data:`SPACE`, ``bounds`` ``"paper"`` or ``"reference"``), decoded as
+    every search decodes its candidates. Returns the columns of ``fivebar batch``'s CSV: a dict of numpy arrays,
     or a pandas DataFrame when pandas is installed (``as_frame`` forces either). A design that
     fails is a row with ``feasible`` False and its ``reason``.
     """
@@ -164,7 +170,16 @@ def batch(
         if threads < 1:
             raise ValueError(f"--threads {threads}: must be at least 1")
     frame_type = _pandas_frame()
-    if frame_type is not None and isinstance(designs, frame_type):
+    if isinstance(designs, np.ndarray):
+        if designs.ndim != 2:
+            raise ValueError(
+                f"an array of designs has one row per design and {len(SPACE)} columns"
+                f" ({', '.join(SPACE)}), not {designs.ndim} dimensions"
+            )
+        out = _fivebar.batch_array(
+            np.asarray(designs, dtype=np.float64).tolist(), bounds=bounds, threads=threads, **kw
+        )
+    elif frame_type is not None and isinstance(designs, frame_type):
         header = [str(c) for c in designs.columns]
         text = _csv_text(header, designs.itertuples(index=False, name=None))
         out = _fivebar.batch(csv_text=text, origin="dataframe", threads=threads, **kw)

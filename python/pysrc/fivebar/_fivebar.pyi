@@ -36,3 +36,18 @@ def actuator_table_json() -> str:
 
 def actuator_json(motor: str, gear_ratio: float) -> str:
     """One row of the table, as a design with ``motor`` at ``gear_ratio`` resolves it, as JSON."""
+
+def space_names() -> List[str]:
+    """The 13 variables of the search space, in column order."""
+
+def batch_array(
+    x: List[List[float]],
+    *,
+    bounds: str = "paper",
+    threads: Optional[int] = None,
+    physics: str = "strict",
+    lambda_distance: float = 0.55,
+    energy: str = "mechanical",
+    audit_timestep: bool = False,
+) -> str:
+    """The result CSV of the normalised points ``x`` of the 13-variable search space."""
