@@ -265,6 +265,13 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
     .map_err(value_error)
 }
 
+/// A TOML text (a run's config.toml) as JSON.
+#[pyfunction]
+fn toml_to_json(text: &str) -> PyResult<String> {
+    let v: toml::Value = toml::from_str(text).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    serde_json::to_string(&v).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// The module.
 #[pymodule]
 fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -272,6 +279,7 @@ fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch_array, m)?)?;
     m.add_function(wrap_pyfunction!(space_names, m)?)?;
+    m.add_function(wrap_pyfunction!(toml_to_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -97,3 +97,23 @@ def test_the_actuator_table_is_the_clis(cli, tmp_path):
     assert math.isclose(row["mass_kg"], 0.853, abs_tol=1e-12)
     with pytest.raises(ValueError, match="U99"):
         fivebar.actuator("U99", 6.0)
+
+
+def test_load_run_reads_what_the_cli_wrote(cli, tmp_path):
+    run = tmp_path / "run"
+    cli("optimize", "--case", "B", "--restarts", "none", "--popsize", "8", "--max-generations", "3",
+        "--seed", "2", "--quiet", "--out", run)
+    r = fivebar.load_run(run)
+    assert r.config["seed"] == 2 and r.config["case"] == "B"
+    with open(run / "samples.csv") as f:
+        import csv
+        rows = list(csv.DictReader(f))
+    assert len(r.samples["cost"]) == len(rows) == 24
+    assert list(r.samples["cost"]) == [float(x["cost"]) for x in rows]
+    assert r.samples["feasible"].dtype == bool
+    assert list(r.samples["motor_l"]) == [x["motor_l"] for x in rows]
+    assert r.best == json.loads((run / "best.json").read_text())
+    assert r.best["cost"] == min(c for c, ok in zip(r.samples["cost"], r.samples["feasible"]) if ok)
+    assert r.front is None and len(r.generations["generation"]) == 3
+    with pytest.raises(ValueError, match="not a run directory"):
+        fivebar.load_run(tmp_path)

@@ -14,13 +14,15 @@ import io
 import json
 import math
 import os
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _fivebar
 
-__all__ = ["evaluate", "batch", "actuator_table", "actuator", "SPACE", "__version__"]
+__all__ = ["evaluate", "batch", "actuator_table", "actuator", "load_run", "Run", "SPACE", "__version__"]
 __version__: str = _fivebar.__version__
 
 #: The 13 variables of the search space, in the columns' order of an array of designs.
@@ -233,3 +235,58 @@ def actuator(motor: str, gear_ratio: float) -> Dict[str, Any]:
     if not isinstance(motor, str):
         raise ValueError(f"motor must be a string, not {type(motor).__name__}")
     return json.loads(_fivebar.actuator_json(motor, float(gear_ratio)))
+
+
+@dataclass
+class Run:
+    """The outputs of one run directory (``fivebar optimize`` or ``fivebar front``), as read by
+    :func:`load_run`. A file the run has not written is ``None``."""
+
+    #: The directory.
+    dir: Path
+    #: ``config.toml``: the run's configuration.
+    config: Dict[str, Any]
+    #: ``samples.csv``: every evaluation, as columns.
+    samples: Optional[Dict[str, np.ndarray]]
+    #: ``best.json`` (optimize): the reported design and its evaluation.
+    best: Optional[Dict[str, Any]]
+    #: ``front.csv`` (front): the checked front, as columns.
+    front: Optional[Dict[str, np.ndarray]]
+    #: ``generations.csv``: one row per generation, as columns.
+    generations: Optional[Dict[str, np.ndarray]]
+
+
+def _csv_file(path: Path) -> Optional[Dict[str, np.ndarray]]:
+    """A CSV file as columns: numbers as float64 (NaN for empty cells), true/false as bool,
+    anything else as strings."""
+    if not path.is_file():
+        return None
+    out = {}
+    for name, cells in _columns(path.read_text()).items():
+        filled = [c for c in cells if c != ""]
+        if filled and all(c in ("true", "false") for c in filled):
+            out[name] = np.array([c == "true" for c in cells], dtype=bool)
+            continue
+        try:
+            out[name] = np.array([float(c) if c != "" else math.nan for c in cells])
+        except ValueError:
+            out[name] = np.array(cells, dtype=object)
+    return out
+
+
+def load_run(dir: Union[str, "os.PathLike[str]"]) -> Run:
+    """Read a run directory's outputs: its configuration, samples, best design, front and
+    generations. Raises ``ValueError`` if ``dir`` is not a run directory (no config.toml)."""
+    d = Path(dir)
+    cfg = d / "config.toml"
+    if not cfg.is_file():
+        raise ValueError(f"{d}: not a run directory (no config.toml)")
+    best = d / "best.json"
+    return Run(
+        dir=d,
+        config=json.loads(_fivebar.toml_to_json(cfg.read_text())),
+        samples=_csv_file(d / "samples.csv"),
+        best=json.loads(best.read_text()) if best.is_file() else None,
+        front=_csv_file(d / "front.csv"),
+        generations=_csv_file(d / "generations.csv"),
+    )

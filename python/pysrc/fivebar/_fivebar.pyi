@@ -51,3 +51,6 @@ def batch_array(
     audit_timestep: bool = False,
 ) -> str:
     """The result CSV of the normalised points ``x`` of the 13-variable search space."""
+
+def toml_to_json(text: str) -> str:
+    """A TOML text as JSON."""
