@@ -30,6 +30,8 @@ fn value_error(e: anyhow::Error) -> PyErr {
 
 /// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
 fn table() -> anyhow::Result<Arc<ActuatorTable>> {
+    // The library check and MuJoCo's error capture, before any MuJoCo call (as `Cli::run`).
+    fivebar::mujoco::init().map_err(|e| bad_input(e.to_string()))?;
     static TABLE: OnceLock<Arc<ActuatorTable>> = OnceLock::new();
     if let Some(t) = TABLE.get() {
         return Ok(t.clone());
@@ -265,6 +267,42 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
     .map_err(value_error)
 }
 
+/// Run a command of the command line in this process: `argv` without the program name
+/// (`["optimize", "--case", "B", "--out", "runs/b"]`). The same code as the command; a usage
+/// error or bad input raises `ValueError`, any other failure `RuntimeError`, with the line the
+/// command prints.
+#[pyfunction]
+fn run_command(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
+    use clap::Parser;
+    let cli = fivebar::cli::Cli::try_parse_from(std::iter::once("fivebar".to_string()).chain(argv))
+        .map_err(|e| {
+            PyValueError::new_err(fivebar::error::usage_error_line(&e.render().to_string()))
+        })?;
+    py.detach(move || cli.run()).map_err(|e| {
+        let line = error_line(&e);
+        if fivebar::error::exit_code(&e) == 2 {
+            PyValueError::new_err(line)
+        } else {
+            pyo3::exceptions::PyRuntimeError::new_err(line)
+        }
+    })
+}
+
+/// The flags of the command `command` that take no value (`--quiet`), as `--name`.
+#[pyfunction]
+fn switches(command: &str) -> PyResult<Vec<String>> {
+    use clap::CommandFactory;
+    let cmd = fivebar::cli::Cli::command();
+    let sub = cmd
+        .find_subcommand(command)
+        .ok_or_else(|| PyValueError::new_err(format!("no command '{command}'")))?;
+    Ok(sub
+        .get_arguments()
+        .filter(|a| !a.get_action().takes_values())
+        .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+        .collect())
+}
+
 /// A TOML text (a run's config.toml) as JSON.
 #[pyfunction]
 fn toml_to_json(text: &str) -> PyResult<String> {
@@ -280,6 +318,8 @@ fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_array, m)?)?;
     m.add_function(wrap_pyfunction!(space_names, m)?)?;
     m.add_function(wrap_pyfunction!(toml_to_json, m)?)?;
+    m.add_function(wrap_pyfunction!(run_command, m)?)?;
+    m.add_function(wrap_pyfunction!(switches, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -14,6 +14,8 @@ import io
 import json
 import math
 import os
+import signal
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
@@ -22,7 +24,19 @@ import numpy as np
 
 from . import _fivebar
 
-__all__ = ["evaluate", "batch", "actuator_table", "actuator", "load_run", "Run", "SPACE", "__version__"]
+__all__ = [
+    "evaluate",
+    "batch",
+    "actuator_table",
+    "actuator",
+    "optimize",
+    "front",
+    "robustness",
+    "load_run",
+    "Run",
+    "SPACE",
+    "__version__",
+]
 __version__: str = _fivebar.__version__
 
 #: The 13 variables of the search space, in the columns' order of an array of designs.
@@ -290,3 +304,83 @@ def load_run(dir: Union[str, "os.PathLike[str]"]) -> Run:
         front=_csv_file(d / "front.csv"),
         generations=_csv_file(d / "generations.csv"),
     )
+
+
+def _flag_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, (os.PathLike,)):
+        return os.fspath(v)
+    return str(v)
+
+
+def _argv(command: str, flags: Mapping[str, Any]) -> List[str]:
+    """The command line of ``command`` with ``flags`` (``max_evals=8000`` is ``--max-evals
+    8000``; a switch such as ``quiet`` is given when True)."""
+    switches = set(_fivebar.switches(command))
+    argv = [command]
+    for key, v in flags.items():
+        if v is None:
+            continue
+        name = "--" + key.replace("_", "-")
+        if name in switches:
+            if not isinstance(v, bool):
+                raise ValueError(f"{name} is a switch: give True or False, not {v!r}")
+            if v:
+                argv.append(name)
+        elif isinstance(v, (list, tuple)):
+            for item in v:
+                argv += [name, _flag_value(item)]
+        else:
+            argv += [name, _flag_value(v)]
+    return argv
+
+
+def _run_command(argv: List[str]) -> None:
+    """Run a command in this process, keeping Python's Ctrl-C: the command installs its own
+    handler (once per process, so that the first search a process runs stops at its next
+    generation with a checkpoint, as on the command line); Python's is put back afterwards, so
+    that Ctrl-C raises KeyboardInterrupt again, in a later search once it has ended."""
+    main = threading.current_thread() is threading.main_thread()
+    saved = signal.getsignal(signal.SIGINT) if main else None
+    try:
+        _fivebar.run_command(argv)
+    finally:
+        if main and saved is not None:
+            signal.signal(signal.SIGINT, saved)
+
+
+def _run(command: str, out: Any, resume: Any, flags: Mapping[str, Any]) -> Run:
+    if (out is None) == (resume is None):
+        raise ValueError("give the run directory: out= for a new run, or resume= to continue one")
+    flags = dict(flags)
+    flags["out" if resume is None else "resume"] = os.fspath(out if resume is None else resume)
+    _run_command(_argv(command, flags))
+    return load_run(out if resume is None else resume)
+
+
+def optimize(out: Any = None, *, resume: Any = None, **flags: Any) -> Run:
+    """Run ``fivebar optimize`` in this process into the run directory ``out`` (or continue the
+    run in ``resume``) and return its outputs (:func:`load_run`). ``flags`` are the command's
+    flags with ``_`` for ``-``: ``fivebar.optimize("runs/c1", case="C", seed=1,
+    max_evals=8000)``. The run is the command's: the same directory, checkpoint, lock, and
+    resume from either side."""
+    return _run("optimize", out, resume, flags)
+
+
+def front(out: Any = None, *, resume: Any = None, **flags: Any) -> Run:
+    """Run ``fivebar front`` in this process (as :func:`optimize`)."""
+    return _run("front", out, resume, flags)
+
+
+def robustness(designs: Any, out: Any, **flags: Any) -> Path:
+    """Run ``fivebar robustness`` in this process on the design files ``designs`` (a path or a
+    list of paths) into the directory ``out``; returns the directory."""
+    if _is_path(designs):
+        designs = [designs]
+    flags = dict(flags)
+    flags["out"] = os.fspath(out)
+    _run_command(_argv("robustness", flags) + [os.fspath(p) for p in designs])
+    return Path(out)

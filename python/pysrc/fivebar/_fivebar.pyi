@@ -54,3 +54,9 @@ def batch_array(
 
 def toml_to_json(text: str) -> str:
     """A TOML text as JSON."""
+
+def run_command(argv: List[str]) -> None:
+    """Run a command of the command line in this process (argv without the program name)."""
+
+def switches(command: str) -> List[str]:
+    """The flags of ``command`` that take no value, as ``--name``."""
