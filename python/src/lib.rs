@@ -175,8 +175,9 @@ fn batch(
     .map_err(value_error)
 }
 
-/// The 13 variables of the full search space (Case C), in column order, and their bounds.
-fn full_space(bounds: &str) -> anyhow::Result<Space> {
+/// The search space of `case` (its free variables searched, the others fixed as the case fixes
+/// them) with `bounds`.
+fn case_space(case: &str, bounds: &str) -> anyhow::Result<Space> {
     let kind = match bounds {
         "paper" => BoundsKind::Paper,
         "reference" => BoundsKind::Reference,
@@ -186,25 +187,56 @@ fn full_space(bounds: &str) -> anyhow::Result<Space> {
             )))
         }
     };
-    Ok(Space::new(Case::C, kind))
+    let case = [Case::Nominal, Case::A, Case::B, Case::C]
+        .into_iter()
+        .find(|c| c.name() == case)
+        .ok_or_else(|| {
+            bad_input(format!(
+                "invalid value '{case}' for case: expected nominal, A, B or C"
+            ))
+        })?;
+    Ok(Space::new(case, kind))
 }
 
-/// The names of the search space's 13 variables, in the columns' order.
+/// The names of the free variables of `case`'s search space, in the columns' order (Case C:
+/// all 13).
 #[pyfunction]
-fn space_names() -> Vec<&'static str> {
-    Space::new(Case::C, BoundsKind::Paper).names()
+#[pyo3(signature = (case="C"))]
+fn space_names(case: &str) -> PyResult<Vec<&'static str>> {
+    let space = case_space(case, "paper").map_err(value_error)?;
+    let names = space.names();
+    Ok(space.free.iter().map(|&i| names[i]).collect())
 }
 
-/// Evaluate the rows of a 2-D array of normalised points of the 13-variable search space
-/// (Case C's, every variable free), decoded as every search decodes its candidates: clipped to
-/// [0, 1], scaled to `bounds`, z0 clipped to reach, gains rounded to 0.1, motor indices rounded.
-/// Returns `batch`'s result CSV; row k is named `x-<k+1>`.
+/// The design file (as JSON) of the normalised point `x` of `case`'s search space, decoded as
+/// the searches decode (`batch_array`'s rows).
 #[pyfunction]
-#[pyo3(signature = (x, *, bounds="paper", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
+#[pyo3(signature = (x, *, case="C", bounds="paper"))]
+fn decode_json(x: Vec<f64>, case: &str, bounds: &str) -> PyResult<String> {
+    let space = case_space(case, bounds).map_err(value_error)?;
+    if x.len() != space.dim() {
+        return Err(PyValueError::new_err(format!(
+            "the point has {} coordinates; the search space of case {} has {}",
+            x.len(),
+            space.case.name(),
+            space.dim()
+        )));
+    }
+    serde_json::to_string(&space.decode(&x).design)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Evaluate the rows of a 2-D array of normalised points of `case`'s search space (its free
+/// variables; Case C: all 13), decoded as every search decodes its candidates: clipped to
+/// [0, 1], scaled to `bounds`, the case's fixed values inserted, z0 clipped to reach, gains
+/// rounded to 0.1, motor indices rounded. Returns `batch`'s result CSV; row k is `x-<k+1>`.
+#[pyfunction]
+#[pyo3(signature = (x, *, case="C", bounds="paper", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
 #[allow(clippy::too_many_arguments)]
 fn batch_array(
     py: Python<'_>,
     x: Vec<Vec<f64>>,
+    case: &str,
     bounds: &str,
     threads: Option<usize>,
     physics: &str,
@@ -216,14 +248,20 @@ fn batch_array(
     fivebar::parallel::check_threads(threads)
         .map_err(common::flag_error)
         .map_err(value_error)?;
-    let space = full_space(bounds).map_err(value_error)?;
+    let space = case_space(case, bounds).map_err(value_error)?;
     if let Some((k, row)) = x.iter().enumerate().find(|(_, r)| r.len() != space.dim()) {
         return Err(PyValueError::new_err(format!(
-            "row {} has {} columns; the search space has {} ({})",
+            "row {} has {} columns; the search space of case {} has {} ({})",
             k + 1,
             row.len(),
+            space.case.name(),
             space.dim(),
-            space.names().join(", ")
+            space
+                .free
+                .iter()
+                .map(|&i| space.names()[i])
+                .collect::<Vec<_>>()
+                .join(", ")
         )));
     }
     py.detach(move || -> anyhow::Result<String> {
@@ -317,6 +355,7 @@ fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch_array, m)?)?;
     m.add_function(wrap_pyfunction!(space_names, m)?)?;
+    m.add_function(wrap_pyfunction!(decode_json, m)?)?;
     m.add_function(wrap_pyfunction!(toml_to_json, m)?)?;
     m.add_function(wrap_pyfunction!(run_command, m)?)?;
     m.add_function(wrap_pyfunction!(switches, m)?)?;

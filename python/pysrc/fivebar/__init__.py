@@ -35,12 +35,26 @@ __all__ = [
     "load_run",
     "Run",
     "SPACE",
+    "space",
+    "decode",
     "__version__",
 ]
 __version__: str = _fivebar.__version__
 
 #: The 13 variables of the search space, in the columns' order of an array of designs.
-SPACE: List[str] = list(_fivebar.space_names())
+SPACE: List[str] = list(_fivebar.space_names("C"))
+
+
+def decode(x: Sequence[float], *, case: str = "C", bounds: str = "paper") -> Dict[str, Any]:
+    """The design (a dict with the design file's keys) of the normalised point ``x`` of
+    ``case``'s search space, decoded as the searches and :func:`batch` decode it."""
+    return json.loads(_fivebar.decode_json([float(v) for v in x], case=case, bounds=bounds))
+
+
+def space(case: str = "C") -> List[str]:
+    """The free variables of ``case``'s search space, in the columns' order of an array of
+    designs (Case C: :data:`SPACE`)."""
+    return list(_fivebar.space_names(case))
 
 Design = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 
@@ -167,14 +181,16 @@ def batch(
     energy: str = "mechanical",
     as_frame: Optional[bool] = None,
     bounds: str = "paper",
+    case: str = "C",
 ) -> Any:
     """Evaluate many designs in parallel (GIL released), in input order.
 
     ``designs`` is a list of dicts, each either flat with the batch CSV's column names (``l1``,
     ``left.motor``, ...; numbers as numbers) or nested as a design file, or a pandas DataFrame
-    with those columns, or a 2-D numpy array whose rows are normalised points of the 13-variable
-    search space (columns :data:`SPACE`, ``bounds`` ``"paper"`` or ``"reference"``), decoded as
-    every search decodes its candidates. Returns the columns of ``fivebar batch``'s CSV: a dict of numpy arrays,
+    with those columns, or a 2-D numpy array whose rows are normalised points of a case's search
+    space (``case``, default ``"C"``: the 13 variables :data:`SPACE`; B, A and nominal search
+    fewer, :func:`space`), with ``bounds`` ``"paper"`` or ``"reference"``, decoded as every
+    search decodes its candidates. Returns the columns of ``fivebar batch``'s CSV: a dict of numpy arrays,
     or a pandas DataFrame when pandas is installed (``as_frame`` forces either). A design that
     fails is a row with ``feasible`` False and its ``reason``.
     """
@@ -189,11 +205,15 @@ def batch(
     if isinstance(designs, np.ndarray):
         if designs.ndim != 2:
             raise ValueError(
-                f"an array of designs has one row per design and {len(SPACE)} columns"
-                f" ({', '.join(SPACE)}), not {designs.ndim} dimensions"
+                "an array of designs has one row per design and a column per variable of"
+                f" case {case}'s search space, not {designs.ndim} dimensions"
             )
         out = _fivebar.batch_array(
-            np.asarray(designs, dtype=np.float64).tolist(), bounds=bounds, threads=threads, **kw
+            np.asarray(designs, dtype=np.float64).tolist(),
+            case=case,
+            bounds=bounds,
+            threads=threads,
+            **kw,
         )
     elif frame_type is not None and isinstance(designs, frame_type):
         header = [str(c) for c in designs.columns]

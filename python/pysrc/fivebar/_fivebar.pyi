@@ -37,12 +37,13 @@ def actuator_table_json() -> str:
 def actuator_json(motor: str, gear_ratio: float) -> str:
     """One row of the table, as a design with ``motor`` at ``gear_ratio`` resolves it, as JSON."""
 
-def space_names() -> List[str]:
-    """The 13 variables of the search space, in column order."""
+def space_names(case: str = "C") -> List[str]:
+    """The free variables of ``case``'s search space, in column order."""
 
 def batch_array(
     x: List[List[float]],
     *,
+    case: str = "C",
     bounds: str = "paper",
     threads: Optional[int] = None,
     physics: str = "strict",
@@ -60,3 +61,6 @@ def run_command(argv: List[str]) -> None:
 
 def switches(command: str) -> List[str]:
     """The flags of ``command`` that take no value, as ``--name``."""
+
+def decode_json(x: List[float], *, case: str = "C", bounds: str = "paper") -> str:
+    """The design file, as JSON, of a normalised point of ``case``'s search space."""

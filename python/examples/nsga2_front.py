@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""pymoo's NSGA-II on fivebar's co-design problem, in-process, and a picture of what it finds.
+
+usage: python python/examples/nsga2_front.py [--case C] [--evals 8000] [--pop 100] [--seed 1]
+                                             [--out results/nsga2-py] [--no-plot]
+
+Needs `pip install ./python pymoo` (and matplotlib for the figure). Runs NSGA-II on
+`fivebar.pymoo.CodesignProblem`, prints the wall time and the share of it spent inside
+`fivebar.batch`, writes the final front (front.csv: the decoded designs' figures by increasing
+distance) and, with matplotlib, front.png (the front against `fivebar front`'s if a front.csv of
+a `fivebar front` run is given with --compare) and jump.png (the farthest front design's COM
+path and its feet, from `fivebar.evaluate(..., trajectory=True)`).
+"""
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.optimize import minimize
+
+import fivebar
+from fivebar.pymoo import CodesignProblem
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--case", default="C")
+ap.add_argument("--evals", type=int, default=8000)
+ap.add_argument("--pop", type=int, default=100)
+ap.add_argument("--seed", type=int, default=1)
+ap.add_argument("--out", default="results/nsga2-py")
+ap.add_argument("--compare", help="a `fivebar front` run's front.csv to draw beside")
+ap.add_argument("--no-plot", action="store_true")
+a = ap.parse_args()
+out = Path(a.out)
+out.mkdir(parents=True, exist_ok=True)
+
+problem = CodesignProblem(a.case)
+t0 = time.perf_counter()
+res = minimize(problem, NSGA2(pop_size=a.pop), ("n_eval", a.evals), seed=a.seed, verbose=False)
+wall = time.perf_counter() - t0
+share = problem.batch_seconds / wall
+print(f"NSGA-II, case {a.case}, {problem.evaluations} evaluations: {wall:.1f} s wall, "
+      f"{problem.batch_seconds:.1f} s inside fivebar.batch ({100 * share:.1f} %)")
+
+X = np.atleast_2d(res.X)
+cols = fivebar.batch(X, case=a.case, as_frame=False)
+order = np.argsort(np.abs(cols["distance_m"]))
+with open(out / "front.csv", "w", newline="") as f:
+    w = csv.writer(f)
+    w.writerow(["distance_m", "energy_j", "cost", *fivebar.space(a.case)])
+    for k in order:
+        w.writerow([cols["distance_m"][k], cols["energy_j"][k], cols["cost"][k], *X[k]])
+print(f"{len(order)} front points in {out / 'front.csv'}; the farthest: "
+      f"{abs(cols['distance_m'][order[-1]]):.3f} m on {cols['energy_j'][order[-1]]:.2f} J")
+
+if not a.no_plot:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(np.abs(cols["distance_m"][order]), cols["energy_j"][order], "o-", label="NSGA-II (pymoo)")
+    if a.compare:
+        with open(a.compare) as f:
+            rows = list(csv.DictReader(f))
+        ax.plot([abs(float(r["distance_m"])) for r in rows], [float(r["energy_j"]) for r in rows],
+                "s-", label="fivebar front")
+    ax.set_xlabel("|X| (m)")
+    ax.set_ylabel("E (J)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "front.png", dpi=120)
+
+    # One jump: the farthest front design, decoded as the search decoded it.
+    far = X[order[-1]]
+    design = fivebar.decode(far, case=a.case)
+    row = fivebar.batch(far[None, :], case=a.case, as_frame=False)
+    jump = fivebar.evaluate(design, trajectory=True)
+    assert jump["cost"] == row["cost"][0], (jump["cost"], row["cost"][0])
+    t = jump["trajectory"]
+    fig, ax = plt.subplots(figsize=(7, 3))
+    ax.plot(t["com_x_m"], t["com_z_m"], label="centre of mass")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(f"{abs(jump['distance_m']):.3f} m on {jump['energy_j']:.2f} J")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "jump.png", dpi=120)
+    print(f"figures: {out / 'front.png'}, {out / 'jump.png'}")
