@@ -81,8 +81,9 @@ if not a.no_plot:
     jump = fivebar.evaluate(design, trajectory=True)
     assert jump["cost"] == row["cost"][0], (jump["cost"], row["cost"][0])
     t = jump["trajectory"]
+    # Row 1 is the first iteration, which reads no kinematics yet (all zeros): leave it out.
     fig, ax = plt.subplots(figsize=(7, 3))
-    ax.plot(t["com_x_m"], t["com_z_m"], label="centre of mass")
+    ax.plot(t["com_x_m"][1:], t["com_z_m"][1:], label="centre of mass")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
