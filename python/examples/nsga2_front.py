@@ -2,13 +2,14 @@
 """pymoo's NSGA-II on fivebar's co-design problem, in-process, and a picture of what it finds.
 
 usage: python python/examples/nsga2_front.py [--case C] [--evals 8000] [--pop 100] [--seed 1]
-                                             [--out results/nsga2-py] [--no-plot]
+                                             [--out results/nsga2-py] [--compare FRONT.csv] [--no-plot]
 
 Needs `pip install ./python pymoo` (and matplotlib for the figure). Runs NSGA-II on
 `fivebar.pymoo.CodesignProblem`, prints the wall time and the share of it spent inside
 `fivebar.batch`, writes the final front (front.csv: the decoded designs' figures by increasing
-distance) and, with matplotlib, front.png (the front against `fivebar front`'s if a front.csv of
-a `fivebar front` run is given with --compare) and jump.png (the farthest front design's COM
+distance), compares its hypervolume with `fivebar front`'s for the same budget (run here with
+`fivebar.front`, or a front.csv given with --compare) and, with matplotlib, draws front.png (both
+fronts) and jump.png (the farthest front design's COM
 path and its feet, from `fivebar.evaluate(..., trajectory=True)`).
 """
 
@@ -55,6 +56,32 @@ with open(out / "front.csv", "w", newline="") as f:
 print(f"{len(order)} front points in {out / 'front.csv'}; the farthest: "
       f"{abs(cols['distance_m'][order[-1]]):.3f} m on {cols['energy_j'][order[-1]]:.2f} J")
 
+
+def hypervolume(points, e_max=60.0):
+    """Area dominated by the (|X|, E) points with |X| > 0 and E < e_max (larger is better), the
+    measure `fivebar front` reports."""
+    pts = sorted((d, e) for d, e in points if d > 0 and e < e_max)
+    hv, best_e = 0.0, e_max
+    for d, e in reversed(pts):  # by decreasing distance
+        if e < best_e:
+            hv += d * (best_e - e)
+            best_e = e
+    return hv
+
+
+ours = list(zip(np.abs(cols["distance_m"]), cols["energy_j"]))
+if a.compare:
+    compare = Path(a.compare)
+else:
+    # The same budget through `fivebar front`, in this process.
+    run = fivebar.front(out / "fivebar-front", case=a.case, seed=a.seed, max_evals=a.evals, quiet=True)
+    compare = run.dir / "front.csv"
+with open(compare) as f:
+    theirs_rows = list(csv.DictReader(f))
+theirs = [(abs(float(r["distance_m"])), float(r["energy_j"])) for r in theirs_rows]
+print(f"hypervolume (|X| > 0, E < 60 J): NSGA-II {hypervolume(ours):.2f} m·J, "
+      f"fivebar front {hypervolume(theirs):.2f} m·J ({compare})")
+
 if not a.no_plot:
     import matplotlib
 
@@ -63,11 +90,7 @@ if not a.no_plot:
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(np.abs(cols["distance_m"][order]), cols["energy_j"][order], "o-", label="NSGA-II (pymoo)")
-    if a.compare:
-        with open(a.compare) as f:
-            rows = list(csv.DictReader(f))
-        ax.plot([abs(float(r["distance_m"])) for r in rows], [float(r["energy_j"]) for r in rows],
-                "s-", label="fivebar front")
+    ax.plot([d for d, _ in sorted(theirs)], [e for _, e in sorted(theirs)], "s-", label="fivebar front")
     ax.set_xlabel("|X| (m)")
     ax.set_ylabel("E (J)")
     ax.legend()

@@ -194,3 +194,33 @@ def test_an_array_of_normalised_points_is_decoded_as_the_searches_decode(cli, tm
         fivebar.batch(np.zeros((2, 12)))
     with pytest.raises(ValueError, match="bounds"):
         fivebar.batch(x, bounds="wide")
+
+
+def test_evaluate_of_1000_random_designs_is_the_clis_batch_row(cli, random_csv, tmp_path):
+    out = tmp_path / "cli.csv"
+    cli("batch", "--quiet", "--out", out, random_csv)
+    want = csv_columns(out.read_text())
+    keys = [k for k in want if k not in ("index", "name", "source", "reason", "feasible")]
+    for k, row in enumerate(flat_rows(random_csv)):
+        design = {
+            "legs": {n: row[n] for n in ("l1", "l2", "l3", "z0")},
+            "controller": {n: row[n] for n in ("K", "C", "T", "l0", "alpha0")},
+            "actuator": {
+                s: {"motor": row[f"{s}.motor"], "gear_ratio": row[f"{s}.gear_ratio"]}
+                for s in ("left", "right")
+            },
+        }
+        try:
+            r = fivebar.evaluate(design)
+        except ValueError as e:
+            # A design the CLI's CSV row also refused (out of reach, ...).
+            assert want["feasible"][k] == "false" and want["steps"][k] == "0", (k, e)
+            continue
+        assert r["feasible"] == (want["feasible"][k] == "true"), k
+        flat = {**r, **r["audit"]}
+        for name in ("distance_m", "energy_j", "height_m", "cost", "steps"):
+            assert float(flat[name]) == float(want[name][k]), (k, name)
+        for name in keys:
+            if name in r["audit"] and not isinstance(r["audit"][name], dict):
+                v = r["audit"][name]
+                assert (v is None and want[name][k] == "") or float(v) == float(want[name][k]), (k, name)

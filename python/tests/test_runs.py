@@ -110,3 +110,17 @@ def test_pythons_ctrl_c_handler_is_back_after_a_run(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(1)
+
+
+def test_front_and_robustness_from_python_are_the_commands(cli, root, tmp_path):
+    cli("front", "--case", "B", "--max-evals", "60", "--seed", "2", "--quiet", "--out", tmp_path / "cf")
+    r = fivebar.front(tmp_path / "pf", case="B", max_evals=60, seed=2, quiet=True)
+    assert (r.dir / "front.csv").read_text() == (tmp_path / "cf" / "front.csv").read_text()
+    assert r.front is not None and len(r.front["distance_m"]) >= 1
+    nominal = root / "models" / "designs" / "nominal.toml"
+    cli("robustness", "--samples", "12", "--quiet", "--out", tmp_path / "cr", nominal)
+    d = fivebar.robustness(nominal, tmp_path / "pr", samples=12, quiet=True)
+    names = sorted(p.name for p in (tmp_path / "cr").iterdir() if p.suffix == ".csv")
+    assert names and names == sorted(p.name for p in d.iterdir() if p.suffix == ".csv")
+    for n in names:
+        assert (d / n).read_text() == (tmp_path / "cr" / n).read_text(), n
