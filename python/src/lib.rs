@@ -142,12 +142,9 @@ fn batch(
     audit_timestep: bool,
 ) -> PyResult<String> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
-    fivebar::parallel::check_threads(threads)
-        .map_err(common::flag_error)
-        .map_err(value_error)?;
     let origin = origin.to_string();
-    py.detach(move || -> anyhow::Result<String> {
-        let items: Vec<Item> = match (csv_text, designs_json) {
+    run_batch(py, threads, scoring, move || {
+        Ok(match (csv_text, designs_json) {
             (Some(text), None) => {
                 let rows = fivebar::design::csv::read_text(&text, &origin)
                     .map_err(|e| bad_input(e.to_string()))?;
@@ -166,7 +163,24 @@ fn batch(
                 })
                 .collect(),
             _ => return Err(bad_input("give a designs CSV or design JSON texts")),
-        };
+        })
+    })
+}
+
+/// Evaluate the items `items` makes (after the GIL is released) in a pool of `threads`
+/// (checked as `--threads` is), in input order, and return `batch`'s result CSV: the shared end
+/// of `batch` and `batch_array`.
+fn run_batch(
+    py: Python<'_>,
+    threads: Option<usize>,
+    scoring: Scoring,
+    items: impl FnOnce() -> anyhow::Result<Vec<Item>> + Send,
+) -> PyResult<String> {
+    fivebar::parallel::check_threads(threads)
+        .map_err(common::flag_error)
+        .map_err(value_error)?;
+    py.detach(move || -> anyhow::Result<String> {
+        let items = items()?;
         let table = table()?;
         let pool = fivebar::parallel::thread_pool(threads)?;
         let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
@@ -245,9 +259,6 @@ fn batch_array(
     audit_timestep: bool,
 ) -> PyResult<String> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
-    fivebar::parallel::check_threads(threads)
-        .map_err(common::flag_error)
-        .map_err(value_error)?;
     let space = case_space(case, bounds).map_err(value_error)?;
     if let Some((k, row)) = x.iter().enumerate().find(|(_, r)| r.len() != space.dim()) {
         return Err(PyValueError::new_err(format!(
@@ -264,22 +275,16 @@ fn batch_array(
                 .join(", ")
         )));
     }
-    py.detach(move || -> anyhow::Result<String> {
-        let items: Vec<Item> = x
-            .iter()
+    run_batch(py, threads, scoring, move || {
+        Ok(x.iter()
             .enumerate()
             .map(|(k, row)| Item {
                 name: format!("x-{}", k + 1),
                 source: format!("array[{k}]"),
                 design: Ok(space.decode(row).design),
             })
-            .collect();
-        let table = table()?;
-        let pool = fivebar::parallel::thread_pool(threads)?;
-        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
-        Ok(results_csv(&items, &results))
+            .collect())
     })
-    .map_err(value_error)
 }
 
 /// The reference Stage-1 table's rows as JSON (`actuator_table.json`'s rows).
