@@ -111,38 +111,80 @@ pub fn evaluate_all(
         .collect()
 }
 
+/// The values of one result column.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// Counts (the index, the steps).
+    Count(Vec<u64>),
+    /// Figures; `None` where a figure does not exist (an empty CSV cell).
+    Number(Vec<Option<f64>>),
+    /// `feasible`.
+    Flag(Vec<bool>),
+    /// `name`, `source`, `reason`.
+    Text(Vec<String>),
+}
+
+impl Values {
+    /// Cell `i` as the CSV writes it (numbers as shortest round-trip decimals).
+    fn cell(&self, i: usize) -> String {
+        match self {
+            Values::Count(v) => v[i].to_string(),
+            Values::Number(v) => v[i].map_or(String::new(), |x| x.to_string()),
+            Values::Flag(v) => v[i].to_string(),
+            Values::Text(v) => v[i].clone(),
+        }
+    }
+}
+
+/// The results as typed columns, named and ordered as the result CSV's ([`HEADER`], then the
+/// audit's and the motors' columns): what [`results_csv`] writes, and what the Python module
+/// hands over as arrays.
+pub fn results_columns(items: &[Item], results: &[Evaluation]) -> Vec<(String, Values)> {
+    let count = |f: &dyn Fn(&Evaluation) -> usize| {
+        Values::Count(results.iter().map(|r| f(r) as u64).collect())
+    };
+    let number = |f: &dyn Fn(&Evaluation) -> f64| {
+        Values::Number(results.iter().map(|r| Some(f(r))).collect())
+    };
+    let text = |v: Vec<String>| Values::Text(v);
+    let mut cols: Vec<Values> = vec![
+        Values::Count((0..results.len() as u64).collect()),
+        text(items.iter().map(|it| it.name.clone()).collect()),
+        text(items.iter().map(|it| it.source.clone()).collect()),
+        number(&|r| r.jump.distance_m),
+        number(&|r| r.jump.energy_j),
+        number(&|r| r.jump.height_m),
+        count(&|r| r.jump.steps),
+        count(&|r| r.jump.start_step),
+        count(&|r| r.jump.takeoff_step),
+        count(&|r| r.jump.landing_step),
+        count(&|r| r.jump.done_step),
+        number(&|r| r.cost),
+        Values::Flag(results.iter().map(|r| r.feasible).collect()),
+        text(results.iter().map(|r| r.reason.clone()).collect()),
+    ];
+    let audit: Vec<Vec<Option<f64>>> = results.iter().map(|r| r.audit.values()).collect();
+    let electrical: Vec<Vec<f64>> = results.iter().map(|r| r.jump.electrical.values()).collect();
+    let n_audit = crate::sim::audit::Audit::csv_columns().len();
+    let n_electrical = crate::sim::motor::Electrical::csv_columns().len();
+    cols.extend((0..n_audit).map(|c| Values::Number(audit.iter().map(|a| a[c]).collect())));
+    cols.extend(
+        (0..n_electrical).map(|c| Values::Number(electrical.iter().map(|e| Some(e[c])).collect())),
+    );
+    HEADER
+        .iter()
+        .map(|h| h.to_string())
+        .chain(crate::sim::audit::Audit::csv_columns())
+        .chain(crate::sim::motor::Electrical::csv_columns())
+        .zip(cols)
+        .collect()
+}
+
 /// The result rows as CSV (numbers as shortest round-trip decimals, so that they compare exactly
 /// with `evaluate --json`).
 pub fn results_csv(items: &[Item], results: &[Evaluation]) -> String {
-    let header = std::iter::once(
-        HEADER
-            .iter()
-            .map(|h| h.to_string())
-            .chain(crate::sim::audit::Audit::csv_columns())
-            .chain(crate::sim::motor::Electrical::csv_columns())
-            .collect::<Vec<_>>(),
-    );
-    let rows = items.iter().zip(results).enumerate().map(|(i, (it, r))| {
-        let j = &r.jump;
-        let mut row = vec![
-            i.to_string(),
-            it.name.clone(),
-            it.source.clone(),
-            j.distance_m.to_string(),
-            j.energy_j.to_string(),
-            j.height_m.to_string(),
-            j.steps.to_string(),
-            j.start_step.to_string(),
-            j.takeoff_step.to_string(),
-            j.landing_step.to_string(),
-            j.done_step.to_string(),
-            r.cost.to_string(),
-            r.feasible.to_string(),
-            r.reason.clone(),
-        ];
-        row.extend(r.audit.csv_fields());
-        row.extend(r.jump.electrical.csv_fields());
-        row
-    });
+    let cols = results_columns(items, results);
+    let header = std::iter::once(cols.iter().map(|(h, _)| h.clone()).collect::<Vec<_>>());
+    let rows = (0..results.len()).map(|i| cols.iter().map(|(_, v)| v.cell(i)).collect::<Vec<_>>());
     crate::fsutil::csv_text(header.chain(rows))
 }

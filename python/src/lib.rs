@@ -1,9 +1,10 @@
 //! `fivebar._fivebar`: the Rust half of the Python package `fivebar` (`pysrc/fivebar/`). Every
 //! function runs the code the command line runs and hands back what the command prints (the
-//! JSON of `evaluate --json`, the CSV of `batch`, the Stage-1 table's rows as JSON), so that the
-//! figures are the CLI's bit for bit; the Python side turns the text into dicts and numpy
-//! arrays. Simulations run with the GIL released. Bad arguments raise `ValueError` with the
-//! one-line message the CLI prints after `fivebar: error: `.
+//! JSON of `evaluate --json`, the Stage-1 table's rows as JSON) or the values it prints (the
+//! typed columns `batch` writes as CSV, [`fivebar::batch::results_columns`]), so that the
+//! figures are the CLI's bit for bit; the Python side turns them into dicts and numpy arrays.
+//! Simulations run with the GIL released. Bad arguments raise `ValueError` with the one-line
+//! message the CLI prints after `fivebar: error: `.
 
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
@@ -11,9 +12,10 @@ use std::sync::{Arc, OnceLock};
 use anyhow::Context;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyFloat, PyInt, PyList, PyString};
 
 use fivebar::actuators::ActuatorTable;
-use fivebar::batch::{csv_items, evaluate_all, results_csv, Item};
+use fivebar::batch::{csv_items, evaluate_all, results_columns, Item, Values};
 use fivebar::codesign::space::{BoundsKind, Case, Space};
 use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
 use fivebar::design::Design;
@@ -123,15 +125,49 @@ fn evaluate(
     .map_err(value_error)
 }
 
-/// Evaluate many designs in parallel, in input order: a designs CSV as text (the columns of
-/// `batch`'s CSV input), or design-file JSON texts. Returns `batch`'s result CSV. A design that
-/// fails is a row with its reason.
+/// A table cell as the designs CSV would hold it: `None` empty, a number as its shortest
+/// round-trip decimal (so that it reads back as the same number), a string as it is. A bool is
+/// no design value.
+fn cell_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if v.is_none() {
+        return Ok(String::new());
+    }
+    if v.is_instance_of::<PyBool>() {
+        return Err(PyValueError::new_err(format!(
+            "a design value cannot be a bool ({})",
+            v.repr()?
+        )));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return Ok(s.to_cow()?.into_owned());
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(v.extract::<f64>()?.to_string());
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(v.str()?.to_cow()?.into_owned());
+    }
+    // numpy's integers (by __index__), then its other floats.
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(i.to_string());
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(x.to_string());
+    }
+    Ok(v.str()?.to_cow()?.into_owned())
+}
+
+/// Evaluate many designs in parallel, in input order: a table (`header` and `rows` of cells,
+/// read as a designs CSV with those cells, [`fivebar::design::csv::read_cells`]) or design-file
+/// JSON texts. Returns `batch`'s result columns ([`columns`]). A design that fails is a row
+/// with its reason.
 #[pyfunction]
-#[pyo3(signature = (*, csv_text=None, designs_json=None, names=None, origin="designs", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
+#[pyo3(signature = (*, header=None, rows=None, designs_json=None, names=None, origin="designs", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
 #[allow(clippy::too_many_arguments)]
-fn batch(
-    py: Python<'_>,
-    csv_text: Option<String>,
+fn batch<'py>(
+    py: Python<'py>,
+    header: Option<Vec<String>>,
+    rows: Option<Vec<Vec<Bound<'py, PyAny>>>>,
     designs_json: Option<Vec<String>>,
     names: Option<Vec<String>>,
     origin: &str,
@@ -140,17 +176,24 @@ fn batch(
     lambda_distance: f64,
     energy: &str,
     audit_timestep: bool,
-) -> PyResult<String> {
+) -> PyResult<Vec<Column<'py>>> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
     let origin = origin.to_string();
-    run_batch(py, threads, scoring, move || {
-        Ok(match (csv_text, designs_json) {
-            (Some(text), None) => {
-                let rows = fivebar::design::csv::read_text(&text, &origin)
+    let cells: Option<Vec<Vec<String>>> = rows
+        .map(|rows| {
+            rows.iter()
+                .map(|r| r.iter().map(cell_text).collect::<PyResult<Vec<_>>>())
+                .collect::<PyResult<Vec<_>>>()
+        })
+        .transpose()?;
+    let cols = run_batch(py, threads, scoring, move || {
+        Ok(match (header, cells, designs_json) {
+            (Some(header), Some(cells), None) => {
+                let rows = fivebar::design::csv::read_cells(&header, &cells, &origin)
                     .map_err(|e| bad_input(e.to_string()))?;
                 csv_items(rows, &origin, &origin)
             }
-            (None, Some(jsons)) => jsons
+            (None, None, Some(jsons)) => jsons
                 .iter()
                 .enumerate()
                 .map(|(k, j)| Item {
@@ -162,31 +205,68 @@ fn batch(
                     design: Design::from_json_str(j).map_err(|e| e.to_string()),
                 })
                 .collect(),
-            _ => return Err(bad_input("give a designs CSV or design JSON texts")),
+            _ => {
+                return Err(bad_input(
+                    "give a table (header and rows) or design JSON texts",
+                ))
+            }
         })
-    })
+    })?;
+    columns(py, cols)
 }
 
+/// A result column handed to Python: its name, kind and values ([`columns`]).
+type Column<'py> = (String, &'static str, Bound<'py, PyAny>);
+
 /// Evaluate the items `items` makes (after the GIL is released) in a pool of `threads`
-/// (checked as `--threads` is), in input order, and return `batch`'s result CSV: the shared end
-/// of `batch` and `batch_array`.
+/// (checked as `--threads` is), in input order, and return `batch`'s result columns: the shared
+/// end of `batch` and `batch_array`.
 fn run_batch(
     py: Python<'_>,
     threads: Option<usize>,
     scoring: Scoring,
     items: impl FnOnce() -> anyhow::Result<Vec<Item>> + Send,
-) -> PyResult<String> {
+) -> PyResult<Vec<(String, Values)>> {
     fivebar::parallel::check_threads(threads)
         .map_err(common::flag_error)
         .map_err(value_error)?;
-    py.detach(move || -> anyhow::Result<String> {
+    py.detach(move || -> anyhow::Result<Vec<(String, Values)>> {
         let items = items()?;
         let table = table()?;
         let pool = fivebar::parallel::thread_pool(threads)?;
         let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
-        Ok(results_csv(&items, &results))
+        Ok(results_columns(&items, &results))
     })
     .map_err(value_error)
+}
+
+/// The result columns for Python: (name, kind, values), the values of a `count`, `number` or
+/// `flag` column as the bytes of a little-endian int64, float64 (NaN for an empty cell) or bool
+/// array (for `numpy.frombuffer`), of a `text` column as a list of str.
+fn columns(py: Python<'_>, cols: Vec<(String, Values)>) -> PyResult<Vec<Column<'_>>> {
+    cols.into_iter()
+        .map(|(name, values)| {
+            let v = match values {
+                Values::Count(v) => {
+                    let b: Vec<u8> = v.iter().flat_map(|&c| (c as i64).to_le_bytes()).collect();
+                    ("count", PyBytes::new(py, &b).into_any())
+                }
+                Values::Number(v) => {
+                    let b: Vec<u8> = v
+                        .iter()
+                        .flat_map(|x| x.unwrap_or(f64::NAN).to_le_bytes())
+                        .collect();
+                    ("number", PyBytes::new(py, &b).into_any())
+                }
+                Values::Flag(v) => {
+                    let b: Vec<u8> = v.iter().map(|&f| u8::from(f)).collect();
+                    ("flag", PyBytes::new(py, &b).into_any())
+                }
+                Values::Text(v) => ("text", PyList::new(py, v)?.into_any()),
+            };
+            Ok((name, v.0, v.1))
+        })
+        .collect()
 }
 
 /// The search space of `case` (its free variables searched, the others fixed as the case fixes
@@ -243,12 +323,13 @@ fn decode_json(x: Vec<f64>, case: &str, bounds: &str) -> PyResult<String> {
 /// Evaluate the rows of a 2-D array of normalised points of `case`'s search space (its free
 /// variables; Case C: all 13), decoded as every search decodes its candidates: clipped to
 /// [0, 1], scaled to `bounds`, the case's fixed values inserted, z0 clipped to reach, gains
-/// rounded to 0.1, motor indices rounded. Returns `batch`'s result CSV; row k is `x-<k+1>`.
+/// rounded to 0.1, motor indices rounded. Returns `batch`'s result columns ([`columns`]); row k
+/// is `x-<k+1>`.
 #[pyfunction]
 #[pyo3(signature = (x, *, case="C", bounds="paper", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
 #[allow(clippy::too_many_arguments)]
-fn batch_array(
-    py: Python<'_>,
+fn batch_array<'py>(
+    py: Python<'py>,
     x: Vec<Vec<f64>>,
     case: &str,
     bounds: &str,
@@ -257,7 +338,7 @@ fn batch_array(
     lambda_distance: f64,
     energy: &str,
     audit_timestep: bool,
-) -> PyResult<String> {
+) -> PyResult<Vec<Column<'py>>> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
     let space = case_space(case, bounds).map_err(value_error)?;
     if let Some((k, row)) = x.iter().enumerate().find(|(_, r)| r.len() != space.dim()) {
@@ -275,7 +356,7 @@ fn batch_array(
                 .join(", ")
         )));
     }
-    run_batch(py, threads, scoring, move || {
+    let cols = run_batch(py, threads, scoring, move || {
         Ok(x.iter()
             .enumerate()
             .map(|(k, row)| Item {
@@ -284,7 +365,8 @@ fn batch_array(
                 design: Ok(space.decode(row).design),
             })
             .collect())
-    })
+    })?;
+    columns(py, cols)
 }
 
 /// The reference Stage-1 table's rows as JSON (`actuator_table.json`'s rows).

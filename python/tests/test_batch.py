@@ -129,6 +129,38 @@ def test_a_design_that_fails_is_a_row_with_its_reason(cli, tmp_path):
     assert want["reason"][1].split(": ", 1)[1] == got["reason"][1].split(": ", 1)[1]
 
 
+def test_cells_of_any_numeric_type_are_the_same_design(cli, root, tmp_path):
+    """A cell may be a float, an int, a numpy scalar or a numeric string: each is the number a
+    CSV cell with its shortest decimal holds. A bool is no design value. The result columns
+    have one dtype each: counts int64, figures float64, feasible bool, texts object."""
+    base = {"l1": 0.297, "l2": 0.302, "l3": 0.125, "z0": 0.3, "K": 197.4, "C": 7.7, "T": 11.0,
+            "l0": 4.2, "alpha0": 1.5, "left.motor": "U10", "left.gear_ratio": 6.0,
+            "right.motor": "U10", "right.gear_ratio": 6.0}
+    variants = [
+        base,
+        {**base, "K": np.float64(197.4), "T": np.float32(11.0), "left.gear_ratio": 6},
+        {**base, "K": "197.4", "T": " 11 ", "left.gear_ratio": np.int64(6), "C": np.float64(7.7)},
+    ]
+    got = fivebar.batch(variants, as_frame=False)
+    for k in ("cost", "distance_m", "energy_j", "flight_rise_m"):
+        assert got[k][0] == got[k][1] == got[k][2], k
+    path = tmp_path / "one.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(base))
+        w.writeheader()
+        w.writerow(base)
+    out = tmp_path / "cli.csv"
+    cli("batch", "--quiet", "--out", out, path)
+    want = csv_columns(out.read_text())
+    assert got["cost"][0] == float(want["cost"][0])
+    assert got["steps"].dtype == np.int64 and got["index"].tolist() == [0, 1, 2]
+    assert got["overdriven_steps_left"].dtype == np.int64
+    assert got["feasible"].dtype == bool and got["name"].dtype == object
+    assert got["timestep_distance_m"].dtype == np.float64 and np.isnan(got["timestep_distance_m"]).all()
+    with pytest.raises(ValueError, match=r"cannot be a bool \(True\)"):
+        fivebar.batch([{**base, "K": True}])
+
+
 def test_bad_arguments_raise_value_error(cli, root):
     nominal = root / "models" / "designs" / "nominal.toml"
     p = cli("batch", "--threads", "0", nominal, check=False)

@@ -57,46 +57,77 @@ pub fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
     read_rows(reader, display)
 }
 
-/// Read every row of a designs CSV given as text (the Python module's tables); `origin` names
-/// it in the errors as a file's path would.
-pub fn read_text(text: &str, origin: &str) -> Result<Vec<Row>, CsvError> {
-    let reader = ::csv::ReaderBuilder::new()
-        .trim(::csv::Trim::All)
-        .from_reader(text.as_bytes());
-    read_rows(reader, origin.to_string())
+/// Read designs given as a header and rows of cells (the Python module's tables), as a CSV file
+/// with those cells would be read: the cells trimmed, the header checked once, row k named by
+/// line k + 1 of `origin` (the header is line 1).
+pub fn read_cells(
+    header: &[String],
+    cells: &[Vec<String>],
+    origin: &str,
+) -> Result<Vec<Row>, CsvError> {
+    let trimmed = |v: &[String]| v.iter().map(|c| c.trim()).collect::<::csv::StringRecord>();
+    let records = cells.iter().enumerate().map(|(k, r)| {
+        let line = k as u64 + 2;
+        let rec = if r.len() == header.len() {
+            Ok(trimmed(r))
+        } else {
+            Err(format!(
+                "{} fields, but the header has {}",
+                r.len(),
+                header.len()
+            ))
+        };
+        (line, rec)
+    });
+    rows_of(&trimmed(header), records, origin.to_string())
 }
 
 fn read_rows<R: std::io::Read>(
     mut reader: ::csv::Reader<R>,
     display: String,
 ) -> Result<Vec<Row>, CsvError> {
-    let read_err = |e: ::csv::Error| CsvError::Read {
-        path: display.clone(),
-        message: e.to_string(),
-    };
-    let headers = reader.headers().map_err(read_err)?.clone();
-    let columns = check_header(&headers).map_err(|message| CsvError::Header {
-        path: display.clone(),
-        message,
-    })?;
-    let mut rows = Vec::new();
-    for (k, rec) in reader.records().enumerate() {
+    let headers = reader
+        .headers()
+        .map_err(|e| CsvError::Read {
+            path: display.clone(),
+            message: e.to_string(),
+        })?
+        .clone();
+    let records = reader.into_records().enumerate().map(|(k, rec)| {
         // The record's own line; k + 2 (header, 1-based) only if the reader gives none.
         let line = match &rec {
             Ok(r) => r.position(),
             Err(e) => e.position(),
         }
         .map_or(k as u64 + 2, ::csv::Position::line);
-        let (name, design) = match rec {
-            Ok(rec) => (row_name(&columns, &rec), design_from_row(&columns, &rec)),
-            Err(e) => (None, Err(record_error(&e))),
-        };
-        rows.push(Row {
-            line,
-            name,
-            design: design.map_err(|e| format!("{display}:{line}: {e}")),
-        });
-    }
+        (line, rec.map_err(|e| record_error(&e)))
+    });
+    rows_of(&headers, records, display)
+}
+
+/// The rows of `records` (each with its line) under `headers`, checked once.
+fn rows_of(
+    headers: &::csv::StringRecord,
+    records: impl Iterator<Item = (u64, Result<::csv::StringRecord, String>)>,
+    display: String,
+) -> Result<Vec<Row>, CsvError> {
+    let columns = check_header(headers).map_err(|message| CsvError::Header {
+        path: display.clone(),
+        message,
+    })?;
+    let rows: Vec<Row> = records
+        .map(|(line, rec)| {
+            let (name, design) = match rec {
+                Ok(rec) => (row_name(&columns, &rec), design_from_row(&columns, &rec)),
+                Err(e) => (None, Err(e)),
+            };
+            Row {
+                line,
+                name,
+                design: design.map_err(|e| format!("{display}:{line}: {e}")),
+            }
+        })
+        .collect();
     if rows.is_empty() {
         return Err(CsvError::NoRows { path: display });
     }
@@ -396,5 +427,36 @@ mod tests {
         );
         assert_eq!(check(&full[1..]).err().unwrap(), "no column for legs.l1");
         assert!(check(&[]).err().unwrap().starts_with("no header row"));
+    }
+
+    #[test]
+    fn cells_read_as_the_file_with_those_cells() {
+        let header = "name,l1,l2,l3,z0,K,C,T,l0,alpha0,left.motor,left.gear_ratio,right.motor,right.gear_ratio";
+        let good = "a,0.12,0.2,0.12,0.25,300,5,0.1,0.2,0.5, U8 ,6,U10,7";
+        let bad = "b,0.12,0.2,x,0.25,300,5,0.1,0.2,0.5,U8,6,U10,7";
+        let short = "c,0.12";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("d.csv");
+        std::fs::write(&path, format!("{header}\n{good}\n{bad}\n{short}\n")).unwrap();
+        let from_file = read(&path).unwrap();
+        let split = |l: &str| l.split(',').map(String::from).collect::<Vec<_>>();
+        let cells = [good, bad, short].map(split).to_vec();
+        let got = read_cells(&split(header), &cells, &path.display().to_string()).unwrap();
+        assert_eq!(got, from_file);
+        assert!(got[0].design.is_ok());
+        assert!(got[1]
+            .design
+            .as_ref()
+            .unwrap_err()
+            .ends_with(":3: column 'l3': 'x' is not a number"));
+        assert!(got[2]
+            .design
+            .as_ref()
+            .unwrap_err()
+            .ends_with(":4: 2 fields, but the header has 14"));
+        assert!(matches!(
+            read_cells(&split(header), &[], "t"),
+            Err(CsvError::NoRows { .. })
+        ));
     }
 }

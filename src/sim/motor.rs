@@ -259,17 +259,22 @@ impl Electrical {
         c
     }
 
-    /// The fields of [`Electrical::csv_columns`] (shortest round-trip decimals).
-    pub fn csv_fields(&self) -> Vec<String> {
+    /// The figures in the order of [`Electrical::csv_columns`].
+    pub fn values(&self) -> Vec<f64> {
         let mut f = vec![
-            self.electrical_energy_j.to_string(),
-            self.electrical_energy_total_j.to_string(),
-            self.copper_loss_j.to_string(),
+            self.electrical_energy_j,
+            self.electrical_energy_total_j,
+            self.copper_loss_j,
         ];
         for pair in self.side_values() {
-            f.extend(pair.iter().map(f64::to_string));
+            f.extend(pair);
         }
         f
+    }
+
+    /// The fields of [`Electrical::csv_columns`] (shortest round-trip decimals).
+    pub fn csv_fields(&self) -> Vec<String> {
+        self.values().iter().map(f64::to_string).collect()
     }
 
     fn side_values(&self) -> [[f64; 2]; 6] {

@@ -58,19 +58,8 @@ def space(case: str = "C") -> List[str]:
 
 Design = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 
-#: Result columns whose values are counts (integers); the others are floats, but ``name``,
-#: ``source``, ``reason`` (text) and ``feasible`` (bool).
-_INT_COLUMNS = {
-    "index",
-    "steps",
-    "start_step",
-    "takeoff_step",
-    "landing_step",
-    "done_step",
-    "overdriven_steps_left",
-    "overdriven_steps_right",
-}
-_TEXT_COLUMNS = {"name", "source", "reason"}
+#: Result columns counted in floats by the Rust half that are counts (int64) here.
+_INT_COLUMNS = {"overdriven_steps_left", "overdriven_steps_right"}
 
 
 def _scoring(physics: str, lambda_distance: float, energy: str, audit_timestep: bool) -> dict:
@@ -92,14 +81,19 @@ def _columns(text: str) -> Dict[str, List[str]]:
     return {h: [r[k] for r in body] for k, h in enumerate(header)}
 
 
-def _typed(name: str, cells: Sequence[str]) -> np.ndarray:
-    if name in _TEXT_COLUMNS:
-        return np.array(cells, dtype=object)
-    if name == "feasible":
-        return np.array([c == "true" for c in cells], dtype=bool)
-    if name in _INT_COLUMNS:
-        return np.array([int(c) if c else 0 for c in cells], dtype=np.int64)
-    return np.array([float(c) if c else math.nan for c in cells], dtype=np.float64)
+def _result_columns(cols: Sequence[Any]) -> Dict[str, np.ndarray]:
+    """``batch``'s result columns from the Rust half's (name, kind, values): ``count``,
+    ``number`` and ``flag`` values come as the bytes of int64, float64 and bool arrays, ``text``
+    as a list of str. The overdriven-steps columns, counted in floats in Rust, become int64."""
+    dtypes = {"count": "<i8", "number": "<f8", "flag": np.bool_}
+    out: Dict[str, np.ndarray] = {}
+    for name, kind, values in cols:
+        if kind == "text":
+            out[name] = np.array(values, dtype=object)
+        else:
+            a = np.frombuffer(values, dtype=dtypes[kind])
+            out[name] = a.astype(np.int64) if name in _INT_COLUMNS else a.copy()
+    return out
 
 
 def _is_path(design: Any) -> bool:
@@ -142,29 +136,6 @@ def evaluate(
             for k, v in cols.items()
         }
     return result
-
-
-def _cell(v: Any) -> str:
-    if isinstance(v, bool):
-        raise ValueError(f"a design value cannot be a bool ({v!r})")
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, np.floating):
-        return repr(float(v))
-    if v is None:
-        return ""
-    return str(v)
-
-
-def _csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([_cell(v) for v in r])
-    return buf.getvalue()
 
 
 def _is_nested(d: Mapping[str, Any]) -> bool:
@@ -217,8 +188,8 @@ def batch(
         )
     elif frame_type is not None and isinstance(designs, frame_type):
         header = [str(c) for c in designs.columns]
-        text = _csv_text(header, designs.itertuples(index=False, name=None))
-        out = _fivebar.batch(csv_text=text, origin="dataframe", threads=threads, **kw)
+        rows = [list(r) for r in zip(*(designs[c].tolist() for c in designs.columns))]
+        out = _fivebar.batch(header=header, rows=rows, origin="dataframe", threads=threads, **kw)
     else:
         if isinstance(designs, Mapping) or _is_path(designs):
             raise ValueError("designs must be a list of dicts or a DataFrame")
@@ -237,9 +208,9 @@ def batch(
             header: List[str] = []
             for d in items:
                 header.extend(k for k in d if k not in header)
-            text = _csv_text(header, ([d.get(k) for k in header] for d in items))
-            out = _fivebar.batch(csv_text=text, threads=threads, **kw)
-    cols = {k: _typed(k, v) for k, v in _columns(out).items()}
+            rows = [[d.get(k) for k in header] for d in items]
+            out = _fivebar.batch(header=header, rows=rows, threads=threads, **kw)
+    cols = _result_columns(out)
     if as_frame is None:
         as_frame = frame_type is not None
     if as_frame:

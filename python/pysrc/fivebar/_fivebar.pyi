@@ -1,7 +1,13 @@
 """Type stubs of the Rust half of ``fivebar`` (python/src/lib.rs). Use the functions of
-``fivebar`` itself; these hand back the command line's text (JSON, CSV)."""
+``fivebar`` itself; these hand back the command line's text (JSON, CSV) or, for the batches,
+the values of ``fivebar batch``'s CSV columns."""
 
-from typing import List, Optional, Tuple
+from typing import Any, List, Optional, Tuple, Union
+
+#: A result column: (name, kind, values); kind ``count``, ``number`` or ``flag`` with the bytes
+#: of a little-endian int64, float64 (NaN for an empty cell) or bool array, or ``text`` with a
+#: list of str.
+Column = Tuple[str, str, Union[bytes, List[str]]]
 
 __version__: str
 
@@ -19,7 +25,8 @@ def evaluate(
 
 def batch(
     *,
-    csv_text: Optional[str] = None,
+    header: Optional[List[str]] = None,
+    rows: Optional[List[List[Any]]] = None,
     designs_json: Optional[List[str]] = None,
     names: Optional[List[str]] = None,
     origin: str = "designs",
@@ -28,8 +35,9 @@ def batch(
     lambda_distance: float = 0.55,
     energy: str = "mechanical",
     audit_timestep: bool = False,
-) -> str:
-    """The result CSV of ``fivebar batch``."""
+) -> List[Column]:
+    """The result columns of ``fivebar batch`` of a table (``header`` and ``rows`` of cells,
+    read as a designs CSV with those cells) or of design-file JSON texts."""
 
 def actuator_table_json() -> str:
     """The reference Stage-1 table's rows as JSON."""
@@ -50,8 +58,8 @@ def batch_array(
     lambda_distance: float = 0.55,
     energy: str = "mechanical",
     audit_timestep: bool = False,
-) -> str:
-    """The result CSV of the normalised points ``x`` of the 13-variable search space."""
+) -> List[Column]:
+    """The result columns of the normalised points ``x`` of ``case``'s search space."""
 
 def toml_to_json(text: str) -> str:
     """A TOML text as JSON."""

@@ -139,11 +139,10 @@ impl Audit {
             .collect()
     }
 
-    /// The figures as CSV fields (shortest round-trip decimals; empty for a figure that does not
-    /// exist, e.g. the re-simulation when it was not asked for).
-    pub fn csv_fields(&self) -> Vec<String> {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        let mut out: Vec<String> = self.figures.iter().map(|f| opt(f.value)).collect();
+    /// The figures in the order of [`Audit::csv_columns`]; `None` for a figure that does not
+    /// exist (e.g. the re-simulation's when it was not asked for).
+    pub fn values(&self) -> Vec<Option<f64>> {
+        let mut out: Vec<Option<f64>> = self.figures.iter().map(|f| f.value).collect();
         match &self.timestep {
             Some(t) => {
                 out.extend(
@@ -153,16 +152,25 @@ impl Audit {
                         t.distance_change_m,
                         t.energy_change_j,
                     ]
-                    .map(|v| v.to_string()),
+                    .map(Some),
                 );
-                out.extend(t.figures.iter().map(|f| opt(f.value)));
+                out.extend(t.figures.iter().map(|f| f.value));
             }
             None => out.extend(std::iter::repeat_n(
-                String::new(),
+                None,
                 TimestepCheck::csv_columns(CHECKS).len(),
             )),
         }
         out
+    }
+
+    /// The figures as CSV fields ([`Audit::values`] as shortest round-trip decimals; empty for
+    /// a figure that does not exist).
+    pub fn csv_fields(&self) -> Vec<String> {
+        self.values()
+            .into_iter()
+            .map(|v| v.map_or(String::new(), |v| v.to_string()))
+            .collect()
     }
 }
 
