@@ -109,7 +109,10 @@ def test_pythons_ctrl_c_handler_is_back_after_a_run(tmp_path):
     assert signal.getsignal(signal.SIGINT) is before
     with pytest.raises(KeyboardInterrupt):
         os.kill(os.getpid(), signal.SIGINT)
-        time.sleep(1)
+        # The signal may reach another thread of the process, and Python runs its handler at
+        # its main thread's next check: wait in short sleeps (up to 10 s on a loaded machine).
+        for _ in range(100):
+            time.sleep(0.1)
 
 
 def test_front_and_robustness_from_python_are_the_commands(cli, root, tmp_path):
