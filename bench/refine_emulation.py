@@ -98,18 +98,44 @@ class Budget:
         return f
 
 
+def scan_points(x, m_i, g_i, levels):
+    P = np.tile(x, (6 * len(levels), 1))
+    P[:, ACTUATORS[m_i]] = np.repeat(np.arange(6) / 5, len(levels))
+    P[:, ACTUATORS[g_i]] = np.tile(levels, 6)
+    return P
+
+
+def scan(b, x, fx, m_i, g_i):
+    """One side's scan: every motor at every ratio (`--scan full`), or (`coarse`) every motor at
+    every fifth ratio, then every ratio within 0.4 of the three best of those, their motor held."""
+    if not a.coarse:
+        P = scan_points(x, m_i, g_i, RATIOS)
+    else:
+        C = scan_points(x, m_i, g_i, RATIOS[::5])
+        f = b.cost(C)
+        fine = []
+        for k in np.argsort(f)[:3]:
+            j = int(round(C[k, ACTUATORS[g_i]] * 210))
+            for jj in range(max(0, j - 4), min(210, j + 4) + 1):
+                if jj % 5:
+                    q = C[k].copy()
+                    q[ACTUATORS[g_i]] = RATIOS[jj]
+                    fine.append(q)
+        P = np.vstack([C, np.array(fine)]) if fine else C
+        f = np.concatenate([f, b.cost(np.array(fine))]) if fine else f
+        k = int(np.argmin(f))
+        return (P[k].copy(), f[k]) if f[k] < fx else (x, fx)
+    f = b.cost(P)
+    k = int(np.argmin(f))
+    return (P[k].copy(), f[k]) if f[k] < fx else (x, fx)
+
+
 def cycle(b, x, fx, seed, local_evals):
     """Both scans, then the local CMA-ES; the incumbent and its cost after them."""
     for m_i, g_i in ((0, 2), (1, 3)):
         if b.used + 6 * len(RATIOS) > b.left:
             return x, fx
-        P = np.tile(x, (6 * len(RATIOS), 1))
-        P[:, ACTUATORS[m_i]] = np.repeat(np.arange(6) / 5, len(RATIOS))
-        P[:, ACTUATORS[g_i]] = np.tile(RATIOS, 6)
-        f = b.cost(P)
-        k = int(np.argmin(f))
-        if f[k] < fx:
-            x, fx = P[k].copy(), f[k]
+        x, fx = scan(b, x, fx, m_i, g_i)
     es = cma.CMAEvolutionStrategy(x[FREE], 0.03, {"popsize": 16, "seed": seed, "bounds": [0, 1],
                                                   "verbose": -9, "maxfevals": local_evals})
     while not es.stop() and b.used + 16 <= b.left:
@@ -171,9 +197,16 @@ ap.add_argument("--take", type=int, default=5)
 ap.add_argument("--reflect", action="store_true")
 ap.add_argument("--local", type=int, default=2000)
 ap.add_argument("--budget", type=int, default=40000)
+ap.add_argument("--front", help="a front run whose starts join the others (8000 more spent)")
+ap.add_argument("--coarse", action="store_true", help="coarse-to-fine scans")
+ap.add_argument("--continue", dest="keep", type=int, default=2, help="halving: how many continue")
 a = ap.parse_args()
 
 spent, todo = starts(a.starts[0], a.starts[1], a.take, a.reflect)
+if a.front:
+    more_spent, more = starts("front", a.front, a.take, a.reflect)
+    spent += more_spent
+    todo = sorted(todo + more, key=lambda t: t[2])
 b = Budget(a.budget - spent)
 if a.schedule == "in-turn":
     for tag, x, f in todo:
@@ -189,7 +222,7 @@ else:
         x, f = cycle(b, x, f, 1, a.local)
         done.append((f, tag, x))
         print(f"  one cycle, {tag}: {f:.4f} after {b.used}", flush=True)
-    for f, tag, x in sorted(done, key=lambda t: t[0])[:2]:
+    for f, tag, x in sorted(done, key=lambda t: t[0])[:a.keep]:
         if b.used >= b.left:
             break
         x, f = to_end(b, x, f, a.local, first=2)

@@ -104,15 +104,18 @@ def test_bad_flags_raise_the_clis_message(cli, tmp_path):
 
 
 def test_pythons_ctrl_c_handler_is_back_after_a_run(tmp_path):
-    before = signal.getsignal(signal.SIGINT)
-    fivebar.optimize(tmp_path / "r", case="B", restarts="none", popsize=8, max_generations=2, quiet=True)
-    assert signal.getsignal(signal.SIGINT) is before
-    with pytest.raises(KeyboardInterrupt):
-        os.kill(os.getpid(), signal.SIGINT)
-        # The signal may reach another thread of the process, and Python runs its handler at
-        # its main thread's next check: wait in short sleeps (up to 10 s on a loaded machine).
-        for _ in range(100):
-            time.sleep(0.1)
+    # Python's own handler, whatever this process inherited (a shell's background job starts
+    # with SIGINT ignored, and Python then installs none).
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        fivebar.optimize(tmp_path / "r", case="B", restarts="none", popsize=8, max_generations=2, quiet=True)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            # Python runs its handler at its main thread's next check.
+            time.sleep(1)
+    finally:
+        signal.signal(signal.SIGINT, inherited)
 
 
 def test_front_and_robustness_from_python_are_the_commands(cli, root, tmp_path):
