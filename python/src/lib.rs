@@ -141,8 +141,10 @@ fn cell_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(s) = v.cast::<PyString>() {
         return Ok(s.to_cow()?.into_owned());
     }
+    // Shortest round-trip decimals (ryu's digits read back as the same double, as `{}`'s do).
+    let number = |x: f64| ryu::Buffer::new().format(x).to_string();
     if v.is_instance_of::<PyFloat>() {
-        return Ok(v.extract::<f64>()?.to_string());
+        return Ok(number(v.extract::<f64>()?));
     }
     if v.is_instance_of::<PyInt>() {
         return Ok(v.str()?.to_cow()?.into_owned());
@@ -152,7 +154,7 @@ fn cell_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(i.to_string());
     }
     if let Ok(x) = v.extract::<f64>() {
-        return Ok(x.to_string());
+        return Ok(number(x));
     }
     Ok(v.str()?.to_cow()?.into_owned())
 }

@@ -205,10 +205,9 @@ def batch(
         elif any(_is_nested(d) for d in items):
             raise ValueError("designs mix flat rows and nested design dicts")
         else:
-            header: List[str] = []
-            for d in items:
-                header.extend(k for k in d if k not in header)
-            rows = [[d.get(k) for k in header] for d in items]
+            # Every key of any row, in first-seen order; a row without one has an empty cell.
+            header = list(dict.fromkeys(k for d in items for k in d))
+            rows = [list(map(d.get, header)) for d in items]
             out = _fivebar.batch(header=header, rows=rows, threads=threads, **kw)
     cols = _result_columns(out)
     if as_frame is None:
