@@ -18,7 +18,8 @@ import signal
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from collections import abc
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -120,7 +121,7 @@ def evaluate(
     kw = _scoring(physics, lambda_distance, energy, audit_timestep)
     if _is_path(design):
         out, traj = _fivebar.evaluate(path=os.fspath(design), trajectory=bool(trajectory), **kw)
-    elif isinstance(design, Mapping):
+    elif isinstance(design, abc.Mapping):
         out, traj = _fivebar.evaluate(
             design_json=json.dumps(design), trajectory=bool(trajectory), **kw
         )
@@ -138,8 +139,12 @@ def evaluate(
     return result
 
 
+#: Cell types that are never a nested section (checked first: the ABC check is slow).
+_SCALARS = (float, int, str, type(None), np.generic)
+
+
 def _is_nested(d: Mapping[str, Any]) -> bool:
-    return any(isinstance(v, Mapping) for v in d.values())
+    return any(not isinstance(v, _SCALARS) and isinstance(v, abc.Mapping) for v in d.values())
 
 
 def batch(
@@ -191,12 +196,12 @@ def batch(
         rows = [list(r) for r in zip(*(designs[c].tolist() for c in designs.columns))]
         out = _fivebar.batch(header=header, rows=rows, origin="dataframe", threads=threads, **kw)
     else:
-        if isinstance(designs, Mapping) or _is_path(designs):
+        if isinstance(designs, abc.Mapping) or _is_path(designs):
             raise ValueError("designs must be a list of dicts or a DataFrame")
         items = list(designs)
         if not items:
             raise ValueError("no designs: the list is empty")
-        if not all(isinstance(d, Mapping) for d in items):
+        if not all(isinstance(d, abc.Mapping) for d in items):
             raise ValueError("every design must be a dict")
         if all(_is_nested(d) for d in items):
             names = [str(d.get("name", f"designs-{k + 1}")) for k, d in enumerate(items)]
