@@ -94,7 +94,9 @@ class Budget:
         out = fivebar.batch(np.atleast_2d(X), as_frame=False)
         self.used += len(out["cost"])
         f = np.where(out["feasible"], out["cost"], 1e6)
-        self.best = min(self.best, float(f.min()))
+        k = int(np.argmin(f))
+        if f[k] < self.best:
+            self.best, self.best_x = float(f[k]), np.atleast_2d(X)[k].copy()
         return f
 
 
@@ -228,3 +230,8 @@ else:
         x, f = to_end(b, x, f, a.local, first=2)
         print(f"  continued, {tag}: {f:.4f} after {b.used}", flush=True)
 print(f"lowest cost {b.best:.4f}; {spent} + {b.used} evaluations")
+# The result checked as the search would report it: at a quarter of the time step too.
+r = fivebar.batch(b.best_x[None, :], audit_timestep=True, as_frame=False)
+print(f"its jump: {r['distance_m'][0]:.3f} m on {r['energy_j'][0]:.2f} J, take-off at step {r['takeoff_step'][0]},"
+      f" flight {r['flight_time_s'][0]:.2f} s; at a quarter of the time step {r['timestep_distance_m'][0]:.3f} m on"
+      f" {r['timestep_energy_j'][0]:.2f} J, feasible {bool(r['feasible'][0])} {r['reason'][0]}")
