@@ -146,7 +146,9 @@ pub fn results_columns(items: &[Item], results: &[Evaluation]) -> Vec<(String, V
     let number = |f: &dyn Fn(&Evaluation) -> f64| {
         Values::Number(results.iter().map(|r| Some(f(r))).collect())
     };
-    let text = |v: Vec<String>| Values::Text(v);
+    let text = Values::Text;
+    let audit_names = crate::sim::audit::Audit::csv_columns();
+    let electrical_names = crate::sim::motor::Electrical::csv_columns();
     let mut cols: Vec<Values> = vec![
         Values::Count((0..results.len() as u64).collect()),
         text(items.iter().map(|it| it.name.clone()).collect()),
@@ -165,19 +167,21 @@ pub fn results_columns(items: &[Item], results: &[Evaluation]) -> Vec<(String, V
     ];
     let audit: Vec<Vec<Option<f64>>> = results.iter().map(|r| r.audit.values()).collect();
     let electrical: Vec<Vec<f64>> = results.iter().map(|r| r.jump.electrical.values()).collect();
-    let n_audit = crate::sim::audit::Audit::csv_columns().len();
-    let n_electrical = crate::sim::motor::Electrical::csv_columns().len();
-    cols.extend((0..n_audit).map(|c| Values::Number(audit.iter().map(|a| a[c]).collect())));
     cols.extend(
-        (0..n_electrical).map(|c| Values::Number(electrical.iter().map(|e| Some(e[c])).collect())),
+        (0..audit_names.len()).map(|c| Values::Number(audit.iter().map(|a| a[c]).collect())),
     );
-    HEADER
+    cols.extend(
+        (0..electrical_names.len())
+            .map(|c| Values::Number(electrical.iter().map(|e| Some(e[c])).collect())),
+    );
+    let names: Vec<String> = HEADER
         .iter()
         .map(|h| h.to_string())
-        .chain(crate::sim::audit::Audit::csv_columns())
-        .chain(crate::sim::motor::Electrical::csv_columns())
-        .zip(cols)
-        .collect()
+        .chain(audit_names)
+        .chain(electrical_names)
+        .collect();
+    assert_eq!(names.len(), cols.len(), "a result column without its name");
+    names.into_iter().zip(cols).collect()
 }
 
 /// The result rows as CSV (numbers as shortest round-trip decimals, so that they compare exactly
