@@ -86,6 +86,40 @@ pub struct ExploreRefine {
     pub refine_fixed: Vec<usize>,
     /// Groups of discrete coordinates scanned jointly (every combination of their levels).
     pub scan_groups: Vec<Vec<usize>>,
+    /// Scan coarse to fine instead of every combination (absent in configurations written
+    /// before it existed: every combination).
+    #[serde(default)]
+    pub scan_coarse: Option<CoarseScan>,
+    /// The order in which the starts are refined (absent in configurations written before it
+    /// existed: in turn).
+    #[serde(default)]
+    pub schedule: Schedule,
+}
+
+/// A scan of a group in two generations: every combination with the group's **last**
+/// coordinate at every `stride`-th of its levels (the first and the last level included), then,
+/// around each of the `keep` best of those, that coordinate's levels within `stride − 1` of it
+/// (the group's other coordinates held at that point's, each point evaluated once). For a motor
+/// and its 211 gear ratios with stride 5 and keep 3: 6 × 43 + at most 24 points instead of
+/// 6 × 211.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CoarseScan {
+    /// Every `stride`-th level first (≥ 2).
+    pub stride: usize,
+    /// How many of the coarse points are looked at closer (≥ 1).
+    pub keep: usize,
+}
+
+/// The order in which [`Restarts::ExploreRefine`] refines its starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Schedule {
+    /// Each start refined to the end (cycles while they gain), one after the other.
+    #[default]
+    InTurn,
+    /// One cycle for every start, then their results refined to the end in turn, best first,
+    /// while the budget lasts (successive halving in one step: many starts get a look, the
+    /// budget goes to the promising ones first).
+    Halving,
 }
 
 /// A refinement cycle that lowers the incumbent's cost by more than this share of its
@@ -108,6 +142,9 @@ pub enum Role {
     /// A scan of one group of discrete coordinates ([`ExploreRefine::scan_groups`]): a single
     /// generation of every combination of their levels.
     Scan,
+    /// Another search run by the caller before this one, whose best points were added as
+    /// starts ([`ExecutorState::add_starts`]); the executor never runs one itself.
+    Front,
 }
 
 /// The refinement in progress ([`Restarts::ExploreRefine`]).
@@ -119,6 +156,12 @@ struct Refinement {
     cycle_start: f64,
     /// The scan group being evaluated (when the role is [`Role::Scan`]).
     group: usize,
+    /// The scan being evaluated is the fine stage of a coarse-to-fine scan.
+    #[serde(default)]
+    fine: bool,
+    /// This refinement ends after its first cycle ([`Schedule::Halving`]'s first round).
+    #[serde(default)]
+    one_cycle: bool,
 }
 
 /// Factor by which IPOP (and BIPOP's large regime) increases λ at each restart (IPOP paper).
@@ -219,6 +262,16 @@ pub struct ExecutorState {
     /// The points of the current scan (when the role is [`Role::Scan`]).
     #[serde(default)]
     scan: Vec<Vec<f64>>,
+    /// Points known from elsewhere ([`ExecutorState::add_starts`]), refined with the best
+    /// explore results when the exploration ends.
+    #[serde(default)]
+    starts: Vec<Best>,
+    /// [`Schedule::Halving`]: the first round (one cycle per start) is under way.
+    #[serde(default)]
+    first_round: bool,
+    /// [`Schedule::Halving`]: the results of the first round's refinements, in order.
+    #[serde(default)]
+    round_results: Vec<Best>,
 }
 
 impl ExecutorState {
@@ -270,7 +323,45 @@ impl ExecutorState {
         if self.solver.evaluations() > self.evaluations {
             return Err("the solver counts more evaluations than the run".into());
         }
+        if self
+            .starts
+            .iter()
+            .chain(&self.round_results)
+            .chain(&self.refine_queue)
+            .any(|b| b.x.len() != n || !b.f.is_finite())
+        {
+            return Err(format!(
+                "a start that is not a point of dimension {n} with a finite cost"
+            ));
+        }
         self.solver.check_state()
+    }
+
+    /// Add points known from elsewhere (another search's best, with their costs on this
+    /// problem) as starts of [`Restarts::ExploreRefine`]'s refinement: when the exploration
+    /// ends they are ranked with its best results and refined with them. Only before the
+    /// exploration has ended.
+    pub fn add_starts(&mut self, starts: Vec<Best>) -> Result<(), CmaesError> {
+        let n = self.config.solver.x0.len();
+        if self.config.restarts != Restarts::ExploreRefine {
+            return Err(CmaesError::Config(
+                "starts from elsewhere need explore-refine".into(),
+            ));
+        }
+        if self.role != Role::Explore || self.runs.iter().any(|r| r.role != Role::Explore) {
+            return Err(CmaesError::Config(
+                "starts can only be added while the exploration lasts".into(),
+            ));
+        }
+        if let Some(b) = starts.iter().find(|b| b.x.len() != n || !b.f.is_finite()) {
+            return Err(CmaesError::Config(format!(
+                "a start of dimension {} with cost {} (the problem has dimension {n})",
+                b.x.len(),
+                b.f
+            )));
+        }
+        self.starts.extend(starts);
+        Ok(())
     }
     /// Best point over all instances.
     pub fn best(&self) -> Option<&Best> {
@@ -313,7 +404,7 @@ impl ExecutorState {
         match self.role {
             Role::Explore => Some(er.explore_tol),
             Role::Refine => Some(er.refine_tol),
-            Role::Restart | Role::Scan => None,
+            Role::Restart | Role::Scan | Role::Front => None,
         }
     }
 }
@@ -471,6 +562,9 @@ impl<'p, P: Problem> Executor<'p, P> {
             refine_queue: Vec::new(),
             refinement: None,
             scan: Vec::new(),
+            starts: Vec::new(),
+            first_round: false,
+            round_results: Vec::new(),
             config,
         };
         Ok(Executor {
@@ -670,7 +764,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             };
             let run_termination = global.or(local);
             if let Some(t) = run_termination {
-                self.end_instance(t, instance_best)?;
+                self.end_instance(t, instance_best, scanning.then_some(&costs[..]))?;
             }
             let report = Report {
                 run,
@@ -697,8 +791,14 @@ impl<'p, P: Problem> Executor<'p, P> {
     }
 
     /// Record the end of the current instance and either finish or start the next one.
-    /// `best` is the instance's (or scan's) best point, in the whole space.
-    fn end_instance(&mut self, t: Termination, best: Option<Best>) -> Result<(), CmaesError> {
+    /// `best` is the instance's (or scan's) best point, in the whole space; `scan_costs` the
+    /// costs of a scan's points, in order.
+    fn end_instance(
+        &mut self,
+        t: Termination,
+        best: Option<Best>,
+        scan_costs: Option<&[f64]>,
+    ) -> Result<(), CmaesError> {
         let st = &mut self.state;
         let s = &st.solver;
         // A scan is one generation of its points, without a solver.
@@ -723,7 +823,7 @@ impl<'p, P: Problem> Executor<'p, P> {
                 st.finished = Some(t);
                 return Ok(());
             }
-            return self.next_explore_refine(best);
+            return self.next_explore_refine(best, scan_costs.unwrap_or(&[]));
         }
         if st.small_regime {
             st.evals_small += s.evaluations();
@@ -770,7 +870,11 @@ impl<'p, P: Problem> Executor<'p, P> {
     /// of the step that ended: another explore instance while the budget's explore share
     /// lasts, then the refinements in turn (scans, then a local CMA-ES, in cycles), then an
     /// explore instance and its refinement, and so on.
-    fn next_explore_refine(&mut self, ended: Option<Best>) -> Result<(), CmaesError> {
+    fn next_explore_refine(
+        &mut self,
+        ended: Option<Best>,
+        scan_costs: &[f64],
+    ) -> Result<(), CmaesError> {
         let st = &mut self.state;
         let er =
             st.config.explore_refine.clone().ok_or_else(|| {
@@ -797,10 +901,20 @@ impl<'p, P: Problem> Executor<'p, P> {
                 if (st.evaluations as f64) < er.explore_share * budget {
                     return self.begin_explore();
                 }
-                let mut starts = st.archive.clone();
-                starts.sort_by(|a, b| a.f.total_cmp(&b.f));
+                let mut archive = st.archive.clone();
+                let mut from_elsewhere = std::mem::take(&mut st.starts);
+                archive.sort_by(|a, b| a.f.total_cmp(&b.f));
+                // The best explore results of distinct labels; the starts from elsewhere join
+                // them, ranked together (a stable sort: the explore results first among equal
+                // costs), one per label.
+                let mut starts = self.distinct(archive);
                 starts.truncate(er.refine_starts.max(1));
+                starts.append(&mut from_elsewhere);
+                starts.sort_by(|a, b| a.f.total_cmp(&b.f));
+                let starts = self.distinct(starts);
+                let st = &mut self.state;
                 st.refine_queue = starts;
+                st.first_round = er.schedule == Schedule::Halving;
                 self.next_start()
             }
             Role::Scan | Role::Refine => {
@@ -814,6 +928,23 @@ impl<'p, P: Problem> Executor<'p, P> {
                     }
                 }
                 if was_scan {
+                    if let (Some(c), false) = (er.scan_coarse, r.fine) {
+                        let fine =
+                            fine_points(&st.config.solver, &er, r.group, c, &st.scan, scan_costs);
+                        let left = st
+                            .config
+                            .stop
+                            .max_evaluations
+                            .map_or(u64::MAX, |m| m.saturating_sub(st.evaluations));
+                        if !fine.is_empty() && fine.len() as u64 <= left {
+                            r.fine = true;
+                            st.scan = fine;
+                            st.fixed.clear();
+                            st.run_budget = None;
+                            return Ok(());
+                        }
+                    }
+                    r.fine = false;
                     let next = r.group + 1;
                     if next < er.scan_groups.len() && self.scan_fits(next) {
                         if let Some(r) = self.state.refinement.as_mut() {
@@ -823,6 +954,13 @@ impl<'p, P: Problem> Executor<'p, P> {
                     }
                     return self.begin_local();
                 }
+                if r.one_cycle {
+                    // The first round of the halving schedule: one cycle, then the next start.
+                    let done = r.incumbent.clone();
+                    st.round_results.push(done);
+                    st.refinement = None;
+                    return self.next_start();
+                }
                 let gain = r.cycle_start - r.incumbent.f;
                 if gain > (CYCLE_GAIN * r.incumbent.f.abs()).max(1e-9) {
                     r.cycle_start = r.incumbent.f;
@@ -831,18 +969,43 @@ impl<'p, P: Problem> Executor<'p, P> {
                 st.refinement = None;
                 self.next_start()
             }
-            Role::Restart => Err(CmaesError::Config(
+            Role::Restart | Role::Front => Err(CmaesError::Config(
                 "explore-refine cannot continue a plain restart".into(),
             )),
         }
     }
 
-    /// The next queued refinement, or an explore instance when none is left.
+    /// `starts` (best first) without the ones whose [`Problem::start_key`] an earlier one has.
+    fn distinct(&self, starts: Vec<Best>) -> Vec<Best> {
+        let mut seen: Vec<Vec<i64>> = Vec::new();
+        starts
+            .into_iter()
+            .filter(|b| match self.problem.start_key(&b.x) {
+                Some(k) if seen.contains(&k) => false,
+                Some(k) => {
+                    seen.push(k);
+                    true
+                }
+                None => true,
+            })
+            .collect()
+    }
+
+    /// The next queued refinement, or an explore instance when none is left. When the first
+    /// round of [`Schedule::Halving`] has looked at every start, its results are queued, best
+    /// first and one per [`Problem::start_key`], to be refined to the end.
     fn next_start(&mut self) -> Result<(), CmaesError> {
-        if self.state.refine_queue.is_empty() {
+        if self.state.refine_queue.is_empty() && self.state.first_round {
+            self.state.first_round = false;
+            let mut results = std::mem::take(&mut self.state.round_results);
+            results.sort_by(|a, b| a.f.total_cmp(&b.f));
+            self.state.refine_queue = self.distinct(results);
+        }
+        let st = &mut self.state;
+        if st.refine_queue.is_empty() {
             return self.begin_explore();
         }
-        let b = self.state.refine_queue.remove(0);
+        let b = st.refine_queue.remove(0);
         self.begin_refinement(b)
     }
 
@@ -884,6 +1047,8 @@ impl<'p, P: Problem> Executor<'p, P> {
             cycle_start: start.f,
             incumbent: start,
             group: 0,
+            fine: false,
+            one_cycle: self.state.first_round,
         });
         self.begin_cycle()
     }
@@ -898,6 +1063,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             .map_or(0, |er| er.scan_groups.len());
         if let Some(r) = self.state.refinement.as_mut() {
             r.group = 0;
+            r.fine = false;
         }
         if groups > 0 && self.scan_fits(0) {
             self.begin_scan()
@@ -910,12 +1076,13 @@ impl<'p, P: Problem> Executor<'p, P> {
     /// would favour the first levels; the local CMA-ES runs instead).
     fn scan_fits(&self, g: usize) -> bool {
         let st = &self.state;
-        let Some(size) = st
-            .config
-            .explore_refine
-            .as_ref()
-            .and_then(|er| scan_size(&st.config.solver, &er.scan_groups[g]))
-        else {
+        let Some(size) = st.config.explore_refine.as_ref().and_then(|er| {
+            let group = &er.scan_groups[g];
+            match er.scan_coarse {
+                Some(c) => coarse_size(&st.config.solver, group, c.stride),
+                None => scan_size(&st.config.solver, group),
+            }
+        }) else {
             return false;
         };
         let left = st
@@ -933,15 +1100,22 @@ impl<'p, P: Problem> Executor<'p, P> {
         let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
             return Err(CmaesError::Config("a scan outside a refinement".into()));
         };
+        let group = &er.scan_groups[r.group];
         let mut points = vec![r.incumbent.x.clone()];
-        for &i in &er.scan_groups[r.group] {
+        for (k, &i) in group.iter().enumerate() {
             let d = discrete_of(&st.config.solver, i).ok_or_else(|| {
                 CmaesError::Config(format!("scan coordinate {i} is not discrete"))
             })?;
+            let levels: Vec<f64> = match er.scan_coarse {
+                Some(c) if k + 1 == group.len() => coarse_levels(d.levels.len(), c.stride)
+                    .map(|j| d.levels[j])
+                    .collect(),
+                _ => d.levels.clone(),
+            };
             points = points
                 .into_iter()
                 .flat_map(|p| {
-                    d.levels.iter().map(move |&v| {
+                    levels.iter().map(move |&v| {
                         let mut q = p.clone();
                         q[i] = v;
                         q
@@ -984,6 +1158,64 @@ impl<'p, P: Problem> Executor<'p, P> {
 /// The discrete coordinate `i` of `config`, if it is one.
 fn discrete_of(config: &SolverConfig, i: usize) -> Option<&Discrete> {
     config.discrete.iter().find(|d| d.index == i)
+}
+
+/// The level indices of a coarse scan of `n` levels: every `stride`-th, and the last.
+fn coarse_levels(n: usize, stride: usize) -> impl Iterator<Item = usize> {
+    (0..n)
+        .step_by(stride.max(1))
+        .chain((n > 0 && (n - 1) % stride.max(1) != 0).then_some(n - 1))
+}
+
+/// The number of points of the coarse stage of a scan of `group`; `None` if one of its
+/// coordinates is not discrete.
+fn coarse_size(config: &SolverConfig, group: &[usize], stride: usize) -> Option<usize> {
+    let (&last, rest) = group.split_last()?;
+    let n = discrete_of(config, last)?.levels.len();
+    scan_size(config, rest).map(|m| m.saturating_mul(coarse_levels(n, stride).count()))
+}
+
+/// The fine stage of a coarse-to-fine scan of group `g` after its coarse stage (`coarse`, with
+/// `costs`): around each of the `keep` best finite coarse points (the earlier first among
+/// equal costs), the group's last coordinate at its levels within `stride − 1` that the coarse
+/// stage did not evaluate, the other coordinates held; each point once, in that order.
+fn fine_points(
+    config: &SolverConfig,
+    er: &ExploreRefine,
+    g: usize,
+    c: CoarseScan,
+    coarse: &[Vec<f64>],
+    costs: &[f64],
+) -> Vec<Vec<f64>> {
+    let Some(&last) = er.scan_groups[g].last() else {
+        return Vec::new();
+    };
+    let Some(d) = discrete_of(config, last) else {
+        return Vec::new();
+    };
+    let mut ranked: Vec<usize> = (0..coarse.len().min(costs.len()))
+        .filter(|&k| costs[k].is_finite())
+        .collect();
+    ranked.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+    let n = d.levels.len();
+    let on_grid: Vec<usize> = coarse_levels(n, c.stride).collect();
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for &k in ranked.iter().take(c.keep) {
+        let p = &coarse[k];
+        let Some(j) = d.levels.iter().position(|&v| v == p[last]) else {
+            continue;
+        };
+        let lo = j.saturating_sub(c.stride - 1);
+        let hi = (j + c.stride - 1).min(n - 1);
+        for jj in (lo..=hi).filter(|jj| !on_grid.contains(jj)) {
+            let mut q = p.clone();
+            q[last] = d.levels[jj];
+            if !out.contains(&q) {
+                out.push(q);
+            }
+        }
+    }
+    out
 }
 
 /// The number of points of a scan of `group` (every combination of its coordinates' levels);
@@ -1032,6 +1264,9 @@ fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
                 "a scan group must have 1 to {MAX_SCAN} combinations, {g:?} has {size}"
             ));
         }
+    }
+    if er.scan_coarse.is_some_and(|c| c.stride < 2 || c.keep == 0) {
+        return bad("a coarse scan needs a stride of at least 2 and keeps at least 1".into());
     }
     let mut fixed = er.refine_fixed.clone();
     fixed.sort_unstable();
@@ -1470,6 +1705,8 @@ mod tests {
                 refine_evals: 600,
                 refine_fixed: vec![3, 4],
                 scan_groups: vec![vec![3, 4]],
+                scan_coarse: None,
+                schedule: Schedule::InTurn,
             }),
         }
     }
@@ -1536,6 +1773,178 @@ mod tests {
         before.extend(after);
         assert_eq!(before, full);
         assert_eq!(resumed, full_result);
+    }
+
+    /// Explore-refine with coarse-to-fine scans (stride 2, the 3 best looked at closer) and
+    /// the halving schedule.
+    fn halving_config(seed: u64, budget: u64) -> ExecutorConfig {
+        let mut cfg = explore_refine_config(seed, budget);
+        let er = cfg.explore_refine.as_mut().unwrap();
+        er.scan_coarse = Some(CoarseScan { stride: 2, keep: 3 });
+        er.schedule = Schedule::Halving;
+        cfg
+    }
+
+    /// Every generation's points and costs, and the result, of `state` run to its end.
+    fn points_of(state: ExecutorState) -> (Vec<(Vec<Vec<f64>>, Vec<u64>)>, RunResult) {
+        let mut gens = Vec::new();
+        let result = Executor::resume(&Categorical, state)
+            .observe_with(|r| {
+                let xs = r.xs.iter().map(|x| x.iter().copied().collect()).collect();
+                gens.push((xs, r.costs.iter().map(|c| c.to_bits()).collect()));
+                Ok(())
+            })
+            .run()
+            .unwrap();
+        (gens, result)
+    }
+
+    #[test]
+    fn coarse_scans_look_closer_and_halving_gives_every_start_one_cycle_first() {
+        // The optimum's level of coordinate 4 (3 of 0..4) is off the coarse grid (0, 2, 4):
+        // only the fine stage can reach it.
+        let far_x = vec![0.41, 0.42, 0.43, 0.25, 0.0];
+        let far = Best {
+            f: Categorical.evaluate(&far_x).0,
+            x: far_x.clone(),
+        };
+        let mut state = Executor::new(&Categorical, halving_config(3, 6000))
+            .unwrap()
+            .into_state();
+        state.add_starts(vec![far.clone()]).unwrap();
+        let (gens, result) = points_of(state);
+        let best = result.best.clone().unwrap();
+        assert!((best.f + 1.0).abs() < 1e-6, "{best:?}");
+        assert_eq!(best.x[4], 0.75);
+
+        // Coarse scans: every level of coordinate 3 with coordinate 4 at 0, 0.5, 1; each followed
+        // by a fine scan of coordinate 4's levels next to the 3 best, each point once.
+        let scans: Vec<usize> = (0..result.runs.len())
+            .filter(|&k| result.runs[k].role == Role::Scan)
+            .collect();
+        assert!(scans.len() >= 8, "{:?}", result.runs);
+        for pair in scans.chunks(2) {
+            let (coarse, fine) = (&result.runs[pair[0]], &result.runs[pair[1]]);
+            assert_eq!(coarse.popsize, 15);
+            assert!((1..=6).contains(&fine.popsize), "{fine:?}");
+        }
+        let coarse_points: Vec<&Vec<Vec<f64>>> = gens
+            .iter()
+            .filter(|g| g.0.len() == 15)
+            .map(|g| &g.0)
+            .collect();
+        for pts in &coarse_points {
+            assert!(pts.iter().all(|p| [0.0, 0.5, 1.0].contains(&p[4])));
+        }
+        for g in gens.iter().filter(|g| (1..=6).contains(&g.0.len())) {
+            let pts = &g.0;
+            assert!(pts.iter().all(|p| [0.25, 0.75].contains(&p[4])), "{pts:?}");
+            for (i, p) in pts.iter().enumerate() {
+                assert!(!pts[..i].contains(p), "a fine point twice");
+            }
+        }
+        // Halving: the first round scans around each of the three starts (the two best explore
+        // results and the one from elsewhere) once, before any start gets a second cycle.
+        let continuous = |pts: &Vec<Vec<f64>>| pts[0][..3].to_vec();
+        let first_round: Vec<Vec<f64>> = coarse_points
+            .iter()
+            .take(3)
+            .map(|p| continuous(p))
+            .collect();
+        assert!(
+            first_round.contains(&far_x[..3].to_vec()),
+            "{first_round:?}"
+        );
+        for (i, c) in first_round.iter().enumerate() {
+            assert!(
+                !first_round[..i].contains(c),
+                "a start refined twice in round one"
+            );
+        }
+    }
+
+    /// A problem whose starts are labelled by their first discrete coordinate's level: of the
+    /// starts in one level only the best is refined.
+    struct Labelled;
+    impl Problem for Labelled {
+        type Info = ();
+        fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+            Categorical.evaluate(x)
+        }
+        fn start_key(&self, x: &[f64]) -> Option<Vec<i64>> {
+            Some(vec![(x[3] * 4.0).round() as i64])
+        }
+    }
+
+    #[test]
+    fn starts_of_one_label_are_refined_once_and_halving_resumes_bit_for_bit() {
+        let cfg = halving_config(5, 5000);
+        let start = |x2: f64, x3: f64| {
+            let x = vec![0.5, 0.5, x2, x3, 0.0];
+            Best {
+                f: Labelled.evaluate(&x).0,
+                x,
+            }
+        };
+        // Three starts from elsewhere, two of one label (level 2 of coordinate 3, where none of
+        // this seed's explore results lies), the one with x2 = 0.55 the better of those.
+        let (better, worse) = (start(0.55, 0.5), start(0.6, 0.52));
+        assert!(better.f < worse.f);
+        let starts = vec![worse.clone(), better.clone(), start(0.7, 0.0)];
+        let fresh = || {
+            let mut s = Executor::new(&Labelled, cfg.clone()).unwrap().into_state();
+            s.add_starts(starts.clone()).unwrap();
+            s
+        };
+        let run = |state: ExecutorState, cut: Option<u64>| {
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = stop.clone();
+            let mut gens: Vec<(usize, Vec<f64>, Vec<u64>)> = Vec::new();
+            let mut ex = Executor::resume(&Labelled, state)
+                .observe_with(|r| {
+                    let costs = r.costs.iter().map(|c| c.to_bits()).collect();
+                    gens.push((r.xs.len(), r.xs[0].iter().copied().collect(), costs));
+                    if Some(r.generation) == cut {
+                        flag.store(true, Ordering::SeqCst);
+                    }
+                    Ok(())
+                })
+                .stop_flag(stop);
+            let result = ex.run().unwrap();
+            let state = ex.into_state();
+            (gens, result, state)
+        };
+        let (whole, result, _) = run(fresh(), None);
+        // The coarse scans around a start hold its continuous coordinates: the better start of
+        // level 2 is scanned, the worse never.
+        let scanned: Vec<Vec<f64>> = whole
+            .iter()
+            .filter(|g| g.0 == 15)
+            .map(|g| g.1[..3].to_vec())
+            .collect();
+        assert!(scanned.contains(&better.x[..3].to_vec()), "{scanned:?}");
+        assert!(!scanned.contains(&worse.x[..3].to_vec()), "{scanned:?}");
+        // Interrupted in the first round (after the third coarse scan), resumed through a
+        // serialised checkpoint: the same generations and result.
+        let cut = whole
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| g.0 == 15)
+            .map(|(k, _)| k as u64 + 1)
+            .nth(2)
+            .unwrap()
+            + 1;
+        let (mut before, stopped, state) = run(fresh(), Some(cut));
+        assert_eq!(stopped.termination, Termination::Interrupted);
+        let state: ExecutorState =
+            serde_json::from_str(&serde_json::to_string(&state).unwrap()).unwrap();
+        state.check().unwrap();
+        // Starts are only taken while the exploration lasts.
+        assert!(state.clone().add_starts(vec![start(0.5, 0.5)]).is_err());
+        let (after, resumed, _) = run(state, None);
+        before.extend(after);
+        assert_eq!(before, whole);
+        assert_eq!(resumed, result);
     }
 
     #[test]

@@ -42,6 +42,14 @@ pub trait Problem: Sync {
         let _ = x;
         (cost, info)
     }
+
+    /// A label of the region a start lies in, for a search that refines several starts
+    /// ([`crate::cmaes::Restarts::ExploreRefine`]): of two starts with the same label only the
+    /// better is refined. By default every point is its own.
+    fn start_key(&self, x: &[f64]) -> Option<Vec<i64>> {
+        let _ = x;
+        None
+    }
 }
 
 /// Errors of the CMA-ES module.

@@ -106,6 +106,18 @@ fn robust_figures(
     }
 }
 
+/// The label [`Problem::start_key`] gives a design: its motors (by index) and each side's gear
+/// ratio to the nearest multiple of 3.
+pub fn actuator_key(d: &crate::design::Design) -> Vec<i64> {
+    let a = &d.actuator;
+    vec![
+        a.left.motor.index() as i64,
+        a.right.motor.index() as i64,
+        (a.left.gear_ratio / 3.0).round() as i64,
+        (a.right.gear_ratio / 3.0).round() as i64,
+    ]
+}
+
 impl Problem for CodesignProblem {
     type Info = Sample;
     fn evaluate(&self, x: &[f64]) -> (f64, Sample) {
@@ -119,6 +131,12 @@ impl Problem for CodesignProblem {
 
     fn confirms(&self) -> bool {
         self.confirm_timestep && self.scoring.physics.rejects() && self.robust.is_none()
+    }
+
+    /// The motor pair and each side's gear ratio to the nearest multiple of 3 (a third of the
+    /// 4–25 range): two designs alike in these are refined as one start (docs/search.md).
+    fn start_key(&self, x: &[f64]) -> Option<Vec<i64>> {
+        Some(actuator_key(&self.space.decode(x).design))
     }
 
     fn confirm(&self, _x: &[f64], cost: f64, mut s: Sample) -> (f64, Sample) {

@@ -6,7 +6,7 @@ use crate::codesign::sample::RobustStat;
 use crate::codesign::setup::DiscreteChoice;
 use crate::codesign::space::{BoundsKind, Case};
 use crate::optimize::checkpoint::Optimize;
-use crate::optimize::config::{OptimizeConfig, RestartChoice};
+use crate::optimize::config::{OptimizeConfig, RestartChoice, ScanChoice, ScheduleChoice};
 use crate::sim::audit::Physics;
 use crate::sim::cost::Energy;
 
@@ -75,6 +75,14 @@ pub struct Args {
     pub refine_tol: Option<f64>,
     #[arg(long, help = help("refine_evals"))]
     pub refine_evals: Option<u64>,
+    #[arg(long, help = help("front_share"))]
+    pub front_share: Option<f64>,
+    #[arg(long, help = help("front_starts"))]
+    pub front_starts: Option<usize>,
+    #[arg(long, value_enum, help = help("schedule"))]
+    pub schedule: Option<ScheduleChoice>,
+    #[arg(long, value_enum, help = help("scan"))]
+    pub scan: Option<ScanChoice>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -102,7 +110,13 @@ impl Args {
             physics => physics, robust => robust_samples, robust_stat => robust_stat,
             energy => energy, confirm_timestep => confirm_timestep, explore_share => explore_share, explore_tol => explore_tol,
             explore_random => explore_random, refine_starts => refine_starts, refine_sigma => refine_sigma,
-            refine_tol => refine_tol, refine_evals => refine_evals);
+            refine_tol => refine_tol, refine_evals => refine_evals, front_share => front_share,
+            front_starts => front_starts, schedule => schedule,
+            scan => scan);
+        // The front phase searches the plain jump: a robust run has none unless told.
+        if self.front_share.is_none() && c.robust_samples > 0 {
+            c.front_share = 0.0;
+        }
         // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
         if self.selection.is_none() && c.variant == Variant::Paper {
             c.selection = Selection::MinCost;

@@ -85,34 +85,38 @@ impl FrontRecord {
 }
 
 type Shared = Rc<RefCell<FrontRecord>>;
-type Rep<'a> = MoReport<'a, Optimizer, Sample>;
+pub(crate) type Rep<'a> = MoReport<'a, Optimizer, Sample>;
 
 /// Brings the front in line with the solver's archive after every generation.
 struct FrontTracker(Shared);
 
 impl MoObserver<Optimizer, Sample> for FrontTracker {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
-        let mut rec = self.0.borrow_mut();
-        let front = &mut rec.front;
-        let ids: HashSet<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
-        front.retain(|m| ids.contains(&m.id));
-        for (k, (x, s)) in r.xs.iter().zip(r.infos).enumerate() {
-            let id = r.first_id + k as u64;
-            if ids.contains(&id) {
-                front.push(Member {
-                    id,
-                    generation: r.generation,
-                    index: k,
-                    x: x.iter().copied().collect(),
-                    sample: s.clone(),
-                });
-            }
-        }
-        // In the archive's order (by objectives), so the checkpoint does not depend on history.
-        let order: Vec<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
-        front.sort_by_key(|m| order.iter().position(|&id| id == m.id));
+        track_front(&mut self.0.borrow_mut().front, r);
         Ok(())
     }
+}
+
+/// Bring `front` in line with the solver's archive after the generation of `r`: drop the
+/// members it no longer holds, add this generation's that it does, and keep the archive's
+/// order (by objectives, so a checkpoint does not depend on history).
+pub(crate) fn track_front(front: &mut Vec<Member>, r: &Rep<'_>) {
+    let ids: HashSet<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
+    front.retain(|m| ids.contains(&m.id));
+    for (k, (x, s)) in r.xs.iter().zip(r.infos).enumerate() {
+        let id = r.first_id + k as u64;
+        if ids.contains(&id) {
+            front.push(Member {
+                id,
+                generation: r.generation,
+                index: k,
+                x: x.iter().copied().collect(),
+                sample: s.clone(),
+            });
+        }
+    }
+    let order: Vec<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
+    front.sort_by_key(|m| order.iter().position(|&id| id == m.id));
 }
 
 /// Appends one `samples.csv` row per candidate.

@@ -58,6 +58,39 @@ pub struct Checkpoint {
     pub elapsed_s: f64,
     /// All outputs written: the run is final and cannot be resumed.
     pub complete: bool,
+    /// The front phase (explore-refine with a front share): its solver while it runs, then
+    /// what it handed on. Absent in runs without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_phase: Option<FrontPhase>,
+}
+
+/// The front phase of a run ([`crate::optimize::front_phase`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrontPhase {
+    /// The MO-CMA-ES's whole state (RNG and archive included).
+    pub solver: crate::moo::Optimizer,
+    /// The samples of its archive's points, in the archive's order (emptied when the phase
+    /// ends).
+    pub front: Vec<crate::front::checkpoint::Member>,
+    /// Once the phase has spent its budget: the starts it handed to the refinement (also in
+    /// the optimiser's state), best first.
+    pub starts: Option<Vec<FrontStart>>,
+    /// The lowest feasible cost it evaluated.
+    pub best_cost: Option<f64>,
+}
+
+/// A start the front phase handed on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrontStart {
+    /// Generation and index of its evaluation in the run.
+    pub generation: u64,
+    pub index: usize,
+    /// Its cost, distance [m] and energy [J].
+    pub cost: f64,
+    pub distance_m: f64,
+    pub energy_j: f64,
+    /// The design in one line.
+    pub design: String,
 }
 
 /// An optimisation run, to the run layer.

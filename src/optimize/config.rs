@@ -133,7 +133,52 @@ pub struct OptimizeConfig {
     /// Explore-refine: the evaluation allowance of one local CMA-ES of a refinement.
     #[serde(default = "defaults::refine_evals")]
     pub refine_evals: u64,
+    /// Explore-refine: the share of the evaluation budget spent first on a front search (the
+    /// default `fivebar front`'s MO-CMA-ES, same seed), whose best distinct points join the
+    /// explore results as starts of the refinement; 0: none. Absent in runs made before it
+    /// existed (none).
+    #[serde(default)]
+    pub front_share: f64,
+    /// Explore-refine: how many of the front phase's best distinct points are starts.
+    #[serde(default = "defaults::front_starts")]
+    pub front_starts: usize,
+    /// Explore-refine: the order of the refinements. Absent in runs made before it existed
+    /// (in turn).
+    #[serde(default)]
+    pub schedule: ScheduleChoice,
+    /// Explore-refine: how each side's motor and gear ratio are scanned. Absent in runs made
+    /// before it existed (every combination).
+    #[serde(default)]
+    pub scan: ScanChoice,
 }
+
+/// The order of explore-refine's refinements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScheduleChoice {
+    /// Each start refined to the end, one after the other.
+    #[default]
+    InTurn,
+    /// One refinement cycle for every start, then their results refined to the end, best
+    /// first, while the budget lasts.
+    Halving,
+}
+
+/// How explore-refine scans a side's motor and gear ratio.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScanChoice {
+    /// Every motor at every gear ratio (6 × 211 points).
+    #[default]
+    Full,
+    /// Every motor at every fifth gear ratio, then the ratios within 0.4 of the three best of
+    /// those (6 × 43 + at most 24 points).
+    Coarse,
+}
+
+/// The coarse scan's stride (every fifth ratio: 0.5 apart) and how many of its best points are
+/// looked at closer.
+const COARSE_SCAN: crate::cmaes::CoarseScan = crate::cmaes::CoarseScan { stride: 5, keep: 3 };
 
 /// The defaults of the explore-refine keys (also for configurations written before them).
 mod defaults {
@@ -155,7 +200,14 @@ mod defaults {
     pub fn refine_evals() -> u64 {
         2000
     }
+    pub fn front_starts() -> usize {
+        5
+    }
 }
+
+/// The front phase's share of the budget in a default run: 8000 of 40 000, the default
+/// `fivebar front`'s budget (docs/search.md, "Front and explore starts").
+pub const DEFAULT_FRONT_SHARE: f64 = 0.2;
 
 /// The physics of runs made before the audit existed.
 fn reference_physics() -> Physics {
@@ -191,6 +243,10 @@ pub const KEYS: &[KeyDoc] = &[
     ("refine_sigma", "explore-refine: initial step size of a refinement, in normalised units"),
     ("refine_tol", "explore-refine: a refinement ends when its continuous spread is below this"),
     ("refine_evals", "explore-refine: the evaluation allowance of one local CMA-ES of a refinement"),
+    ("front_share", "explore-refine: the share of {max_evaluations} spent first on a front search (the default `fivebar front`, same seed), whose best distinct points by this cost join the explore results as starts; 0: none (the default with {robust_samples} > 0)"),
+    ("front_starts", "explore-refine: how many of the front phase's best distinct points (another motor pair, another third of a gear ratio's range, or the other direction) are starts"),
+    ("schedule", "explore-refine: the order of the refinements: halving (one cycle for every start, then their results refined to the end, best first, while the budget lasts) or in-turn (each start to the end, then explore instances)"),
+    ("scan", "explore-refine: how each side's motor and gear ratio are scanned: coarse (every motor at every fifth ratio, then the ratios within 0.4 of the three best) or full (every combination)"),
 ];
 
 /// The help text of `key`: what it means, its default and, where it differs, the published
@@ -246,13 +302,19 @@ impl OptimizeConfig {
             robust_stat: RobustStat::Mean,
             energy: Energy::Mechanical,
             confirm_timestep: true,
-            explore_share: defaults::explore_share(),
+            // Of the optimiser's budget after the front phase: 9600 of 32 000 (the explore
+            // instances of the emulated schedule spent about 10 000; docs/search.md).
+            explore_share: 0.3,
             explore_tol: defaults::explore_tol(),
             explore_random: false,
             refine_starts: defaults::refine_starts(),
             refine_sigma: defaults::refine_sigma(),
             refine_tol: defaults::refine_tol(),
-            refine_evals: defaults::refine_evals(),
+            refine_evals: 1000,
+            front_share: DEFAULT_FRONT_SHARE,
+            front_starts: defaults::front_starts(),
+            schedule: ScheduleChoice::Halving,
+            scan: ScanChoice::Coarse,
         }
     }
 
@@ -267,6 +329,7 @@ impl OptimizeConfig {
             max_generations: 1000,
             max_evaluations: 0,
             confirm_timestep: false,
+            front_share: 0.0,
             ..OptimizeConfig::defaults(case)
         }
     }
@@ -308,6 +371,13 @@ impl OptimizeConfig {
             c.push_str(&format!(
                  " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
                 self.explore_share, self.explore_tol, self.explore_random, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
+            ));
+            c.push_str(&format!(
+                " --front-share {} --front-starts {} --schedule {} --scan {}",
+                self.front_share,
+                self.front_starts,
+                kebab(&self.schedule),
+                kebab(&self.scan)
             ));
         }
         c
@@ -354,6 +424,20 @@ impl OptimizeConfig {
         if self.refine_starts == 0 {
             return Err(ConfigError::new("refine_starts", 0, "must be at least 1"));
         }
+        if !(0.0..1.0).contains(&self.front_share) {
+            return Err(ConfigError::new(
+                "front_share",
+                self.front_share,
+                "must be in [0, 1)",
+            ));
+        }
+        if self.front_share > 0.0 && self.robust_samples > 0 {
+            return Err(ConfigError::new(
+                "front_share",
+                self.front_share,
+                "must be 0 with {robust_samples} (the front phase searches the plain jump)",
+            ));
+        }
         if self.restarts != RestartChoice::None
             && self.generation_limit == GenerationLimit::PerInstance
             && self.max_evaluations == 0
@@ -397,6 +481,37 @@ impl OptimizeConfig {
         }
     }
 
+    /// Whether the run begins with a front phase (explore-refine with a front share), and its
+    /// evaluation budget: the share of the whole budget, in whole generations of the front's
+    /// population (0: none).
+    pub fn front_evaluations(&self) -> u64 {
+        if self.restarts != RestartChoice::ExploreRefine || self.front_share <= 0.0 {
+            return 0;
+        }
+        let mu = crate::moo::DEFAULT_MU as u64;
+        let share = (self.front_share * self.max_evaluations as f64).floor() as u64;
+        share / mu * mu
+    }
+
+    /// The front phase's configuration: the default `fivebar front` of this case, seed,
+    /// bounds, discrete handling, Stage-1 table, physics and energy, on the phase's budget.
+    pub fn front_config(&self) -> crate::front::config::FrontConfig {
+        let mut f = crate::front::config::FrontConfig {
+            bounds: self.bounds,
+            lambda_distance: self.lambda_distance,
+            k_distance: self.k_distance,
+            seed: self.seed,
+            max_evaluations: self.front_evaluations(),
+            discrete: self.discrete,
+            selection: self.selection,
+            variant: self.variant,
+            physics: self.physics,
+            ..crate::front::config::FrontConfig::defaults(self.case)
+        };
+        f = f.with_energy(self.energy);
+        f
+    }
+
     /// The CMA-ES configuration.
     pub fn executor_config(&self) -> ExecutorConfig {
         let setup = self.setup();
@@ -419,7 +534,9 @@ impl OptimizeConfig {
                 StopCriteria {
                     max_generations: (!per_instance).then_some(self.max_generations),
                     max_run_generations: per_instance.then_some(self.max_generations),
-                    max_evaluations: (self.max_evaluations > 0).then_some(self.max_evaluations),
+                    // The front phase's evaluations come first, out of the same budget.
+                    max_evaluations: (self.max_evaluations > 0)
+                        .then_some(self.max_evaluations - self.front_evaluations()),
                     ..StopCriteria::default()
                 }
             },
@@ -453,6 +570,11 @@ impl OptimizeConfig {
                     scan_groups: match self.discrete {
                         DiscreteChoice::Margin => setup.space().actuator_groups(),
                         DiscreteChoice::Round => Vec::new(),
+                    },
+                    scan_coarse: (self.scan == ScanChoice::Coarse).then_some(COARSE_SCAN),
+                    schedule: match self.schedule {
+                        ScheduleChoice::InTurn => crate::cmaes::Schedule::InTurn,
+                        ScheduleChoice::Halving => crate::cmaes::Schedule::Halving,
                     },
                 }
             }),

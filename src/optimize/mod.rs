@@ -6,6 +6,7 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod front_phase;
 pub mod outcome;
 pub mod outputs;
 pub mod report;

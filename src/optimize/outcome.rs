@@ -21,6 +21,8 @@ pub struct Outcome {
     pub generations: u64,
     /// The CMA-ES instances of the run (the first and each restart), the last one included.
     pub instances: Vec<crate::cmaes::RunSummary>,
+    /// The starts the front phase handed to the refinement (empty without one), best first.
+    pub front_starts: Vec<super::checkpoint::FrontStart>,
     /// The best feasible sample that passes the physics audit, the time-step re-simulation
     /// included (under reference physics: the lowest-cost feasible sample).
     pub best: Option<BestRecord>,

@@ -109,6 +109,7 @@ pub fn write_all(
         cfg.discrete
     );
     summary.push_str(&instances_section(&outcome.instances, &problem.space));
+    summary.push_str(&front_starts_section(cfg, outcome));
     let Some(best) = &outcome.best else {
         summary.push_str("No feasible candidate was found.\n");
         write_output(&dir.join(files::SUMMARY), &summary)?;
@@ -292,8 +293,9 @@ pub fn instances_section(
             if runs.iter().all(|r| r.role == crate::cmaes::Role::Restart) {
                 "CMA-ES instances (the first run and its restarts)"
             } else {
-                "search steps (explore instances from x0, then refinements: scans of each side's \
-                 motor and gear ratio, and local CMA-ES instances with the actuators held)"
+                "search steps (a front phase where configured, explore instances from x0, then \
+                 refinements: scans of each side's motor and gear ratio, and local CMA-ES \
+                 instances with the actuators held)"
             }
         );
     }
@@ -307,6 +309,7 @@ pub fn instances_section(
             "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
             k + 1,
             match r.role {
+                crate::cmaes::Role::Front => "front (MO-CMA-ES)".to_string(),
                 crate::cmaes::Role::Explore => "explore".to_string(),
                 crate::cmaes::Role::Scan => "scan".to_string(),
                 crate::cmaes::Role::Refine if r.fixed.is_empty() => "refine".to_string(),
@@ -321,6 +324,45 @@ pub fn instances_section(
             r.evaluations,
             r.best_f.map_or("–".to_string(), |f| format!("{f:.4}")),
             r.termination
+        );
+    }
+    s.push('\n');
+    s
+}
+
+/// The front phase's hand-over: the starts it gave the refinement. Empty without a front phase.
+fn front_starts_section(cfg: &OptimizeConfig, outcome: &Outcome) -> String {
+    if outcome.front_starts.is_empty() {
+        return String::new();
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "## Front phase
+
+The first {} evaluations searched the distance–energy front (step 1: \
+         the default `fivebar front` of this case and seed, MO-CMA-ES μ = λ = 20). Its best points \
+         by this run's cost, one per motor pair and gear-ratio third, joined the best explore \
+         results as starts of the refinement ({} schedule, {} scans):\n",
+        cfg.front_evaluations(),
+        crate::codesign::setup::value_name(&cfg.schedule),
+        crate::codesign::setup::value_name(&cfg.scan),
+    );
+    let _ = writeln!(
+        s,
+        "| start | generation, candidate | cost | X (m) | E (J) | design |\n|---|---|---|---|---|---|"
+    );
+    for (k, st) in outcome.front_starts.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {} | {}, {} | {:.4} | {:+.3} | {:.2} | {} |",
+            k + 1,
+            st.generation,
+            st.index,
+            st.cost,
+            st.distance_m,
+            st.energy_j,
+            st.design
         );
     }
     s.push('\n');

@@ -9,11 +9,11 @@ use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{insert_elite, BestRecord, Checkpoint};
+use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase};
 use super::config::OptimizeConfig;
 use super::outcome::{Outcome, PassedOver};
-use crate::cmaes::Termination;
-use crate::cmaes::{Executor, ExecutorConfig, ExecutorState, Observer, ObserverError, Report};
+use crate::cmaes::{Executor, ExecutorState, Observer, ObserverError, Report};
+use crate::cmaes::{Role, RunSummary, Termination};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::error::OutputError;
@@ -47,14 +47,23 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outc
         &samples_header(&problem.space.names()),
         &GENERATIONS_HEADER,
     )?;
-    drive(
-        cfg,
-        run,
-        &problem,
-        Start::New(Box::new(cfg.executor_config())),
-        Vec::new(),
-        opts,
-    )
+    let state = Executor::new(&problem, cfg.executor_config())
+        .map_err(|e| SearchError::Solver(Box::new(e)))?
+        .into_state();
+    let front_phase = if cfg.front_evaluations() > 0 {
+        Some(FrontPhase {
+            solver: cfg
+                .front_config()
+                .solver()
+                .map_err(|e| SearchError::Solver(Box::new(e)))?,
+            front: Vec::new(),
+            starts: None,
+            best_cost: None,
+        })
+    } else {
+        None
+    };
+    drive(cfg, run, &problem, state, front_phase, Vec::new(), opts)
 }
 
 /// Continue the run in `dir` (locked by the caller, checked resumable) from its checkpoint.
@@ -66,36 +75,48 @@ pub fn resume(
 ) -> Result<Outcome, SearchError> {
     let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
     let problem = cfg.problem(opts.table.clone());
-    drive(
-        cfg,
-        run,
-        &problem,
-        Start::Resume(Box::new(cp.state)),
-        cp.elite,
-        opts,
-    )
+    drive(cfg, run, &problem, cp.state, cp.front_phase, cp.elite, opts)
 }
 
-/// Where the optimiser starts from.
-enum Start {
-    New(Box<ExecutorConfig>),
-    Resume(Box<ExecutorState>),
-}
-
-/// What the observers of one run share: the run (its logs and times) and the lowest-cost
-/// feasible samples. Observers run one after the other on the executor's thread.
-struct RunRecord {
-    run: Run,
+/// What the observers of one run share: the run (its logs and times), the lowest-cost feasible
+/// samples and the front phase. Observers run one after the other on the executor's thread.
+pub(crate) struct RunRecord {
+    pub(crate) run: Run,
     /// The lowest-cost feasible samples, lowest first.
-    elite: Vec<BestRecord>,
+    pub(crate) elite: Vec<BestRecord>,
     /// Wall time over all sessions at the end of the last generation [s] (set by the
     /// generations log, recorded by the checkpoint).
-    elapsed_s: f64,
+    pub(crate) elapsed_s: f64,
+    /// The front phase, if the run has one.
+    pub(crate) front_phase: Option<FrontPhase>,
+    /// What the front phase adds to the optimiser's numbers in the logs.
+    offset: Offset,
+}
+
+/// Generations, evaluations and instances before the optimiser's first (the front phase's).
+#[derive(Debug, Clone, Copy, Default)]
+struct Offset {
+    generations: u64,
+    evaluations: u64,
+    runs: u32,
+}
+
+impl Offset {
+    fn of(phase: Option<&FrontPhase>) -> Offset {
+        phase.map_or(Offset::default(), |p| {
+            use crate::moo::MoSolver as _;
+            Offset {
+                generations: p.solver.generation(),
+                evaluations: p.solver.evaluations(),
+                runs: 1,
+            }
+        })
+    }
 }
 
 impl RunRecord {
     /// Cost, signed distance and energy of the best sample so far (NaN before the first).
-    fn best_figures(&self) -> (f64, f64, f64) {
+    pub(crate) fn best_figures(&self) -> (f64, f64, f64) {
         self.elite
             .first()
             .map_or((f64::NAN, f64::NAN, f64::NAN), |b| {
@@ -113,11 +134,12 @@ struct BestTracker(Shared);
 impl Observer<Sample> for BestTracker {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
+        let generation = r.generation + rec.offset.generations;
         for (i, s) in r.infos.iter().enumerate().filter(|(_, s)| s.eval.feasible) {
             insert_elite(
                 &mut rec.elite,
                 BestRecord {
-                    generation: r.generation,
+                    generation,
                     index: i,
                     x: r.xs[i].iter().copied().collect(),
                     sample: s.clone(),
@@ -133,12 +155,14 @@ struct SampleLog(Shared);
 
 impl Observer<Sample> for SampleLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
+        let mut rec = self.0.borrow_mut();
+        let o = rec.offset;
         let rows = r
             .infos
             .iter()
             .enumerate()
-            .map(|(i, s)| sample_row(r.generation, i, r.run, s));
-        self.0.borrow_mut().run.samples.append_rows(rows)?;
+            .map(|(i, s)| sample_row(r.generation + o.generations, i, r.run + o.runs, s));
+        rec.run.samples.append_rows(rows)?;
         Ok(())
     }
 }
@@ -154,11 +178,12 @@ impl Observer<Sample> for GenerationLog {
         let feasible = r.infos.iter().filter(|s| s.eval.feasible).count();
         let gen_best = r.costs.iter().copied().fold(f64::INFINITY, f64::min);
         let (bc, bd, be) = rec.best_figures();
+        let o = rec.offset;
         let row = [
-            r.generation.to_string(),
-            r.run.to_string(),
+            (r.generation + o.generations).to_string(),
+            (r.run + o.runs).to_string(),
             r.popsize.to_string(),
-            r.evaluations.to_string(),
+            (r.evaluations + o.evaluations).to_string(),
             gen_best.to_string(),
             median(r.costs).unwrap_or(f64::NAN).to_string(),
             r.sigma.to_string(),
@@ -192,6 +217,7 @@ impl Observer<Sample> for CheckpointSaver<'_> {
             elite: rec.elite.clone(),
             elapsed_s: rec.elapsed_s,
             complete: false,
+            front_phase: rec.front_phase.clone(),
         };
         checkpoint::save(&rec.run.dir, &cp)?;
         Ok(())
@@ -208,10 +234,10 @@ impl Observer<Sample> for Progress {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
         let (bc, bd, be) = rec.best_figures();
-        self.bar.set_position(r.generation);
+        self.bar.set_position(r.generation + rec.offset.generations);
         self.bar.set_message(format!(
             "evals {} best cost {:.4} |x| {:.3} m E {:.2} J",
-            r.evaluations,
+            r.evaluations + rec.offset.evaluations,
             bc,
             bd.abs(),
             be
@@ -272,14 +298,12 @@ fn drive(
     cfg: &OptimizeConfig,
     run: Run,
     problem: &CodesignProblem,
-    start: Start,
+    state: ExecutorState,
+    front_phase: Option<FrontPhase>,
     elite: Vec<BestRecord>,
     opts: &RunOptions,
 ) -> Result<Outcome, SearchError> {
-    let done = match &start {
-        Start::New(_) => 0,
-        Start::Resume(state) => state.generations(),
-    };
+    let done = state.generations() + Offset::of(front_phase.as_ref()).generations;
     let bar = progress::bar(
         format!("case {}", cfg.case),
         "gen",
@@ -289,22 +313,72 @@ fn drive(
     );
     let pool = crate::parallel::thread_pool(opts.threads)?;
     let elapsed_before = run.elapsed_before;
-    // The executor is built inside the pool so that its parallel evaluation uses these threads;
-    // the observers and what they share live on the pool thread that runs the loop.
-    let (result, run) = pool.install(|| -> Result<_, SearchError> {
-        let record: Shared = Rc::new(RefCell::new(RunRecord {
+    // The executors are built inside the pool so that their parallel evaluation uses these
+    // threads; the observers and what they share live on the pool thread that runs the loop.
+    let (result, run, front_phase) = pool.install(|| -> Result<_, SearchError> {
+        let record: Rc<RefCell<RunRecord>> = Rc::new(RefCell::new(RunRecord {
             run,
             elite,
             elapsed_s: elapsed_before,
+            front_phase,
+            offset: Offset::default(),
         }));
-        let executor = match start {
-            Start::New(config) => {
-                Executor::new(problem, *config).map_err(|e| SearchError::Solver(Box::new(e)))?
+        let mut state = state;
+        let in_front = record
+            .borrow()
+            .front_phase
+            .as_ref()
+            .is_some_and(|p| p.starts.is_none());
+        if in_front {
+            // The front phase searches with the front's own problem (energies up to its cap,
+            // no quarter-step confirmation: the reported best is checked at the end).
+            let front_problem = cfg.front_config().setup().problem(opts.table.clone());
+            let ended = super::front_phase::run(
+                cfg,
+                &front_problem,
+                &record,
+                &mut state,
+                &bar,
+                opts.stop.clone(),
+            )?;
+            if !ended {
+                let rec = Rc::try_unwrap(record)
+                    .ok()
+                    .expect("the phase's observer is dropped with its executor")
+                    .into_inner();
+                let result = crate::cmaes::RunResult {
+                    termination: Termination::Interrupted,
+                    best: None,
+                    evaluations: 0,
+                    generations: 0,
+                    runs: Vec::new(),
+                };
+                return Ok((result, rec.run, rec.front_phase));
             }
-            Start::Resume(state) => Executor::resume(problem, *state),
-        };
-        // In this order: the logs and the checkpoint see this generation's best.
-        let mut executor = executor
+            // The hand-over is checkpointed, so that a resume does not repeat it.
+            let rec = record.borrow();
+            let [samples_bytes, generations_bytes] = rec.run.log_bytes();
+            checkpoint::save(
+                &rec.run.dir,
+                &Checkpoint {
+                    config: cfg.clone(),
+                    state: state.clone(),
+                    samples_bytes,
+                    generations_bytes,
+                    best: rec.elite.first().cloned(),
+                    elite: rec.elite.clone(),
+                    elapsed_s: rec.elapsed_s,
+                    complete: false,
+                    front_phase: rec.front_phase.clone(),
+                },
+            )?;
+        }
+        {
+            let mut rec = record.borrow_mut();
+            rec.offset = Offset::of(rec.front_phase.as_ref());
+        }
+        let mut executor = Executor::resume(problem, state)
+            // In this order: the logs and the checkpoint see this generation's best.
             .observer(BestTracker(record.clone()))
             .observer(SampleLog(record.clone()))
             .observer(GenerationLog(record.clone()))
@@ -321,23 +395,47 @@ fn drive(
             .run()
             .map_err(|e| SearchError::Solver(Box::new(e)))?;
         drop(executor);
-        let run = Rc::try_unwrap(record)
+        let rec = Rc::try_unwrap(record)
             .ok()
             .expect("the observers are dropped with the executor")
-            .into_inner()
-            .run;
-        Ok((result, run))
+            .into_inner();
+        Ok((result, rec.run, rec.front_phase))
     })?;
     bar.finish_and_clear();
     let cp: Checkpoint = checkpoint::load(&run.dir)?;
     let (best, passed_over) = checked_best(cfg, &cp)?;
     let wall = run.wall_s();
+    let o = Offset::of(front_phase.as_ref());
+    // The front phase is the run's first step, before the optimiser's instances.
+    let mut instances: Vec<RunSummary> = front_phase
+        .iter()
+        .map(|p| {
+            let f = cfg.front_config();
+            RunSummary {
+                popsize: f.popsize,
+                sigma0: f.sigma0,
+                small_regime: false,
+                generations: o.generations,
+                evaluations: o.evaluations,
+                best_f: p.best_cost,
+                termination: if p.starts.is_some() {
+                    Termination::MaxEvaluations
+                } else {
+                    Termination::Interrupted
+                },
+                role: Role::Front,
+                fixed: Vec::new(),
+            }
+        })
+        .collect();
+    instances.extend(result.runs);
     let outcome = Outcome {
         dir: run.dir.clone(),
         termination: result.termination,
-        evaluations: result.evaluations,
-        generations: result.generations,
-        instances: result.runs,
+        evaluations: result.evaluations + o.evaluations,
+        generations: result.generations + o.generations,
+        instances,
+        front_starts: front_phase.and_then(|p| p.starts).unwrap_or_default(),
         best,
         passed_over,
         wall_s: wall,

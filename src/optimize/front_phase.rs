@@ -1,0 +1,216 @@
+//! The front phase of an explore-refine run (`front_share` > 0): the default `fivebar front`
+//! search (MO-CMA-ES over distance and energy, same seed) on the first share of the budget,
+//! written into the run's own logs and checkpoint, whose best distinct points by the run's
+//! weighted cost become starts of the refinement ([`crate::cmaes::ExecutorState::add_starts`]).
+//!
+//! Why: on Case C the fronts hold the far backward jumps that explore instances from x0 miss on
+//! some seeds, and the explore instances hold them on others (docs/search.md, "Front and
+//! explore starts"). Its evaluations are the run's: `samples.csv` numbers them as instance 0,
+//! generations 1 to G; the optimiser's generations and instances follow.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use indicatif::ProgressBar;
+
+use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase, FrontStart};
+use super::config::OptimizeConfig;
+use super::run::RunRecord;
+use crate::cmaes::{Best, ExecutorState};
+use crate::codesign::problem::CodesignProblem;
+use crate::codesign::sample::{sample_row, Sample};
+use crate::front::checkpoint::Member;
+use crate::front::run::{track_front, Rep};
+use crate::moo::{MoExecutor, MoObserver, MoSolver, MoStop, MoTermination, ObserverError};
+use crate::run::{checkpoint, SearchError};
+use crate::stats::median;
+
+/// The one observer of the front phase: the front, the elite, both logs, the checkpoint and
+/// the progress bar, in that order, after every generation.
+struct PhaseLog<'a> {
+    config: &'a OptimizeConfig,
+    record: Rc<RefCell<RunRecord>>,
+    /// The optimiser's state, not yet started (the checkpoint holds it).
+    state: &'a ExecutorState,
+    bar: ProgressBar,
+}
+
+impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
+    fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
+        let mut rec = self.record.borrow_mut();
+        let rec = &mut *rec;
+        let phase = rec
+            .front_phase
+            .as_mut()
+            .expect("the front phase runs with its record");
+        track_front(&mut phase.front, r);
+        for (i, s) in r.infos.iter().enumerate().filter(|(_, s)| s.eval.feasible) {
+            if phase.best_cost.is_none_or(|b| s.eval.cost < b) {
+                phase.best_cost = Some(s.eval.cost);
+            }
+            insert_elite(
+                &mut rec.elite,
+                BestRecord {
+                    generation: r.generation,
+                    index: i,
+                    x: r.xs[i].iter().copied().collect(),
+                    sample: s.clone(),
+                },
+            );
+        }
+        let rows = r
+            .infos
+            .iter()
+            .enumerate()
+            .map(|(i, s)| sample_row(r.generation, i, 0, s));
+        rec.run.samples.append_rows(rows)?;
+        let elapsed = rec.run.elapsed_s();
+        rec.elapsed_s = elapsed;
+        let costs: Vec<f64> = r.infos.iter().map(|s| s.eval.cost).collect();
+        let (bc, bd, be) = rec.best_figures();
+        let phase = rec
+            .front_phase
+            .as_ref()
+            .expect("the front phase runs with its record");
+        let row = [
+            r.generation.to_string(),
+            "0".to_string(),
+            r.xs.len().to_string(),
+            r.solver.evaluations().to_string(),
+            costs
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                .to_string(),
+            median(&costs).unwrap_or(f64::NAN).to_string(),
+            // The MO-CMA-ES has a step size per member, not one.
+            f64::NAN.to_string(),
+            bc.to_string(),
+            bd.to_string(),
+            be.to_string(),
+            r.infos
+                .iter()
+                .filter(|s| s.eval.feasible)
+                .count()
+                .to_string(),
+            format!("{elapsed:.3}"),
+        ];
+        rec.run.generations.append_rows([row])?;
+        let [samples_bytes, generations_bytes] = rec.run.log_bytes();
+        let cp = Checkpoint {
+            config: self.config.clone(),
+            state: self.state.clone(),
+            samples_bytes,
+            generations_bytes,
+            best: rec.elite.first().cloned(),
+            elite: rec.elite.clone(),
+            elapsed_s: rec.elapsed_s,
+            complete: false,
+            front_phase: Some(FrontPhase {
+                solver: r.solver.clone(),
+                front: phase.front.clone(),
+                starts: None,
+                best_cost: phase.best_cost,
+            }),
+        };
+        checkpoint::save(&rec.run.dir, &cp)?;
+        self.bar.set_position(r.generation);
+        self.bar.set_message(format!(
+            "front phase: evals {} front {} best cost {bc:.4}",
+            r.solver.evaluations(),
+            phase.front.len()
+        ));
+        Ok(())
+    }
+}
+
+/// Run the front phase in `record` (its `front_phase`, not yet ended) to its budget, then hand
+/// its starts to `state`. `Ok(false)`: the stop flag ended it first (the checkpoint is the last
+/// generation's; a resume continues the phase).
+pub(crate) fn run(
+    config: &OptimizeConfig,
+    problem: &CodesignProblem,
+    record: &Rc<RefCell<RunRecord>>,
+    state: &mut ExecutorState,
+    bar: &ProgressBar,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<bool, SearchError> {
+    let solver = record
+        .borrow()
+        .front_phase
+        .as_ref()
+        .map(|p| p.solver.clone())
+        .expect("the front phase runs with its record");
+    let mut ex = MoExecutor::new(
+        solver,
+        problem,
+        MoTermination::evaluations(config.front_evaluations()),
+    )
+    .observer(PhaseLog {
+        config,
+        record: record.clone(),
+        state,
+        bar: bar.clone(),
+    })
+    .stop_flag(stop);
+    let stopped = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
+    let solver = ex.into_solver();
+    let mut rec = record.borrow_mut();
+    let phase = rec.front_phase.as_mut().expect("the phase's record");
+    phase.solver = solver;
+    if stopped == MoStop::Interrupted {
+        return Ok(false);
+    }
+    let chosen = distinct_starts(&phase.front, config.front_starts);
+    state
+        .add_starts(
+            chosen
+                .iter()
+                .map(|m| Best {
+                    x: m.x.clone(),
+                    f: m.sample.eval.cost,
+                })
+                .collect(),
+        )
+        .map_err(|e| SearchError::Solver(Box::new(e)))?;
+    phase.starts = Some(
+        chosen
+            .iter()
+            .map(|m| FrontStart {
+                generation: m.generation,
+                index: m.index,
+                cost: m.sample.eval.cost,
+                distance_m: m.sample.eval.jump.distance_m,
+                energy_j: m.sample.eval.jump.energy_j,
+                design: m.sample.design.to_string(),
+            })
+            .collect(),
+    );
+    // The front's members are not needed any more (the starts are in the state).
+    phase.front.clear();
+    Ok(true)
+}
+
+/// The `n` best members of `front` by the weighted cost, each with another label than the ones
+/// before it ([`crate::codesign::problem::actuator_key`]: another motor pair, or another third
+/// of a gear ratio's range on either side). Among equal costs the archive's order decides.
+pub fn distinct_starts(front: &[Member], n: usize) -> Vec<&Member> {
+    let mut ranked: Vec<&Member> = front
+        .iter()
+        .filter(|m| m.sample.eval.feasible && m.sample.eval.cost.is_finite())
+        .collect();
+    ranked.sort_by(|a, b| a.sample.eval.cost.total_cmp(&b.sample.eval.cost));
+    let mut seen = Vec::new();
+    let mut out = Vec::new();
+    for m in ranked {
+        let key = crate::codesign::problem::actuator_key(&m.sample.design);
+        if !seen.contains(&key) {
+            seen.push(key);
+            out.push(m);
+            if out.len() == n {
+                break;
+            }
+        }
+    }
+    out
+}
