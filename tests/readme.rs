@@ -48,6 +48,9 @@ fn the_readme_tables_of_defaults_are_the_configurations_own() {
         "| `--confirm-timestep` | `true` | `false` |",
         "| `--max-evals` | `40000` | `0` |",
         "| `--max-generations` | `1000` | same |",
+        "| `--front-share` | `0.2` | `0` |",
+        "| `--schedule` | `halving` | same |",
+        "| `--scan` | `coarse` | same |",
     ] {
         assert!(optimize.contains(row), "{row} not in\n{optimize}");
     }

@@ -476,12 +476,12 @@ fn bench_footprint_finds_room_to_spare_for_every_kind_of_simulation() {
     }
 }
 
-/// The default search, explore-refine (docs/search.md), on Case B: an explore instance from
-/// x0, then one scan per side of every motor and gear ratio (6 × 211 = 1266 candidates in one
-/// generation, the other coordinates at the incumbent) and a local CMA-ES with the four
-/// actuator coordinates held. The budget is never passed (the last generation is cut to it), the
-/// run is the same on one and two threads, and a run killed inside the refinement resumes to
-/// the uninterrupted end.
+/// Explore-refine (docs/search.md) without a front phase, with full scans, in turn, on Case B:
+/// an explore instance from x0, then one scan per side of every motor and gear ratio (6 × 211 =
+/// 1266 candidates in one generation, the other coordinates at the incumbent) and a local
+/// CMA-ES with the four actuator coordinates held. The budget is never passed (the last
+/// generation is cut to it), the run is the same on one and two threads, and a run killed
+/// inside the refinement resumes to the uninterrupted end.
 #[test]
 fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
     let tmp = tempfile::tempdir().unwrap();
@@ -498,6 +498,12 @@ fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
         "0.05",
         "--refine-evals",
         "320",
+        "--front-share",
+        "0",
+        "--scan",
+        "full",
+        "--schedule",
+        "in-turn",
     ];
     let one = tmp.path().join("one");
     let two = tmp.path().join("two");
@@ -556,4 +562,119 @@ fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
         .unwrap();
     succeeded(&out);
     assert_same_run(&killed, &one);
+}
+
+/// The default search on Case B: a front phase first (the default `fivebar front` of the same
+/// seed on a fifth of the budget, its evaluations the run's first: instance 0), then explore
+/// instances, then refinements with coarse-to-fine scans (every motor at every fifth gear
+/// ratio, 6 × 43 points, then the ratios next to the three best of those). The front phase is
+/// the front command's search, candidate for candidate; the run is the same on one and two
+/// threads; runs killed inside the front phase and just after it resume to the uninterrupted
+/// end.
+#[test]
+fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "--case",
+        "B",
+        "--seed",
+        "3",
+        "--max-evals",
+        "3600",
+        "--explore-share",
+        "0.05",
+        "--explore-tol",
+        "0.05",
+        "--refine-evals",
+        "320",
+    ];
+    let one = tmp.path().join("one");
+    let two = tmp.path().join("two");
+    optimize(&one, &[&args[..], &["--threads", "1"]].concat());
+    optimize(&two, &[&args[..], &["--threads", "2"]].concat());
+    assert_same_run(&two, &one);
+
+    // A fifth of 3600 in generations of 20: 720 evaluations, 36 generations.
+    let samples = csv_rows(&fs::read_to_string(one.join("samples.csv")).unwrap());
+    assert_eq!(samples.len(), 3600, "exactly the budget");
+    assert!(samples[..720].iter().all(|r| r["run"] == "0"));
+    assert!(samples[720..].iter().all(|r| r["run"] != "0"));
+    assert_eq!(samples[719]["generation"], "36");
+    assert_eq!(samples[720]["generation"], "37");
+    // The same candidates as `fivebar front` of that seed and budget.
+    let front = tmp.path().join("front");
+    let out = fivebar()
+        .args([
+            "front",
+            "--quiet",
+            "--case",
+            "B",
+            "--seed",
+            "3",
+            "--max-evals",
+            "720",
+            "--out",
+        ])
+        .arg(&front)
+        .output()
+        .unwrap();
+    succeeded(&out);
+    let front_rows = fs::read_to_string(front.join("samples.csv")).unwrap();
+    let run_rows = fs::read_to_string(one.join("samples.csv")).unwrap();
+    let head: Vec<&str> = run_rows.lines().take(721).collect();
+    assert_eq!(front_rows.lines().collect::<Vec<_>>(), head);
+
+    let gens = csv_rows(&fs::read_to_string(one.join("generations.csv")).unwrap());
+    let sizes: Vec<usize> = gens.iter().map(|g| num(g, "popsize") as usize).collect();
+    assert!(sizes[..36].iter().all(|&p| p == 20), "{sizes:?}");
+    assert_eq!(num(&gens[35], "evaluations"), 720.0);
+    let coarse = sizes.iter().position(|&p| p == 258).expect("a coarse scan");
+    assert!(coarse > 36 && sizes[36..coarse].iter().all(|&p| p == 16));
+    assert!((1..=24).contains(&sizes[coarse + 1]), "{sizes:?}");
+    // The coarse scan: every motor at every fifth ratio (4.0, 4.5, …, 25.0); the fine one: the
+    // ratios between those, each once.
+    let of_generation = |k: usize| -> Vec<&Row> {
+        samples
+            .iter()
+            .filter(|r| r["generation"] == gens[k]["generation"])
+            .collect()
+    };
+    let tenths = |r: &Row| (num(r, "g_l") * 10.0).round() as i64;
+    let coarse_rows = of_generation(coarse);
+    assert!(coarse_rows.iter().all(|r| (tenths(r) - 40) % 5 == 0));
+    let fine_rows = of_generation(coarse + 1);
+    assert!(fine_rows.iter().all(|r| (tenths(r) - 40) % 5 != 0));
+    let mut fine: Vec<(String, i64)> = fine_rows
+        .iter()
+        .map(|r| (r["motor_l"].clone(), tenths(r)))
+        .collect();
+    fine.sort();
+    fine.dedup();
+    assert_eq!(fine.len(), fine_rows.len(), "a fine point twice");
+    let summary = fs::read_to_string(one.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("| 1 | front (MO-CMA-ES) | 20 | 0.100 | 36 | 720 |"),
+        "{summary}"
+    );
+    assert!(summary.contains("## Front phase"), "{summary}");
+
+    for (name, cut) in [("in-front", 12), ("after-front", 38)] {
+        let killed = tmp.path().join(name);
+        let mut child = spawn_until_generation(&killed, &args, cut);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let cp = json_file(&killed.join("checkpoint.json"));
+        assert_eq!(
+            cp["complete"],
+            Value::Bool(false),
+            "{name}: killed before the end"
+        );
+        let out = fivebar()
+            .args(["optimize", "--quiet", "--resume"])
+            .arg(&killed)
+            .output()
+            .unwrap();
+        succeeded(&out);
+        assert_same_run(&killed, &one);
+    }
 }

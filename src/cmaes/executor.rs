@@ -94,6 +94,28 @@ pub struct ExploreRefine {
     /// existed: in turn).
     #[serde(default)]
     pub schedule: Schedule,
+    /// Rungs of a ladder in every cycle but the halving schedule's first round (absent in
+    /// configurations written before it existed: none).
+    #[serde(default)]
+    pub ladder: Option<Ladder>,
+}
+
+/// A ladder along each scan group's **last** coordinate, between a cycle's scans and its local
+/// CMA-ES: for each group in turn, that coordinate moved to each level `step`, 2·`step`, … up to
+/// `radius` levels away from the incumbent's (nearest first, below before above), each followed
+/// by a short local CMA-ES (`evals`, the refinement's σ0, the fixed coordinates held at the
+/// rung's values). A scan holds the other coordinates at the incumbent's, so it ranks a gear
+/// ratio by the cost it has with the incumbent's legs and controller; a rung re-tunes them for
+/// it first. For the co-design's 0.1 grid of gear ratios with step 10 and radius 30: 6 rungs a
+/// side, 1.0 to 3.0 away (docs/search.md, "The ladder").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Ladder {
+    /// Levels between rungs (≥ 1).
+    pub step: usize,
+    /// The farthest rung, in levels (≥ `step`).
+    pub radius: usize,
+    /// The evaluation allowance of each rung's local CMA-ES (≥ 1).
+    pub evals: u64,
 }
 
 /// A scan of a group in two generations: every combination with the group's **last**
@@ -162,6 +184,12 @@ struct Refinement {
     /// This refinement ends after its first cycle ([`Schedule::Halving`]'s first round).
     #[serde(default)]
     one_cycle: bool,
+    /// The current cycle's ladder ([`ExploreRefine::ladder`]): each rung's coordinate and level.
+    #[serde(default)]
+    rungs: Vec<(usize, f64)>,
+    /// The rung being run (an index into `rungs`), if one is.
+    #[serde(default)]
+    rung: Option<usize>,
 }
 
 /// Factor by which IPOP (and BIPOP's large regime) increases λ at each restart (IPOP paper).
@@ -952,6 +980,16 @@ impl<'p, P: Problem> Executor<'p, P> {
                         }
                         return self.begin_scan();
                     }
+                    return self.begin_ladder();
+                }
+                if let Some(k) = r.rung {
+                    // A rung ended: the next one, or the cycle's local CMA-ES.
+                    if k + 1 < r.rungs.len() {
+                        r.rung = Some(k + 1);
+                        return self.begin_rung();
+                    }
+                    r.rung = None;
+                    r.rungs.clear();
                     return self.begin_local();
                 }
                 if r.one_cycle {
@@ -1049,6 +1087,8 @@ impl<'p, P: Problem> Executor<'p, P> {
             group: 0,
             fine: false,
             one_cycle: self.state.first_round,
+            rungs: Vec::new(),
+            rung: None,
         });
         self.begin_cycle()
     }
@@ -1130,15 +1170,80 @@ impl<'p, P: Problem> Executor<'p, P> {
         Ok(())
     }
 
+    /// The cycle's ladder after its scans ([`ExploreRefine::ladder`]; not in the halving
+    /// schedule's first round), or its local CMA-ES when there is none.
+    fn begin_ladder(&mut self) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let (Some(er), Some(r)) = (&st.config.explore_refine, &mut st.refinement) else {
+            return Err(CmaesError::Config("a ladder outside a refinement".into()));
+        };
+        let Some(l) = er.ladder.filter(|_| !r.one_cycle) else {
+            return self.begin_local();
+        };
+        let mut rungs = Vec::new();
+        for g in &er.scan_groups {
+            let Some(d) = g.last().and_then(|&i| discrete_of(&st.config.solver, i)) else {
+                continue;
+            };
+            let Some(j) = d.levels.iter().position(|&v| v == r.incumbent.x[d.index]) else {
+                continue;
+            };
+            for k in (l.step..=l.radius).step_by(l.step.max(1)) {
+                for jj in [
+                    j.checked_sub(k),
+                    Some(j + k).filter(|&jj| jj < d.levels.len()),
+                ] {
+                    if let Some(jj) = jj {
+                        rungs.push((d.index, d.levels[jj]));
+                    }
+                }
+            }
+        }
+        if rungs.is_empty() {
+            return self.begin_local();
+        }
+        r.rungs = rungs;
+        r.rung = Some(0);
+        self.begin_rung()
+    }
+
+    /// The current rung: a short local CMA-ES from the incumbent with the rung's coordinate at
+    /// its level.
+    fn begin_rung(&mut self) -> Result<(), CmaesError> {
+        let st = &self.state;
+        let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
+            return Err(CmaesError::Config("a rung outside a refinement".into()));
+        };
+        let (Some(l), Some(k)) = (er.ladder, r.rung) else {
+            return Err(CmaesError::Config("a rung without its ladder".into()));
+        };
+        let (i, v) = r.rungs[k];
+        let mut start = r.incumbent.x.clone();
+        start[i] = v;
+        self.begin_local_from(start, l.evals)
+    }
+
     /// The local CMA-ES of a cycle, from the incumbent, with `refine_fixed` held.
     fn begin_local(&mut self) -> Result<(), CmaesError> {
-        let st = &mut self.state;
+        let st = &self.state;
         let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
             return Err(CmaesError::Config(
                 "a refinement step without its state".into(),
             ));
         };
-        let start = r.incumbent.x.clone();
+        let (start, evals) = (r.incumbent.x.clone(), er.refine_evals);
+        self.begin_local_from(start, evals)
+    }
+
+    /// A local CMA-ES from `start` with `refine_fixed` held at its values, of at most `evals`
+    /// evaluations (at least one generation).
+    fn begin_local_from(&mut self, start: Vec<f64>, evals: u64) -> Result<(), CmaesError> {
+        let st = &mut self.state;
+        let Some(er) = &st.config.explore_refine else {
+            return Err(CmaesError::Config(
+                "a refinement step without its state".into(),
+            ));
+        };
         let cfg = &st.config.solver;
         let lambda = cfg.resolved_popsize();
         st.fixed = er.refine_fixed.iter().map(|&i| (i, start[i])).collect();
@@ -1150,7 +1255,7 @@ impl<'p, P: Problem> Executor<'p, P> {
         st.solver = CmaEs::with_overrides(&reduced, lambda, er.refine_sigma, st.run_index as u64)?;
         st.role = Role::Refine;
         st.scan.clear();
-        st.run_budget = Some(er.refine_evals.max(lambda as u64));
+        st.run_budget = Some(evals.max(lambda as u64));
         Ok(())
     }
 }
@@ -1264,6 +1369,15 @@ fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
                 "a scan group must have 1 to {MAX_SCAN} combinations, {g:?} has {size}"
             ));
         }
+    }
+    if er
+        .ladder
+        .is_some_and(|l| l.step == 0 || l.radius < l.step || l.evals == 0)
+    {
+        return bad(
+            "a ladder needs a step of at least 1, a radius of at least a step and an allowance"
+                .into(),
+        );
     }
     if er.scan_coarse.is_some_and(|c| c.stride < 2 || c.keep == 0) {
         return bad("a coarse scan needs a stride of at least 2 and keeps at least 1".into());
@@ -1707,6 +1821,7 @@ mod tests {
                 scan_groups: vec![vec![3, 4]],
                 scan_coarse: None,
                 schedule: Schedule::InTurn,
+                ladder: None,
             }),
         }
     }
@@ -1945,6 +2060,73 @@ mod tests {
         before.extend(after);
         assert_eq!(before, whole);
         assert_eq!(resumed, result);
+    }
+
+    #[test]
+    fn ladder_rungs_follow_the_first_round_and_resume_bit_for_bit() {
+        let mut cfg = halving_config(7, 6000);
+        cfg.explore_refine.as_mut().unwrap().ladder = Some(Ladder {
+            step: 1,
+            radius: 2,
+            evals: 40,
+        });
+        let state = || {
+            Executor::new(&Categorical, cfg.clone())
+                .unwrap()
+                .into_state()
+        };
+        let (gens, result) = points_of(state());
+        let best = result.best.clone().unwrap();
+        assert!((best.f + 1.0).abs() < 1e-6, "{best:?}");
+        // A rung: a local CMA-ES of 40 evaluations (5 generations of 8) with both discrete
+        // coordinates held; a cycle's own local has 600.
+        let is_rung = |r: &RunSummary| r.role == Role::Refine && r.evaluations <= 40;
+        let first = result.runs.iter().position(is_rung).expect("a rung");
+        let locals_before = result.runs[..first]
+            .iter()
+            .filter(|r| r.role == Role::Refine)
+            .count();
+        assert!(
+            locals_before >= 2,
+            "the first round (two starts) has no ladder"
+        );
+        let mut k = first;
+        while k < result.runs.len() {
+            if !is_rung(&result.runs[k]) {
+                k += 1;
+                continue;
+            }
+            // One ladder: at most 4 rungs (1 and 2 levels either way), each another level of
+            // coordinate 4, then the cycle's local.
+            let start = k;
+            while k < result.runs.len() && is_rung(&result.runs[k]) {
+                k += 1;
+            }
+            let levels: Vec<f64> = result.runs[start..k].iter().map(|r| r.fixed[1].1).collect();
+            assert!(levels.len() <= 4, "{levels:?}");
+            for (i, v) in levels.iter().enumerate() {
+                assert!([0.0, 0.25, 0.5, 0.75, 1.0].contains(v));
+                assert!(!levels[..i].contains(v), "{levels:?}");
+            }
+            if k < result.runs.len() {
+                assert_eq!(result.runs[k].role, Role::Refine);
+                assert!(result.runs[k].evaluations > 40);
+            }
+        }
+        // Interrupted inside the first ladder, resumed through a serialised checkpoint.
+        let cut: u64 = result.runs[..=first]
+            .iter()
+            .map(|r| r.generations)
+            .sum::<u64>()
+            - 2;
+        let (before, stopped, st) = interrupted_at(&Categorical, cfg.clone(), cut);
+        assert_eq!(stopped.termination, Termination::Interrupted);
+        let st: ExecutorState = serde_json::from_str(&serde_json::to_string(&st).unwrap()).unwrap();
+        st.check().unwrap();
+        let (after, resumed_result) = resumed(&Categorical, st);
+        let whole: Vec<Vec<u64>> = gens.iter().map(|g| g.1.clone()).collect();
+        assert_eq!([before, after].concat(), whole);
+        assert_eq!(resumed_result, result);
     }
 
     #[test]

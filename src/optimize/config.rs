@@ -28,9 +28,9 @@ pub enum RestartChoice {
     Ipop,
     /// BIPOP: alternate large and small populations.
     Bipop,
-    /// Explore, then refine: CMA-ES instances from x0 until each has found its basin, then
-    /// scans of each side's actuator and local instances with the actuators held, from the
-    /// best of them (docs/search.md).
+    /// Explore, then refine: a front phase (`front_share`), CMA-ES instances from x0 until each
+    /// has found its basin, then scans of each side's actuator and local instances with the
+    /// actuators held, from the best of both (docs/search.md).
     ExploreRefine,
 }
 
@@ -110,7 +110,7 @@ pub struct OptimizeConfig {
     #[serde(default)]
     pub confirm_timestep: bool,
     /// Explore-refine: new explore instances start while fewer than this share of the
-    /// evaluation budget are spent.
+    /// optimiser's budget (the evaluation budget less the front phase's) are spent.
     #[serde(default = "defaults::explore_share")]
     pub explore_share: f64,
     /// Explore-refine: an explore instance ends when the spread of its continuous coordinates
@@ -150,7 +150,17 @@ pub struct OptimizeConfig {
     /// before it existed (every combination).
     #[serde(default)]
     pub scan: ScanChoice,
+    /// Explore-refine: the allowance of each rung of the gear-ratio ladder (each side's ratio
+    /// moved 1.0, 2.0 and 3.0 either way, the legs and controller re-tuned by a short local
+    /// CMA-ES) in every cycle after the halving schedule's first round; 0: no ladder. Absent in
+    /// runs made before it existed (none).
+    #[serde(default)]
+    pub ladder_evals: u64,
 }
+
+/// The ladder's geometry on the 0.1 grid of gear ratios: rungs 1.0 apart, up to 3.0 away.
+const LADDER_STEP: usize = 10;
+const LADDER_RADIUS: usize = 30;
 
 /// The order of explore-refine's refinements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
@@ -227,7 +237,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("max_generations", "Generation limit of each CMA-ES instance (without restarts: of the run)"),
     ("max_evaluations", "Evaluation budget of the whole run (0: none); explore-refine cuts its last generation to it, the other strategies check it after each generation and complete the last one"),
     ("discrete", "Motor and gear-ratio coordinates: margin (CMA-ES with margin) or round (plain rounding at decode time, as the reference)"),
-    ("restarts", "Search strategy: explore-refine (explore instances from x0, then scans of each side's motor and gear ratio and local CMA-ES with the actuators held; docs/search.md), or one CMA-ES instance with restarts none, ipop or bipop"),
+    ("restarts", "Search strategy: explore-refine (a front phase, explore instances from x0, then scans of each side's motor and gear ratio and local CMA-ES with the actuators held, from the best of both; docs/search.md), or one CMA-ES instance with restarts none, ipop or bipop"),
     ("max_restarts", "Most restarts of ipop and bipop"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
@@ -236,7 +246,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
     ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
     ("confirm_timestep", "Strict physics: re-simulate every candidate that beats the best cost so far at a quarter of the time step during the search; one the check rejects is infeasible (a jump only the 1 ms step makes cheap neither steers the search nor becomes its result)"),
-    ("explore_share", "explore-refine: new explore instances start while fewer than this share of {max_evaluations} are spent"),
+    ("explore_share", "explore-refine: new explore instances start while fewer than this share of the optimiser's budget ({max_evaluations} less the front phase's) are spent"),
     ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
     ("explore_random", "explore-refine: explore instances after the first start at points drawn uniformly in the box instead of x0"),
     ("refine_starts", "explore-refine: how many of the best explore results are refined"),
@@ -247,6 +257,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("front_starts", "explore-refine: how many of the front phase's best distinct points (another motor pair, another third of a gear ratio's range, or the other direction) are starts"),
     ("schedule", "explore-refine: the order of the refinements: halving (one cycle for every start, then their results refined to the end, best first, while the budget lasts) or in-turn (each start to the end, then explore instances)"),
     ("scan", "explore-refine: how each side's motor and gear ratio are scanned: coarse (every motor at every fifth ratio, then the ratios within 0.4 of the three best) or full (every combination)"),
+    ("ladder_evals", "explore-refine: the allowance of each rung of the gear-ratio ladder, in every cycle after the halving schedule's first round: each side's ratio moved 1.0, 2.0 and 3.0 either way, the legs and controller re-tuned by a short local CMA-ES; 0: none"),
 ];
 
 /// The help text of `key`: what it means, its default and, where it differs, the published
@@ -274,11 +285,12 @@ pub fn table(name: &dyn Fn(&str) -> String) -> String {
 impl OptimizeConfig {
     /// The default set-up for `case`: the published one of stage2-jump.md §8.3 (the reference's
     /// x0 in physical units, σ0 0.1, λ 8, seed 5, λ1 0.55, K_d 20, pycma's termination
-    /// defaults) except for three deliberate departures: the paper's bounds, CMA-ES with
-    /// margin for the discrete coordinates (the reference: its code's bounds and rounding), and
-    /// BIPOP restarts within [`DEFAULT_MAX_EVALUATIONS`] evaluations, each instance limited to
-    /// 1000 generations (the reference: one run of 1000 generations, whose result depends on the
-    /// seed far more than on anything else; see the README).
+    /// defaults) except for deliberate departures: the paper's bounds, CMA-ES with margin for
+    /// the discrete coordinates (the reference: its code's bounds and rounding), and the
+    /// explore-refine search within [`DEFAULT_MAX_EVALUATIONS`] evaluations (λ 16, a front
+    /// phase on a fifth of them, coarse-to-fine scans, the halving schedule, the quarter-step
+    /// confirmation; the reference: one run of 1000 generations, whose result depends on the
+    /// seed far more than on anything else; see the README and docs/search.md).
     pub fn defaults(case: Case) -> OptimizeConfig {
         OptimizeConfig {
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -315,6 +327,7 @@ impl OptimizeConfig {
             front_starts: defaults::front_starts(),
             schedule: ScheduleChoice::Halving,
             scan: ScanChoice::Coarse,
+            ladder_evals: 320,
         }
     }
 
@@ -373,11 +386,12 @@ impl OptimizeConfig {
                 self.explore_share, self.explore_tol, self.explore_random, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
             ));
             c.push_str(&format!(
-                " --front-share {} --front-starts {} --schedule {} --scan {}",
+                " --front-share {} --front-starts {} --schedule {} --scan {} --ladder-evals {}",
                 self.front_share,
                 self.front_starts,
                 kebab(&self.schedule),
-                kebab(&self.scan)
+                kebab(&self.scan),
+                self.ladder_evals
             ));
         }
         c
@@ -572,6 +586,11 @@ impl OptimizeConfig {
                         DiscreteChoice::Round => Vec::new(),
                     },
                     scan_coarse: (self.scan == ScanChoice::Coarse).then_some(COARSE_SCAN),
+                    ladder: (self.ladder_evals > 0).then_some(crate::cmaes::Ladder {
+                        step: LADDER_STEP,
+                        radius: LADDER_RADIUS,
+                        evals: self.ladder_evals,
+                    }),
                     schedule: match self.schedule {
                         ScheduleChoice::InTurn => crate::cmaes::Schedule::InTurn,
                         ScheduleChoice::Halving => crate::cmaes::Schedule::Halving,
