@@ -106,8 +106,11 @@ pub struct ExploreRefine {
 /// by a short local CMA-ES (`evals`, the refinement's σ0, the fixed coordinates held at the
 /// rung's values). A scan holds the other coordinates at the incumbent's, so it ranks a gear
 /// ratio by the cost it has with the incumbent's legs and controller; a rung re-tunes them for
-/// it first. For the co-design's 0.1 grid of gear ratios with step 10 and radius 30: 6 rungs a
-/// side, 1.0 to 3.0 away (docs/search.md, "The ladder").
+/// it first. A rung that beats the incumbent becomes it; one that does not is queued as a start
+/// of its own (ranked by its cost; one per [`Problem::start_key`], and none of a label already
+/// refined after the first round), since a few hundred evaluations only begin its re-tuning.
+/// For the co-design's 0.1 grid of gear ratios with step 10 and radius 30: 6 rungs a side, 1.0
+/// to 3.0 away (docs/search.md, "The ladder").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Ladder {
     /// Levels between rungs (≥ 1).
@@ -140,7 +143,8 @@ pub enum Schedule {
     InTurn,
     /// One cycle for every start, then their results refined to the end in turn, best first,
     /// while the budget lasts (successive halving in one step: many starts get a look, the
-    /// budget goes to the promising ones first).
+    /// budget goes to the promising ones first). Starts, and results, with the same
+    /// [`Problem::start_key`] are refined once (the best of them).
     Halving,
 }
 
@@ -300,6 +304,10 @@ pub struct ExecutorState {
     /// [`Schedule::Halving`]: the results of the first round's refinements, in order.
     #[serde(default)]
     round_results: Vec<Best>,
+    /// The labels ([`Problem::start_key`]) of the refinements begun after the halving
+    /// schedule's first round: a rung's result of one of them is not proposed again.
+    #[serde(default)]
+    refined_labels: Vec<Vec<i64>>,
 }
 
 impl ExecutorState {
@@ -593,6 +601,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             starts: Vec::new(),
             first_round: false,
             round_results: Vec::new(),
+            refined_labels: Vec::new(),
             config,
         };
         Ok(Executor {
@@ -950,9 +959,34 @@ impl<'p, P: Problem> Executor<'p, P> {
                 let r = st.refinement.as_mut().ok_or_else(|| {
                     CmaesError::Config("a refinement step without its state".into())
                 })?;
+                // A rung that does not beat the incumbent proposes its result as a start of
+                // its own (its legs and controller are re-tuned for another gear ratio).
+                let mut proposal = None;
                 if let Some(b) = ended {
                     if b.f < r.incumbent.f {
                         r.incumbent = b;
+                    } else if !was_scan && r.rung.is_some() {
+                        proposal = Some(b);
+                    }
+                }
+                if let Some(p) = proposal {
+                    let label = self.problem.start_key(&p.x);
+                    let taken = label.is_some()
+                        && (label == self.problem.start_key(&r.incumbent.x)
+                            || st
+                                .refined_labels
+                                .contains(label.as_ref().unwrap_or(&Vec::new()))
+                            || st
+                                .refine_queue
+                                .iter()
+                                .any(|q| q.f <= p.f && self.problem.start_key(&q.x) == label));
+                    if !taken {
+                        if label.is_some() {
+                            st.refine_queue
+                                .retain(|q| self.problem.start_key(&q.x) != label);
+                        }
+                        let at = st.refine_queue.partition_point(|q| q.f <= p.f);
+                        st.refine_queue.insert(at, p);
                     }
                 }
                 if was_scan {
@@ -1013,8 +1047,18 @@ impl<'p, P: Problem> Executor<'p, P> {
         }
     }
 
-    /// `starts` (best first) without the ones whose [`Problem::start_key`] an earlier one has.
+    /// `starts` (best first) without the ones whose [`Problem::start_key`] an earlier one has,
+    /// under [`Schedule::Halving`] (in turn, as before it existed: all of them).
     fn distinct(&self, starts: Vec<Best>) -> Vec<Best> {
+        let halving = self
+            .state
+            .config
+            .explore_refine
+            .as_ref()
+            .is_some_and(|er| er.schedule == Schedule::Halving);
+        if !halving {
+            return starts;
+        }
         let mut seen: Vec<Vec<i64>> = Vec::new();
         starts
             .into_iter()
@@ -1081,6 +1125,13 @@ impl<'p, P: Problem> Executor<'p, P> {
     }
 
     fn begin_refinement(&mut self, start: Best) -> Result<(), CmaesError> {
+        if !self.state.first_round {
+            if let Some(label) = self.problem.start_key(&start.x) {
+                if !self.state.refined_labels.contains(&label) {
+                    self.state.refined_labels.push(label);
+                }
+            }
+        }
         self.state.refinement = Some(Refinement {
             cycle_start: start.f,
             incumbent: start,
