@@ -249,7 +249,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("explore_share", "explore-refine: new explore instances start while fewer than this share of the optimiser's budget ({max_evaluations} less the front phase's) are spent"),
     ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
     ("explore_random", "explore-refine: explore instances after the first start at points drawn uniformly in the box instead of x0"),
-    ("refine_starts", "explore-refine: how many of the best explore results are refined"),
+    ("refine_starts", "explore-refine: how many of the best explore results are starts of the refinement (one per motor pair and gear-ratio third under the halving schedule)"),
     ("refine_sigma", "explore-refine: initial step size of a refinement, in normalised units"),
     ("refine_tol", "explore-refine: a refinement ends when its continuous spread is below this"),
     ("refine_evals", "explore-refine: the evaluation allowance of one local CMA-ES of a refinement"),
