@@ -1243,10 +1243,11 @@ impl<'p, P: Problem> Executor<'p, P> {
                 for jj in [
                     j.checked_sub(k),
                     Some(j + k).filter(|&jj| jj < d.levels.len()),
-                ] {
-                    if let Some(jj) = jj {
-                        rungs.push((d.index, d.levels[jj]));
-                    }
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    rungs.push((d.index, d.levels[jj]));
                 }
             }
         }
@@ -1951,8 +1952,11 @@ mod tests {
         cfg
     }
 
+    /// One generation's points and its costs (as bits).
+    type Generation = (Vec<Vec<f64>>, Vec<u64>);
+
     /// Every generation's points and costs, and the result, of `state` run to its end.
-    fn points_of(state: ExecutorState) -> (Vec<(Vec<Vec<f64>>, Vec<u64>)>, RunResult) {
+    fn points_of(state: ExecutorState) -> (Vec<Generation>, RunResult) {
         let mut gens = Vec::new();
         let result = Executor::resume(&Categorical, state)
             .observe_with(|r| {

@@ -15,7 +15,7 @@ use indicatif::ProgressBar;
 
 use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase, FrontStart};
 use super::config::OptimizeConfig;
-use super::run::RunRecord;
+use super::record::RunRecord;
 use crate::cmaes::{Best, ExecutorState};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, Sample};

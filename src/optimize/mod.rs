@@ -9,6 +9,7 @@ pub mod config;
 pub mod front_phase;
 pub mod outcome;
 pub mod outputs;
+mod record;
 pub mod report;
 pub mod run;
 pub mod search;
