@@ -92,31 +92,43 @@ struct FrontTracker(Shared);
 
 impl MoObserver<Optimizer, Sample> for FrontTracker {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
-        track_front(&mut self.0.borrow_mut().front, r);
+        track_front(
+            &mut self.0.borrow_mut().front,
+            r,
+            |m| m.id,
+            |id, k, x, s| Member {
+                id,
+                generation: r.generation,
+                index: k,
+                x,
+                sample: s.clone(),
+            },
+        );
         Ok(())
     }
 }
 
 /// Bring `front` in line with the solver's archive after the generation of `r`: drop the
-/// members it no longer holds, add this generation's that it does, and keep the archive's
-/// order (by objectives, so a checkpoint does not depend on history).
-pub(crate) fn track_front(front: &mut Vec<Member>, r: &Rep<'_>) {
+/// members it no longer holds, add this generation's that it does (`make`: from the serial
+/// number, the index in the generation, the point and the sample), and keep the archive's order
+/// (by objectives, so a checkpoint does not depend on history). `id` is a member's serial
+/// number.
+pub(crate) fn track_front<M>(
+    front: &mut Vec<M>,
+    r: &Rep<'_>,
+    id: impl Fn(&M) -> u64,
+    make: impl Fn(u64, usize, Vec<f64>, &Sample) -> M,
+) {
     let ids: HashSet<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
-    front.retain(|m| ids.contains(&m.id));
+    front.retain(|m| ids.contains(&id(m)));
     for (k, (x, s)) in r.xs.iter().zip(r.infos).enumerate() {
-        let id = r.first_id + k as u64;
-        if ids.contains(&id) {
-            front.push(Member {
-                id,
-                generation: r.generation,
-                index: k,
-                x: x.iter().copied().collect(),
-                sample: s.clone(),
-            });
+        let serial = r.first_id + k as u64;
+        if ids.contains(&serial) {
+            front.push(make(serial, k, x.iter().copied().collect(), s));
         }
     }
     let order: Vec<u64> = r.solver.archive().entries().iter().map(|e| e.id).collect();
-    front.sort_by_key(|m| order.iter().position(|&id| id == m.id));
+    front.sort_by_key(|m| order.iter().position(|&o| o == id(m)));
 }
 
 /// Appends one `samples.csv` row per candidate.

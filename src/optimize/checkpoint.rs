@@ -69,14 +69,30 @@ pub struct Checkpoint {
 pub struct FrontPhase {
     /// The MO-CMA-ES's whole state (RNG and archive included).
     pub solver: crate::moo::Optimizer,
-    /// The samples of its archive's points, in the archive's order (emptied when the phase
-    /// ends).
-    pub front: Vec<crate::front::checkpoint::Member>,
+    /// Its archive's points with what the hand-over needs of their samples, in the archive's
+    /// order (emptied when the phase ends). Not the whole samples: the checkpoint is written
+    /// every generation, and a default front's samples are 2.6 MB.
+    pub front: Vec<FrontPoint>,
     /// Once the phase has spent its budget: the starts it handed to the refinement (also in
     /// the optimiser's state), best first.
     pub starts: Option<Vec<FrontStart>>,
     /// The lowest feasible cost it evaluated.
     pub best_cost: Option<f64>,
+}
+
+/// A point of the front phase's archive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrontPoint {
+    /// Serial number of its evaluation in the phase (0-based).
+    pub id: u64,
+    /// Its start record (generation, index, cost, distance, energy, design).
+    pub start: FrontStart,
+    /// The normalised point.
+    pub x: Vec<f64>,
+    /// Whether it is feasible.
+    pub feasible: bool,
+    /// Its label ([`crate::codesign::problem::actuator_key`]).
+    pub label: Vec<i64>,
 }
 
 /// A start the front phase handed on.

@@ -13,13 +13,12 @@ use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase, FrontStart};
+use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase, FrontPoint, FrontStart};
 use super::config::OptimizeConfig;
 use super::record::RunRecord;
 use crate::cmaes::{Best, ExecutorState};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, Sample};
-use crate::front::checkpoint::Member;
 use crate::front::run::{track_front, Rep};
 use crate::moo::{MoExecutor, MoObserver, MoSolver, MoStop, MoTermination, ObserverError};
 use crate::run::{checkpoint, SearchError};
@@ -43,7 +42,25 @@ impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
             .front_phase
             .as_mut()
             .expect("the front phase runs with its record");
-        track_front(&mut phase.front, r);
+        track_front(
+            &mut phase.front,
+            r,
+            |p| p.id,
+            |id, k, x, s| FrontPoint {
+                id,
+                start: FrontStart {
+                    generation: r.generation,
+                    index: k,
+                    cost: s.eval.cost,
+                    distance_m: s.eval.jump.distance_m,
+                    energy_j: s.eval.jump.energy_j,
+                    design: s.design.to_string(),
+                },
+                x,
+                feasible: s.eval.feasible,
+                label: crate::codesign::problem::actuator_key(&s.design),
+            },
+        );
         for (i, s) in r.infos.iter().enumerate().filter(|(_, s)| s.eval.feasible) {
             if phase.best_cost.is_none_or(|b| s.eval.cost < b) {
                 phase.best_cost = Some(s.eval.cost);
@@ -166,47 +183,34 @@ pub(crate) fn run(
         .add_starts(
             chosen
                 .iter()
-                .map(|m| Best {
-                    x: m.x.clone(),
-                    f: m.sample.eval.cost,
+                .map(|p| Best {
+                    x: p.x.clone(),
+                    f: p.start.cost,
                 })
                 .collect(),
         )
         .map_err(|e| SearchError::Solver(Box::new(e)))?;
-    phase.starts = Some(
-        chosen
-            .iter()
-            .map(|m| FrontStart {
-                generation: m.generation,
-                index: m.index,
-                cost: m.sample.eval.cost,
-                distance_m: m.sample.eval.jump.distance_m,
-                energy_j: m.sample.eval.jump.energy_j,
-                design: m.sample.design.to_string(),
-            })
-            .collect(),
-    );
+    phase.starts = Some(chosen.iter().map(|p| p.start.clone()).collect());
     // The front's members are not needed any more (the starts are in the state).
     phase.front.clear();
     Ok(true)
 }
 
-/// The `n` best members of `front` by the weighted cost, each with another label than the ones
+/// The `n` best points of `front` by the weighted cost, each with another label than the ones
 /// before it ([`crate::codesign::problem::actuator_key`]: another motor pair, or another third
 /// of a gear ratio's range on either side). Among equal costs the archive's order decides.
-pub fn distinct_starts(front: &[Member], n: usize) -> Vec<&Member> {
-    let mut ranked: Vec<&Member> = front
+pub fn distinct_starts(front: &[FrontPoint], n: usize) -> Vec<&FrontPoint> {
+    let mut ranked: Vec<&FrontPoint> = front
         .iter()
-        .filter(|m| m.sample.eval.feasible && m.sample.eval.cost.is_finite())
+        .filter(|p| p.feasible && p.start.cost.is_finite())
         .collect();
-    ranked.sort_by(|a, b| a.sample.eval.cost.total_cmp(&b.sample.eval.cost));
-    let mut seen = Vec::new();
+    ranked.sort_by(|a, b| a.start.cost.total_cmp(&b.start.cost));
+    let mut seen: Vec<&Vec<i64>> = Vec::new();
     let mut out = Vec::new();
-    for m in ranked {
-        let key = crate::codesign::problem::actuator_key(&m.sample.design);
-        if !seen.contains(&key) {
-            seen.push(key);
-            out.push(m);
+    for p in ranked {
+        if !seen.contains(&&p.label) {
+            seen.push(&p.label);
+            out.push(p);
             if out.len() == n {
                 break;
             }
