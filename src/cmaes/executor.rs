@@ -971,20 +971,15 @@ impl<'p, P: Problem> Executor<'p, P> {
                 }
                 if let Some(p) = proposal {
                     let label = self.problem.start_key(&p.x);
-                    let taken = label.is_some()
-                        && (label == self.problem.start_key(&r.incumbent.x)
-                            || st
-                                .refined_labels
-                                .contains(label.as_ref().unwrap_or(&Vec::new()))
-                            || st
-                                .refine_queue
-                                .iter()
-                                .any(|q| q.f <= p.f && self.problem.start_key(&q.x) == label));
+                    // Without labels every proposal is a start of its own.
+                    let same = |x: &[f64]| label.is_some() && self.problem.start_key(x) == label;
+                    let taken = same(&r.incumbent.x)
+                        || label
+                            .as_ref()
+                            .is_some_and(|l| st.refined_labels.contains(l))
+                        || st.refine_queue.iter().any(|q| q.f <= p.f && same(&q.x));
                     if !taken {
-                        if label.is_some() {
-                            st.refine_queue
-                                .retain(|q| self.problem.start_key(&q.x) != label);
-                        }
+                        st.refine_queue.retain(|q| !same(&q.x));
                         let at = st.refine_queue.partition_point(|q| q.f <= p.f);
                         st.refine_queue.insert(at, p);
                     }

@@ -13,16 +13,15 @@ use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase, FrontPoint, FrontStart};
+use super::checkpoint::{FrontPhase, FrontPoint, FrontStart};
 use super::config::OptimizeConfig;
-use super::record::RunRecord;
+use super::record::{Generation, RunRecord};
 use crate::cmaes::{Best, ExecutorState};
 use crate::codesign::problem::CodesignProblem;
-use crate::codesign::sample::{sample_row, Sample};
+use crate::codesign::sample::Sample;
 use crate::front::run::{track_front, Rep};
 use crate::moo::{MoExecutor, MoObserver, MoSolver, MoStop, MoTermination, ObserverError};
 use crate::run::{checkpoint, SearchError};
-use crate::stats::median;
 
 /// The one observer of the front phase: the front, the elite, both logs, the checkpoint and
 /// the progress bar, in that order, after every generation.
@@ -61,81 +60,45 @@ impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
                 label: crate::codesign::problem::actuator_key(&s.design),
             },
         );
-        for (i, s) in r.infos.iter().enumerate().filter(|(_, s)| s.eval.feasible) {
-            if phase.best_cost.is_none_or(|b| s.eval.cost < b) {
-                phase.best_cost = Some(s.eval.cost);
-            }
-            insert_elite(
-                &mut rec.elite,
-                BestRecord {
-                    generation: r.generation,
-                    index: i,
-                    x: r.xs[i].iter().copied().collect(),
-                    sample: s.clone(),
-                },
-            );
-        }
-        let rows = r
+        if let Some(b) = r
             .infos
             .iter()
-            .enumerate()
-            .map(|(i, s)| sample_row(r.generation, i, 0, s));
-        rec.run.samples.append_rows(rows)?;
-        let elapsed = rec.run.elapsed_s();
-        rec.elapsed_s = elapsed;
-        let costs: Vec<f64> = r.infos.iter().map(|s| s.eval.cost).collect();
-        let (bc, bd, be) = rec.best_figures();
-        let phase = rec
-            .front_phase
-            .as_ref()
-            .expect("the front phase runs with its record");
-        let row = [
-            r.generation.to_string(),
-            "0".to_string(),
-            r.xs.len().to_string(),
-            r.solver.evaluations().to_string(),
-            costs
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
-                .to_string(),
-            median(&costs).unwrap_or(f64::NAN).to_string(),
-            // The MO-CMA-ES has a step size per member, not one.
-            f64::NAN.to_string(),
-            bc.to_string(),
-            bd.to_string(),
-            be.to_string(),
-            r.infos
-                .iter()
-                .filter(|s| s.eval.feasible)
-                .count()
-                .to_string(),
-            format!("{elapsed:.3}"),
-        ];
-        rec.run.generations.append_rows([row])?;
-        let [samples_bytes, generations_bytes] = rec.run.log_bytes();
-        let cp = Checkpoint {
-            config: self.config.clone(),
-            state: self.state.clone(),
-            samples_bytes,
-            generations_bytes,
-            best: rec.elite.first().cloned(),
-            elite: rec.elite.clone(),
-            elapsed_s: rec.elapsed_s,
-            complete: false,
-            front_phase: Some(FrontPhase {
-                solver: r.solver.clone(),
-                front: phase.front.clone(),
-                starts: None,
-                best_cost: phase.best_cost,
-            }),
+            .filter(|s| s.eval.feasible)
+            .map(|s| s.eval.cost)
+            .min_by(f64::total_cmp)
+        {
+            if phase.best_cost.is_none_or(|c| b < c) {
+                phase.best_cost = Some(b);
+            }
+        }
+        let front_now = FrontPhase {
+            solver: r.solver.clone(),
+            front: phase.front.clone(),
+            starts: None,
+            best_cost: phase.best_cost,
         };
+        let costs: Vec<f64> = r.infos.iter().map(|s| s.eval.cost).collect();
+        let g = Generation {
+            generation: r.generation,
+            run: 0,
+            evaluations: r.solver.evaluations(),
+            // The MO-CMA-ES has a step size per member, not one.
+            sigma: f64::NAN,
+            xs: r.xs,
+            costs: &costs,
+            infos: r.infos,
+        };
+        rec.add_to_elite(&g);
+        rec.log_samples(&g)?;
+        rec.log_generation(&g)?;
+        let front_size = front_now.front.len();
+        let cp = rec.checkpoint(self.config, self.state, Some(front_now));
         checkpoint::save(&rec.run.dir, &cp)?;
         self.bar.set_position(r.generation);
         self.bar.set_message(format!(
-            "front phase: evals {} front {} best cost {bc:.4}",
+            "front phase: evals {} front {front_size} best cost {:.4}",
             r.solver.evaluations(),
-            phase.front.len()
+            rec.best_figures().0
         ));
         Ok(())
     }

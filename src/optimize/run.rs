@@ -9,17 +9,16 @@ use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{insert_elite, BestRecord, Checkpoint, FrontPhase};
+use super::checkpoint::{BestRecord, Checkpoint, FrontPhase};
 use super::config::OptimizeConfig;
 use super::outcome::{Outcome, PassedOver};
-use super::record::{Offset, RunRecord};
+use super::record::{Generation, Offset, RunRecord};
 use crate::cmaes::{Executor, ExecutorState, Observer, ObserverError, Report};
 use crate::cmaes::{Role, RunSummary, Termination};
 use crate::codesign::problem::CodesignProblem;
-use crate::codesign::sample::{sample_row, samples_header, Sample};
+use crate::codesign::sample::{samples_header, Sample};
 use crate::error::OutputError;
 use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
-use crate::stats::median;
 
 /// Columns of `generations.csv`.
 const GENERATIONS_HEADER: [&str; 12] = [
@@ -81,24 +80,27 @@ pub fn resume(
 
 type Shared = Rc<RefCell<RunRecord>>;
 
+/// The generation of `r` numbered as the run counts (after the front phase's).
+fn generation<'a>(r: &'a Report<'_, Sample>, o: Offset) -> Generation<'a> {
+    Generation {
+        generation: r.generation + o.generations,
+        run: r.run + o.runs,
+        evaluations: r.evaluations + o.evaluations,
+        sigma: r.sigma,
+        xs: r.xs,
+        costs: r.costs,
+        infos: r.infos,
+    }
+}
+
 /// Keeps the lowest-cost feasible samples (the first of equal costs first).
 struct BestTracker(Shared);
 
 impl Observer<Sample> for BestTracker {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
-        let generation = r.generation + rec.offset.generations;
-        for (i, s) in r.infos.iter().enumerate().filter(|(_, s)| s.eval.feasible) {
-            insert_elite(
-                &mut rec.elite,
-                BestRecord {
-                    generation,
-                    index: i,
-                    x: r.xs[i].iter().copied().collect(),
-                    sample: s.clone(),
-                },
-            );
-        }
+        let g = generation(r, rec.offset);
+        rec.add_to_elite(&g);
         Ok(())
     }
 }
@@ -109,13 +111,8 @@ struct SampleLog(Shared);
 impl Observer<Sample> for SampleLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
-        let o = rec.offset;
-        let rows = r
-            .infos
-            .iter()
-            .enumerate()
-            .map(|(i, s)| sample_row(r.generation + o.generations, i, r.run + o.runs, s));
-        rec.run.samples.append_rows(rows)?;
+        let g = generation(r, rec.offset);
+        rec.log_samples(&g)?;
         Ok(())
     }
 }
@@ -126,27 +123,8 @@ struct GenerationLog(Shared);
 impl Observer<Sample> for GenerationLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
-        let elapsed = rec.run.elapsed_s();
-        rec.elapsed_s = elapsed;
-        let feasible = r.infos.iter().filter(|s| s.eval.feasible).count();
-        let gen_best = r.costs.iter().copied().fold(f64::INFINITY, f64::min);
-        let (bc, bd, be) = rec.best_figures();
-        let o = rec.offset;
-        let row = [
-            (r.generation + o.generations).to_string(),
-            (r.run + o.runs).to_string(),
-            r.popsize.to_string(),
-            (r.evaluations + o.evaluations).to_string(),
-            gen_best.to_string(),
-            median(r.costs).unwrap_or(f64::NAN).to_string(),
-            r.sigma.to_string(),
-            bc.to_string(),
-            bd.to_string(),
-            be.to_string(),
-            feasible.to_string(),
-            format!("{:.3}", elapsed),
-        ];
-        rec.run.generations.append_rows([row])?;
+        let g = generation(r, rec.offset);
+        rec.log_generation(&g)?;
         Ok(())
     }
 }
@@ -160,18 +138,7 @@ struct CheckpointSaver<'a> {
 impl Observer<Sample> for CheckpointSaver<'_> {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
-        let [samples_bytes, generations_bytes] = rec.run.log_bytes();
-        let cp = Checkpoint {
-            config: self.config.clone(),
-            state: r.state.clone(),
-            samples_bytes,
-            generations_bytes,
-            best: rec.elite.first().cloned(),
-            elite: rec.elite.clone(),
-            elapsed_s: rec.elapsed_s,
-            complete: false,
-            front_phase: rec.front_phase.clone(),
-        };
+        let cp = rec.checkpoint(self.config, r.state, rec.front_phase.clone());
         checkpoint::save(&rec.run.dir, &cp)?;
         Ok(())
     }
@@ -310,21 +277,8 @@ fn drive(
             }
             // The hand-over is checkpointed, so that a resume does not repeat it.
             let rec = record.borrow();
-            let [samples_bytes, generations_bytes] = rec.run.log_bytes();
-            checkpoint::save(
-                &rec.run.dir,
-                &Checkpoint {
-                    config: cfg.clone(),
-                    state: state.clone(),
-                    samples_bytes,
-                    generations_bytes,
-                    best: rec.elite.first().cloned(),
-                    elite: rec.elite.clone(),
-                    elapsed_s: rec.elapsed_s,
-                    complete: false,
-                    front_phase: rec.front_phase.clone(),
-                },
-            )?;
+            let cp = rec.checkpoint(cfg, &state, rec.front_phase.clone());
+            checkpoint::save(&rec.run.dir, &cp)?;
         }
         {
             let mut rec = record.borrow_mut();
