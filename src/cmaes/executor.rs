@@ -98,6 +98,31 @@ pub struct ExploreRefine {
     /// configurations written before it existed: none).
     #[serde(default)]
     pub ladder: Option<Ladder>,
+    /// Draws before the first such ladder (absent in configurations written before they
+    /// existed: none).
+    #[serde(default)]
+    pub draws: Option<Draws>,
+}
+
+/// Short local CMA-ES instances from random points of the refinement's free coordinates,
+/// once in a run: after the scans of the first cycle that is not a first-round cycle of the
+/// halving schedule (the best start's, when the schedule is halving), before its ladder.
+/// Each draw holds `refine_fixed` at the incumbent's values and sets every other coordinate
+/// uniformly in its bounds (from the executor's own stream, so a resumed run draws the same);
+/// its local CMA-ES has the refinement's σ0 and `evals` evaluations. A draw that beats the
+/// incumbent becomes it; one that does not is dropped (it has the incumbent's label).
+///
+/// Why: a refinement's local CMA-ES only looks near its incumbent, and the cost can hold a
+/// broad plateau beside a narrow valley. In Case B, the designs whose motors saturate (spring
+/// rest length l0 5–7 m) form a plateau at −1.043, and an unsaturated regime (l0 1.5–3 m, α0
+/// about +1 rad, T near its top) reaches −1.107; local CMA-ES from the plateau reached it in 2
+/// of 48 tries, 40 draws of 160 evaluations in each of 2 tries (docs/search.md, "Draws").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Draws {
+    /// How many points are drawn (≥ 1).
+    pub count: usize,
+    /// The evaluation allowance of each draw's local CMA-ES (≥ 1).
+    pub evals: u64,
 }
 
 /// A ladder along each scan group's **last** coordinate, between a cycle's scans and its local
@@ -191,7 +216,11 @@ struct Refinement {
     /// The current cycle's ladder ([`ExploreRefine::ladder`]): each rung's coordinate and level.
     #[serde(default)]
     rungs: Vec<(usize, f64)>,
-    /// The rung being run (an index into `rungs`), if one is.
+    /// The current cycle's draws ([`ExploreRefine::draws`]), run before its rungs: full points,
+    /// whose `refine_fixed` coordinates are replaced by the incumbent's when a draw begins.
+    #[serde(default)]
+    draws: Vec<Vec<f64>>,
+    /// The rung being run (an index into `draws`, then into `rungs`), if one is.
     #[serde(default)]
     rung: Option<usize>,
 }
@@ -308,6 +337,9 @@ pub struct ExecutorState {
     /// schedule's first round: a rung's result of one of them is not proposed again.
     #[serde(default)]
     refined_labels: Vec<Vec<i64>>,
+    /// [`ExploreRefine::draws`] were drawn (they are drawn once in a run).
+    #[serde(default)]
+    drawn: bool,
 }
 
 impl ExecutorState {
@@ -602,6 +634,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             first_round: false,
             round_results: Vec::new(),
             refined_labels: Vec::new(),
+            drawn: false,
             config,
         };
         Ok(Executor {
@@ -960,12 +993,13 @@ impl<'p, P: Problem> Executor<'p, P> {
                     CmaesError::Config("a refinement step without its state".into())
                 })?;
                 // A rung that does not beat the incumbent proposes its result as a start of
-                // its own (its legs and controller are re-tuned for another gear ratio).
+                // its own (its legs and controller are re-tuned for another gear ratio); a
+                // draw that does not is dropped.
                 let mut proposal = None;
                 if let Some(b) = ended {
                     if b.f < r.incumbent.f {
                         r.incumbent = b;
-                    } else if !was_scan && r.rung.is_some() {
+                    } else if !was_scan && r.rung.is_some_and(|k| k >= r.draws.len()) {
                         proposal = Some(b);
                     }
                 }
@@ -1013,12 +1047,13 @@ impl<'p, P: Problem> Executor<'p, P> {
                 }
                 if let Some(k) = r.rung {
                     // A rung ended: the next one, or the cycle's local CMA-ES.
-                    if k + 1 < r.rungs.len() {
+                    if k + 1 < r.rungs.len() + r.draws.len() {
                         r.rung = Some(k + 1);
                         return self.begin_rung();
                     }
                     r.rung = None;
                     r.rungs.clear();
+                    r.draws.clear();
                     return self.begin_local();
                 }
                 if r.one_cycle {
@@ -1134,6 +1169,7 @@ impl<'p, P: Problem> Executor<'p, P> {
             fine: false,
             one_cycle: self.state.first_round,
             rungs: Vec::new(),
+            draws: Vec::new(),
             rung: None,
         });
         self.begin_cycle()
@@ -1216,58 +1252,91 @@ impl<'p, P: Problem> Executor<'p, P> {
         Ok(())
     }
 
-    /// The cycle's ladder after its scans ([`ExploreRefine::ladder`]; not in the halving
-    /// schedule's first round), or its local CMA-ES when there is none.
+    /// After a cycle's scans: the run's draws ([`ExploreRefine::draws`]) if they are still to
+    /// come, then the cycle's ladder ([`ExploreRefine::ladder`]; neither in the halving
+    /// schedule's first round), then its local CMA-ES.
     fn begin_ladder(&mut self) -> Result<(), CmaesError> {
         let st = &mut self.state;
         let (Some(er), Some(r)) = (&st.config.explore_refine, &mut st.refinement) else {
             return Err(CmaesError::Config("a ladder outside a refinement".into()));
         };
-        let Some(l) = er.ladder.filter(|_| !r.one_cycle) else {
+        if r.one_cycle {
             return self.begin_local();
-        };
+        }
         let mut rungs = Vec::new();
-        for g in &er.scan_groups {
-            let Some(d) = g.last().and_then(|&i| discrete_of(&st.config.solver, i)) else {
-                continue;
-            };
-            let Some(j) = d.levels.iter().position(|&v| v == r.incumbent.x[d.index]) else {
-                continue;
-            };
-            for k in (l.step..=l.radius).step_by(l.step.max(1)) {
-                for jj in [
-                    j.checked_sub(k),
-                    Some(j + k).filter(|&jj| jj < d.levels.len()),
-                ]
-                .into_iter()
-                .flatten()
-                {
-                    rungs.push((d.index, d.levels[jj]));
+        if let Some(l) = er.ladder {
+            for g in &er.scan_groups {
+                let Some(d) = g.last().and_then(|&i| discrete_of(&st.config.solver, i)) else {
+                    continue;
+                };
+                let Some(j) = d.levels.iter().position(|&v| v == r.incumbent.x[d.index]) else {
+                    continue;
+                };
+                for k in (l.step..=l.radius).step_by(l.step.max(1)) {
+                    for jj in [
+                        j.checked_sub(k),
+                        Some(j + k).filter(|&jj| jj < d.levels.len()),
+                    ]
+                    .into_iter()
+                    .flatten()
+                    {
+                        rungs.push((d.index, d.levels[jj]));
+                    }
                 }
             }
         }
-        if rungs.is_empty() {
+        let mut draws = Vec::new();
+        if let (Some(dr), Some((lo, hi)), false) = (er.draws, &st.config.solver.bounds, st.drawn) {
+            st.drawn = true;
+            for _ in 0..dr.count {
+                let mut x = r.incumbent.x.clone();
+                for (i, v) in x.iter_mut().enumerate() {
+                    if er.refine_fixed.binary_search(&i).is_err() {
+                        *v = st.rng.gen_range(lo[i]..=hi[i]);
+                    }
+                }
+                draws.push(x);
+            }
+        }
+        if rungs.is_empty() && draws.is_empty() {
             return self.begin_local();
         }
         r.rungs = rungs;
+        r.draws = draws;
         r.rung = Some(0);
         self.begin_rung()
     }
 
-    /// The current rung: a short local CMA-ES from the incumbent with the rung's coordinate at
-    /// its level.
+    /// The current rung: a short local CMA-ES from a draw with the incumbent's `refine_fixed`
+    /// coordinates, or (after the draws) from the incumbent with a rung's coordinate at its
+    /// level.
     fn begin_rung(&mut self) -> Result<(), CmaesError> {
         let st = &self.state;
         let (Some(er), Some(r)) = (&st.config.explore_refine, &st.refinement) else {
             return Err(CmaesError::Config("a rung outside a refinement".into()));
         };
-        let (Some(l), Some(k)) = (er.ladder, r.rung) else {
+        let Some(k) = r.rung else {
             return Err(CmaesError::Config("a rung without its ladder".into()));
         };
-        let (i, v) = r.rungs[k];
-        let mut start = r.incumbent.x.clone();
-        start[i] = v;
-        self.begin_local_from(start, l.evals)
+        let (start, evals) = match (r.draws.get(k), r.rungs.get(k.wrapping_sub(r.draws.len()))) {
+            (Some(d), _) => {
+                let mut start = d.clone();
+                for &i in &er.refine_fixed {
+                    start[i] = r.incumbent.x[i];
+                }
+                (start, er.draws.map(|d| d.evals))
+            }
+            (None, Some(&(i, v))) => {
+                let mut start = r.incumbent.x.clone();
+                start[i] = v;
+                (start, er.ladder.map(|l| l.evals))
+            }
+            (None, None) => (r.incumbent.x.clone(), None),
+        };
+        let Some(evals) = evals else {
+            return Err(CmaesError::Config("a rung without its ladder".into()));
+        };
+        self.begin_local_from(start, evals)
     }
 
     /// The local CMA-ES of a cycle, from the incumbent, with `refine_fixed` held.
@@ -1425,6 +1494,12 @@ fn check_explore_refine(config: &ExecutorConfig) -> Result<(), CmaesError> {
             "a ladder needs a step of at least 1, a radius of at least a step and an allowance"
                 .into(),
         );
+    }
+    if er.draws.is_some_and(|d| d.count == 0 || d.evals == 0) {
+        return bad("draws need a count and an allowance of at least 1".into());
+    }
+    if er.draws.is_some() && config.solver.bounds.is_none() {
+        return bad("draws need bounds to draw in".into());
     }
     if er.scan_coarse.is_some_and(|c| c.stride < 2 || c.keep == 0) {
         return bad("a coarse scan needs a stride of at least 2 and keeps at least 1".into());
@@ -1869,6 +1944,7 @@ mod tests {
                 scan_coarse: None,
                 schedule: Schedule::InTurn,
                 ladder: None,
+                draws: None,
             }),
         }
     }
@@ -2179,6 +2255,99 @@ mod tests {
         assert_eq!(resumed_result, result);
     }
 
+    /// [`Categorical`], except that at its optimal levels (1, 3) the continuous coordinates
+    /// also have a narrow valley beside the sphere: x0 above 0.85, floor −0.5 at
+    /// x1 = x2 = 0.4. The optimum is −1.5; the sphere's is −1, at x0 = 0.4, 11 refinement σ0
+    /// (0.05) from the valley's edge.
+    struct Valley;
+    impl Problem for Valley {
+        type Info = ();
+        fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+            let (f, ()) = Categorical.evaluate(x);
+            let level = |v: f64| ((v * 4.0).round() as usize).min(4);
+            if (level(x[3]), level(x[4])) != (1, 3) || x[0] <= 0.85 {
+                return (f, ());
+            }
+            let valley = -1.5 + (x[1] - 0.4).powi(2) + (x[2] - 0.4).powi(2);
+            (f.min(valley), ())
+        }
+    }
+
+    #[test]
+    fn draws_leave_a_plateau_once_and_resume_bit_for_bit() {
+        let with = |draws: Option<Draws>| {
+            // One explore instance, and a budget that leaves few late ones.
+            let mut cfg = halving_config(2, 3000);
+            let er = cfg.explore_refine.as_mut().unwrap();
+            er.explore_share = 0.01;
+            er.draws = draws;
+            cfg
+        };
+        let cfg = with(Some(Draws {
+            count: 30,
+            evals: 40,
+        }));
+        let run = |cfg: ExecutorConfig| {
+            let mut gens = Vec::new();
+            let result = Executor::new(&Valley, cfg)
+                .unwrap()
+                .observe_with(|r| {
+                    gens.push(r.costs.iter().map(|c| c.to_bits()).collect::<Vec<u64>>());
+                    Ok(())
+                })
+                .run()
+                .unwrap();
+            (gens, result)
+        };
+        let (gens, result) = run(cfg.clone());
+        let best = result.best.clone().unwrap();
+        assert!((best.f + 1.5).abs() < 1e-3, "{best:?}");
+        // 30 draws of 40 evaluations (5 generations of 8), one after the other, after the
+        // first round's one cycle (one start: the one explore result) and the next cycle's
+        // scans, each holding the incumbent's discrete coordinates.
+        let is_draw = |r: &RunSummary| r.role == Role::Refine && r.evaluations <= 40;
+        let first = result.runs.iter().position(is_draw).expect("a draw");
+        let draws = &result.runs[first..first + 30];
+        assert!(draws.iter().all(is_draw), "{draws:?}");
+        // Once in the run: any other short local is the last instance, cut by the budget.
+        let last = result.runs.len() - 1;
+        assert!((first + 30..last).all(|k| !is_draw(&result.runs[k])));
+        assert!(draws
+            .iter()
+            .all(|r| r.fixed == draws[0].fixed && r.fixed.len() == 2));
+        let refines_before = result.runs[..first]
+            .iter()
+            .filter(|r| r.role == Role::Refine)
+            .count();
+        assert_eq!(refines_before, 1, "{:?}", result.runs);
+        // The valley was first reached by a draw, and the cycle's local CMA-ES went on from it.
+        let found = result
+            .runs
+            .iter()
+            .position(|r| r.best_f.is_some_and(|f| f < -1.1));
+        assert!(
+            found.is_some_and(|k| (first..first + 30).contains(&k)),
+            "{:?}",
+            result.runs
+        );
+        let after = &result.runs[first + 30];
+        assert!(after.role == Role::Refine && after.evaluations > 40);
+        assert!(after.best_f.unwrap() < -1.4, "{after:?}");
+        // Interrupted inside the draws, resumed through a serialised checkpoint.
+        let cut: u64 = result.runs[..first + 3]
+            .iter()
+            .map(|r| r.generations)
+            .sum::<u64>()
+            - 2;
+        let (before, stopped, st) = interrupted_at(&Valley, cfg, cut);
+        assert_eq!(stopped.termination, Termination::Interrupted);
+        let st: ExecutorState = serde_json::from_str(&serde_json::to_string(&st).unwrap()).unwrap();
+        st.check().unwrap();
+        let (after, resumed_result) = resumed(&Valley, st);
+        assert_eq!([before, after].concat(), gens);
+        assert_eq!(resumed_result, result);
+    }
+
     #[test]
     fn explore_refine_refuses_what_it_cannot_run() {
         let err = |cfg: ExecutorConfig| match Executor::new(&Categorical, cfg) {
@@ -2197,5 +2366,18 @@ mod tests {
         let mut cfg = explore_refine_config(1, 1000);
         cfg.explore_refine = None;
         assert!(err(cfg).contains("parameters are missing"));
+        let mut cfg = explore_refine_config(1, 1000);
+        cfg.explore_refine.as_mut().unwrap().draws = Some(Draws {
+            count: 0,
+            evals: 10,
+        });
+        assert!(err(cfg).contains("draws need a count"));
+        let mut cfg = explore_refine_config(1, 1000);
+        cfg.explore_refine.as_mut().unwrap().draws = Some(Draws {
+            count: 4,
+            evals: 10,
+        });
+        cfg.solver.bounds = None;
+        assert!(err(cfg).contains("draws need bounds"));
     }
 }

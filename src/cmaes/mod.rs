@@ -36,7 +36,7 @@ pub mod testfns;
 
 pub use bounds::BoundTransform;
 pub use executor::{
-    load_checkpoint, CheckpointWriter, CoarseScan, Executor, ExecutorConfig, ExecutorState,
+    load_checkpoint, CheckpointWriter, CoarseScan, Draws, Executor, ExecutorConfig, ExecutorState,
     ExploreRefine, Ladder, Observer, Report, Restarts, Role, RunResult, RunSummary, Schedule,
 };
 pub use margin::{Discrete, DiscreteMode};

@@ -85,6 +85,10 @@ pub struct Args {
     pub scan: Option<ScanChoice>,
     #[arg(long, help = help("ladder_evals"))]
     pub ladder_evals: Option<u64>,
+    #[arg(long, help = help("draws"))]
+    pub draws: Option<usize>,
+    #[arg(long, help = help("draw_evals"))]
+    pub draw_evals: Option<u64>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -114,7 +118,7 @@ impl Args {
             explore_random => explore_random, refine_starts => refine_starts, refine_sigma => refine_sigma,
             refine_tol => refine_tol, refine_evals => refine_evals, front_share => front_share,
             front_starts => front_starts, schedule => schedule,
-            scan => scan, ladder_evals => ladder_evals);
+            scan => scan, ladder_evals => ladder_evals, draws => draws, draw_evals => draw_evals);
         // The front phase searches the plain jump: a robust run has none unless told.
         if self.front_share.is_none() && c.robust_samples > 0 {
             c.front_share = 0.0;

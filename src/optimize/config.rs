@@ -156,6 +156,15 @@ pub struct OptimizeConfig {
     /// runs made before it existed (none).
     #[serde(default)]
     pub ladder_evals: u64,
+    /// Explore-refine: how many random points of the legs and controller (the actuators held)
+    /// get a short local CMA-ES, once in a run, before the ladder of the best start's first
+    /// cycle after the halving schedule's first round; 0: none. Absent in runs made before
+    /// they existed (none).
+    #[serde(default)]
+    pub draws: usize,
+    /// Explore-refine: the allowance of each draw's local CMA-ES.
+    #[serde(default = "defaults::draw_evals")]
+    pub draw_evals: u64,
 }
 
 /// The ladder's geometry on the 0.1 grid of gear ratios: rungs 1.0 apart, up to 3.0 away.
@@ -213,6 +222,9 @@ mod defaults {
     pub fn front_starts() -> usize {
         5
     }
+    pub fn draw_evals() -> u64 {
+        160
+    }
 }
 
 /// The front phase's share of the budget in a default run: 8000 of 40 000, the default
@@ -258,6 +270,8 @@ pub const KEYS: &[KeyDoc] = &[
     ("schedule", "explore-refine: the order of the refinements: halving (one cycle for every start, then their results refined to the end, best first, while the budget lasts) or in-turn (each start to the end, then explore instances)"),
     ("scan", "explore-refine: how each side's motor and gear ratio are scanned: coarse (every motor at every fifth ratio, then the ratios within 0.4 of the three best) or full (every combination)"),
     ("ladder_evals", "explore-refine: the allowance of each rung of the gear-ratio ladder, in every cycle after the halving schedule's first round: each side's ratio moved 1.0, 2.0 and 3.0 either way, the legs and controller re-tuned by a short local CMA-ES; 0: none"),
+    ("draws", "explore-refine: how many random points of the legs and controller, the actuators held, get a short local CMA-ES of {draw_evals} evaluations, once in a run (before the ladder of the best start's first cycle after the halving schedule's first round); one that beats the incumbent becomes it; 0: none"),
+    ("draw_evals", "explore-refine: the evaluation allowance of each draw's local CMA-ES"),
 ];
 
 /// The help text of `key`: what it means, its default and, where it differs, the published
@@ -314,9 +328,10 @@ impl OptimizeConfig {
             robust_stat: RobustStat::Mean,
             energy: Energy::Mechanical,
             confirm_timestep: true,
-            // Of the optimiser's budget after the front phase: 9600 of 32 000 (the explore
-            // instances of the emulated schedule spent about 10 000; docs/search.md).
-            explore_share: 0.3,
+            // Of the optimiser's budget after the front phase: 4800 of 32 000, so that the
+            // draws (6400) and the continuation's cycles fit (0.3 left Case B's continuation
+            // without the budget for a cycle after its draws; docs/search.md, "Draws").
+            explore_share: 0.15,
             explore_tol: defaults::explore_tol(),
             explore_random: false,
             refine_starts: defaults::refine_starts(),
@@ -328,6 +343,8 @@ impl OptimizeConfig {
             schedule: ScheduleChoice::Halving,
             scan: ScanChoice::Coarse,
             ladder_evals: 320,
+            draws: 40,
+            draw_evals: defaults::draw_evals(),
         }
     }
 
@@ -386,12 +403,14 @@ impl OptimizeConfig {
                 self.explore_share, self.explore_tol, self.explore_random, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
             ));
             c.push_str(&format!(
-                " --front-share {} --front-starts {} --schedule {} --scan {} --ladder-evals {}",
+                " --front-share {} --front-starts {} --schedule {} --scan {} --ladder-evals {} --draws {} --draw-evals {}",
                 self.front_share,
                 self.front_starts,
                 kebab(&self.schedule),
                 kebab(&self.scan),
-                self.ladder_evals
+                self.ladder_evals,
+                self.draws,
+                self.draw_evals
             ));
         }
         c
@@ -434,6 +453,9 @@ impl OptimizeConfig {
         }
         if self.refine_evals == 0 {
             return Err(ConfigError::new("refine_evals", 0, "must be at least 1"));
+        }
+        if self.draw_evals == 0 {
+            return Err(ConfigError::new("draw_evals", 0, "must be at least 1"));
         }
         if self.refine_starts == 0 {
             return Err(ConfigError::new("refine_starts", 0, "must be at least 1"));
@@ -590,6 +612,10 @@ impl OptimizeConfig {
                         step: LADDER_STEP,
                         radius: LADDER_RADIUS,
                         evals: self.ladder_evals,
+                    }),
+                    draws: (self.draws > 0).then_some(crate::cmaes::Draws {
+                        count: self.draws,
+                        evals: self.draw_evals,
                     }),
                     schedule: match self.schedule {
                         ScheduleChoice::InTurn => crate::cmaes::Schedule::InTurn,
