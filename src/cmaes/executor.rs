@@ -113,10 +113,12 @@ pub struct ExploreRefine {
 /// incumbent becomes it; one that does not is dropped (it has the incumbent's label).
 ///
 /// Why: a refinement's local CMA-ES only looks near its incumbent, and the cost can hold a
-/// broad plateau beside a narrow valley. In Case B, the designs whose motors saturate (spring
-/// rest length l0 5–7 m) form a plateau at −1.043, and an unsaturated regime (l0 1.5–3 m, α0
-/// about +1 rad, T near its top) reaches −1.107; local CMA-ES from the plateau reached it in 2
-/// of 48 tries, 40 draws of 160 evaluations in each of 2 tries (docs/search.md, "Draws").
+/// broad plateau beside a narrow valley. In Case B, the designs whose motors saturate (a
+/// spring force of 3–6 kN) form a plateau at −1.043, and designs with a spring force near 1 kN
+/// form a narrow valley that reaches −1.117. Local CMA-ES from the plateau reached the valley
+/// in 2 of 48 tries; about one short run in 20 from a random point does, and in the default
+/// runs a draw carried the incumbent off the plateau in 4 seeds of 5 (docs/search.md, "Draws
+/// and a smaller explore share").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Draws {
     /// How many points are drawn (≥ 1).
@@ -276,6 +278,22 @@ pub struct RunSummary {
     /// The coordinates it held fixed, with their values.
     #[serde(default)]
     pub fixed: Vec<(usize, f64)>,
+    /// Which local CMA-ES of a refinement it was (absent in runs written before it existed:
+    /// a cycle's own).
+    #[serde(default)]
+    pub step: Step,
+}
+
+/// Which local CMA-ES of a refinement ([`Role::Refine`]) an instance was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Step {
+    /// A cycle's own local CMA-ES from its incumbent (and every instance of another role).
+    #[default]
+    Local,
+    /// A rung of a ladder ([`Ladder`]).
+    Rung,
+    /// A draw ([`Draws`]).
+    Draw,
 }
 
 /// The complete state of an optimisation: configuration, current solver (RNG included),
@@ -887,6 +905,11 @@ impl<'p, P: Problem> Executor<'p, P> {
             termination: t,
             role: st.role,
             fixed: st.fixed.clone(),
+            step: match st.refinement.as_ref().and_then(|r| r.rung.map(|k| (r, k))) {
+                Some((r, k)) if st.role == Role::Refine && k < r.draws.len() => Step::Draw,
+                Some(_) if st.role == Role::Refine => Step::Rung,
+                _ => Step::Local,
+            },
         });
         if st.config.restarts == Restarts::ExploreRefine {
             if t.is_global() {

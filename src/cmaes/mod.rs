@@ -37,7 +37,7 @@ pub mod testfns;
 pub use bounds::BoundTransform;
 pub use executor::{
     load_checkpoint, CheckpointWriter, CoarseScan, Draws, Executor, ExecutorConfig, ExecutorState,
-    ExploreRefine, Ladder, Observer, Report, Restarts, Role, RunResult, RunSummary, Schedule,
+    ExploreRefine, Ladder, Observer, Report, Restarts, Role, RunResult, RunSummary, Schedule, Step,
 };
 pub use margin::{Discrete, DiscreteMode};
 pub use params::{StepSizeDamping, StrategyParams};

@@ -67,8 +67,19 @@ pub struct Checkpoint {
 /// The front phase of a run ([`crate::optimize::front_phase`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrontPhase {
-    /// The MO-CMA-ES's whole state (RNG and archive included).
-    pub solver: crate::moo::Optimizer,
+    /// The MO-CMA-ES's whole state (RNG and archive included) while the phase runs; dropped
+    /// when it ends (written before that: kept). The checkpoint is written every generation,
+    /// and this state is three quarters of it: kept to the end, it made every generation of
+    /// the rest of a default run 1.4× slower (docs/search.md, "Wall time").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<crate::moo::Optimizer>,
+    /// The generations the phase ran (set when it ends; 0 in runs written before it existed,
+    /// whose solver is kept).
+    #[serde(default)]
+    pub generations: u64,
+    /// The evaluations the phase spent (as `generations`).
+    #[serde(default)]
+    pub evaluations: u64,
     /// Its archive's points with what the hand-over needs of their samples, in the archive's
     /// order (emptied when the phase ends). Not the whole samples: the checkpoint is written
     /// every generation, and a default front's samples are 2.6 MB.

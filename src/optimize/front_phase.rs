@@ -72,7 +72,9 @@ impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
             }
         }
         let front_now = FrontPhase {
-            solver: r.solver.clone(),
+            solver: Some(r.solver.clone()),
+            generations: r.solver.generation(),
+            evaluations: r.solver.evaluations(),
             front: phase.front.clone(),
             starts: None,
             best_cost: phase.best_cost,
@@ -119,8 +121,8 @@ pub(crate) fn run(
         .borrow()
         .front_phase
         .as_ref()
-        .map(|p| p.solver.clone())
-        .expect("the front phase runs with its record");
+        .and_then(|p| p.solver.clone())
+        .expect("the front phase runs with its record and its solver");
     let mut ex = MoExecutor::new(
         solver,
         problem,
@@ -137,10 +139,14 @@ pub(crate) fn run(
     let solver = ex.into_solver();
     let mut rec = record.borrow_mut();
     let phase = rec.front_phase.as_mut().expect("the phase's record");
-    phase.solver = solver;
+    phase.generations = solver.generation();
+    phase.evaluations = solver.evaluations();
+    phase.solver = Some(solver);
     if stopped == MoStop::Interrupted {
         return Ok(false);
     }
+    // The phase has ended: its solver is not needed any more (its totals are kept).
+    phase.solver = None;
     let chosen = distinct_starts(&phase.front, config.front_starts);
     state
         .add_starts(

@@ -295,7 +295,8 @@ pub fn instances_section(
             } else {
                 "search steps (a front phase where configured, explore instances from x0, then \
                  refinements: scans of each side's motor and gear ratio, and local CMA-ES \
-                 instances with the actuators held)"
+                 instances with the actuators held: a cycle's own (refine), a ladder's rungs \
+                 (rung) and, once, the draws from random legs and controllers (draw))"
             }
         );
     }
@@ -312,9 +313,18 @@ pub fn instances_section(
                 crate::cmaes::Role::Front => "front (MO-CMA-ES)".to_string(),
                 crate::cmaes::Role::Explore => "explore".to_string(),
                 crate::cmaes::Role::Scan => "scan".to_string(),
-                crate::cmaes::Role::Refine if r.fixed.is_empty() => "refine".to_string(),
-                crate::cmaes::Role::Refine =>
-                    format!("refine ({})", space.describe_fixed(&r.fixed)),
+                crate::cmaes::Role::Refine => {
+                    let step = match r.step {
+                        crate::cmaes::Step::Local => "refine",
+                        crate::cmaes::Step::Rung => "rung",
+                        crate::cmaes::Step::Draw => "draw",
+                    };
+                    if r.fixed.is_empty() {
+                        step.to_string()
+                    } else {
+                        format!("{step} ({})", space.describe_fixed(&r.fixed))
+                    }
+                }
                 crate::cmaes::Role::Restart if r.small_regime => "small".to_string(),
                 crate::cmaes::Role::Restart => "large".to_string(),
             },

@@ -49,9 +49,15 @@ impl Offset {
     pub(crate) fn of(phase: Option<&FrontPhase>) -> Offset {
         phase.map_or(Offset::default(), |p| {
             use crate::moo::MoSolver as _;
+            let (generations, evaluations) = p
+                .solver
+                .as_ref()
+                .map_or((p.generations, p.evaluations), |s| {
+                    (s.generation(), s.evaluations())
+                });
             Offset {
-                generations: p.solver.generation(),
-                evaluations: p.solver.evaluations(),
+                generations,
+                evaluations,
                 runs: 1,
             }
         })

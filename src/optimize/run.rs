@@ -52,10 +52,13 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outc
         .into_state();
     let front_phase = if cfg.front_evaluations() > 0 {
         Some(FrontPhase {
-            solver: cfg
-                .front_config()
-                .solver()
-                .map_err(|e| SearchError::Solver(Box::new(e)))?,
+            solver: Some(
+                cfg.front_config()
+                    .solver()
+                    .map_err(|e| SearchError::Solver(Box::new(e)))?,
+            ),
+            generations: 0,
+            evaluations: 0,
             front: Vec::new(),
             starts: None,
             best_cost: None,
@@ -332,6 +335,7 @@ fn drive(
                 },
                 role: Role::Front,
                 fixed: Vec::new(),
+                step: Default::default(),
             }
         })
         .collect();
