@@ -476,8 +476,8 @@ fn bench_footprint_finds_room_to_spare_for_every_kind_of_simulation() {
     }
 }
 
-/// Explore-refine (docs/search.md) without a front phase or draws, with full scans, in turn, on
-/// Case B:
+/// Explore-refine (docs/search.md) without a front phase, draws or ladder, with full scans, in
+/// turn, on Case B:
 /// an explore instance from x0, then one scan per side of every motor and gear ratio (6 × 211 =
 /// 1266 candidates in one generation, the other coordinates at the incumbent) and a local
 /// CMA-ES with the four actuator coordinates held. The budget is never passed (the last
@@ -506,6 +506,8 @@ fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
         "--schedule",
         "in-turn",
         "--draws",
+        "0",
+        "--ladder-evals",
         "0",
     ];
     let one = tmp.path().join("one");
