@@ -1341,20 +1341,19 @@ impl<'p, P: Problem> Executor<'p, P> {
         let Some(k) = r.rung else {
             return Err(CmaesError::Config("a rung without its ladder".into()));
         };
-        let (start, evals) = match (r.draws.get(k), r.rungs.get(k.wrapping_sub(r.draws.len()))) {
-            (Some(d), _) => {
-                let mut start = d.clone();
-                for &i in &er.refine_fixed {
-                    start[i] = r.incumbent.x[i];
-                }
-                (start, er.draws.map(|d| d.evals))
+        let (start, evals) = if let Some(d) = r.draws.get(k) {
+            let mut start = d.clone();
+            for &i in &er.refine_fixed {
+                start[i] = r.incumbent.x[i];
             }
-            (None, Some(&(i, v))) => {
-                let mut start = r.incumbent.x.clone();
+            (start, er.draws.map(|d| d.evals))
+        } else {
+            let mut start = r.incumbent.x.clone();
+            let rung = r.rungs.get(k - r.draws.len());
+            if let Some(&(i, v)) = rung {
                 start[i] = v;
-                (start, er.ladder.map(|l| l.evals))
             }
-            (None, None) => (r.incumbent.x.clone(), None),
+            (start, rung.and(er.ladder).map(|l| l.evals))
         };
         let Some(evals) = evals else {
             return Err(CmaesError::Config("a rung without its ladder".into()));

@@ -69,8 +69,8 @@ pub struct Checkpoint {
 pub struct FrontPhase {
     /// The MO-CMA-ES's whole state (RNG and archive included) while the phase runs; dropped
     /// when it ends (written before that: kept). The checkpoint is written every generation,
-    /// and this state is three quarters of it: kept to the end, it made every generation of
-    /// the rest of a default run 1.4× slower (docs/search.md, "Wall time").
+    /// and this state was more than half of it (264 KB against 121 KB at 12 000 evaluations
+    /// of Case C; 2 % of that run's wall time, docs/search.md, "Wall time").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solver: Option<crate::moo::Optimizer>,
     /// The generations the phase ran (set when it ends; 0 in runs written before it existed,
