@@ -394,6 +394,7 @@ pub fn footprint_study(
                             &ModelVariation {
                                 drive,
                                 reflected_inertia: driven.reflected_inertia,
+                                feet_on_floor: driven.feet_on_floor,
                                 ..v
                             },
                         )

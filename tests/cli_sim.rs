@@ -59,7 +59,14 @@ fn evaluate_writes_a_trajectory_with_one_row_per_step() {
     let csv = dir.path().join("traj.csv");
     let svg = dir.path().join("traj.svg");
     fivebar()
-        .args(["evaluate", "models/designs/nominal.toml", "--trajectory"])
+        // The reference physics, whose steps stage2-jump.md gives (590, the start at 16).
+        .args([
+            "evaluate",
+            "models/designs/nominal.toml",
+            "--physics",
+            "reference",
+        ])
+        .arg("--trajectory")
         .arg(&csv)
         .arg("--plot")
         .arg(&svg)

@@ -109,8 +109,8 @@ fn assert_physical_front(front: &[Row]) {
 fn a_short_front_is_physical_reproducible_and_thread_independent() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    // Seed 2: one archive design of these 300 evaluations fails the quarter-step re-simulation.
-    let args = ["--max-evals", "300", "--seed", "2"];
+    // Seed 4: one archive design of these 300 evaluations fails the quarter-step re-simulation.
+    let args = ["--max-evals", "300", "--seed", "4"];
     front(&a, &[&args[..], &["--threads", "1"]].concat());
     front(&b, &[&args[..], &["--threads", "2"]].concat());
     for f in ["front.csv", "samples.csv", "summary.md"] {
@@ -210,9 +210,10 @@ fn a_short_front_is_physical_reproducible_and_thread_independent() {
         assert!(fs::metadata(a.join(f)).unwrap().len() > 1000, "{f}");
     }
     // The published nominal design passes the audit and is compared with the front (in strict
-    // physics: 0.701 m, 3.4 % short of the published 0.726 m for its rotors' inertia).
+    // physics: 0.657 m, short of the published 0.726 m for its rotors' inertia and its feet
+    // standing on the floor; 74.08 J electrical, tests/motors.rs' working).
     assert!(
-        summary.contains("| nominal | 0.701 | 26.61 | 76.97 | passes |"),
+        summary.contains("| nominal | 0.657 | 25.43 | 74.08 | passes |"),
         "{summary}"
     );
 }
@@ -568,8 +569,9 @@ fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
         )),
         "{hv}: {summary}"
     );
-    // The published nominal design (0.726 m, 76.30 J electrical by tests/motors.rs' working)
-    // is compared in the electrical energy: the front design named does as well in both.
+    // The published nominal design (0.657 m, 74.08 J electrical in strict physics by
+    // tests/motors.rs' working) is compared in the electrical energy: the front design named
+    // does as well in both.
     let line = summary
         .lines()
         .find(|l| l.starts_with("| nominal |"))
@@ -581,7 +583,7 @@ fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
         .unwrap_or_else(|| panic!("{line}"));
     let k: usize = rest.split(' ').next().unwrap().parse().unwrap();
     let (d, e) = pts[k - 1];
-    assert!(d >= 0.726 && e <= 76.31, "{line}: row {k} is {d} m, {e} J");
+    assert!(d >= 0.6571 && e <= 74.09, "{line}: row {k} is {d} m, {e} J");
     assert!(rest.contains("J electrical)"), "{line}");
     // An electrical and a mechanical front are not drawn together.
     let mech = tmp.path().join("mech");

@@ -178,9 +178,10 @@ fn no_strict_step_asks_more_than_the_supply_voltage() {
             assert!(ideal < 0.6, "{design}: {ideal}");
         } else {
             // The check finds the ideal source's excess: the test can fail. With the rotors'
-            // inertia, B asks 33.3 V and the former optimum 48.4 V of their 24 V.
+            // inertia and the feet on the floor, B asks 31.1 V and the former optimum 45.2 V of
+            // their 24 V.
             assert!(
-                ideal > 1.35,
+                ideal > 1.25,
                 "{design}: the ideal source asks {ideal} of the supply"
             );
             assert!(
@@ -204,13 +205,13 @@ fn no_strict_step_asks_more_than_the_supply_voltage() {
     assert_eq!(v["cost"], serde_json::json!(1e6));
 }
 
-/// The nominal design's push-off, worked out by hand from a trajectory of `design` in strict
-/// physics: the electrical energy, copper loss and mechanical work, the number of push-off
+/// The nominal design's push-off, worked out by hand from a trajectory of `design` in
+/// `physics`: the electrical energy, copper loss and mechanical work, the number of push-off
 /// steps, and the evaluation's JSON.
-fn nominal_by_hand(design: &str) -> (f64, f64, usize, serde_json::Value) {
+fn nominal_by_hand(design: &str, physics: &str) -> (f64, f64, usize, serde_json::Value) {
     let h = hip("U10", 6.0, 0.952);
-    let rows = trajectory(design, "strict");
-    let json = evaluate_json(Path::new(design), &[]);
+    let rows = trajectory(design, physics);
+    let json = evaluate_json(Path::new(design), &["--physics", physics]);
     // The push-off: the steps whose mechanical work counts in energy_j (stage2-jump.md §6.6):
     // pushing off (phase ground_contact), feet on the ground, base rising.
     let push_off = |r: &HashMap<String, String>| {
@@ -258,15 +259,10 @@ fn the_nominal_electrical_energy_worked_out_by_hand() {
         (eta[0] - 0.952).abs() < 1e-12 && (eta[1] - 0.952).abs() < 1e-12,
         "{eta:?}"
     );
-    // First on the published trajectory: the same design with no reflected inertia on its
-    // hips, whose push-off is the 288 iterations from the start (16) to takeoff (304) (§10).
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(design).unwrap().replace(
-        "gear_ratio = 6.0\n",
-        "gear_ratio = 6.0\nreflected_inertia_kgm2 = 0\n",
-    );
-    let bare = common::write(dir.path(), "nominal.toml", &text);
-    let (e_el, copper, n, _) = nominal_by_hand(bare.to_str().unwrap());
+    // First on the published trajectory (the reference physics, whose motors are reported and
+    // never clip), whose push-off is the 288 iterations from the start (16) to takeoff (304)
+    // (§10).
+    let (e_el, copper, n, _) = nominal_by_hand(design, "reference");
     assert_eq!(n, 288);
     // In round numbers: 26.7 J of work at the hips costs 76.3 J from the supply, 51.4 J of it
     // copper loss (holding 20–36 A for 0.29 s in 0.1 Ω coils); issue 17's estimate from the
@@ -278,13 +274,17 @@ fn the_nominal_electrical_energy_worked_out_by_hand() {
         rel(e_el, 73.0) < 0.05 && rel(copper, 49.0) < 0.05,
         "{e_el} {copper}"
     );
-    // Then with the rotors' inertia (the default): the push-off runs from the start to the
-    // takeoff the JSON reports, and draws a little more (77.0 J, 52.0 J of copper).
-    let (e_el, copper, n, json) = nominal_by_hand(design);
+    // Then in the default strict physics (the rotors' inertia, the feet standing on the
+    // floor): the push-off runs from the start to the takeoff the JSON reports, and draws a
+    // little less (74.1 J, 48.7 J of copper, for 25.4 J of work).
+    let (e_el, copper, n, json) = nominal_by_hand(design, "strict");
     let steps = |k: &str| json[k].as_u64().unwrap() as usize;
-    assert_eq!(n, steps("takeoff_step") - steps("start_step"));
-    assert!((e_el - 77.0).abs() < 0.05, "{e_el}");
-    assert!((copper - 52.0).abs() < 0.05, "{copper}");
+    // All but the first few steps of it: standing, the body first settles onto its feet
+    // (vz < 0) as the controller takes over (266 of 268).
+    let window = steps("takeoff_step") - steps("start_step");
+    assert!(n <= window && n + 5 >= window, "{n} of {window}");
+    assert!((e_el - 74.1).abs() < 0.05, "{e_el}");
+    assert!((copper - 48.7).abs() < 0.05, "{copper}");
 }
 
 fn num_json(v: &serde_json::Value, k: &str) -> f64 {
@@ -306,21 +306,21 @@ fn designs_within_their_motors_keep_their_jump_and_the_others_change() {
         );
         assert!((a - b).abs() < 0.01 * b.abs(), "{d}: {a} against {b}");
     }
-    // B and the former default optimum need 1.4 and 2.0 times their supply (with the rotors'
-    // inertia): with the motors they jump at least 20 % less far, on the voltage limit for a
-    // fifth of the push-off or more (the ideal source: 21 of 82 and 36 of 64 push-off steps
-    // beyond the supply).
+    // B and the former default optimum need 1.3 and 1.9 times their supply (with the rotors'
+    // inertia, standing on the floor): with the motors they jump at least 10 % less far
+    // (0.652 → 0.552 m and 0.782 → 0.351 m), on the voltage limit for a fifth of the push-off
+    // or more (the ideal source: 22 % and 58 % of the push-off steps beyond the supply).
     for d in [
         "models/designs/published_B.toml",
         "tests/data/ideal_default_optimum.toml",
     ] {
         let (s, i) = (strict(d), ideal(d));
         let (a, b) = (num_json(&s, "distance_m"), num_json(&i, "distance_m"));
-        assert!(a.abs() < 0.8 * b.abs(), "{d}: {a} against {b}");
+        assert!(a.abs() < 0.9 * b.abs(), "{d}: {a} against {b}");
         let share = s["voltage_limited_share"][0].as_f64().unwrap();
         assert!(share > 0.2, "{d}: {share}");
         let beyond = i["voltage_limited_share"][0].as_f64().unwrap();
-        assert!(beyond > 0.25, "{d}: {beyond}");
+        assert!(beyond > 0.2, "{d}: {beyond}");
     }
 }
 

@@ -1,10 +1,10 @@
-//! The physics audit through the real binary: the published designs pass strict physics with
-//! their published figures, non-physical designs found by fivebar's own searches are rejected
-//! with a reason naming the failing figure, and reference physics rejects nothing. The audit's
-//! own figures are compared in the reference's simulation: the ideal torque source
-//! (`strict-ideal`) on hips without reflected inertia (`reflected_inertia_kgm2 = 0`, written by
-//! [`bare`]), which is the physics the fixtures were found in. Strict physics adds the motors
-//! (tests/motors.rs) and the rotors' inertia (docs/motors.md).
+//! The physics audit through the real binary: the published designs pass strict physics, non-
+//! physical designs found by fivebar's own searches are rejected with a reason naming the
+//! failing figure, and reference physics rejects nothing. The audit's own verdicts on the
+//! fixtures are taken on the reference's simulation, the physics the fixtures were found in
+//! ([`judged_reference`]: the library's episode without variation, judged as strict physics
+//! judges). Strict physics adds the motors (tests/motors.rs), the rotors' inertia
+//! (docs/motors.md) and the feet standing on the floor (docs/audit.md).
 
 mod common;
 
@@ -12,6 +12,11 @@ use std::fs;
 use std::path::Path;
 
 use common::{fivebar, succeeded};
+use fivebar::actuators::{ActuatorTable, Selection, Variant};
+use fivebar::sim::audit::Physics;
+use fivebar::sim::cost::CostWeights;
+use fivebar::sim::model::ModelVariation;
+use fivebar::sim::{Evaluation, Scoring};
 use serde_json::Value;
 
 fn eval(design: &str, extra: &[&str]) -> Value {
@@ -24,8 +29,17 @@ fn eval(design: &str, extra: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// A copy of the design file `design` whose hips carry no reflected inertia, in `dir`: with the
-/// ideal source it simulates exactly as the reference does.
+/// The audit's verdict on the reference's own simulation of the design file `design` (the
+/// reference's model, its ideal source and its feet inside the floor), scored as `physics`
+/// scores (λ1 = 0.55): the jump the reference simulates, judged.
+fn judged_reference(design: &str, physics: Physics) -> Evaluation {
+    let table = ActuatorTable::build(Selection::Reference, Variant::Reference).unwrap();
+    let d = fivebar::design::load(Path::new(design), &table).unwrap();
+    let r = fivebar::sim::simulate("d", &d, &ModelVariation::REFERENCE, None).unwrap();
+    Evaluation::from_episode(&r, &Scoring::new(CostWeights::default(), physics))
+}
+
+/// A copy of the design file `design` whose hips carry no reflected inertia, in `dir`.
 fn bare(dir: &Path, design: &str) -> String {
     let text = fs::read_to_string(design).unwrap();
     let text = text
@@ -108,19 +122,15 @@ fn the_audit_object_has_exactly_the_documented_keys() {
 fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() {
     let dir = tempfile::tempdir().unwrap();
     for (design, x, e) in [PUBLISHED[0], PUBLISHED[2], PUBLISHED[3]] {
-        let strict = eval(
-            &bare(dir.path(), design),
-            &["--physics", "strict-ideal", "--audit", "timestep"],
-        );
-        assert_eq!(strict["feasible"], Value::Bool(true), "{design}: {strict}");
-        assert!((f(&strict, "distance_m") - x).abs() < 1e-6, "{design}");
-        assert!((f(&strict, "energy_j") - e).abs() < 1e-5, "{design}");
-        // With the ideal source and no reflected inertia, strict and reference physics give
-        // the same figures; only the verdict can differ.
         let reference = eval(design, &["--physics", "reference", "--audit", "timestep"]);
-        assert_eq!(strict, reference, "{design}");
+        assert!((f(&reference, "distance_m") - x).abs() < 1e-6, "{design}");
+        assert!((f(&reference, "energy_j") - e).abs() < 1e-5, "{design}");
+        // The audit passes the reference's own jump, figures unchanged.
+        let judged = judged_reference(design, Physics::StrictIdeal);
+        assert!(judged.feasible, "{design}: {}", judged.reason);
+        assert_eq!(judged.jump.distance_m, f(&reference, "distance_m"));
         // A free flight accelerates at g: −9.81 m/s² less the slides' damping (≤ 0.1 m/s²).
-        let a = &strict["audit"];
+        let a = &reference["audit"];
         assert!(
             (f(a, "com_accel_z_mps2") + 9.81).abs() < 0.05,
             "{design}: {a}"
@@ -132,19 +142,32 @@ fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() 
             "{design}: {a}"
         );
         // The hips cannot do less work over the whole episode than over the push-off.
-        assert!(f(a, "energy_total_j") >= f(&strict, "energy_j"), "{design}");
-        // With their rotors' and gears' inertia (strict-ideal as it is) the three still jump,
-        // physically, and nominal and C (low ratios) lose less than 10 % of their distance:
-        // 0.726 → 0.701 m and 1.030 → 0.989 m. B's U8 at 21.4:1 loses 16.5 %: −0.970 → −0.810.
+        assert!(
+            f(a, "energy_total_j") >= f(&reference, "energy_j"),
+            "{design}"
+        );
+        // Standing on the floor (strict-ideal without the rotors' inertia), nothing but the
+        // hips powers the push-off and the three jump shorter than on the reference's overlap:
+        // 0.726 → 0.683, −0.970 → −0.791 and 1.030 → 0.844 m.
+        let standing = eval(
+            &bare(dir.path(), design),
+            &["--physics", "strict-ideal", "--audit", "timestep"],
+        );
+        assert_eq!(standing["feasible"], Value::Bool(true), "{design}");
+        let s = f(&standing, "distance_m");
+        assert!(s.abs() < x.abs() && s * x > 0.0, "{design}: {s}");
+        // With their rotors' and gears' inertia the three still jump, physically, and nominal
+        // and C (low ratios) lose less than 10 % of that distance: 0.683 → 0.657 m (3.8 %) and
+        // 0.844 → 0.796 m (5.8 %). B's U8 at 21.4:1 loses 17.6 %: −0.791 → −0.652 m.
         let inert = eval(
             design,
             &["--physics", "strict-ideal", "--audit", "timestep"],
         );
         assert_eq!(inert["feasible"], Value::Bool(true), "{design}: {inert}");
-        let loss = 1.0 - f(&inert, "distance_m") / x;
+        let loss = 1.0 - f(&inert, "distance_m") / s;
         let most = if design.contains("_B") { 0.2 } else { 0.1 };
         assert!(loss > 0.0 && loss < most, "{design}: loses {loss}");
-        // The quarter step agrees within 2 cm (C: 1.8 cm shorter).
+        // The quarter step agrees within 2 cm.
         let a = &inert["audit"];
         assert!(
             (f(a, "com_accel_z_mps2") + 9.81).abs() < 0.05,
@@ -177,31 +200,28 @@ fn published_a_floats_in_flight_and_strict_physics_rejects_it() {
     // Its in-air hold chatters: the COM falls at about −9.33 m/s², 0.48 off g.
     let z = f(&reference["audit"], "com_accel_z_mps2");
     assert!((z + 9.33).abs() < 0.01, "{z}");
-    let dir = tempfile::tempdir().unwrap();
-    let bare = bare(dir.path(), design);
-    for physics in ["strict-ideal", "strict"] {
-        let strict = eval(&bare, &["--physics", physics]);
-        assert_eq!(strict["feasible"], Value::Bool(false), "{physics}");
-        assert_eq!(f(&strict, "cost"), 1e6);
-        let reason = strict["reason"].as_str().unwrap();
+    for physics in [Physics::StrictIdeal, Physics::Strict] {
+        let judged = judged_reference(design, physics);
+        assert!(!judged.feasible, "{physics:?}");
+        assert_eq!(judged.cost, 1e6);
         assert!(
-            reason.starts_with("non-physical: COM z'' -9.33"),
-            "{physics}: {reason}"
+            judged.reason.starts_with("non-physical: COM z'' -9.33"),
+            "{physics:?}: {}",
+            judged.reason
         );
+        // Figures are still reported.
+        assert_eq!(judged.jump.distance_m, f(&reference, "distance_m"));
     }
-    // Figures are still reported.
-    let ideal = eval(&bare, &["--physics", "strict-ideal"]);
-    assert_eq!(f(&ideal, "distance_m"), f(&reference, "distance_m"));
-    // With its rotors' inertia the COM falls closer to g (−9.66 m/s²), but the hold of its
-    // short legs still chatters, on 91 % of the flight's steps: strict physics rejects that.
+    // Standing on the floor, its push-off does not lift it: the reference's A jumps on the
+    // floor's push out of the overlap.
     for physics in ["strict-ideal", "strict"] {
         let strict = eval(design, &["--physics", physics]);
         assert_eq!(strict["feasible"], Value::Bool(false), "{physics}");
-        let share = f(&strict["audit"], "hold_flip_share");
-        assert!(share > 0.9, "{physics}: {share}");
+        let rise = f(&strict["audit"], "flight_rise_m");
+        assert!(rise < 0.001, "{physics}: {rise}");
         let reason = strict["reason"].as_str().unwrap();
         assert!(
-            reason.starts_with("the in-air hold chatters: a hip torque changes sign on 91 %"),
+            reason.starts_with("jump height 0.000"),
             "{physics}: {reason}"
         );
     }
@@ -215,7 +235,7 @@ const ARTEFACTS: [(&str, &str, f64, &str); 5] = [
         "tests/data/artefact_float.toml",
         "non-physical: COM z'' -1.11",
         3.0,
-        "the in-air hold chatters",
+        "not a jump: the COM rises 0.0092 m",
     ),
     (
         "tests/data/artefact_ballistic.toml",
@@ -227,42 +247,48 @@ const ARTEFACTS: [(&str, &str, f64, &str); 5] = [
         "tests/data/artefact_hop.toml",
         "non-physical: the push-off gains 0.25 J",
         0.15,
-        "jump height 0.0097 m is below 0.01 m",
+        "jump height -0.0000 m is below 0.01 m",
     ),
     (
         "tests/data/ground_shuffle.toml",
         "not a jump: the COM rises 0.0000 m",
         0.35,
-        "not a jump: the COM rises 0.0000 m",
+        "jump height 0.0061 m is below 0.01 m",
     ),
     (
         "tests/data/uncounted_pushoff.toml",
         "energy not counted: the published energy misses more than",
         0.24,
-        "",
+        "jump height -0.0000 m is below 0.01 m",
     ),
 ];
 
 #[test]
 fn artefacts_found_by_fivebars_own_searches_are_rejected_naming_the_figure() {
-    let dir = tempfile::tempdir().unwrap();
     for (design, reason, far, default_reason) in ARTEFACTS {
         let reference = eval(design, &["--physics", "reference"]);
         assert_eq!(reference["feasible"], Value::Bool(true), "{design}");
         assert!(f(&reference, "distance_m").abs() > far, "{design}");
-        let strict = eval(&bare(dir.path(), design), &["--physics", "strict-ideal"]);
-        assert_eq!(strict["feasible"], Value::Bool(false), "{design}");
-        assert_eq!(f(&strict, "cost"), 1e6, "{design}");
-        let why = strict["reason"].as_str().unwrap();
-        assert!(why.starts_with(reason), "{design}: {why}");
-        for k in ["distance_m", "energy_j", "height_m"] {
-            assert_eq!(strict[k], reference[k], "{design} {k}");
-        }
-        // In the default strict physics (motors, rotors' inertia) the artefact is gone: its
-        // hips asked for far more than their motors' supply (the ballistic one 296 V of 48 V),
-        // and the inertia damps the in-air hold. Either the jump is rejected for what is left
-        // of it, or what is left is a physical jump, far shorter or with its push-off's energy
-        // counted.
+        let judged = judged_reference(design, Physics::StrictIdeal);
+        assert!(!judged.feasible, "{design}");
+        assert_eq!(judged.cost, 1e6, "{design}");
+        assert!(
+            judged.reason.starts_with(reason),
+            "{design}: {}",
+            judged.reason
+        );
+        assert_eq!(
+            judged.jump.distance_m,
+            f(&reference, "distance_m"),
+            "{design}"
+        );
+        assert_eq!(judged.jump.energy_j, f(&reference, "energy_j"), "{design}");
+        assert_eq!(judged.jump.height_m, f(&reference, "height_m"), "{design}");
+        // In the default strict physics (motors, rotors' inertia, the feet standing on the
+        // floor) the artefact is gone: its hips asked for far more than their motors' supply
+        // (the ballistic one 296 V of 48 V), the inertia damps the in-air hold, and no floor
+        // overlap pushes. Either the jump is rejected for what is left of it, or what is left
+        // is a physical jump, far shorter, with its push-off's energy counted.
         let motors = eval(design, &[]);
         if default_reason.is_empty() {
             assert_eq!(motors["feasible"], Value::Bool(true), "{design}: {motors}");
@@ -277,9 +303,9 @@ fn artefacts_found_by_fivebars_own_searches_are_rejected_naming_the_figure() {
             assert_eq!(f(&motors, "cost"), 1e6, "{design}");
         }
     }
-    // The ballistic artefact's 9.3 m shrink to about a metre.
+    // The ballistic artefact's 9.3 m shrink to under a metre.
     let m = eval(ARTEFACTS[1].0, &[]);
-    assert!(f(&m, "distance_m").abs() < 1.2, "{m}");
+    assert!(f(&m, "distance_m").abs() < 1.0, "{m}");
 }
 
 #[test]
@@ -297,18 +323,14 @@ fn the_floating_jump_is_a_time_step_artefact() {
 
 #[test]
 fn batch_writes_the_audit_columns_and_applies_the_physics_mode() {
-    // In the reference's simulation: the designs without reflected inertia.
     let dir = tempfile::tempdir().unwrap();
-    let designs = [
-        bare(dir.path(), "models/designs/nominal.toml"),
-        bare(dir.path(), ARTEFACTS[0].0),
-    ];
+    let designs = ["models/designs/nominal.toml", ARTEFACTS[0].0];
     let run = |physics: &str| {
         let out_csv = dir.path().join(format!("{physics}.csv"));
         let out = fivebar()
             .args(["batch", "--quiet", "--physics", physics, "--out"])
             .arg(&out_csv)
-            .args(&designs)
+            .args(designs)
             .output()
             .unwrap();
         succeeded(&out);
@@ -331,15 +353,21 @@ fn batch_writes_the_audit_columns_and_applies_the_physics_mode() {
     }
     assert_eq!(&strict[0][col("feasible")], "true");
     assert_eq!(&strict[1][col("feasible")], "false");
-    assert!(strict[1][col("reason")].starts_with("non-physical: COM z''"));
+    assert!(strict[1][col("reason")].starts_with("not a jump: the COM rises"));
     let (_, reference) = run("reference");
     assert_eq!(&reference[1][col("feasible")], "true");
+    // The reference's figures are the published ones (the nominal: stage2-jump.md).
+    let x: f64 = reference[0][col("distance_m")].parse().unwrap();
+    assert!((x - 0.7260280614986402).abs() < 1e-12, "{x}");
     let (_, ideal) = run("strict-ideal");
     assert_eq!(&ideal[1][col("feasible")], "false");
-    assert_eq!(ideal[1][col("distance_m")], reference[1][col("distance_m")]);
-    // The nominal row is the same in all three (its motors are never at their limits).
-    assert_eq!(strict[0], reference[0]);
-    assert_eq!(ideal[0], reference[0]);
+    // The nominal's motors are never at their limits: strict is the ideal source's jump, and
+    // both stand on the floor, unlike the reference.
+    assert_eq!(strict[0], ideal[0]);
+    assert_ne!(
+        strict[0][col("distance_m")],
+        reference[0][col("distance_m")]
+    );
 }
 
 #[test]
@@ -347,7 +375,14 @@ fn the_animation_is_a_gif_with_one_frame_per_20_ms() {
     let dir = tempfile::tempdir().unwrap();
     let gif = dir.path().join("jump.gif");
     let out = fivebar()
-        .args(["evaluate", "models/designs/nominal.toml", "--animate"])
+        // The reference physics, whose steps stage2-jump.md gives (590).
+        .args([
+            "evaluate",
+            "models/designs/nominal.toml",
+            "--physics",
+            "reference",
+        ])
+        .arg("--animate")
         .arg(&gif)
         .output()
         .unwrap();
@@ -472,7 +507,8 @@ fn the_flight_rise_is_the_coms_rise_in_the_air_and_a_shuffle_has_none() {
     let traj = |design: &str, name: &str| {
         let path = tmp.path().join(name);
         let out = fivebar()
-            .args(["evaluate", "--json", "--physics", "strict-ideal", design])
+            // The reference's simulation, which the shuffle was found in.
+            .args(["evaluate", "--json", "--physics", "reference", design])
             .arg("--trajectory")
             .arg(&path)
             .output()
@@ -491,13 +527,11 @@ fn the_flight_rise_is_the_coms_rise_in_the_air_and_a_shuffle_has_none() {
     let z_takeoff = z(air[0]);
     assert!(air.iter().all(|r| z(r) <= z_takeoff), "{air:?}");
     assert_eq!(shuffle["audit"]["flight_rise_m"], Value::from(0.0));
-    assert!(shuffle["reason"]
-        .as_str()
-        .unwrap()
-        .starts_with("not a jump"));
+    let judged = judged_reference("tests/data/ground_shuffle.toml", Physics::StrictIdeal);
+    assert!(judged.reason.starts_with("not a jump"), "{}", judged.reason);
 
     let (nominal, rows) = traj("models/designs/nominal.toml", "nominal.csv");
-    assert_eq!(nominal["feasible"], Value::Bool(true), "{nominal}");
+    assert!(judged_reference("models/designs/nominal.toml", Physics::StrictIdeal).feasible);
     let air: Vec<_> = rows.iter().filter(|r| r["phase"] == "air").collect();
     let apex = air.iter().map(|r| z(r)).fold(f64::MIN, f64::max);
     let rise = f(&nominal["audit"], "flight_rise_m");

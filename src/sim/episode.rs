@@ -67,6 +67,10 @@ pub struct EpisodeSetup {
     pub substeps: usize,
     /// Control periods between computing a control and applying it (0: the reference).
     pub control_delay: usize,
+    /// Whether the jump starts at the first step the feet touch the floor (the robot placed on
+    /// the floor, [`ModelVariation::feet_on_floor`]) rather than when the floor first pushes
+    /// the body up (the reference, whose feet start inside the floor).
+    pub start_on_contact: bool,
 }
 
 impl EpisodeSetup {
@@ -84,6 +88,7 @@ impl EpisodeSetup {
             pd_air: PdHold::REFERENCE,
             substeps: 1,
             control_delay: 0,
+            start_on_contact: false,
         })
     }
 }
@@ -166,6 +171,7 @@ impl Episode {
         setup.substeps = v.substeps.max(1);
         setup.control_delay = v.control_delay;
         setup.limits.drive = v.drive;
+        setup.start_on_contact = v.feet_on_floor;
         let (built, xml) = BuiltModel::with_variation(name, d, v)?;
         Ok((
             Episode {
@@ -329,7 +335,7 @@ pub fn run_episode(
 
         // b. phase state machine
         if ground {
-            if !started && vz > 0.0 {
+            if !started && (vz > 0.0 || setup.start_on_contact) {
                 started = true;
                 phase = Phase::GroundContact;
                 energy = 0.0;
@@ -564,7 +570,9 @@ mod tests {
         let d = nominal();
         let strict = crate::sim::audit::Physics::Strict.variation();
         let (b, bare_xml) = Episode::with_variation("nominal", &d, &strict).unwrap();
-        let shown_xml = crate::mjcf::five_bar("nominal", &d).to_xml();
+        let mut shown_mjcf = crate::mjcf::five_bar("nominal", &d);
+        strict.apply(&mut shown_mjcf);
+        let shown_xml = shown_mjcf.to_xml();
         assert!(shown_xml.contains("armature=") && bare_xml.contains("armature="));
         assert!(shown_xml.contains("<light") && shown_xml.contains("rgba"));
         assert!(!bare_xml.contains("<light") && !bare_xml.contains("rgba"));
@@ -578,7 +586,7 @@ mod tests {
         let shown = shown.run(None).unwrap();
         assert_eq!(bare.jump, shown.jump);
         assert_eq!(bare.audit, shown.audit);
-        assert!(bare.jump.distance_m > 0.7, "{:?}", bare.jump);
+        assert!(bare.jump.distance_m > 0.6, "{:?}", bare.jump);
     }
 
     #[test]

@@ -271,6 +271,7 @@ pub fn evaluate_varied(
     let v = ModelVariation {
         drive: scoring.physics.drive(),
         reflected_inertia: scoring.physics.reflected_inertia(),
+        feet_on_floor: scoring.physics.feet_on_floor(),
         ..*v
     };
     match simulate(name, design, &v, None) {

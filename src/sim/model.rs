@@ -31,6 +31,12 @@ pub struct ModelVariation {
     /// Whether each hip carries its actuator's reflected inertia as `armature` (strict
     /// physics); without it the hips have none, as in the reference's model.
     pub reflected_inertia: bool,
+    /// Whether the robot starts standing on the floor (strict physics): the root raised by the
+    /// foot radius, so that the foot spheres touch the floor plane instead of starting 3 cm
+    /// inside it as in the reference's model (stage2-jump.md §5.4), and the jump started at the
+    /// first step the feet touch it ([`crate::sim::episode::EpisodeSetup::start_on_contact`]):
+    /// standing still, nothing pushes the body up to start it as the overlap does.
+    pub feet_on_floor: bool,
 }
 
 impl ModelVariation {
@@ -43,17 +49,8 @@ impl ModelVariation {
         link_mass_scale: [1.0, 1.0],
         drive: Drive::Ideal,
         reflected_inertia: false,
+        feet_on_floor: false,
     };
-
-    /// The reference model and episode with the hips driven as `drive`, carrying their
-    /// actuators' reflected inertia when `reflected_inertia`.
-    pub fn driven(drive: Drive, reflected_inertia: bool) -> ModelVariation {
-        ModelVariation {
-            drive,
-            reflected_inertia,
-            ..ModelVariation::REFERENCE
-        }
-    }
 
     /// Apply the model-side variations to an MJCF document of the five-bar.
     pub fn apply(&self, mjcf: &mut crate::mjcf::Mjcf) {
@@ -70,6 +67,11 @@ impl ModelVariation {
                 if let Some(m) = mjcf.geom_mut(n).and_then(|g| g.mass.as_mut()) {
                     *m *= scale;
                 }
+            }
+        }
+        if self.feet_on_floor {
+            if let Some(root) = mjcf.bodies.iter_mut().find(|b| b.name == names::ROOT) {
+                root.pos[2] += crate::mjcf::five_bar::FOOT_RADIUS;
             }
         }
         if !self.reflected_inertia {

@@ -2,17 +2,19 @@
 //! takeoff, minus the positive work the hip actuators did over the same steps (each step's
 //! control times the hip angle it moved). Joint damping and contacts only take energy out, so a
 //! push-off powered by its actuators has a balance ≤ 0 up to integration error; a positive one
-//! draws on something else (the feet start 3 cm inside the floor in the reference model).
+//! draws on something else (the feet start 3 cm inside the floor in the reference model; strict
+//! physics stands them on it).
 //! `None` without a takeoff.
 
 use super::check::{AuditEvent, AuditStep, Check, Measure};
 use crate::sim::jump::Jump;
 
 /// Mechanical energy the push-off may gain beyond the actuator work: this much [J], or
-/// [`MAX_ENERGY_BALANCE_SHARE`] of the counted energy, whichever is larger. Push-offs that start
-/// after the third step (the feet have settled out of their initial 3 cm overlap with the floor)
-/// gain at most 0.53 J and 7.7 % beyond their work; more is energy drawn from that overlap
-/// (docs/audit.md).
+/// [`MAX_ENERGY_BALANCE_SHARE`] of the counted energy, whichever is larger. In the reference's
+/// model, push-offs that start after the third step (the feet have settled out of their initial
+/// 3 cm overlap with the floor) gain at most 0.53 J and 7.7 % beyond their work; more is energy
+/// drawn from that overlap. Standing on the floor (strict physics), 2 617 random jumps gain at
+/// most 0.026 J (docs/audit.md).
 pub const MAX_ENERGY_BALANCE: f64 = 0.1;
 /// The share of the counted energy (`energy_j`) the push-off may gain beyond its work.
 pub const MAX_ENERGY_BALANCE_SHARE: f64 = 0.1;

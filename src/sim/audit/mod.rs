@@ -94,9 +94,23 @@ impl Physics {
     }
 
     /// The model and episode of this physics: the reference's, with the hips driven as
-    /// [`Physics::drive`] and carrying [`Physics::reflected_inertia`].
+    /// [`Physics::drive`], carrying [`Physics::reflected_inertia`], and the feet on the floor
+    /// as [`Physics::feet_on_floor`] says.
     pub fn variation(self) -> ModelVariation {
-        ModelVariation::driven(self.drive(), self.reflected_inertia())
+        ModelVariation {
+            drive: self.drive(),
+            reflected_inertia: self.reflected_inertia(),
+            feet_on_floor: self.feet_on_floor(),
+            ..ModelVariation::REFERENCE
+        }
+    }
+
+    /// Whether the robot starts standing on the floor, its feet touching it, and its controller
+    /// starts at the first step they do: in both strict modes. The reference's feet start 3 cm
+    /// inside the floor (stage2-jump.md §5.4), and the floor's push out of that overlap both
+    /// starts its jump and powers part of it (docs/audit.md, "The feet start inside the floor").
+    pub fn feet_on_floor(self) -> bool {
+        self != Physics::Reference
     }
 }
 
