@@ -337,7 +337,7 @@ fn a_run_killed_after_a_restart_resumes_to_the_uninterrupted_end() {
 }
 
 /// `fivebar bench --json`: its keys, and figures consistent with each other: the nominal
-/// episode is 590 steps (stage2-jump.md §10), the rates are items and steps over seconds, and
+/// episode is 603 steps in strict physics (the reference's 590, stage2-jump.md §10), the rates are items and steps over seconds, and
 /// the ratios are ratios of the measurements. Not its speed.
 #[test]
 fn bench_json_reports_consistent_measurements() {
@@ -404,7 +404,7 @@ fn bench_json_reports_consistent_measurements() {
         assert!(s > 0.0 && s.is_finite(), "{m}");
         let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
         assert!(rel(f(m, "items_per_s"), items as f64 / s), "{m}");
-        assert!(rel(f(m, "steps_per_s"), (items * 590) as f64 / s), "{m}");
+        assert!(rel(f(m, "steps_per_s"), (items * 603) as f64 / s), "{m}");
     }
     let rate = |i: usize| f(&ms[i], "steps_per_s");
     let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();

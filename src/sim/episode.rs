@@ -335,6 +335,10 @@ pub fn run_episode(
 
         // b. phase state machine
         if ground {
+            // The reference starts when the floor pushes the body up (vz > 0): its feet start
+            // 3 cm inside the floor, and that push is what starts its jump (stage2-jump.md
+            // §5.4, kept as published). Standing on the floor, nothing pushes, and the jump
+            // starts at the first step the feet touch it.
             if !started && (vz > 0.0 || setup.start_on_contact) {
                 started = true;
                 phase = Phase::GroundContact;
