@@ -353,7 +353,6 @@ pub fn footprint_study(
 ) -> FootprintStudy {
     use crate::robustness::Uncertainties;
     use crate::sim::{simulate, TIMESTEP_AUDIT_SUBSTEPS};
-    let drive = physics.drive();
     let uncertainties = Uncertainties::default();
     let kinds: [&'static str; 4] = [
         "1 ms episode",
@@ -389,15 +388,7 @@ pub fn footprint_study(
                 let robust = (0..FOOTPRINT_ROBUSTNESS_SAMPLES)
                     .map(|k| {
                         let (p, v) = uncertainties.sample(1, k).apply(d);
-                        run(
-                            &p,
-                            &ModelVariation {
-                                drive,
-                                reflected_inertia: driven.reflected_inertia,
-                                feet_on_floor: driven.feet_on_floor,
-                                ..v
-                            },
-                        )
+                        run(&p, &physics.vary(v))
                     })
                     .collect();
                 [vec![first], vec![ideal], vec![run(d, &fine)], robust]

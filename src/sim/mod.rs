@@ -268,12 +268,7 @@ pub fn evaluate_varied(
     v: &ModelVariation,
     scoring: &Scoring,
 ) -> Evaluation {
-    let v = ModelVariation {
-        drive: scoring.physics.drive(),
-        reflected_inertia: scoring.physics.reflected_inertia(),
-        feet_on_floor: scoring.physics.feet_on_floor(),
-        ..*v
-    };
+    let v = scoring.physics.vary(*v);
     match simulate(name, design, &v, None) {
         Ok(r) => Evaluation::from_episode(&r, scoring),
         Err(e) => Evaluation::failed(e.to_string()),

@@ -97,11 +97,17 @@ impl Physics {
     /// [`Physics::drive`], carrying [`Physics::reflected_inertia`], and the feet on the floor
     /// as [`Physics::feet_on_floor`] says.
     pub fn variation(self) -> ModelVariation {
+        self.vary(ModelVariation::REFERENCE)
+    }
+
+    /// `v` (a robustness sample's variation, a finer time step) in this physics: its drive,
+    /// reflected inertia and start set as [`Physics::variation`] sets them, the rest kept.
+    pub fn vary(self, v: ModelVariation) -> ModelVariation {
         ModelVariation {
             drive: self.drive(),
             reflected_inertia: self.reflected_inertia(),
             feet_on_floor: self.feet_on_floor(),
-            ..ModelVariation::REFERENCE
+            ..v
         }
     }
 
