@@ -49,6 +49,7 @@ fn space(discrete: bool) -> SearchSpace {
         physics: Physics::Strict,
         robust: None,
         max_energy_j: f64::INFINITY,
+        rise_margin_m: 0.0,
     }
     .search_space()
 }

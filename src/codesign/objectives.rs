@@ -52,7 +52,10 @@ pub fn fitness(s: &Sample, energy: Energy, max_energy_j: f64) -> Fitness {
 /// How far an infeasible evaluation is from a physical jump (smaller is closer):
 /// * a jump that the physics audit rejects: 1 − 1/r ∈ (0, 1), r > 1 the largest ratio of an
 ///   audit figure's error to its tolerance ([`crate::sim::audit::excess`]);
-/// * a completed jump infeasible for another reason (a MuJoCo warning): 1;
+/// * a completed jump infeasible for another reason, every audit figure within its tolerance
+///   (short of a search's rise margin, [`crate::sim::Scoring::rise_margin_m`], or a MuJoCo
+///   warning): 1 − ½·rise/(rise + 1 cm) ∈ (½, 1] with `rise` its flight's rise (a higher
+///   flight is closer), 1 without a flight;
 /// * a jump below the minimum height: 1 + (0.01 m − height)/0.01 m ∈ (1, 2];
 /// * no completed jump within the step limit: 2;
 /// * never simulated (an invalid design, a missing Stage-1 row): 3.
@@ -69,9 +72,11 @@ pub fn violation(e: &Evaluation) -> f64 {
     }
     let r = crate::sim::audit::excess(&e.audit, j);
     if r > 1.0 {
-        1.0 - 1.0 / r
-    } else {
-        1.0
+        return 1.0 - 1.0 / r;
+    }
+    match e.audit.get("flight_rise_m") {
+        Some(rise) if rise > 0.0 => 1.0 - 0.5 * rise / (rise + MIN_HEIGHT),
+        _ => 1.0,
     }
 }
 
@@ -156,5 +161,12 @@ mod tests {
         e.jump.height_m = 0.1;
         e.audit.set("com_accel_z_mps2", Some(-9.81 + 0.6)); // twice the tolerance
         assert!((violation(&e) - 0.5).abs() < 1e-12);
+        // Every figure within its tolerance (short of a search's rise margin): graded by the
+        // rise, 1 − ½·rise/(rise + 1 cm): 0.75 at 1 cm, 0.625 at 3 cm.
+        e.audit.set("com_accel_z_mps2", Some(-9.81));
+        e.audit.set("flight_rise_m", Some(0.01));
+        assert!((violation(&e) - 0.75).abs() < 1e-12);
+        e.audit.set("flight_rise_m", Some(0.03));
+        assert!((violation(&e) - 0.625).abs() < 1e-12);
     }
 }

@@ -50,6 +50,8 @@ pub struct Setup {
     pub robust: Option<Robust>,
     /// The largest energy a multi-objective search searches [J] (infinity: no cap).
     pub max_energy_j: f64,
+    /// The search's margin on the flight rise [m] ([`Scoring::rise_margin_m`]).
+    pub rise_margin_m: f64,
 }
 
 impl Setup {
@@ -87,7 +89,7 @@ impl Setup {
     /// How candidates are scored: the weights and the physics mode (no per-candidate
     /// re-simulation; the reported designs are re-simulated at the end).
     pub fn scoring(&self) -> Scoring {
-        Scoring::new(self.weights(), self.physics)
+        Scoring::new(self.weights(), self.physics).with_rise_margin(self.rise_margin_m)
     }
 
     /// The problem, with the actuators of `table`.
@@ -121,6 +123,18 @@ pub fn reproducible_design(
 
 /// The most perturbed models per candidate a robust search accepts.
 pub const MAX_ROBUST_SAMPLES: usize = 1000;
+
+/// Check a search's margin on the flight rise [m]: finite, in [0, 0.5].
+pub fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
+    if !(margin_m.is_finite() && (0.0..=0.5).contains(&margin_m)) {
+        return Err(ConfigError::new(
+            "rise_margin_m",
+            margin_m,
+            "must be a height in [0, 0.5] m",
+        ));
+    }
+    Ok(())
+}
 
 /// Check an initial step size in normalised units: (0, 1].
 pub fn check_sigma0(sigma0: f64) -> Result<(), ConfigError> {

@@ -101,6 +101,7 @@ pub fn flag(key: &str) -> String {
         "max_evaluations" => "--max-evals".into(),
         "robust_samples" => "--robust".into(),
         "max_energy_j" => "--max-energy".into(),
+        "rise_margin_m" => "--rise-margin".into(),
         _ => format!("--{}", key.replace('_', "-")),
     }
 }

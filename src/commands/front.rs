@@ -42,6 +42,8 @@ pub struct Args {
     pub robust: Option<usize>,
     #[arg(long, value_enum, help = help("energy"))]
     pub energy: Option<Energy>,
+    #[arg(long, value_name = "M", help = help("rise_margin_m"))]
+    pub rise_margin: Option<f64>,
     #[command(flatten)]
     pub run: common::RunFlags,
 }
@@ -68,7 +70,8 @@ impl Args {
             bounds => bounds, lambda_distance => lambda_distance, seed => seed,
             popsize => popsize, sigma0 => sigma0, max_evals => max_evaluations,
             max_energy => max_energy_j, discrete => discrete, selection => selection,
-            variant => variant, physics => physics, robust => robust_samples);
+            variant => variant, physics => physics, robust => robust_samples,
+            rise_margin => rise_margin_m);
         if self.selection.is_none() && c.variant == Variant::Paper {
             c.selection = Selection::MinCost;
         }

@@ -61,6 +61,8 @@ pub struct Args {
     pub energy: Option<Energy>,
     #[arg(long, value_name = "BOOL", action = clap::ArgAction::Set, help = help("confirm_timestep"))]
     pub confirm_timestep: Option<bool>,
+    #[arg(long, value_name = "M", help = help("rise_margin_m"))]
+    pub rise_margin: Option<f64>,
     #[arg(long, help = help("explore_share"))]
     pub explore_share: Option<f64>,
     #[arg(long, help = help("explore_tol"))]
@@ -114,7 +116,7 @@ impl Args {
             max_evals => max_evaluations, discrete => discrete, restarts => restarts,
             max_restarts => max_restarts, selection => selection, variant => variant,
             physics => physics, robust => robust_samples, robust_stat => robust_stat,
-            energy => energy, confirm_timestep => confirm_timestep, explore_share => explore_share, explore_tol => explore_tol,
+            energy => energy, confirm_timestep => confirm_timestep, rise_margin => rise_margin_m, explore_share => explore_share, explore_tol => explore_tol,
             explore_random => explore_random, refine_starts => refine_starts, refine_sigma => refine_sigma,
             refine_tol => refine_tol, refine_evals => refine_evals, front_share => front_share,
             front_starts => front_starts, schedule => schedule,

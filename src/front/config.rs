@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
-    check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
+    check_rise_margin, check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
 };
 use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
@@ -80,6 +80,10 @@ pub struct FrontConfig {
     /// Absent in runs made before it existed (mechanical).
     #[serde(default)]
     pub energy: Energy,
+    /// Strict physics: the search's margin on the flight rise [m] (as `optimize`'s). Absent in
+    /// runs made before it existed (0).
+    #[serde(default)]
+    pub rise_margin_m: f64,
 }
 
 /// The value of [`FrontConfig::command`].
@@ -103,6 +107,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("variant", "Stage-1 model variant"),
     ("physics", "strict: the hips driven by their DC motors, non-physical jumps infeasible; strict-ideal: the same with the ideal torque source; reference: nothing rejected"),
     ("energy", "The energy of the second objective: mechanical or electrical (the motors' draw); sets the default {max_energy_j} and the hypervolume's reference energy (60 J mechanical, 150 J electrical)"),
+    ("rise_margin_m", "Strict physics: the search's margin on the flight rise [m]: a candidate whose centre of mass rises less than the audit's 1 cm plus this is infeasible (docs/search.md, \"A margin on the flight rise\"); 0: the audit's minimum alone"),
     ("robust_samples", "Robust front: each candidate is evaluated on N perturbed models (the uncertainties of `fivebar robustness`, common to a generation) and searched by the P10 of |X| and the P50 of the energy over them; 0: the plain jump"),
 ];
 
@@ -158,6 +163,7 @@ impl FrontConfig {
             physics: Physics::Strict,
             robust_samples: 0,
             energy: Energy::Mechanical,
+            rise_margin_m: crate::sim::SEARCH_RISE_MARGIN_M,
         }
     }
 
@@ -171,6 +177,7 @@ impl FrontConfig {
         if self.energy != Energy::Mechanical {
             robust.push_str(&format!(" --energy {}", self.energy.name()));
         }
+        robust.push_str(&format!(" --rise-margin {}", self.rise_margin_m));
         format!(
             "fivebar front --case {} --bounds {} --lambda-distance {} --seed {} --algorithm {} --popsize {} --sigma0 {} --max-evals {} --max-energy {} --discrete {} --selection {} --variant {} --physics {}{robust}",
             self.case,
@@ -226,6 +233,7 @@ impl FrontConfig {
             ));
         }
         check_robust(self.robust_samples, self.physics)?;
+        check_rise_margin(self.rise_margin_m)?;
         if self.max_evaluations < self.popsize as u64 {
             return Err(ConfigError::new(
                 "max_evaluations",
@@ -257,6 +265,7 @@ impl FrontConfig {
                 seed: self.seed,
             }),
             max_energy_j: self.max_energy_j,
+            rise_margin_m: self.rise_margin_m,
         }
     }
 

@@ -10,7 +10,7 @@ use crate::cmaes::{
 };
 use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
-    check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
+    check_rise_margin, check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
 };
 use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
@@ -109,6 +109,11 @@ pub struct OptimizeConfig {
     /// is infeasible. Absent in runs made before it existed (off).
     #[serde(default)]
     pub confirm_timestep: bool,
+    /// Strict physics: the search's margin on the flight rise [m]: a jump whose centre of mass
+    /// rises less than the audit's 1 cm plus this is infeasible in the search. Absent in runs
+    /// made before it existed (0).
+    #[serde(default)]
+    pub rise_margin_m: f64,
     /// Explore-refine: new explore instances start while fewer than this share of the
     /// optimiser's budget (the evaluation budget less the front phase's) are spent.
     #[serde(default = "defaults::explore_share")]
@@ -258,6 +263,7 @@ pub const KEYS: &[KeyDoc] = &[
     ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
     ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
     ("confirm_timestep", "Strict physics: re-simulate every candidate that beats the best cost so far at a quarter of the time step during the search; one the check rejects is infeasible (a jump only the 1 ms step makes cheap neither steers the search nor becomes its result)"),
+    ("rise_margin_m", "Strict physics: the search's margin on the flight rise [m]: a candidate whose centre of mass rises less than the audit's 1 cm plus this is infeasible, so that the result still jumps on the robot as built (docs/search.md, \"A margin on the flight rise\"); 0: the audit's minimum alone"),
     ("explore_share", "explore-refine: new explore instances start while fewer than this share of the optimiser's budget ({max_evaluations} less the front phase's) are spent"),
     ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
     ("explore_random", "explore-refine: explore instances after the first start at points drawn uniformly in the box instead of x0"),
@@ -328,6 +334,7 @@ impl OptimizeConfig {
             robust_stat: RobustStat::Mean,
             energy: Energy::Mechanical,
             confirm_timestep: true,
+            rise_margin_m: crate::sim::SEARCH_RISE_MARGIN_M,
             // Of the optimiser's budget after the front phase: 4800 of 32 000, so that the
             // draws (6400) and the continuation's cycles fit (0.3 left Case B's continuation
             // without the budget for a cycle after its draws; docs/search.md, "Draws").
@@ -359,6 +366,7 @@ impl OptimizeConfig {
             max_generations: 1000,
             max_evaluations: 0,
             confirm_timestep: false,
+            rise_margin_m: 0.0,
             front_share: 0.0,
             ..OptimizeConfig::defaults(case)
         }
@@ -397,6 +405,8 @@ impl OptimizeConfig {
         }
         // Always written: the default (on) is not the value of runs made before it (off).
         c.push_str(&format!(" --confirm-timestep {}", self.confirm_timestep));
+        // Always written: the default is not the value of runs made before it (0).
+        c.push_str(&format!(" --rise-margin {}", self.rise_margin_m));
         if self.restarts == RestartChoice::ExploreRefine {
             c.push_str(&format!(
                  " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
@@ -435,6 +445,7 @@ impl OptimizeConfig {
             ));
         }
         check_robust(self.robust_samples, self.physics)?;
+        check_rise_margin(self.rise_margin_m)?;
         if !(self.explore_share > 0.0 && self.explore_share <= 1.0) {
             return Err(ConfigError::new(
                 "explore_share",
@@ -503,6 +514,7 @@ impl OptimizeConfig {
                 seed: self.seed,
             }),
             max_energy_j: f64::INFINITY,
+            rise_margin_m: self.rise_margin_m,
         }
     }
 
@@ -542,6 +554,7 @@ impl OptimizeConfig {
             selection: self.selection,
             variant: self.variant,
             physics: self.physics,
+            rise_margin_m: self.rise_margin_m,
             ..crate::front::config::FrontConfig::defaults(self.case)
         };
         f = f.with_energy(self.energy);

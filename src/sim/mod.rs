@@ -47,7 +47,22 @@ pub struct Scoring {
     pub physics: Physics,
     /// Re-simulate every jump at a quarter of the time step (`--audit timestep`, 4× the cost).
     pub timestep_audit: bool,
+    /// A search's margin on the flight rise [m]: under strict physics a jump whose centre of
+    /// mass rises less than the audit's minimum ([`cost::MIN_HEIGHT`]) plus this is infeasible,
+    /// so that a search's result still leaves the floor on the robot as built
+    /// ([`SEARCH_RISE_MARGIN_M`]). 0 (`evaluate`, `batch`, `robustness`): the audit's verdict
+    /// alone. Absent in runs made before it existed (0).
+    #[serde(default)]
+    pub rise_margin_m: f64,
 }
+
+/// The flight-rise margin of a default search [m]. A search drives its lowest costs to the
+/// smallest hop the audit counts as a jump, and the differences between model and built robot
+/// (`fivebar robustness`' default uncertainties) lower the rise of such a hop by up to 1.5 cm
+/// in one sample of twenty (Case B's optima: 1.1–1.5 cm, Case C's: 0.7–0.9 cm;
+/// docs/search.md, "A margin on the flight rise"). A search's result must rise that much more
+/// than the audit's minimum, so that at least 95 % of the robots it stands for jump.
+pub const SEARCH_RISE_MARGIN_M: f64 = 0.015;
 
 impl Scoring {
     /// The weights and the physics mode, without the per-candidate re-simulation.
@@ -56,7 +71,31 @@ impl Scoring {
             weights,
             physics,
             timestep_audit: false,
+            rise_margin_m: 0.0,
         }
+    }
+
+    /// The same scoring with a search's margin on the flight rise ([`Scoring::rise_margin_m`]).
+    pub fn with_rise_margin(mut self, margin_m: f64) -> Scoring {
+        self.rise_margin_m = margin_m;
+        self
+    }
+
+    /// Why the jump `jump`, with audit `a`, falls short of the search's margin on the flight
+    /// rise (`None`: it does not, or there is no margin, or the physics rejects nothing).
+    pub fn margin_verdict(&self, a: &Audit, jump: &Jump) -> Option<String> {
+        if !(self.physics.rejects() && self.rise_margin_m > 0.0 && jump.done_step > 0) {
+            return None;
+        }
+        let need = cost::MIN_HEIGHT + self.rise_margin_m;
+        let rise = a.get("flight_rise_m")?;
+        (rise < need).then(|| {
+            format!(
+                "below the search's rise margin: the COM rises {rise:.4} m in flight (a search asks {need:.3}: the audit's {} plus {} for the model's uncertainty)",
+                cost::MIN_HEIGHT,
+                self.rise_margin_m
+            )
+        })
     }
 
     /// The weights with strict physics and no re-simulation.
@@ -151,6 +190,10 @@ impl Evaluation {
             .and_then(|c| match audit::verdict(&r.audit, &r.jump) {
                 Some(why) if scoring.physics.rejects() => Err(why),
                 _ => Ok(c),
+            })
+            .and_then(|c| match scoring.margin_verdict(&r.audit, &r.jump) {
+                Some(why) => Err(why),
+                None => Ok(c),
             });
         let (cost, feasible, reason) = match verdict {
             Ok(c) => (c, true, String::new()),
@@ -304,4 +347,51 @@ pub fn timestep_check(
             .filter(|g| g.check.resimulated())
             .collect(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A completed jump whose flight rises `rise` m.
+    fn jump_rising(rise: f64) -> (Audit, Jump) {
+        let mut a = Audit::unmeasured();
+        assert!(a.set("flight_rise_m", Some(rise)));
+        let j = Jump {
+            done_step: 500,
+            ..Jump::NONE
+        };
+        (a, j)
+    }
+
+    #[test]
+    fn the_rise_margin_rejects_a_hop_below_the_minimum_plus_margin_in_strict_physics_only() {
+        let strict = Scoring::strict(CostWeights::default()).with_rise_margin(0.015);
+        // 1 cm + 1.5 cm = 2.5 cm: 2.49 cm is short, 2.51 cm is not.
+        let (a, j) = jump_rising(0.0249);
+        let why = strict
+            .margin_verdict(&a, &j)
+            .expect("2.49 cm is below 2.5 cm");
+        assert!(why.contains("0.0249") && why.contains("0.025"), "{why}");
+        let (a, j) = jump_rising(0.0251);
+        assert_eq!(strict.margin_verdict(&a, &j), None);
+        // No margin, or reference physics (which rejects nothing): no verdict.
+        let (a, j) = jump_rising(0.0101);
+        assert_eq!(
+            Scoring::strict(CostWeights::default()).margin_verdict(&a, &j),
+            None
+        );
+        let reference =
+            Scoring::new(CostWeights::default(), Physics::Reference).with_rise_margin(0.015);
+        assert_eq!(reference.margin_verdict(&a, &j), None);
+        // No completed jump: the cost's own verdict speaks, not the margin's.
+        assert_eq!(strict.margin_verdict(&a, &Jump::NONE), None);
+    }
+
+    #[test]
+    fn a_scoring_written_before_the_margin_reads_back_without_one() {
+        let old = r#"{"weights":{"lambda_distance":0.55,"k_distance":20.0,"energy":"mechanical"},"physics":"strict","timestep_audit":false}"#;
+        let s: Scoring = serde_json::from_str(old).expect("an old scoring");
+        assert_eq!(s.rise_margin_m, 0.0);
+    }
 }
