@@ -5,6 +5,7 @@
 //! reason; the batch goes on.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
@@ -92,23 +93,54 @@ pub fn csv_items(rows: Vec<crate::design::csv::Row>, stem: &str, origin: &str) -
 
 /// Evaluate every item in the current rayon pool, in input order; `done` is called once per
 /// item as it finishes (for a progress bar).
+///
+/// `stop` is checked before each design: once it is raised the remaining designs are rows
+/// `interrupted` without being simulated, so that the pool is free within one design's time (the
+/// caller discards such a batch: the Python module raises `KeyboardInterrupt`). A design whose
+/// evaluation panics is a row naming the design and the panic; the other designs go on.
 pub fn evaluate_all(
     items: &[Item],
     source: &dyn ActuatorSource,
     scoring: &Scoring,
     done: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
 ) -> Vec<Evaluation> {
     items
         .par_iter()
         .map(|it| {
-            let e = match &it.design {
-                Ok(d) => evaluate_design(&it.name, d, source, scoring).eval,
-                Err(e) => Evaluation::failed(e.clone()),
+            let e = if stop.load(Ordering::Relaxed) {
+                Evaluation::failed(INTERRUPTED.to_string())
+            } else {
+                match &it.design {
+                    Ok(d) => guarded(&it.name, || {
+                        evaluate_design(&it.name, d, source, scoring).eval
+                    }),
+                    Err(e) => Evaluation::failed(e.clone()),
+                }
             };
             done();
             e
         })
         .collect()
+}
+
+/// The reason of a design a raised stop flag left out of a batch.
+pub const INTERRUPTED: &str = "interrupted before this design was simulated";
+
+/// `eval()`, or, if it panics, an infeasible evaluation whose reason names the design `name`
+/// and the panic: a panic is a bug of fivebar's, and one design's bug must not end the batch
+/// (the panic's own report still goes to stderr through the panic hook).
+pub fn guarded(name: &str, eval: impl FnOnce() -> Evaluation) -> Evaluation {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(eval)).unwrap_or_else(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".to_string());
+        Evaluation::failed(format!(
+            "internal error while evaluating design '{name}' (a bug of fivebar's; please report it): {what}"
+        ))
+    })
 }
 
 /// The values of one result column.

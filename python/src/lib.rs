@@ -30,6 +30,87 @@ fn value_error(e: anyhow::Error) -> PyErr {
     PyValueError::new_err(error_line(&e))
 }
 
+/// How often the calling thread looks for Python's signals while a call works.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// Run `work` on a thread of its own with the GIL released, while the calling thread waits for
+/// it and, every [`SIGNAL_POLL`], runs Python's signal handlers (`check_signals`: on the main
+/// thread, Python's SIGINT handler raises `KeyboardInterrupt`). On an exception from a handler
+/// the process's stop flag is raised, and raised again at every poll until `work` ends (a run
+/// lowers the flag when it begins, so one raise could come too early): a search stops at its next
+/// generation and keeps its checkpoint, a batch or robustness study at its next design. Then the
+/// exception is raised, whatever `work` returned: an interrupt is never lost, and an interrupted
+/// call returns nothing. The module installs no signal handler of its own
+/// ([`fivebar::run::interrupt::host_delivers_interrupts`]), so Python's is the same before and
+/// after every call. A panic in `work` becomes a `RuntimeError`; an error, `ValueError` for bad
+/// input (exit code 2 on the command line) and `RuntimeError` otherwise.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> anyhow::Result<T> + Send,
+) -> PyResult<T> {
+    use fivebar::run::interrupt;
+    use std::sync::mpsc::{channel, RecvTimeoutError};
+    interrupt::lower();
+    let (outcome, signal) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (tx, rx) = channel();
+            scope.spawn(move || {
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+                // The receiver waits until this arrives: it cannot be gone.
+                let _ = tx.send(r);
+            });
+            let mut signal: Option<PyErr> = None;
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return (Some(r), signal),
+                    Err(RecvTimeoutError::Timeout) if signal.is_some() => interrupt::raise_stop(),
+                    Err(RecvTimeoutError::Timeout) => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            interrupt::raise_stop();
+                            signal = Some(e);
+                        }
+                    }
+                    // The worker ended without sending: only if sending itself failed.
+                    Err(RecvTimeoutError::Disconnected) => return (None, signal),
+                }
+            }
+        })
+    });
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    match outcome {
+        Some(Ok(Ok(v))) => Ok(v),
+        Some(Ok(Err(e))) => Err(call_error(&e)),
+        Some(Err(panic)) => Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
+            "internal error (a bug of fivebar's; please report it): {}",
+            panic_text(&panic)
+        ))),
+        None => Err(pyo3::exceptions::PyRuntimeError::new_err(
+            "internal error: the call's thread ended without a result",
+        )),
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".to_string())
+}
+
+/// The exception of a call's error: `ValueError` for bad input (what exits with code 2 on the
+/// command line), `RuntimeError` otherwise, with the CLI's one line.
+fn call_error(e: &anyhow::Error) -> PyErr {
+    let line = error_line(e);
+    if fivebar::error::exit_code(e) == 2 {
+        PyValueError::new_err(line)
+    } else {
+        pyo3::exceptions::PyRuntimeError::new_err(line)
+    }
+}
+
 /// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
 fn table() -> anyhow::Result<Arc<ActuatorTable>> {
     // The library check and MuJoCo's error capture, before any MuJoCo call (as `Cli::run`).
@@ -96,7 +177,7 @@ fn evaluate(
     trajectory: bool,
 ) -> PyResult<(String, Option<String>)> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
-    py.detach(move || -> anyhow::Result<(String, Option<String>)> {
+    interruptible(py, move || -> anyhow::Result<(String, Option<String>)> {
         let table = table()?;
         let (name, design) = match (design_json, path) {
             (Some(json), None) => {
@@ -122,7 +203,6 @@ fn evaluate(
             trajectory.then(|| fivebar::sim::trajectory::to_csv(&trace)),
         ))
     })
-    .map_err(value_error)
 }
 
 /// A table cell as the designs CSV would hold it: `None` empty, a number as its shortest
@@ -232,14 +312,14 @@ fn run_batch(
     fivebar::parallel::check_threads(threads)
         .map_err(common::flag_error)
         .map_err(value_error)?;
-    py.detach(move || -> anyhow::Result<Vec<(String, Values)>> {
+    interruptible(py, move || -> anyhow::Result<Vec<(String, Values)>> {
         let items = items()?;
         let table = table()?;
         let pool = fivebar::parallel::thread_pool(threads)?;
-        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}));
+        let stop = fivebar::run::interrupt::process_flag();
+        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}, &stop));
         Ok(results_columns(&items, &results))
     })
-    .map_err(value_error)
 }
 
 /// The result columns for Python: (name, kind, values), the values of a `count`, `number` or
@@ -310,14 +390,9 @@ fn space_names(case: &str) -> PyResult<Vec<&'static str>> {
 #[pyo3(signature = (x, *, case="C", bounds="paper"))]
 fn decode_json(x: Vec<f64>, case: &str, bounds: &str) -> PyResult<String> {
     let space = case_space(case, bounds).map_err(value_error)?;
-    if x.len() != space.dim() {
-        return Err(PyValueError::new_err(format!(
-            "the point has {} coordinates; the search space of case {} has {}",
-            x.len(),
-            space.case.name(),
-            space.dim()
-        )));
-    }
+    space
+        .check_point(&x)
+        .map_err(|why| PyValueError::new_err(format!("x: {why}")))?;
     serde_json::to_string(&space.decode(&x).design)
         .map_err(|e| PyValueError::new_err(e.to_string()))
 }
@@ -343,20 +418,13 @@ fn batch_array<'py>(
 ) -> PyResult<Vec<Column<'py>>> {
     let scoring = scoring(physics, lambda_distance, energy, audit_timestep).map_err(value_error)?;
     let space = case_space(case, bounds).map_err(value_error)?;
-    if let Some((k, row)) = x.iter().enumerate().find(|(_, r)| r.len() != space.dim()) {
-        return Err(PyValueError::new_err(format!(
-            "row {} has {} columns; the search space of case {} has {} ({})",
-            k + 1,
-            row.len(),
-            space.case.name(),
-            space.dim(),
-            space
-                .free
-                .iter()
-                .map(|&i| space.names()[i])
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
+    if x.is_empty() {
+        return Err(PyValueError::new_err("no designs: the array has no rows"));
+    }
+    for (k, row) in x.iter().enumerate() {
+        space
+            .check_point(row)
+            .map_err(|why| PyValueError::new_err(format!("row {k}: {why}")))?;
     }
     let cols = run_batch(py, threads, scoring, move || {
         Ok(x.iter()
@@ -374,15 +442,16 @@ fn batch_array<'py>(
 /// The reference Stage-1 table's rows as JSON (`actuator_table.json`'s rows).
 #[pyfunction]
 fn actuator_table_json(py: Python<'_>) -> PyResult<String> {
-    py.detach(|| -> anyhow::Result<String> { Ok(serde_json::to_string(table()?.rows())?) })
-        .map_err(value_error)
+    interruptible(py, || -> anyhow::Result<String> {
+        Ok(serde_json::to_string(table()?.rows())?)
+    })
 }
 
 /// The table row a design with `motor` at `gear_ratio` uses (stage2-jump.md §4.3), as JSON.
 #[pyfunction]
 fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<String> {
     let name = motor.to_string();
-    py.detach(move || -> anyhow::Result<String> {
+    interruptible(py, move || -> anyhow::Result<String> {
         let m: Motor = name.parse().map_err(|e| bad_input(format!("{e}")))?;
         let table = table()?;
         let row = table
@@ -391,7 +460,6 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
             .map_err(|e| bad_input(e.to_string()))?;
         Ok(serde_json::to_string(row)?)
     })
-    .map_err(value_error)
 }
 
 /// Run a command of the command line in this process: `argv` without the program name
@@ -405,14 +473,7 @@ fn run_command(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
         .map_err(|e| {
             PyValueError::new_err(fivebar::error::usage_error_line(&e.render().to_string()))
         })?;
-    py.detach(move || cli.run()).map_err(|e| {
-        let line = error_line(&e);
-        if fivebar::error::exit_code(&e) == 2 {
-            PyValueError::new_err(line)
-        } else {
-            pyo3::exceptions::PyRuntimeError::new_err(line)
-        }
-    })
+    interruptible(py, move || cli.run())
 }
 
 /// The flags of the command `command` that take no value (`--quiet`), as `--name`.
@@ -440,6 +501,8 @@ fn toml_to_json(text: &str) -> PyResult<String> {
 /// The module.
 #[pymodule]
 fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Python's SIGINT handler stays: the calls deliver its KeyboardInterrupt to the runs.
+    fivebar::run::interrupt::host_delivers_interrupts();
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch_array, m)?)?;

@@ -191,9 +191,14 @@ pub fn round1(v: f64) -> f64 {
 }
 
 /// Motor from the continuous index variable: clamp(round_half_even(M), 1, 6) (§4.1).
+///
+/// NaN, which clamping leaves NaN, decodes as the first motor rather than panic: no entry point
+/// lets a non-finite coordinate through ([`Space::check_point`]), and a search's candidates are
+/// finite, so this only keeps a bug from becoming a panic.
 pub fn motor_from_index(m: f64) -> Motor {
-    let i = m.round_ties_even().clamp(1.0, 6.0) as usize;
-    Motor::from_index(i).expect("index clamped to 1..6")
+    let i = m.round_ties_even().clamp(1.0, 6.0);
+    let i = if i.is_nan() { 1 } else { i as usize };
+    Motor::from_index(i).expect("an index in 1..=6 names one of the six motors")
 }
 
 /// The search space of one case: which variables are free, their bounds, and the decoding.
@@ -361,6 +366,39 @@ impl Space {
         out
     }
 
+    /// Why the normalised point `x` given by a user cannot be decoded: the wrong number of
+    /// coordinates, or a non-finite one (NaN or ±inf, named by its 0-based column, as numpy
+    /// counts, and its variable). A finite value
+    /// outside [0, 1] is clipped to the bound, as a search's own candidates are; a non-finite
+    /// one is far more likely a bug in the caller's code than a wish for the bound, so every
+    /// entry point that takes normalised points (the Python module's `batch` of an array and
+    /// `decode`) rejects it with this message.
+    pub fn check_point(&self, x: &[f64]) -> Result<(), String> {
+        if x.len() != self.dim() {
+            return Err(format!(
+                "a point of case {}'s search space has {} columns ({}), not {}",
+                self.case.name(),
+                self.dim(),
+                self.free_names().join(", "),
+                x.len()
+            ));
+        }
+        match x.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(format!(
+                "column {} ({}) is {}: a normalised coordinate must be a finite number (finite values outside [0, 1] are clipped to the bounds)",
+                k,
+                self.free_names()[k],
+                x[k]
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// The names of the free variables, in the order of a normalised point's coordinates.
+    pub fn free_names(&self) -> Vec<&'static str> {
+        self.free.iter().map(|&i| self.variables[i].name).collect()
+    }
+
     /// Decode a normalised free vector: clip to [0, 1], scale, insert the fixed values, clip z0
     /// to [|l1 − l2|, l1 + l2 − 0.01], round the controller's gains (K, C, T) to 0.1; its set
     /// points (l0, α0) are not rounded; motor indices are rounded half-to-even and clamped; gear
@@ -419,6 +457,32 @@ impl Space {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nan_motor_index_decodes_without_a_panic_and_a_user_point_with_one_is_refused() {
+        // NaN as usize is 0, which names no motor: this panicked before.
+        assert_eq!(motor_from_index(f64::NAN), Motor::U8);
+        assert_eq!(
+            motor_from_index(f64::INFINITY),
+            Motor::from_index(6).unwrap()
+        );
+        let s = Space::new(Case::C, BoundsKind::Paper);
+        let d = s.decode(&[f64::NAN; 13]).design;
+        assert_eq!(d.actuator.left.motor, Motor::U8);
+        let mut x = vec![0.5; 13];
+        assert_eq!(s.check_point(&x), Ok(()));
+        x[7] = f64::NEG_INFINITY;
+        let why = s.check_point(&x).unwrap_err();
+        assert!(why.starts_with("column 7 (M_r) is -inf"), "{why}");
+        x[7] = 2.0; // clipped, as a search's candidates are
+        assert_eq!(s.check_point(&x), Ok(()));
+        let why = s.check_point(&x[..12]).unwrap_err();
+        assert!(
+            why.starts_with("a point of case C's search space has 13 columns (l1, l2,"),
+            "{why}"
+        );
+        assert!(why.ends_with("not 12"), "{why}");
+    }
 
     #[test]
     fn reference_x0_matches_spec() {

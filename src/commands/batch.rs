@@ -45,7 +45,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let table = common::actuator_table_reference()?;
     let bar = crate::run::progress::items("designs", items.len() as u64, args.quiet);
     let pool = crate::parallel::thread_pool(args.threads)?;
-    let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| bar.inc(1)));
+    // The process's stop flag: raised by a host that delivers interrupts (the Python module);
+    // on the command line `batch` installs no handler, so Ctrl-C ends the process at once,
+    // before anything is written (the output is written whole at the end).
+    let stop = crate::run::interrupt::process_flag();
+    let results =
+        pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| bar.inc(1), &stop));
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(anyhow::Error::new(crate::error::Interrupted(
+            "batch interrupted; nothing was written".to_string(),
+        )));
+    }
     bar.finish_and_clear();
     let text = results_csv(&items, &results);
     match &args.out {

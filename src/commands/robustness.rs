@@ -88,8 +88,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let total = (study.samples * study.designs.len()) as u64;
     let bar = crate::run::progress::items("samples", total, args.quiet);
     let pool = crate::parallel::thread_pool(args.threads)?;
-    let result = pool.install(|| run_study(&study, &|| bar.inc(1)));
+    // The process's stop flag: raised by a host that delivers interrupts (the Python module);
+    // on the command line no handler is installed and Ctrl-C ends the process before anything
+    // is written.
+    let stop = crate::run::interrupt::process_flag();
+    let result = pool.install(|| run_study(&study, &|| bar.inc(1), &stop));
     bar.finish_and_clear();
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+            "robustness study interrupted; nothing was written to {}",
+            dir.display()
+        ))));
+    }
     write(&dir, &study, &result)?;
     print!("{}", summary_lines(&result.summaries));
     println!("results in {}", dir.display());

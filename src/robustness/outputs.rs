@@ -10,6 +10,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::stats::{paired, physical_distance, summarize, DesignSummary, Paired};
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use super::{evaluate_perturbed, inputs, Perturbation, Uncertainties};
 use crate::design::ResolvedDesign;
 use crate::error::{ConfigError, OutputError};
@@ -125,8 +127,11 @@ pub struct SummaryFile {
 }
 
 /// Evaluate every design on every sample in the current rayon pool (results in design and sample
-/// order, whatever the thread count); `done` is called once per evaluation.
-pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
+/// order, whatever the thread count); `done` is called once per evaluation. Once `stop` is
+/// raised the remaining samples are left out (rows `interrupted`, [`crate::batch::evaluate_all`]):
+/// the caller discards such a study. A sample whose evaluation panics is an infeasible row naming
+/// the design.
+pub fn run(study: &Study, done: &(dyn Fn() + Sync), stop: &AtomicBool) -> StudyResult {
     let perts: Vec<Perturbation> = (0..study.samples as u64)
         .map(|k| study.uncertainties.sample(study.seed, k))
         .collect();
@@ -143,7 +148,11 @@ pub fn run(study: &Study, done: &(dyn Fn() + Sync)) -> StudyResult {
         .par_iter()
         .map(|&(i, k)| {
             let (n, d) = &study.designs[i];
-            let e = evaluate_perturbed(n, d, &perts[k], &scoring);
+            let e = if stop.load(Ordering::Relaxed) {
+                Evaluation::failed(crate::batch::INTERRUPTED.to_string())
+            } else {
+                crate::batch::guarded(n, || evaluate_perturbed(n, d, &perts[k], &scoring))
+            };
             done();
             e
         })

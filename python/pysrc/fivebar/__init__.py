@@ -14,8 +14,6 @@ import io
 import json
 import math
 import os
-import signal
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from collections import abc
@@ -185,7 +183,7 @@ def batch(
                 f" case {case}'s search space, not {designs.ndim} dimensions"
             )
         out = _fivebar.batch_array(
-            np.asarray(designs, dtype=np.float64).tolist(),
+            _float_rows(designs, case),
             case=case,
             bounds=bounds,
             threads=threads,
@@ -222,6 +220,21 @@ def batch(
 
         return pd.DataFrame(cols)
     return cols
+
+
+def _float_rows(a: np.ndarray, case: str) -> List[List[float]]:
+    """The rows of a 2-D array of normalised points as lists of floats. A cell that is not a
+    real number (an object array's string, None or complex, a bool) is a ValueError naming its
+    row and column; non-finite values are checked by the Rust half, with the variable's name."""
+    if a.dtype.kind in "fiu":
+        return a.astype(np.float64).tolist()
+    for (r, c), v in np.ndenumerate(a):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ValueError(
+                f"row {r}: column {c} is {v!r}: a normalised coordinate of case {case}'s search"
+                " space must be a real number"
+            )
+    return a.astype(np.float64).tolist()
 
 
 def _pandas_frame():
@@ -334,17 +347,11 @@ def _argv(command: str, flags: Mapping[str, Any]) -> List[str]:
 
 
 def _run_command(argv: List[str]) -> None:
-    """Run a command in this process, keeping Python's Ctrl-C: the command installs its own
-    handler (once per process, so that the first search a process runs stops at its next
-    generation with a checkpoint, as on the command line); Python's is put back afterwards, so
-    that Ctrl-C raises KeyboardInterrupt again, in a later search once it has ended."""
-    main = threading.current_thread() is threading.main_thread()
-    saved = signal.getsignal(signal.SIGINT) if main else None
-    try:
-        _fivebar.run_command(argv)
-    finally:
-        if main and saved is not None:
-            signal.signal(signal.SIGINT, saved)
+    """Run a command in this process. Ctrl-C (Python's SIGINT handler, which the module leaves
+    in place) raises KeyboardInterrupt within about a second: a search stops at its next
+    generation and keeps its checkpoint, so that ``resume=`` (or ``--resume`` on the command
+    line) continues it; a robustness study writes nothing."""
+    _fivebar.run_command(argv)
 
 
 def _run(command: str, out: Any, resume: Any, flags: Mapping[str, Any]) -> Run:
