@@ -228,6 +228,34 @@ def test_an_array_of_normalised_points_is_decoded_as_the_searches_decode(cli, tm
         fivebar.batch(x, bounds="wide")
 
 
+def test_a_non_finite_or_non_numeric_array_cell_is_a_value_error_naming_its_row_and_column():
+    # NaN decoded as motor index 0 and panicked ("index clamped to 1..6") before.
+    with pytest.raises(ValueError, match=r"^row 0: column 0 \(l1\) is NaN: a normalised coordinate"):
+        fivebar.batch(np.full((2, 13), np.nan))
+    x = np.full((3, 13), 0.5)
+    x[2, 7] = np.inf
+    with pytest.raises(ValueError, match=r"^row 2: column 7 \(M_r\) is inf"):
+        fivebar.batch(x)
+    x[2, 7] = -np.inf
+    with pytest.raises(ValueError, match=r"^row 2: column 7 \(M_r\) is -inf"):
+        fivebar.batch(x)
+    # An object array: numbers pass as numbers, anything else is named.
+    o = np.full((2, 13), 0.5, dtype=object)
+    assert fivebar.batch(o, as_frame=False)["name"].tolist() == ["x-1", "x-2"]
+    o[1, 3] = "0.4"
+    with pytest.raises(ValueError, match=r"^row 1: column 3 is '0.4': .* must be a real number"):
+        fivebar.batch(o)
+    o[1, 3] = np.nan
+    with pytest.raises(ValueError, match=r"^row 1: column 3 \(z0\) is NaN"):
+        fivebar.batch(o)
+    with pytest.raises(ValueError, match="no designs"):
+        fivebar.batch(np.zeros((0, 13)))
+    with pytest.raises(ValueError, match=r"^x: column 0 \(l1\) is NaN"):
+        fivebar.decode([np.nan] + [0.5] * 12)
+    # Finite values outside [0, 1] are clipped, as a search's own candidates are.
+    assert fivebar.decode([5.0] * 13) == fivebar.decode([1.0] * 13)
+
+
 def test_evaluate_of_1000_random_designs_is_the_clis_batch_row(cli, random_csv, tmp_path):
     out = tmp_path / "cli.csv"
     cli("batch", "--quiet", "--out", out, random_csv)

@@ -92,6 +92,7 @@ def interrupt(tmp_path: Path, body: str, after_s: float) -> dict:
 
 
 def check(got: dict) -> None:
+    print(f"SIGINT to KeyboardInterrupt: {got['latency']:.3f} s")
     assert 0 <= got["latency"] <= LIMIT_S, got
     assert got["handler_same"], f"Python's SIGINT handler was replaced: {got}"
     assert got["again"], f"a second Ctrl-C after the call raised nothing: {got}"
@@ -111,12 +112,12 @@ def test_a_batch_of_6000_points_stops_within_the_limit_and_returns_nothing(tmp_p
     assert got["elapsed"] < 3.0 + LIMIT_S, got
 
 
-def test_evaluate_in_a_loop_stops_within_the_limit(tmp_path):
+def test_evaluate_in_a_loop_stops_within_the_limit(tmp_path, root):
+    design = root / "models" / "designs" / "nominal.toml"
     got = interrupt(
         tmp_path,
-        """
-        import pathlib
-        design = str(pathlib.Path(fivebar.__file__).resolve().parents[3] / "models" / "designs" / "nominal.toml")
+        f"""
+        design = {str(design)!r}
         def work():
             while True:
                 fivebar.evaluate(design, audit_timestep=True, trajectory=True)
