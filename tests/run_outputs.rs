@@ -131,6 +131,15 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
         assert_eq!(csv_header(&text).join(","), SAMPLES_COLUMNS);
         let rows = csv_rows(&text);
         assert_eq!(rows.len(), 3 * 8, "{name}");
+        // A search judges its candidates with its margin on the flight rise (the default's
+        // 1.5 cm, README): `batch` reproduces its rows with the same margin.
+        let config = fs::read_to_string(dir.join("config.toml")).unwrap();
+        let margin = config
+            .lines()
+            .find_map(|l| l.strip_prefix("rise_margin_m = "))
+            .expect("config.toml holds the run's rise margin")
+            .to_string();
+        assert_eq!(margin, "0.015", "{name}");
         let mut batch_csv = String::from(
             "name,l1,l2,l3,z0,K,C,T,l0,alpha0,left.motor,left.gear_ratio,right.motor,right.gear_ratio\n",
         );
@@ -221,7 +230,7 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
         let file = write(tmp.path(), &format!("{name}.csv"), &batch_csv);
         let through_batch = |extra: &[&str]| {
             let out = fivebar()
-                .args(["batch", "--quiet"])
+                .args(["batch", "--quiet", "--rise-margin", &margin])
                 .args(extra)
                 .arg(&file)
                 .output()

@@ -157,6 +157,7 @@ fn scoring(
         physics: physics(physics_name)?,
         audit: audit_timestep.then_some(ExtraAudit::Timestep),
         energy: energy(energy_name)?,
+        rise_margin: 0.0,
     }
     .scoring()
 }

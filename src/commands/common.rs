@@ -62,6 +62,11 @@ pub struct ScoringArgs {
     /// electrical (what the motors draw); both are reported.
     #[arg(long, value_enum, default_value_t = Energy::Mechanical)]
     pub energy: Energy,
+    /// A search's margin on the flight rise [m] (strict physics): a jump rising less than the
+    /// audit's 1 cm plus this is infeasible. 0: the audit's verdict alone; a run's
+    /// `rise_margin_m` reproduces its samples.csv rows.
+    #[arg(long, value_name = "M", default_value_t = 0.0)]
+    pub rise_margin: f64,
 }
 
 /// What `--audit` adds.
@@ -77,8 +82,10 @@ impl ScoringArgs {
         let weights = CostWeights::new(self.lambda_distance)
             .map_err(flag_error)?
             .with_energy(self.energy);
+        crate::codesign::setup::check_rise_margin(self.rise_margin).map_err(flag_error)?;
         Ok(Scoring::new(weights, self.physics)
-            .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep)))
+            .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep))
+            .with_rise_margin(self.rise_margin))
     }
 }
 

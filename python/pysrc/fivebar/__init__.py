@@ -5,6 +5,11 @@ line's bit for bit: ``evaluate`` returns what ``fivebar evaluate --json`` prints
 columns of ``fivebar batch``'s CSV. Simulations run in Rust with the GIL released. Bad arguments
 raise ``ValueError`` with the one-line message the command line prints; a design that fails
 inside ``batch`` is a row with its reason, never an exception.
+
+Ctrl-C raises ``KeyboardInterrupt`` within about a second from every call; the module installs
+no signal handler, so Python's stays as it was. An interrupted ``batch`` returns nothing, an
+interrupted ``robustness`` writes nothing, and an interrupted ``optimize`` or ``front`` keeps
+its checkpoint (``resume=`` continues it).
 """
 
 from __future__ import annotations
