@@ -71,21 +71,17 @@ pub fn read_input(path: &Path) -> Result<Vec<Item>, BatchError> {
         }]);
     }
     let rows = crate::design::csv::read(path)?;
-    Ok(csv_items(
-        rows,
-        &design_name(path),
-        &path.display().to_string(),
-    ))
+    Ok(csv_items(rows, &design_name(path)))
 }
 
 /// The items of a designs CSV's rows: named by their `name` cell, or `<stem>-<row>`; their
-/// source is `<origin>:<line>`.
-pub fn csv_items(rows: Vec<crate::design::csv::Row>, stem: &str, origin: &str) -> Vec<Item> {
+/// source is the row's (`<file>:<line>`, or `<origin>[k]` for a table of cells).
+pub fn csv_items(rows: Vec<crate::design::csv::Row>, stem: &str) -> Vec<Item> {
     rows.into_iter()
         .enumerate()
         .map(|(k, row)| Item {
             name: row.name.unwrap_or_else(|| format!("{stem}-{}", k + 1)),
-            source: format!("{origin}:{}", row.line),
+            source: row.source,
             design: row.design,
         })
         .collect()

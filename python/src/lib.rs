@@ -182,7 +182,7 @@ fn evaluate(
         let table = table()?;
         let (name, design) = match (design_json, path) {
             (Some(json), None) => {
-                let design = Design::from_json_str(&json)
+                let design = Design::from_keyed_json(&json, "design")
                     .and_then(|d| d.resolve(table.as_ref()))
                     .map_err(|e| bad_input(e.to_string()))?;
                 ("design".to_string(), design)
@@ -245,7 +245,7 @@ fn cell_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
 /// JSON texts. Returns `batch`'s result columns ([`columns`]). A design that fails is a row
 /// with its reason.
 #[pyfunction]
-#[pyo3(signature = (*, header=None, rows=None, designs_json=None, names=None, origin="designs", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
+#[pyo3(signature = (*, header=None, rows=None, designs_json=None, names=None, invalid=None, origin="designs", threads=None, physics="strict", lambda_distance=0.55, energy="mechanical", audit_timestep=false))]
 #[allow(clippy::too_many_arguments)]
 fn batch<'py>(
     py: Python<'py>,
@@ -253,6 +253,7 @@ fn batch<'py>(
     rows: Option<Vec<Vec<Bound<'py, PyAny>>>>,
     designs_json: Option<Vec<String>>,
     names: Option<Vec<String>>,
+    invalid: Option<Vec<(usize, String)>>,
     origin: &str,
     threads: Option<usize>,
     physics: &str,
@@ -274,7 +275,7 @@ fn batch<'py>(
             (Some(header), Some(cells), None) => {
                 let rows = fivebar::design::csv::read_cells(&header, &cells, &origin)
                     .map_err(|e| bad_input(e.to_string()))?;
-                csv_items(rows, &origin, &origin)
+                csv_items(rows, &origin)
             }
             (None, None, Some(jsons)) => jsons
                 .iter()
@@ -285,7 +286,11 @@ fn batch<'py>(
                         .and_then(|n| n.get(k).cloned())
                         .unwrap_or_else(|| format!("{origin}-{}", k + 1)),
                     source: format!("{origin}[{k}]"),
-                    design: Design::from_json_str(j).map_err(|e| e.to_string()),
+                    design: match invalid.as_ref().and_then(|v| v.iter().find(|(i, _)| *i == k)) {
+                        Some((_, why)) => Err(why.clone()),
+                        None => Design::from_keyed_json(j, &format!("{origin}[{k}]"))
+                            .map_err(|e| e.to_string()),
+                    },
                 })
                 .collect(),
             _ => {

@@ -3,6 +3,7 @@ random designs; its inputs (flat dicts, nested dicts, a DataFrame), its errors a
 count."""
 
 import csv
+import re
 import subprocess
 import sys
 import tomllib
@@ -47,11 +48,16 @@ def flat_rows(path):
 
 
 def assert_same(got, want_text, skip=ORIGIN, renamed=None):
-    """`got` has the CLI's columns and values; a reason that names the CLI's input file names
-    the module's origin instead (`renamed`: (the CLI's path, the module's origin))."""
+    """`got` has the CLI's columns and values; a reason that names the CLI's input file and line
+    names the module's origin and row index instead (`renamed`: (the CLI's path, the module's
+    origin); line L of the file, under its header, is row L − 2)."""
     want = csv_columns(want_text)
     if renamed:
-        want["reason"] = [r.replace(f"{renamed[0]}:", f"{renamed[1]}:", 1) for r in want["reason"]]
+        at = re.compile(re.escape(f"{renamed[0]}:") + r"(\d+):")
+        want["reason"] = [
+            at.sub(lambda m: f"{renamed[1]}[{int(m.group(1)) - 2}]:", r, count=1)
+            for r in want["reason"]
+        ]
     assert list(got) == list(want)
     for k, cells in want.items():
         if k in skip:
@@ -73,7 +79,7 @@ def test_1000_random_designs_are_the_clis_rows(cli, random_csv, tmp_path):
     got = fivebar.batch(flat_rows(random_csv), as_frame=False)
     assert_same(got, out.read_text(), renamed=(random_csv, "designs"))
     assert len(got["cost"]) == 1000
-    assert sum(r.startswith("designs:") for r in got["reason"]) > 0
+    assert sum(r.startswith("designs[") for r in got["reason"]) > 0
     # The random designs exercise both outcomes.
     assert 0 < got["feasible"].sum() < 1000
 

@@ -39,6 +39,9 @@ pub enum CsvError {
 pub struct Row {
     /// The line of the file the record starts on (a quoted field may span lines).
     pub line: u64,
+    /// Where the row came from, as messages name it: `file:line`, or `origin[k]` for a table of
+    /// cells (k from 0, as the caller's list or DataFrame counts).
+    pub source: String,
     /// The `name` cell, if given (kept for rows that fail to parse, too).
     pub name: Option<String>,
     /// The design, or why the row gives none (the reason starts with `file:line: `).
@@ -59,8 +62,8 @@ pub fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
 }
 
 /// Read designs given as a header and rows of cells (the Python module's tables), as a CSV file
-/// with those cells would be read: the cells trimmed, the header checked once, row k named by
-/// line k + 1 of `origin` (the header is line 1).
+/// with those cells would be read: the cells trimmed, the header checked once; row k is
+/// `origin[k]` in its messages (never a line of a file the caller did not write).
 pub fn read_cells(
     header: &[String],
     cells: &[Vec<String>],
@@ -80,7 +83,9 @@ pub fn read_cells(
         };
         (line, rec)
     });
-    rows_of(&trimmed(header), records, origin.to_string())
+    rows_of(&trimmed(header), records, origin.to_string(), &|_, k| {
+        format!("{origin}[{k}]")
+    })
 }
 
 fn read_rows<R: std::io::Read>(
@@ -103,29 +108,37 @@ fn read_rows<R: std::io::Read>(
         .map_or(k as u64 + 2, ::csv::Position::line);
         (line, rec.map_err(|e| record_error(&e)))
     });
-    rows_of(&headers, records, display)
+    let file = display.clone();
+    rows_of(&headers, records, display, &|line, _| {
+        format!("{file}:{line}")
+    })
 }
 
-/// The rows of `records` (each with its line) under `headers`, checked once.
+/// The rows of `records` (each with its line) under `headers`, checked once; `source` names
+/// the row of a line and index.
 fn rows_of(
     headers: &::csv::StringRecord,
     records: impl Iterator<Item = (u64, Result<::csv::StringRecord, String>)>,
     display: String,
+    source: &dyn Fn(u64, usize) -> String,
 ) -> Result<Vec<Row>, CsvError> {
     let columns = check_header(headers).map_err(|message| CsvError::Header {
         path: display.clone(),
         message,
     })?;
     let rows: Vec<Row> = records
-        .map(|(line, rec)| {
+        .enumerate()
+        .map(|(k, (line, rec))| {
             let (name, design) = match rec {
                 Ok(rec) => (row_name(&columns, &rec), design_from_row(&columns, &rec)),
                 Err(e) => (None, Err(e)),
             };
+            let source = source(line, k);
             Row {
                 line,
                 name,
-                design: design.map_err(|e| format!("{display}:{line}: {e}")),
+                design: design.map_err(|e| format!("{source}: {e}")),
+                source,
             }
         })
         .collect();
@@ -446,19 +459,31 @@ mod tests {
         let from_file = read(&path).unwrap();
         let split = |l: &str| l.split(',').map(String::from).collect::<Vec<_>>();
         let cells = [good, bad, short].map(split).to_vec();
-        let got = read_cells(&split(header), &cells, &path.display().to_string()).unwrap();
-        assert_eq!(got, from_file);
+        let got = read_cells(&split(header), &cells, "designs").unwrap();
+        // The same rows, named by their index in the caller's table rather than a file's line.
+        let file = path.display().to_string();
+        for (k, (a, b)) in got.iter().zip(&from_file).enumerate() {
+            assert_eq!((a.line, &a.name), (b.line, &b.name));
+            assert_eq!(a.source, format!("designs[{k}]"));
+            assert_eq!(b.source, format!("{file}:{}", k + 2));
+            match (&a.design, &b.design) {
+                (Ok(x), Ok(y)) => assert_eq!(x, y),
+                (Err(x), Err(y)) => assert_eq!(
+                    x.strip_prefix(&format!("designs[{k}]: ")),
+                    y.strip_prefix(&format!("{file}:{}: ", k + 2))
+                ),
+                other => panic!("row {k}: {other:?}"),
+            }
+        }
         assert!(got[0].design.is_ok());
-        assert!(got[1]
-            .design
-            .as_ref()
-            .unwrap_err()
-            .ends_with(":3: column 'l3': 'x' is not a number"));
-        assert!(got[2]
-            .design
-            .as_ref()
-            .unwrap_err()
-            .ends_with(":4: 2 fields, but the header has 14"));
+        assert_eq!(
+            got[1].design.as_ref().unwrap_err(),
+            "designs[1]: column 'l3': 'x' is not a number"
+        );
+        assert_eq!(
+            got[2].design.as_ref().unwrap_err(),
+            "designs[2]: 2 fields, but the header has 14"
+        );
         assert!(matches!(
             read_cells(&split(header), &[], "t"),
             Err(CsvError::NoRows { .. })

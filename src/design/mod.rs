@@ -218,6 +218,13 @@ fn non_negative(name: &str, v: f64) -> Result<f64, DesignError> {
     }
 }
 
+/// serde_json's message without the ` at line L column C` it appends.
+fn json_message_without_position(e: &serde_json::Error) -> String {
+    let text = one_line(&e.to_string());
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&suffix).unwrap_or(&text).to_string()
+}
+
 impl Design {
     /// Read a design file: TOML, or JSON if the extension is `.json`.
     pub fn from_file(path: &Path) -> Result<Design, DesignError> {
@@ -256,6 +263,34 @@ impl Design {
             message: toml_message(text, &e),
         })?;
         d.validate()?;
+        Ok(d)
+    }
+
+    /// Parse and validate a design handed over as JSON by a program (the Python module's dicts):
+    /// an error names `origin` (`design`, `designs[3]`) and the key path inside it
+    /// (`actuator.left.motor`), never a position in the JSON text, which the user did not write.
+    pub fn from_keyed_json(text: &str, origin: &str) -> Result<Design, DesignError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let d: Design = serde_path_to_error::deserialize(de).map_err(|e| {
+            let keys = e.path().to_string();
+            let inner = e.into_inner();
+            let message = json_message_without_position(&inner);
+            DesignError::Parse {
+                path: if keys == "." {
+                    origin.to_string()
+                } else {
+                    format!("{origin}: {keys}")
+                },
+                message,
+            }
+        })?;
+        d.validate().map_err(|e| match e {
+            DesignError::Invalid(m) => DesignError::Parse {
+                path: origin.to_string(),
+                message: m,
+            },
+            other => other,
+        })?;
         Ok(d)
     }
 
@@ -719,6 +754,41 @@ mod tests {
         let t = torque_limit(Motor::U10, 6.0);
         assert!((t - 20.6265).abs() < 1e-4);
         assert!((0.952 * t - 19.636409554723574).abs() < 1e-14);
+    }
+
+    #[test]
+    fn a_programs_json_is_named_by_its_origin_and_keys_never_by_a_position() {
+        let d = Design::from_toml_str(NOMINAL).unwrap();
+        let mut v = serde_json::to_value(&d).unwrap();
+        v["actuator"]["left"]["motor"] = serde_json::json!("U99");
+        let e = Design::from_keyed_json(&v.to_string(), "designs[3]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("designs[3]: actuator.left.motor: unknown motor 'U99' (expected one of"),
+            "{e}"
+        );
+        assert!(!e.contains("line 1") && !e.contains("column"), "{e}");
+        v["actuator"]["left"]["motor"] = serde_json::json!("U10");
+        v["legs"]["l1"] = serde_json::json!("long");
+        let e = Design::from_keyed_json(&v.to_string(), "design")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("design: legs.l1: invalid type: string \"long\""),
+            "{e}"
+        );
+        v["legs"]["l1"] = serde_json::json!(-1.0);
+        let e = Design::from_keyed_json(&v.to_string(), "design")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("design: ") && e.contains("l1"), "{e}");
+        // A design file's JSON keeps its line and column: the user wrote that text.
+        v["legs"]["l1"] = serde_json::json!("long");
+        let e = Design::from_json_str(&v.to_string())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 1 column"), "{e}");
     }
 
     #[test]

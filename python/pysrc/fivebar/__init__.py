@@ -100,6 +100,33 @@ def _result_columns(cols: Sequence[Any]) -> Dict[str, np.ndarray]:
     return out
 
 
+def _design_json(design: Mapping[str, Any], origin: str) -> str:
+    """A nested design dict as the JSON the Rust half reads. A non-finite number is a ValueError
+    naming ``origin`` and the key path (``design: legs.l1 is nan: …``), as is a value JSON
+    cannot hold; numpy scalars count as the numbers they are."""
+
+    def walk(d: Mapping[str, Any], path: tuple) -> None:
+        for k, v in d.items():
+            where = ".".join(map(str, path + (k,)))
+            if isinstance(v, abc.Mapping):
+                walk(v, path + (k,))
+            elif isinstance(v, (float, np.floating)) and not math.isfinite(v):
+                raise ValueError(f"{origin}: {where} is {v}: a design value must be a finite number")
+            elif not isinstance(v, (str, bool, int, float, np.generic, type(None))):
+                raise ValueError(
+                    f"{origin}: {where} is a {type(v).__name__} ({v!r}): a design value is a number or a string"
+                )
+
+    walk(design, ())
+
+    def scalar(v: Any) -> Any:
+        if isinstance(v, np.generic):
+            return v.item()
+        raise ValueError(f"{origin}: a value of type {type(v).__name__} is no design value")
+
+    return json.dumps(design, default=scalar, allow_nan=False)
+
+
 def _is_path(design: Any) -> bool:
     return isinstance(design, (str, os.PathLike))
 
@@ -126,7 +153,7 @@ def evaluate(
         out, traj = _fivebar.evaluate(path=os.fspath(design), trajectory=bool(trajectory), **kw)
     elif isinstance(design, abc.Mapping):
         out, traj = _fivebar.evaluate(
-            design_json=json.dumps(design), trajectory=bool(trajectory), **kw
+            design_json=_design_json(design, "design"), trajectory=bool(trajectory), **kw
         )
     else:
         raise ValueError(
@@ -208,8 +235,18 @@ def batch(
             raise ValueError("every design must be a dict")
         if all(_is_nested(d) for d in items):
             names = [str(d.get("name", f"designs-{k + 1}")) for k, d in enumerate(items)]
-            jsons = [json.dumps({k: v for k, v in d.items() if k != "name"}) for d in items]
-            out = _fivebar.batch(designs_json=jsons, names=names, threads=threads, **kw)
+            # A design the JSON cannot hold (a NaN, an object) is a row with its reason, as a
+            # design the Rust half refuses is.
+            jsons, invalid = [], []
+            for i, d in enumerate(items):
+                try:
+                    jsons.append(_design_json({k: v for k, v in d.items() if k != "name"}, f"designs[{i}]"))
+                except ValueError as e:
+                    jsons.append("null")
+                    invalid.append((i, str(e)))
+            out = _fivebar.batch(
+                designs_json=jsons, names=names, invalid=invalid, threads=threads, **kw
+            )
         elif any(_is_nested(d) for d in items):
             raise ValueError("designs mix flat rows and nested design dicts")
         else:
