@@ -280,225 +280,519 @@ pub fn run_episode(
     ids: &ModelIds,
     setup: &EpisodeSetup,
     controller: &dyn StanceController,
-    mut trace: Option<&mut Vec<StepRecord>>,
+    trace: Option<&mut Vec<StepRecord>>,
 ) -> Result<EpisodeResult, SimError> {
-    let nv = data.model().nv();
-    let substeps = setup.substeps.max(1);
-    // The control period: the reference's 1 ms step, or the substeps of a finer model.
-    let dt = data.model().timestep() * substeps as f64;
-    let step_dt = data.model().timestep();
-    let mut auditor = Auditor::new(data.model().gravity());
-    let hip_dofs = [ids.joint_dof[0], ids.joint_dof[2]];
-    let armature = hip_dofs.map(|v| data.model().dof_armature()[v]);
-    let mut meter = Meter::new(&setup.limits.motors, armature);
-    let mut electrical_energy = None;
-    // The velocities of the state the stale kinematics describe (the previous iteration's), for
-    // the mechanical energy at the start and at takeoff.
-    let mut prev_qvel = vec![0.0; nv];
-    // Whether the last iteration was a contact-free flight step.
-    let mut was_free = false;
-    let mut delayed: std::collections::VecDeque<[f64; 2]> =
-        std::iter::repeat_n([0.0; 2], setup.control_delay).collect();
-    data.reset();
-    for (k, &adr) in ids.joint_qpos.iter().enumerate() {
-        data.qpos_mut()[adr] = setup.pose[k];
+    let mut state = EpisodeState::start(data, ids, setup, controller, trace);
+    while state.step()? {}
+    Ok(state.finish())
+}
+
+// The loop's first step runs unconditionally (`step` reports whether another follows).
+const _: () = assert!(MAX_STEPS > 0);
+
+/// What one iteration reads first (stage2-jump.md §6.1): the contact flag from the previous
+/// step's forward pass and the base's slide joints now.
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    /// The foot-floor contact flag ([`on_ground`]).
+    ground: bool,
+    /// Base vertical velocity (slide_z) [m/s].
+    vz: f64,
+    /// Base x (slide_x) [m].
+    x: f64,
+    /// Base z relative to the start height (slide_z) [m].
+    z: f64,
+}
+
+/// What one iteration applied, for the audit and the trajectory.
+#[derive(Debug, Clone, Copy)]
+struct Applied {
+    /// The hip controls written to `ctrl` (left, right) [N·m].
+    ctrl: [f64; 2],
+    /// The hip speeds they were applied at (left, right) [rad/s].
+    hip_speed: [f64; 2],
+    /// What the controls ask of the motors (left, right).
+    motor: [MotorStep; 2],
+    /// Positive actuator work of the control period, as the reference counts it [J].
+    work: f64,
+    /// Whether the phase machine is in the air after this iteration's update.
+    in_air: bool,
+}
+
+/// A change the phase machine made in one iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Switch {
+    /// The push-off started.
+    Start,
+    /// The feet left the floor.
+    Takeoff,
+    /// The falling robot touched the floor.
+    Landing,
+    /// The jump is complete (the iteration after touch-down).
+    Done,
+}
+
+/// The jump's phase state machine (stage2-jump.md §6.3) and the figures it records as the
+/// phases pass. It reads nothing but the [`Reading`]s it is given.
+#[derive(Debug, Clone)]
+struct PhaseMachine {
+    /// Whether the jump is under way: from the start to completion.
+    started: bool,
+    /// Whether the jump completed (touch-down and one more ground iteration).
+    completed: bool,
+    /// The phase after the last update.
+    phase: Phase,
+    /// Positive mechanical energy of the push-off so far [J].
+    energy: f64,
+    /// Base x at the start [m], for the distance.
+    x_start: f64,
+    /// Highest base z since the start [m].
+    z_max: f64,
+    /// The figures recorded so far: the iterations of the phase changes, and the distance,
+    /// energy and height at completion (zero until then; [`Jump::NONE`]'s if the jump never
+    /// completes, set by [`EpisodeState::finish`]).
+    jump: Jump,
+}
+
+impl PhaseMachine {
+    /// Standing on the ground, nothing recorded.
+    fn new() -> PhaseMachine {
+        PhaseMachine {
+            started: false,
+            completed: false,
+            phase: Phase::Ground,
+            energy: 0.0,
+            x_start: 0.0,
+            z_max: 0.0,
+            jump: Jump {
+                distance_m: 0.0,
+                energy_j: 0.0,
+                height_m: 0.0,
+                ..Jump::NONE
+            },
+        }
     }
-    // No mj_forward here: the reference's first iteration sees no contacts and zero kinematics.
 
-    let hip_q = [ids.joint_qpos[0], ids.joint_qpos[2]];
-    let hip_v = [ids.joint_dof[0], ids.joint_dof[2]];
-    let vz_dof = ids.slide_z_dof;
-    let mut jac_l = vec![0.0; 3 * nv];
-    let mut jac_r = vec![0.0; 3 * nv];
-    let lim = &setup.limits;
-
-    let mut completed = false;
-    let mut jump = Jump {
-        distance_m: 0.0,
-        energy_j: 0.0,
-        height_m: 0.0,
-        ..Jump::NONE
-    };
-    let mut started = false;
-    let mut phase = Phase::Ground;
-    let mut energy = 0.0;
-    let mut x_start = 0.0;
-    let mut z_max = 0.0;
-    let mut iter = 0;
-    while !completed && iter < MAX_STEPS {
-        iter += 1;
-        let mut event = None;
-        // a. read (contacts, positions and Jacobians are from the previous step's forward pass)
-        let ground = on_ground(data, ids)?;
-        let vz = data.qvel()[vz_dof];
-        let (x, z) = (data.qpos()[ids.slide_x], data.qpos()[ids.slide_z]);
-
-        // b. phase state machine
-        if ground {
+    /// Update the phase from iteration `iteration`'s reading `now`. The jump starts on the
+    /// ground when the floor pushes the body up, or at the first ground contact if
+    /// `start_on_contact`.
+    fn update(
+        &mut self,
+        iteration: usize,
+        now: &Reading,
+        start_on_contact: bool,
+    ) -> Option<Switch> {
+        if now.ground {
             // The reference starts when the floor pushes the body up (vz > 0): its feet start
             // 3 cm inside the floor, and that push is what starts its jump (stage2-jump.md
             // §5.4, kept as published). Standing on the floor, nothing pushes, and the jump
             // starts at the first step the feet touch it.
-            if !started && (vz > 0.0 || setup.start_on_contact) {
-                started = true;
-                phase = Phase::GroundContact;
-                energy = 0.0;
-                x_start = x;
-                z_max = z;
-                jump.start_step = iter;
-                event = Some(AuditEvent::Start {
-                    energy_j: mechanical_energy(data, &prev_qvel)?,
-                });
-            } else if started && phase == Phase::Air && vz < 0.0 {
-                phase = Phase::Landing;
-                jump.landing_step = iter;
-            } else if started && phase == Phase::Landing {
-                completed = true;
-                jump.distance_m = x - x_start;
-                jump.energy_j = energy;
-                electrical_energy = Some(meter.push_off_energy());
-                jump.height_m = z_max;
-                jump.done_step = iter;
-                started = false;
-                phase = Phase::Ground;
-            }
-        } else if started && phase == Phase::GroundContact {
-            phase = Phase::Air;
-            jump.takeoff_step = iter;
-            event = Some(AuditEvent::Takeoff {
-                energy_j: mechanical_energy(data, &prev_qvel)?,
-            });
-        } else if started && phase == Phase::Air {
-            z_max = z_max.max(z);
-        }
-
-        // c. torques
-        let raw = if ground && started {
-            data.jac_site(ids.tips[0], &mut jac_l)?;
-            data.jac_site(ids.tips[1], &mut jac_r)?;
-            let input = StanceInput {
-                left_tip: data.site_xpos(ids.tips[0]),
-                right_tip: data.site_xpos(ids.tips[1]),
-                base: data.xipos(ids.base),
-                jac_left: &jac_l,
-                jac_right: &jac_r,
-                qvel: data.qvel(),
-                hip_dofs: hip_v,
-            };
-            controller.stance_torques(&input)
-        } else {
-            let pd = if ground {
-                setup.pd_ground
+            if !self.started && (now.vz > 0.0 || start_on_contact) {
+                self.start(iteration, now);
+                Some(Switch::Start)
+            } else if self.started && self.phase == Phase::Air && now.vz < 0.0 {
+                self.phase = Phase::Landing;
+                self.jump.landing_step = iteration;
+                Some(Switch::Landing)
+            } else if self.started && self.phase == Phase::Landing {
+                self.complete(iteration, now);
+                Some(Switch::Done)
             } else {
-                setup.pd_air
-            };
-            let targets = [setup.pose[0], setup.pose[2]];
-            [0, 1].map(|s| pd.torque(targets[s], data.qpos()[hip_q[s]], data.qvel()[hip_v[s]]))
+                None
+            }
+        } else if self.started && self.phase == Phase::GroundContact {
+            self.phase = Phase::Air;
+            self.jump.takeoff_step = iteration;
+            Some(Switch::Takeoff)
+        } else {
+            if self.started && self.phase == Phase::Air {
+                self.z_max = self.z_max.max(now.z);
+            }
+            None
+        }
+    }
+
+    /// The push-off starts at iteration `iteration`.
+    fn start(&mut self, iteration: usize, now: &Reading) {
+        self.started = true;
+        self.phase = Phase::GroundContact;
+        self.energy = 0.0;
+        self.x_start = now.x;
+        self.z_max = now.z;
+        self.jump.start_step = iteration;
+    }
+
+    /// The jump completes at iteration `iteration`: its figures, and back to the ground.
+    fn complete(&mut self, iteration: usize, now: &Reading) {
+        self.completed = true;
+        self.jump.distance_m = now.x - self.x_start;
+        self.jump.energy_j = self.energy;
+        self.jump.height_m = self.z_max;
+        self.jump.done_step = iteration;
+        self.started = false;
+        self.phase = Phase::Ground;
+    }
+
+    /// Whether the iteration reading `now` pushes off upward (its work counts as the jump's
+    /// energy).
+    fn pushing_off(&self, now: &Reading) -> bool {
+        self.started && now.ground && now.vz > 0.0 && self.phase != Phase::Landing
+    }
+
+    /// Whether the robot is in the air phase.
+    fn in_air(&self) -> bool {
+        self.started && self.phase == Phase::Air
+    }
+
+    /// Whether the push-off is under way (between the start and takeoff).
+    fn in_stance(&self) -> bool {
+        self.started && self.phase == Phase::GroundContact
+    }
+
+    /// The energy the trajectory shows: the push-off's so far once the jump started, else 0.
+    fn shown_energy(&self) -> f64 {
+        if self.started || self.completed {
+            self.energy
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One episode under way: the data it steps and everything the loop carries from one control
+/// period to the next. [`EpisodeState::start`] resets the data, [`EpisodeState::step`] runs one
+/// control iteration (stage2-jump.md §6.1's steps, with the audit and the trajectory between
+/// writing ctrl and stepping), [`EpisodeState::finish`] turns the state into the result. The
+/// buffers a step uses are allocated at the start; a step allocates only at the start and at
+/// takeoff (the mass-matrix product of the mechanical energy) and as the trajectory grows.
+struct EpisodeState<'a, 'm> {
+    /// The episode's `mjData`: reset at the start, stepped `substeps` times per period, and
+    /// read for the footprint at the end.
+    data: &'a mut Data<'m>,
+    /// The ids of the model's joints, bodies, sites and actuators.
+    ids: &'a ModelIds,
+    /// The start pose, limits, PD holds, substeps and control delay.
+    setup: &'a EpisodeSetup,
+    /// The stance law during the push-off.
+    controller: &'a dyn StanceController,
+    /// The trajectory being recorded (one [`StepRecord`] per iteration), if asked for.
+    trace: Option<&'a mut Vec<StepRecord>>,
+    /// MuJoCo steps per control period (at least 1).
+    substeps: usize,
+    /// The control period: the reference's 1 ms step, or the substeps of a finer model [s].
+    dt: f64,
+    /// The model's time step [s]: the stale forward pass is one step behind `data.time()`.
+    step_dt: f64,
+    /// The `qpos` addresses of the hips (left, right).
+    hip_q: [usize; 2],
+    /// The dofs of the hips (left, right).
+    hip_v: [usize; 2],
+    /// Scratch for the tip sites' translational Jacobians (left, right), 3 × nv each, filled
+    /// for the stance law.
+    jac: [Vec<f64>; 2],
+    /// The number of the iteration under way (1-based; 0 before the first).
+    iteration: usize,
+    /// The phase machine and the jump's figures.
+    phases: PhaseMachine,
+    /// The controls computed but not yet applied, oldest first (`control_delay` of them; zeros
+    /// before the first computed control).
+    delayed: std::collections::VecDeque<[f64; 2]>,
+    /// The motors' electrical bookkeeping.
+    meter: Meter,
+    /// The push-off's electrical energy, taken from the meter when the jump completes [J].
+    push_off_electrical: Option<f64>,
+    /// The audit checks' measurements.
+    auditor: Auditor,
+    /// Whether the last iteration was a contact-free flight step (a new run of them starts a
+    /// ballistic flight for the audit).
+    was_free: bool,
+    /// The velocities of the state the stale kinematics describe (the previous iteration's),
+    /// for the mechanical energy at the start and at takeoff.
+    prev_qvel: Vec<f64>,
+}
+
+impl<'a, 'm> EpisodeState<'a, 'm> {
+    /// Reset `data` to the start pose and set up the loop's state.
+    fn start(
+        data: &'a mut Data<'m>,
+        ids: &'a ModelIds,
+        setup: &'a EpisodeSetup,
+        controller: &'a dyn StanceController,
+        trace: Option<&'a mut Vec<StepRecord>>,
+    ) -> EpisodeState<'a, 'm> {
+        let model = data.model();
+        let nv = model.nv();
+        let substeps = setup.substeps.max(1);
+        let hip_v = [ids.joint_dof[0], ids.joint_dof[2]];
+        let armature = hip_v.map(|v| model.dof_armature()[v]);
+        // Room for the control pushed before the oldest is taken off.
+        let mut delayed = std::collections::VecDeque::with_capacity(setup.control_delay + 1);
+        delayed.extend(std::iter::repeat_n([0.0; 2], setup.control_delay));
+        let state = EpisodeState {
+            substeps,
+            dt: model.timestep() * substeps as f64,
+            step_dt: model.timestep(),
+            hip_q: [ids.joint_qpos[0], ids.joint_qpos[2]],
+            hip_v,
+            jac: [vec![0.0; 3 * nv], vec![0.0; 3 * nv]],
+            iteration: 0,
+            phases: PhaseMachine::new(),
+            delayed,
+            meter: Meter::new(&setup.limits.motors, armature),
+            push_off_electrical: None,
+            auditor: Auditor::new(model.gravity()),
+            was_free: false,
+            prev_qvel: vec![0.0; nv],
+            data,
+            ids,
+            setup,
+            controller,
+            trace,
         };
+        state.data.reset();
+        for (k, &adr) in ids.joint_qpos.iter().enumerate() {
+            state.data.qpos_mut()[adr] = setup.pose[k];
+        }
+        // No mj_forward here: the reference's first iteration sees no contacts and zero
+        // kinematics.
+        state
+    }
+
+    /// Run one control iteration; whether the episode goes on (the jump is not complete and
+    /// the iterations are not used up).
+    fn step(&mut self) -> Result<bool, SimError> {
+        self.iteration += 1;
+        // a. read (contacts, positions and Jacobians are from the previous step's forward pass)
+        let now = self.read()?;
+        // b. phase state machine
+        let event = self.switch_phase(&now)?;
+        // c. torques
+        let asked = self.control(&now)?;
+        let hip_speed = self.hip_speeds();
+        let ctrl = self.drive(asked, hip_speed);
+        // d. ctrl and energy
+        let applied = self.apply(&now, ctrl, hip_speed);
+        // e. audit and trajectory
+        self.audit(&applied, event)?;
+        self.record(&now, &applied);
+        // f. one control period
+        for _ in 0..self.substeps {
+            self.data.step()?;
+        }
+        Ok(!self.phases.completed && self.iteration < MAX_STEPS)
+    }
+
+    /// a. The contact flag and the base's slide joints.
+    fn read(&self) -> Result<Reading, SimError> {
+        let (d, ids) = (&*self.data, self.ids);
+        Ok(Reading {
+            ground: on_ground(d, ids)?,
+            vz: d.qvel()[ids.slide_z_dof],
+            x: d.qpos()[ids.slide_x],
+            z: d.qpos()[ids.slide_z],
+        })
+    }
+
+    /// b. Update the phase machine; the audit's event of the start or takeoff (with the
+    /// mechanical energy of the stale state). At takeoff the meter keeps the rotors' energy, at
+    /// completion the push-off's electrical energy.
+    fn switch_phase(&mut self, now: &Reading) -> Result<Option<AuditEvent>, SimError> {
+        let switch = self
+            .phases
+            .update(self.iteration, now, self.setup.start_on_contact);
+        Ok(match switch {
+            Some(Switch::Start) => Some(AuditEvent::Start {
+                energy_j: mechanical_energy(self.data, &self.prev_qvel)?,
+            }),
+            Some(Switch::Takeoff) => {
+                let energy_j = mechanical_energy(self.data, &self.prev_qvel)?;
+                self.meter.takeoff(self.hip_speeds());
+                Some(AuditEvent::Takeoff { energy_j })
+            }
+            Some(Switch::Done) => {
+                self.push_off_electrical = Some(self.meter.push_off_energy());
+                None
+            }
+            Some(Switch::Landing) | None => None,
+        })
+    }
+
+    /// c. The hip torques to apply now: the stance law while pushing off on the ground, the PD
+    /// hold of the start pose otherwise; clamped to τmax, times the efficiency, and with a
+    /// control delay the one computed `delay` periods ago (zero before the first).
+    fn control(&mut self, now: &Reading) -> Result<[f64; 2], SimError> {
+        let raw = if now.ground && self.phases.started {
+            self.stance_torques()?
+        } else {
+            self.pd_torques(now.ground)
+        };
+        let lim = &self.setup.limits;
         let tau = [0, 1].map(|s| raw[s].clamp(-lim.torque_limit[s], lim.torque_limit[s]));
         let computed = [0, 1].map(|s| lim.efficiency[s] * tau[s]);
-        // With a control delay the control applied now is the one computed `delay` periods ago
-        // (zero before the first).
-        let asked = if setup.control_delay == 0 {
+        Ok(if self.setup.control_delay == 0 {
             computed
         } else {
-            delayed.push_back(computed);
-            delayed.pop_front().unwrap_or([0.0; 2])
+            self.delayed.push_back(computed);
+            self.delayed.pop_front().unwrap_or([0.0; 2])
+        })
+    }
+
+    /// The stance law's torques, from the stale tip positions and Jacobians.
+    fn stance_torques(&mut self) -> Result<[f64; 2], SimError> {
+        let (d, ids) = (&*self.data, self.ids);
+        let [jac_l, jac_r] = &mut self.jac;
+        d.jac_site(ids.tips[0], jac_l)?;
+        d.jac_site(ids.tips[1], jac_r)?;
+        let input = StanceInput {
+            left_tip: d.site_xpos(ids.tips[0]),
+            right_tip: d.site_xpos(ids.tips[1]),
+            base: d.xipos(ids.base),
+            jac_left: jac_l,
+            jac_right: jac_r,
+            qvel: d.qvel(),
+            hip_dofs: self.hip_v,
         };
-        // The motors give what they can at the hips' speeds now (strict physics); the ideal
-        // source gives what is asked.
-        let qd = [data.qvel()[hip_v[0]], data.qvel()[hip_v[1]]];
-        if matches!(event, Some(AuditEvent::Takeoff { .. })) {
-            meter.takeoff(qd);
-        }
-        let ctrl = match lim.drive {
+        Ok(self.controller.stance_torques(&input))
+    }
+
+    /// The PD hold of the start pose's hip angles (the ground's gains or the air's).
+    fn pd_torques(&self, ground: bool) -> [f64; 2] {
+        let setup = self.setup;
+        let pd = if ground {
+            setup.pd_ground
+        } else {
+            setup.pd_air
+        };
+        let targets = [setup.pose[0], setup.pose[2]];
+        let (q, v) = (self.data.qpos(), self.data.qvel());
+        [0, 1].map(|s| pd.torque(targets[s], q[self.hip_q[s]], v[self.hip_v[s]]))
+    }
+
+    /// The hips' speeds now (left, right) [rad/s].
+    fn hip_speeds(&self) -> [f64; 2] {
+        let v = self.data.qvel();
+        [v[self.hip_v[0]], v[self.hip_v[1]]]
+    }
+
+    /// The controls the drive gives for `asked` at the hip speeds `hip_speed`: the motors give
+    /// what they can at those speeds (strict physics); the ideal source gives what is asked.
+    fn drive(&self, asked: [f64; 2], hip_speed: [f64; 2]) -> [f64; 2] {
+        let lim = &self.setup.limits;
+        match lim.drive {
             Drive::Ideal => asked,
             // Within the model's ctrlrange (η·τmax) too, as MuJoCo applies it: it binds only
             // where the load overdrives a motor, which strict physics rejects.
             Drive::DcMotor => [0, 1].map(|s| {
                 let range = lim.efficiency[s] * lim.torque_limit[s];
-                lim.motors[s].clip(asked[s], qd[s]).tau.clamp(-range, range)
+                lim.motors[s]
+                    .clip(asked[s], hip_speed[s])
+                    .tau
+                    .clamp(-range, range)
             }),
-        };
+        }
+    }
 
-        // d. ctrl and energy (positive mechanical power while pushing off upward), and what the
-        // step asks of the motors
+    /// d. Write the controls; count their positive mechanical power while pushing off upward
+    /// as the jump's energy, and meter what the period asks of the motors.
+    fn apply(&mut self, now: &Reading, ctrl: [f64; 2], hip_speed: [f64; 2]) -> Applied {
         for (s, &u) in ctrl.iter().enumerate() {
-            data.ctrl_mut()[ids.motors[s]] = u;
+            self.data.ctrl_mut()[self.ids.motors[s]] = u;
         }
+        let (dt, qd) = (self.dt, hip_speed);
         let work = dt * (ctrl[0] * qd[0]).max(0.0) + dt * (ctrl[1] * qd[1]).max(0.0);
-        let push_off = started && ground && vz > 0.0 && phase != Phase::Landing;
+        let push_off = self.phases.pushing_off(now);
         if push_off {
-            energy += work;
+            self.phases.energy += work;
         }
-        let in_air = started && phase == Phase::Air;
-        let motor: [MotorStep; 2] = [0, 1].map(|s| lim.motors[s].step(ctrl[s], qd[s]));
-        meter.record(&lim.motors, &motor, qd, dt, push_off, in_air);
+        let in_air = self.phases.in_air();
+        let motors = &self.setup.limits.motors;
+        let motor: [MotorStep; 2] = [0, 1].map(|s| motors[s].step(ctrl[s], qd[s]));
+        self.meter.record(motors, &motor, qd, dt, push_off, in_air);
+        Applied {
+            ctrl,
+            hip_speed,
+            motor,
+            work,
+            in_air,
+        }
+    }
 
-        // e. audit: the stale forward pass describes the state one step back
-        let floor = in_air && floor_contact(data, ids);
-        let floor_force = floor && floor_pushes(data, ids)?;
+    /// e. Hand the audit this iteration: the stale forward pass describes the state one step
+    /// back.
+    fn audit(&mut self, applied: &Applied, event: Option<AuditEvent>) -> Result<(), SimError> {
+        let in_air = applied.in_air;
+        let floor = in_air && floor_contact(self.data, self.ids);
+        let floor_force = floor && floor_pushes(self.data, self.ids)?;
         let free = in_air && !floor;
         // A contact-free run of the flight starts: its COM velocity starts the ballistic flight.
-        let com_velocity = if free && !was_free {
-            Some(data.subtree_linvel(0)?)
+        let com_velocity = if free && !self.was_free {
+            Some(self.data.subtree_linvel(0)?)
         } else {
             None
         };
-        was_free = free;
-        auditor.step(&AuditStep {
-            time: data.time() - step_dt,
-            com: data.subtree_com(0),
-            tips: ids.tips.map(|s| data.site_xpos(s)),
+        self.was_free = free;
+        let (d, ids) = (&*self.data, self.ids);
+        self.auditor.step(&AuditStep {
+            time: d.time() - self.step_dt,
+            com: d.subtree_com(0),
+            tips: ids.tips.map(|s| d.site_xpos(s)),
             floor_contact: floor,
             floor_force,
             in_air,
-            stance: started && phase == Phase::GroundContact,
-            work,
-            hip_q: hip_q.map(|a| data.qpos()[a]),
-            ctrl,
+            stance: self.phases.in_stance(),
+            work: applied.work,
+            hip_q: self.hip_q.map(|a| d.qpos()[a]),
+            ctrl: applied.ctrl,
             com_velocity,
             event,
-            qvel: data.qvel(),
+            qvel: d.qvel(),
         });
-        prev_qvel.copy_from_slice(data.qvel());
-        if let Some(t) = trace.as_deref_mut() {
-            let q = data.qpos();
-            t.push(StepRecord {
-                step: iter,
-                time: data.time(),
-                x,
-                z,
-                vz,
-                q: ids.joint_qpos.map(|a| q[a]),
-                tau: ctrl,
-                hip_speed: qd,
-                current_a: motor.map(|m| m.current_a),
-                voltage_v: motor.map(|m| m.voltage_v),
-                phase,
-                on_ground: ground,
-                energy: if started || completed { energy } else { 0.0 },
-                frame: frame(data, ids),
-            });
-        }
+        self.prev_qvel.copy_from_slice(d.qvel());
+        Ok(())
+    }
 
-        // f. one control period
-        for _ in 0..substeps {
-            data.step()?;
+    /// e. Append this iteration's row to the trajectory, if one is recorded.
+    fn record(&mut self, now: &Reading, applied: &Applied) {
+        let Some(t) = self.trace.as_deref_mut() else {
+            return;
+        };
+        let (d, ids) = (&*self.data, self.ids);
+        let q = d.qpos();
+        t.push(StepRecord {
+            step: self.iteration,
+            time: d.time(),
+            x: now.x,
+            z: now.z,
+            vz: now.vz,
+            q: ids.joint_qpos.map(|a| q[a]),
+            tau: applied.ctrl,
+            hip_speed: applied.hip_speed,
+            current_a: applied.motor.map(|m| m.current_a),
+            voltage_v: applied.motor.map(|m| m.voltage_v),
+            phase: self.phases.phase,
+            on_ground: now.ground,
+            energy: self.phases.shown_energy(),
+            frame: frame(d, ids),
+        });
+    }
+
+    /// The episode's result: the jump's figures (the sentinels of [`Jump::NONE`] if it did
+    /// not complete), the motors', the audit's and the data's footprint.
+    fn finish(self) -> EpisodeResult {
+        let mut jump = self.phases.jump;
+        jump.steps = self.iteration;
+        jump.electrical = self.meter.finish(self.push_off_electrical);
+        if !self.phases.completed {
+            jump.distance_m = Jump::NONE.distance_m;
+            jump.energy_j = Jump::NONE.energy_j;
+            jump.height_m = Jump::NONE.height_m;
+        }
+        EpisodeResult {
+            jump,
+            audit: self.auditor.finish(),
+            footprint: Footprint::of(self.data),
         }
     }
-    jump.steps = iter;
-    jump.electrical = meter.finish(electrical_energy);
-    if !completed {
-        jump.distance_m = Jump::NONE.distance_m;
-        jump.energy_j = Jump::NONE.energy_j;
-        jump.height_m = Jump::NONE.height_m;
-    }
-    Ok(EpisodeResult {
-        jump,
-        audit: auditor.finish(),
-        footprint: Footprint::of(data),
-    })
 }
 
 #[cfg(test)]
@@ -636,6 +930,50 @@ mod tests {
         let e = full(nominal_sized(sized(75, 18, 200)));
         // The compiler's own mjData already overflows: the load fails.
         assert!(e.contains("Stack overflow"), "{e}");
+    }
+
+    #[test]
+    fn the_phase_machine_walks_a_jump_through_its_phases() {
+        use Phase::{Air, Ground, GroundContact, Landing};
+        let at = |ground, vz, x, z| Reading { ground, vz, x, z };
+        let mut p = PhaseMachine::new();
+        // Standing still does not start the reference's jump; it starts standing on the floor.
+        assert_eq!(
+            p.clone().update(1, &at(true, 0.0, 0.0, 0.0), true),
+            Some(Switch::Start)
+        );
+        let run = [
+            (at(true, 0.0, 0.0, 0.0), None, Ground),
+            (at(true, 0.5, 0.1, -0.1), Some(Switch::Start), GroundContact),
+            (at(true, 0.8, 0.2, 0.0), None, GroundContact),
+            (at(false, 1.0, 0.3, 0.3), Some(Switch::Takeoff), Air),
+            (at(false, 0.1, 0.4, 0.25), None, Air),
+            (at(false, -1.0, 0.5, 0.1), None, Air),
+            (at(true, -0.5, 0.6, 0.0), Some(Switch::Landing), Landing),
+            (at(true, 0.0, 0.7, 0.0), Some(Switch::Done), Ground),
+        ];
+        let mut pushing = Vec::new();
+        for (k, (now, switch, phase)) in run.iter().enumerate() {
+            assert_eq!(p.update(k + 1, now, false), *switch, "iteration {}", k + 1);
+            assert_eq!(p.phase, *phase, "iteration {}", k + 1);
+            if p.pushing_off(now) {
+                pushing.push(k + 1);
+                p.energy += 1.5;
+            }
+        }
+        assert_eq!(pushing, [2, 3]);
+        let j = p.jump;
+        assert!(p.completed && !p.started);
+        assert_eq!(
+            (j.start_step, j.takeoff_step, j.landing_step, j.done_step),
+            (2, 4, 7, 8)
+        );
+        assert!((j.distance_m - 0.6).abs() < 1e-12, "{j:?}");
+        assert!((j.energy_j - 3.0).abs() < 1e-12, "{j:?}");
+        // The highest of the air iterations after takeoff's (stage2-jump.md §6.3: the takeoff
+        // iteration only switches the phase).
+        assert!((j.height_m - 0.25).abs() < 1e-12, "{j:?}");
+        assert!((p.shown_energy() - 3.0).abs() < 1e-12);
     }
 
     /// What the controller saw at its first stance call.
