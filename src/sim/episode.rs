@@ -463,8 +463,10 @@ impl PhaseMachine {
 /// period to the next. [`EpisodeState::start`] resets the data, [`EpisodeState::step`] runs one
 /// control iteration (stage2-jump.md §6.1's steps, with the audit and the trajectory between
 /// writing ctrl and stepping), [`EpisodeState::finish`] turns the state into the result. The
-/// buffers a step uses are allocated at the start; a step allocates only at the start and at
-/// takeoff (the mass-matrix product of the mechanical energy) and as the trajectory grows.
+/// buffers of the episode's own work in a step (the Jacobians, the stale velocities, the delay
+/// line) are allocated at the start; what a step still allocates is the mass-matrix product of
+/// the mechanical energy in the start and takeoff iterations, and the growth of the audit's
+/// flight samples and of the trajectory.
 struct EpisodeState<'a, 'm> {
     /// The episode's `mjData`: reset at the start, stepped `substeps` times per period, and
     /// read for the footprint at the end.
@@ -619,7 +621,7 @@ impl<'a, 'm> EpisodeState<'a, 'm> {
 
     /// c. The hip torques to apply now: the stance law while pushing off on the ground, the PD
     /// hold of the start pose otherwise; clamped to τmax, times the efficiency, and with a
-    /// control delay the one computed `delay` periods ago (zero before the first).
+    /// control delay the one computed `control_delay` periods ago (zero before the first).
     fn control(&mut self, now: &Reading) -> Result<[f64; 2], SimError> {
         let raw = if now.ground && self.phases.started {
             self.stance_torques()?
