@@ -286,7 +286,10 @@ fn batch<'py>(
                         .and_then(|n| n.get(k).cloned())
                         .unwrap_or_else(|| format!("{origin}-{}", k + 1)),
                     source: format!("{origin}[{k}]"),
-                    design: match invalid.as_ref().and_then(|v| v.iter().find(|(i, _)| *i == k)) {
+                    design: match invalid
+                        .as_ref()
+                        .and_then(|v| v.iter().find(|(i, _)| *i == k))
+                    {
                         Some((_, why)) => Err(why.clone()),
                         None => Design::from_keyed_json(j, &format!("{origin}[{k}]"))
                             .map_err(|e| e.to_string()),
@@ -323,7 +326,8 @@ fn run_batch(
         let table = table()?;
         let pool = fivebar::parallel::thread_pool(threads)?;
         let stop = fivebar::run::interrupt::process_flag();
-        let results = pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}, &stop));
+        let results =
+            pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| {}, &stop));
         Ok(results_columns(&items, &results))
     })
 }
