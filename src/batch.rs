@@ -128,15 +128,20 @@ pub const INTERRUPTED: &str = "interrupted before this design was simulated";
 /// (the panic's own report still goes to stderr through the panic hook).
 pub fn guarded(name: &str, eval: impl FnOnce() -> Evaluation) -> Evaluation {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(eval)).unwrap_or_else(|p| {
-        let what = p
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| p.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "a panic without a message".to_string());
         Evaluation::failed(format!(
-            "internal error while evaluating design '{name}' (a bug of fivebar's; please report it): {what}"
+            "internal error while evaluating design '{name}' (a bug of fivebar's; please report it): {}",
+            panic_message(p.as_ref())
         ))
     })
+}
+
+/// The message of a caught panic's payload (`panic!`'s text, literal or formatted).
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".to_string())
 }
 
 /// The values of one result column.

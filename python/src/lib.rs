@@ -84,20 +84,12 @@ fn interruptible<T: Send>(
         Some(Ok(Err(e))) => Err(call_error(&e)),
         Some(Err(panic)) => Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
             "internal error (a bug of fivebar's; please report it): {}",
-            panic_text(&panic)
+            fivebar::batch::panic_message(panic.as_ref())
         ))),
         None => Err(pyo3::exceptions::PyRuntimeError::new_err(
             "internal error: the call's thread ended without a result",
         )),
     }
-}
-
-/// The text of a panic's payload.
-fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "a panic without a message".to_string())
 }
 
 /// The exception of a call's error: `ValueError` for bad input (what exits with code 2 on the

@@ -51,12 +51,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let stop = crate::run::interrupt::process_flag();
     let results =
         pool.install(|| evaluate_all(&items, table.as_ref(), &scoring, &|| bar.inc(1), &stop));
+    bar.finish_and_clear();
     if stop.load(std::sync::atomic::Ordering::SeqCst) {
         return Err(anyhow::Error::new(crate::error::Interrupted(
             "batch interrupted; nothing was written".to_string(),
         )));
     }
-    bar.finish_and_clear();
     let text = results_csv(&items, &results);
     match &args.out {
         Some(p) => crate::fsutil::write_atomic_str(p, &text)

@@ -218,6 +218,22 @@ fn non_negative(name: &str, v: f64) -> Result<f64, DesignError> {
     }
 }
 
+impl DesignError {
+    /// The same error, its parse or validation message named by where the design came from
+    /// (`path`: a file, or a program's `design`, `designs[3]`).
+    fn at(self, path: &str) -> DesignError {
+        match self {
+            DesignError::Parse { message, .. } | DesignError::Invalid(message) => {
+                DesignError::Parse {
+                    path: path.to_string(),
+                    message,
+                }
+            }
+            other => other,
+        }
+    }
+}
+
 /// serde_json's message without the ` at line L column C` it appends.
 fn json_message_without_position(e: &serde_json::Error) -> String {
     let text = one_line(&e.to_string());
@@ -241,18 +257,7 @@ impl Design {
         } else {
             Design::from_toml_str(&text)
         };
-        let design = design.map_err(|e| match e {
-            DesignError::Parse { message, .. } => DesignError::Parse {
-                path: p.clone(),
-                message,
-            },
-            DesignError::Invalid(m) => DesignError::Parse {
-                path: p.clone(),
-                message: m,
-            },
-            other => other,
-        })?;
-        Ok(design)
+        design.map_err(|e| e.at(&p))
     }
 
     /// Parse and validate TOML text. A parse error names the line it is on and what the line
@@ -284,13 +289,7 @@ impl Design {
                 message,
             }
         })?;
-        d.validate().map_err(|e| match e {
-            DesignError::Invalid(m) => DesignError::Parse {
-                path: origin.to_string(),
-                message: m,
-            },
-            other => other,
-        })?;
+        d.validate().map_err(|e| e.at(origin))?;
         Ok(d)
     }
 
@@ -760,10 +759,13 @@ mod tests {
     fn a_programs_json_is_named_by_its_origin_and_keys_never_by_a_position() {
         let d = Design::from_toml_str(NOMINAL).unwrap();
         let mut v = serde_json::to_value(&d).unwrap();
+        let refused = |v: &serde_json::Value, origin: &str| {
+            Design::from_keyed_json(&v.to_string(), origin)
+                .unwrap_err()
+                .to_string()
+        };
         v["actuator"]["left"]["motor"] = serde_json::json!("U99");
-        let e = Design::from_keyed_json(&v.to_string(), "designs[3]")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&v, "designs[3]");
         assert!(
             e.starts_with("designs[3]: actuator.left.motor: unknown motor 'U99' (expected one of"),
             "{e}"
@@ -771,17 +773,13 @@ mod tests {
         assert!(!e.contains("line 1") && !e.contains("column"), "{e}");
         v["actuator"]["left"]["motor"] = serde_json::json!("U10");
         v["legs"]["l1"] = serde_json::json!("long");
-        let e = Design::from_keyed_json(&v.to_string(), "design")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&v, "design");
         assert!(
             e.starts_with("design: legs.l1: invalid type: string \"long\""),
             "{e}"
         );
         v["legs"]["l1"] = serde_json::json!(-1.0);
-        let e = Design::from_keyed_json(&v.to_string(), "design")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&v, "design");
         assert!(e.starts_with("design: ") && e.contains("l1"), "{e}");
         // A design file's JSON keeps its line and column: the user wrote that text.
         v["legs"]["l1"] = serde_json::json!("long");
