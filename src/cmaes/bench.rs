@@ -5,10 +5,12 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::executor::{Executor, ExecutorConfig, Restarts, RunResult};
+use super::executor::{Executor, ExecutorConfig};
+use super::instances::RunResult;
 use super::params::StepSizeDamping;
 use super::problem::{CmaesError, Problem, MAX_POPSIZE};
 use super::solver::{SolverConfig, StopCriteria, Termination};
+use super::strategy::Restarts;
 use super::testfns::BenchFunction;
 use crate::error::ConfigError;
 use crate::stats::median;
@@ -179,7 +181,7 @@ struct Function(BenchFunction);
 
 impl Problem for Function {
     type Info = ();
-    fn evaluate(&self, x: &[f64]) -> (f64, ()) {
+    fn evaluate(&self, x: &[f64], _generation: u64) -> (f64, ()) {
         (self.0.eval(x), ())
     }
 }

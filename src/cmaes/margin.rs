@@ -146,7 +146,7 @@ mod tests {
 
     #[test]
     fn encoding_uses_half_way_thresholds() {
-        // Motor index grid of the co-design problem: x = 0, 0.2, …, 1.
+        // A grid of six levels on [0, 1]: x = 0, 0.2, …, 1.
         let d = Discrete::uniform(6, 0.0, 1.0, 6);
         assert_eq!(d.levels, vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
         assert_eq!(d.encode(-3.0), 0.0);

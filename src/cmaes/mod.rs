@@ -1,8 +1,12 @@
 //! CMA-ES (covariance matrix adaptation evolution strategy) written on nalgebra, shaped like
-//! argmin: a pure `&self` cost ([`Problem`]), a solver that owns its state and its seeded RNG
-//! ([`CmaEs`], with `ask`/`tell`), an executor that owns the loop ([`Executor`]: parallel
-//! evaluation in population order, observers, termination reasons, IPOP/BIPOP restarts, stop
-//! flag) and serialisable checkpoints ([`ExecutorState`], [`CheckpointWriter`]).
+//! argmin: a pure `&self` cost ([`Problem`]), a solver that is a plain ask/tell state machine
+//! owning its state and its seeded RNG ([`CmaEs`]), restart strategies that decide what runs
+//! after each instance (`strategy/`: none, IPOP, BIPOP, explore-refine, each a file behind one
+//! trait), an executor that owns the loop ([`Executor`]: parallel evaluation in population
+//! order, observers, termination reasons, stop flag) and serialisable checkpoints
+//! ([`ExecutorState`], [`CheckpointWriter`]). A problem may tell the search more than its costs
+//! through two optional hooks given to the executor: a [`Confirmation`] of the candidates that
+//! would steer it, and [`Labels`] of regions for the strategies that refine several starts.
 //!
 //! The algorithm follows N. Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv 1604.00772
 //! (cited below as "tutorial"), with the defaults of the reference implementation pycma 4.x
@@ -10,7 +14,7 @@
 //! termination thresholds). Every constant is documented where it is defined, mostly in
 //! [`StrategyParams::new`] and [`StopCriteria::default`].
 //!
-//! Search-space extras needed by the co-design problem:
+//! Search-space extras for mixed problems:
 //! - box bounds through a smooth piecewise-quadratic boundary transformation
 //!   ([`BoundTransform`]), so that every evaluated point lies inside the box;
 //! - discrete (grid) coordinates ([`Discrete`]), either plainly rounded to the grid
@@ -19,27 +23,35 @@
 //!   discrete coordinate moves to a neighbouring level so that it does not freeze.
 //!
 //! Determinism: all random numbers are drawn in `ask` from a `ChaCha8Rng` that is part of the
-//! state; evaluation is parallel (rayon) but results are collected in population order and
-//! ranked with a stable sort, so a seed gives bit-identical results on any number of threads, and
-//! a resumed checkpoint continues exactly as an uninterrupted run.
+//! state (and, for the strategies, from a stream of their own, part of the state too);
+//! evaluation is parallel (rayon) but results are collected in population order and ranked with
+//! a stable sort, so a seed gives bit-identical results on any number of threads, and a resumed
+//! checkpoint continues exactly as an uninterrupted run.
 
 #![forbid(unsafe_code)]
 
 pub mod bench;
 mod bounds;
 mod executor;
+mod instances;
 mod margin;
 mod params;
 mod problem;
 mod solver;
+mod strategy;
+#[cfg(test)]
+mod test_runs;
 pub mod testfns;
 
 pub use bounds::BoundTransform;
 pub use executor::{
-    load_checkpoint, CheckpointWriter, CoarseScan, Draws, Executor, ExecutorConfig, ExecutorState,
-    ExploreRefine, Ladder, Observer, Report, Restarts, Role, RunResult, RunSummary, Schedule, Step,
+    load_checkpoint, CheckpointWriter, Executor, ExecutorConfig, ExecutorState, Observer, Report,
 };
+pub use instances::{Role, RunResult, RunSummary, Step};
 pub use margin::{Discrete, DiscreteMode};
 pub use params::{StepSizeDamping, StrategyParams};
-pub use problem::{CmaesError, ObserverError, Problem, MAX_POPSIZE};
+pub use problem::{CmaesError, Confirmation, Labels, ObserverError, Problem, MAX_POPSIZE};
 pub use solver::{Best, CmaEs, SolverConfig, StopCriteria, Termination};
+pub use strategy::{
+    CoarseScan, Draws, ExploreRefine, Ladder, Restarts, Schedule, CYCLE_GAIN, MAX_SCAN,
+};

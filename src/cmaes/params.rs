@@ -64,7 +64,8 @@ const DAMP_ATTENUATION_DIM: f64 = 9.0;
 /// rastrigin --dim 10 --runs 1000 --seed 11 [--damping pycma]`; pycma 4.6 itself: 65157 over
 /// seeds 1–160). Its runs end sooner at the same success rate per
 /// population size. With the default population of dimensions up to 20 both formulas give
-/// d_σ = 1 + c_σ, so sphere, ellipsoid, Rosenbrock and the co-design search are unaffected.
+/// d_σ = 1 + c_σ, so sphere, ellipsoid, Rosenbrock and the 13-dimensional search of
+/// stage2-jump.md §8.3 (λ = 8) are unaffected.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum StepSizeDamping {
@@ -267,7 +268,7 @@ mod tests {
     fn step_size_damping_matches_pycma() {
         // (n, λ, d_σ) printed by pycma 4.6 `CMAEvolutionStrategy(n * [0.5], 0.1,
         // {'popsize': λ}).adapt_sigma.damps`: the IPOP populations of the 10-D benchmark,
-        // the co-design optimizer (n = 13, λ = 8), a default population, a tiny dimension
+        // stage2-jump.md §8.3 (n = 13, λ = 8), a default population, a tiny dimension
         // (factor f_n clamped to 1) and a large one.
         let cases = [
             (10, 21, 1.641585118473856),
@@ -304,7 +305,7 @@ mod tests {
             "{}",
             p.d_sigma
         );
-        // Default populations (and the co-design's n = 13, λ = 8): both give 1 + c_σ.
+        // Default populations (and stage2-jump.md's n = 13, λ = 8): both give 1 + c_σ.
         for (n, lambda) in [(10, 10), (13, 8), (13, 11), (20, 12), (2, 6)] {
             let t = StrategyParams::new(n, lambda).unwrap();
             let q = StrategyParams::with_damping(n, lambda, StepSizeDamping::Pycma46).unwrap();
@@ -323,7 +324,7 @@ mod tests {
     }
 
     #[test]
-    fn co_design_recombination_weights() {
+    fn recombination_weights_of_stage2_jump() {
         // stage2-jump.md §8.3: n = 13, λ = 8 gives μ = 4 with weights 0.530, 0.286, 0.143,
         // 0.041 (3 decimals, ±0.0005), plus active negative weights.
         let p = StrategyParams::new(13, 8).unwrap();

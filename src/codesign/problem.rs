@@ -2,7 +2,8 @@
 //! lookup → model → one episode → cost (or, for a multi-objective search, the objectives (−|X|,
 //! E)). Pure (`&self`) and thread-safe; a candidate that cannot be built or simulated is
 //! infeasible with its reason and gets the infeasible cost. It is a [`Problem`] for the CMA-ES
-//! and a [`MoProblem`] for the multi-objective solvers.
+//! (with the hooks of [`super::search_hooks`]) and a [`MoProblem`] for the multi-objective
+//! solvers.
 
 use std::sync::Arc;
 
@@ -28,8 +29,8 @@ pub struct CodesignProblem {
     /// single-objective search has no cap: infinity).
     pub max_energy_j: f64,
     /// Confirm every candidate below the best cost so far at a quarter of the time step
-    /// ([`Problem::confirm`]; strict physics only): a jump that only the 1 ms step makes
-    /// cheap then neither steers the search nor becomes its result.
+    /// ([`super::search_hooks::TimestepConfirmation`]; strict physics only): a jump that only
+    /// the 1 ms step makes cheap then neither steers the search nor becomes its result.
     pub confirm_timestep: bool,
 }
 
@@ -106,46 +107,18 @@ fn robust_figures(
     }
 }
 
-/// The label [`Problem::start_key`] gives a design: its motors (by index) and each side's gear
-/// ratio to the nearest multiple of 3.
-pub fn actuator_key(d: &crate::design::Design) -> Vec<i64> {
-    let a = &d.actuator;
-    vec![
-        a.left.motor.index() as i64,
-        a.right.motor.index() as i64,
-        (a.left.gear_ratio / 3.0).round() as i64,
-        (a.right.gear_ratio / 3.0).round() as i64,
-    ]
+impl CodesignProblem {
+    /// Whether candidates are confirmed at a quarter of the time step: asked for, under strict
+    /// physics, and not with a robust cost (whose perturbed samples are the check).
+    pub fn confirms(&self) -> bool {
+        self.confirm_timestep && self.scoring.physics.rejects() && self.robust.is_none()
+    }
 }
 
 impl Problem for CodesignProblem {
     type Info = Sample;
-    fn evaluate(&self, x: &[f64]) -> (f64, Sample) {
-        self.evaluate_in(x, 0)
-    }
-
-    fn evaluate_in(&self, x: &[f64], generation: u64) -> (f64, Sample) {
+    fn evaluate(&self, x: &[f64], generation: u64) -> (f64, Sample) {
         let s = self.sample(x, generation);
-        (s.eval.cost, s)
-    }
-
-    fn confirms(&self) -> bool {
-        self.confirm_timestep && self.scoring.physics.rejects() && self.robust.is_none()
-    }
-
-    /// The motor pair and each side's gear ratio to the nearest multiple of 3 (a third of the
-    /// 4–25 range): two designs alike in these are refined as one start (docs/search.md).
-    fn start_key(&self, x: &[f64]) -> Option<Vec<i64>> {
-        Some(actuator_key(&self.space.decode(x).design))
-    }
-
-    fn confirm(&self, _x: &[f64], cost: f64, mut s: Sample) -> (f64, Sample) {
-        if !self.confirms() {
-            return (cost, s);
-        }
-        if let Some(r) = &s.resolved {
-            s.eval.confirm_timestep("candidate", r, &self.scoring);
-        }
         (s.eval.cost, s)
     }
 }

@@ -102,7 +102,7 @@ pub struct FrontPoint {
     pub x: Vec<f64>,
     /// Whether it is feasible.
     pub feasible: bool,
-    /// Its label ([`crate::codesign::problem::actuator_key`]).
+    /// Its label ([`crate::codesign::search_hooks::actuator_key`]).
     pub label: Vec<i64>,
 }
 

@@ -164,7 +164,12 @@ pub struct OptimizeConfig {
     /// Explore-refine: how many random points of the legs and controller (the actuators held)
     /// get a short local CMA-ES, once in a run, before the ladder of the best start's first
     /// cycle after the halving schedule's first round; 0: none. Absent in runs made before
-    /// they existed (none).
+    /// they existed (none). Why: in Case B, the designs whose motors saturate (a spring force of
+    /// 3–6 kN) form a plateau at −1.043, and designs with a spring force near 1 kN form a narrow
+    /// valley that reaches −1.117; local CMA-ES from the plateau reached the valley in 2 of 48
+    /// tries, about one short run in 20 from a random point does, and in the default runs a draw
+    /// carried the incumbent off the plateau in 4 seeds of 5 (docs/search.md, "Draws and a
+    /// smaller explore share").
     #[serde(default)]
     pub draws: usize,
     /// Explore-refine: the allowance of each draw's local CMA-ES.
@@ -561,7 +566,11 @@ impl OptimizeConfig {
         f
     }
 
-    /// The CMA-ES configuration.
+    /// The CMA-ES configuration. Under explore-refine with margin, the scan groups are each
+    /// side's motor and gear ratio: each ratio has its own gearbox, with its own mass and
+    /// efficiency, so neighbouring ratios are not neighbours in the cost and a local search
+    /// along the ratio grid does not cross them; the refinement holds them and searches the legs
+    /// and the controller.
     pub fn executor_config(&self) -> ExecutorConfig {
         let setup = self.setup();
         ExecutorConfig {

@@ -57,7 +57,7 @@ impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
                 },
                 x,
                 feasible: s.eval.feasible,
-                label: crate::codesign::problem::actuator_key(&s.design),
+                label: crate::codesign::search_hooks::actuator_key(&s.design),
             },
         );
         if let Some(b) = r
@@ -166,7 +166,7 @@ pub(crate) fn run(
 }
 
 /// The `n` best points of `front` by the weighted cost, each with another label than the ones
-/// before it ([`crate::codesign::problem::actuator_key`]: another motor pair, or another third
+/// before it ([`crate::codesign::search_hooks::actuator_key`]: another motor pair, or another third
 /// of a gear ratio's range on either side). Among equal costs the archive's order decides.
 pub fn distinct_starts(front: &[FrontPoint], n: usize) -> Vec<&FrontPoint> {
     let mut ranked: Vec<&FrontPoint> = front

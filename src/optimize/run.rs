@@ -284,7 +284,7 @@ fn drive(
             let mut rec = record.borrow_mut();
             rec.offset = Offset::of(rec.front_phase.as_ref());
         }
-        let mut executor = Executor::resume(problem, state)
+        let mut executor = crate::codesign::search_hooks::executor(problem, state)
             // In this order: the logs and the checkpoint see this generation's best.
             .observer(BestTracker(record.clone()))
             .observer(SampleLog(record.clone()))
