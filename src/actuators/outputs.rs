@@ -13,6 +13,7 @@ use super::table::selected_segments;
 use super::table::{ActuatorTable, BuildConfig, TableRow};
 use crate::error::OutputError;
 use crate::fsutil::{write_atomic, write_output};
+use crate::plot::Figure;
 
 /// The resolved configuration of one run, as `config.json` records it.
 #[derive(Debug, Clone, Serialize)]
@@ -196,10 +197,22 @@ pub fn summary(build: &BuildConfig, sweeps: &[TypeSweep], rows: &[TableRow]) -> 
     out
 }
 
-/// Per-motor plots of actuator mass and efficiency against gear ratio (one curve per gearbox
-/// type, the selection drawn on top), read back from the CSV files just written.
+/// The plots of [`figures`], each written as `<name>.svg` and `<name>.png` in `out`.
 pub fn write_plots(out: &Path, build: &BuildConfig) -> Result<(), OutputError> {
-    use crate::plot::{write_svg_and_png, Figure, Panel, Series, Style};
+    for (stem, fig) in figures(out, build)? {
+        let (name, m) = stem.split_once('_').unwrap_or((&stem, ""));
+        crate::plot::write_svg_and_png(&fig, &out.join(&stem))
+            .map_err(OutputError::plot(&format!("the {name} plot of {m}")))?;
+    }
+    Ok(())
+}
+
+/// Per-motor plots of actuator mass and efficiency against gear ratio (one curve per gearbox
+/// type, the selection drawn on top), read back from the CSV files `build` wrote in `out`, each
+/// with its file name without extension (`mass_<motor>`, `efficiency_<motor>`).
+pub fn figures(out: &Path, build: &BuildConfig) -> Result<Vec<(String, Figure)>, OutputError> {
+    use crate::plot::{Panel, Series, Style};
+    let mut figures = Vec::new();
     let (th, trows) = read_back(&out.join("actuator_table.csv"))?;
     for &m in &build.motors {
         // Per type: (gear ratio, mass, efficiency) points.
@@ -258,11 +271,10 @@ pub fn write_plots(out: &Path, build: &BuildConfig) -> Result<(), OutputError> {
                 1,
                 vec![panel],
             );
-            write_svg_and_png(&fig, &out.join(format!("{name}_{m}")))
-                .map_err(OutputError::plot(&format!("the {name} plot of {m}")))?;
+            figures.push((format!("{name}_{m}"), fig));
         }
     }
-    Ok(())
+    Ok(figures)
 }
 
 type Csv = (Vec<String>, Vec<Vec<String>>);

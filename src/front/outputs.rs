@@ -211,7 +211,7 @@ fn write_designs(cfg: &FrontConfig, dir: &Path, front: &[Member]) -> Result<(), 
     fs::rename(&tmp, &target).map_err(write(&target))
 }
 
-/// The front, the published designs and the paper's Table I in the (|X|, E) plane.
+/// The front plot ([`front_figure`]) of `front` in `dir`, as SVG and PNG.
 fn front_plot(
     cfg: &FrontConfig,
     dir: &Path,
@@ -227,11 +227,26 @@ fn front_plot(
             )
         })
         .collect();
+    let hv = hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy);
+    let fig = front_figure(cfg, &pts, hv, published);
+    crate::plot::write_svg_and_png(&fig, &dir.join(names::FRONT_PLOT))
+        .map_err(OutputError::plot("the front"))?;
+    Ok(())
+}
+
+/// The front, the published designs and the paper's Table I in the (|X|, E) plane: `pts` are
+/// the front's (|X|, E) points, `hypervolume` its hypervolume [m·J].
+pub fn front_figure(
+    cfg: &FrontConfig,
+    pts: &[(f64, f64)],
+    hypervolume: f64,
+    published: &[Published],
+) -> Figure {
     let mut panel = Panel::new(
         format!(
             "{} non-dominated designs, hypervolume {:.1} m·J against ({} m, {} J)",
-            front.len(),
-            hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
+            pts.len(),
+            hypervolume,
             reference_point(cfg.energy)[0],
             reference_point(cfg.energy)[1]
         ),
@@ -241,7 +256,7 @@ fn front_plot(
             Energy::Electrical => "E_el (J)",
         },
     )
-    .with(Series::new("front", Style::LineAndMarkers, pts));
+    .with(Series::new("front", Style::LineAndMarkers, pts.to_vec()));
     for p in published {
         let label = if p.eval.feasible {
             format!("published {}", p.name)
@@ -265,7 +280,7 @@ fn front_plot(
             paper,
         ));
     }
-    let fig = Figure::new(
+    Figure::new(
         format!(
             "distance–energy front, case {}, seed {}, {} physics",
             cfg.case,
@@ -274,29 +289,34 @@ fn front_plot(
         ),
         1,
         vec![panel],
-    );
-    crate::plot::write_svg_and_png(&fig, &dir.join(names::FRONT_PLOT))
-        .map_err(OutputError::plot("the front"))?;
-    Ok(())
+    )
 }
 
 fn short(reason: &str) -> String {
     reason.split(':').next().unwrap_or(reason).to_string()
 }
 
-/// Hypervolume and front size by evaluations, from the published `generations.csv`.
+/// The hypervolume plot ([`hypervolume_figure`]) of the run in `dir`, as SVG and PNG.
 fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> Result<(), OutputError> {
-    let path = dir.join(files::GENERATIONS);
-    let mut reader = ::csv::Reader::from_path(&path).map_err(|e| OutputError::read(&path, e))?;
+    let fig = hypervolume_figure(cfg, &dir.join(files::GENERATIONS))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join(names::HYPERVOLUME_PLOT))
+        .map_err(OutputError::plot("the hypervolume plot"))?;
+    Ok(())
+}
+
+/// Hypervolume and front size by evaluations, read back from a front run's published
+/// `generations.csv` at `path`.
+pub fn hypervolume_figure(cfg: &FrontConfig, path: &Path) -> Result<Figure, OutputError> {
+    let mut reader = ::csv::Reader::from_path(path).map_err(|e| OutputError::read(path, e))?;
     let mut hv = Vec::new();
     let mut size = Vec::new();
     for rec in reader.records() {
-        let rec = rec.map_err(|e| OutputError::read(&path, e))?;
+        let rec = rec.map_err(|e| OutputError::read(path, e))?;
         let n = |i: usize| rec[i].parse::<f64>().unwrap_or(f64::NAN);
         hv.push((n(1), n(4)));
         size.push((n(1), n(3)));
     }
-    let fig = Figure::new(
+    Ok(Figure::new(
         format!("front search, case {}, seed {}", cfg.case, cfg.seed),
         1,
         vec![
@@ -316,10 +336,7 @@ fn hypervolume_plot(cfg: &FrontConfig, dir: &Path) -> Result<(), OutputError> {
                 size,
             )),
         ],
-    );
-    crate::plot::write_svg_and_png(&fig, &dir.join(names::HYPERVOLUME_PLOT))
-        .map_err(OutputError::plot("the hypervolume plot"))?;
-    Ok(())
+    ))
 }
 
 /// Write every output of a finished (or interrupted) run. Returns the reported front's size, its

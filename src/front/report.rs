@@ -193,8 +193,16 @@ pub fn table(runs: &[FrontRun]) -> String {
     s
 }
 
-/// The fronts drawn together (`<stem>.svg` and `.png`).
+/// The fronts drawn together ([`figure`]) as `<stem>.svg` and `.png`.
 pub fn plot(runs: &[FrontRun], stem: &Path) -> Result<(), crate::error::OutputError> {
+    crate::plot::write_svg_and_png(&figure(runs), stem)
+        .map_err(crate::error::OutputError::plot("the fronts"))?;
+    Ok(())
+}
+
+/// The fronts of `runs` in one (|X|, E) panel: a front run's as a line with markers, an
+/// optimisation run's archive as markers.
+pub fn figure(runs: &[FrontRun]) -> Figure {
     let mut panel = Panel::new("non-dominated designs of each run", "|X| (m)", "E (J)");
     for r in runs {
         let style = match r.kind {
@@ -207,10 +215,7 @@ pub fn plot(runs: &[FrontRun], stem: &Path) -> Result<(), crate::error::OutputEr
             r.points.clone(),
         ));
     }
-    let fig = Figure::new("distance–energy fronts", 1, vec![panel]);
-    crate::plot::write_svg_and_png(&fig, stem)
-        .map_err(crate::error::OutputError::plot("the fronts"))?;
-    Ok(())
+    Figure::new("distance–energy fronts", 1, vec![panel])
 }
 
 #[cfg(test)]

@@ -461,21 +461,29 @@ pub fn tables(
     s
 }
 
-/// Best and median cost against evaluations, read back from `generations.csv`. The cost panel
-/// shows each curve's distance above the run's final best cost on a log axis, so that the
-/// early generations (often 100× worse) do not flatten the end of the run.
+/// The convergence plot of the run in `dir` ([`convergence_figure`]), as SVG and PNG.
 fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> Result<(), OutputError> {
-    let path = dir.join(files::GENERATIONS);
-    let mut reader = ::csv::Reader::from_path(&path).map_err(|e| OutputError::read(&path, e))?;
+    let fig = convergence_figure(cfg.case, cfg.seed, &dir.join(files::GENERATIONS))?;
+    crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))
+        .map_err(OutputError::plot("the convergence plot"))?;
+    Ok(())
+}
+
+/// Best and median cost against evaluations, read back from a run's `generations.csv` at
+/// `path` (the run searched `case` from `seed`). The cost panel shows each curve's distance
+/// above the run's final best cost on a log axis, so that the early generations (often 100×
+/// worse) do not flatten the end of the run.
+pub fn convergence_figure(case: Case, seed: u64, path: &Path) -> Result<Figure, OutputError> {
+    let mut reader = ::csv::Reader::from_path(path).map_err(|e| OutputError::read(path, e))?;
     let header = reader
         .headers()
-        .map_err(|e| OutputError::read(&path, e))?
+        .map_err(|e| OutputError::read(path, e))?
         .clone();
     let col = |name: &str| {
         header
             .iter()
             .position(|h| h == name)
-            .ok_or_else(|| OutputError::read(&path, format!("no column {name}")))
+            .ok_or_else(|| OutputError::read(path, format!("no column {name}")))
     };
     let (c_evals, c_best, c_median, c_so_far, c_dist, c_energy) = (
         col("evaluations")?,
@@ -487,7 +495,7 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> Result<(), OutputError>
     );
     let mut rows: Vec<[f64; 6]> = Vec::new();
     for rec in reader.records() {
-        let rec = rec.map_err(|e| OutputError::read(&path, e))?;
+        let rec = rec.map_err(|e| OutputError::read(path, e))?;
         let num = |c: usize| rec[c].parse::<f64>().unwrap_or(f64::NAN);
         rows.push([c_evals, c_best, c_median, c_so_far, c_dist, c_energy].map(num));
     }
@@ -542,12 +550,9 @@ fn convergence_plot(cfg: &OptimizeConfig, dir: &Path) -> Result<(), OutputError>
         Style::Highlight,
         best_energy,
     ));
-    let fig = Figure::new(
-        format!("convergence, case {}, seed {}", cfg.case, cfg.seed),
+    Ok(Figure::new(
+        format!("convergence, case {case}, seed {seed}"),
         1,
         vec![panel, jump, energy],
-    );
-    crate::plot::write_svg_and_png(&fig, &dir.join("convergence"))
-        .map_err(OutputError::plot("the convergence plot"))?;
-    Ok(())
+    ))
 }

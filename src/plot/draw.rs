@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::figure::{Figure, Panel, Scale, Series, Style, TITLE_BAND_PX};
+use super::figure::{Figure, Panel, PlotArea, Scale, Series, Style, TITLE_BAND_PX};
 use super::scale::{linear_ticks, log_ticks, prepare, Axis, PreparedPanel, Segments, Tick};
 use super::text::FAMILY;
 
@@ -40,11 +40,11 @@ fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String
     e.to_string()
 }
 
-/// Draw the whole figure on `root`.
+/// Draw the whole figure on `root`; returns each panel's plotting area, in panel order.
 pub(super) fn draw_figure<DB: DrawingBackend>(
     fig: &Figure,
     root: &DrawingArea<DB, Shift>,
-) -> Result<(), String> {
+) -> Result<Vec<PlotArea>, String> {
     root.fill(&WHITE).map_err(err)?;
     let grid_area = if fig.title.is_empty() {
         root.clone()
@@ -86,10 +86,16 @@ pub(super) fn draw_figure<DB: DrawingBackend>(
         label_area[col] = label_area[col].max(w);
         y_ticks.push(ticks);
     }
+    let mut areas = Vec::with_capacity(prepared.len());
     for (i, ((p, ticks), cell)) in prepared.iter().zip(y_ticks).zip(cells.iter()).enumerate() {
-        draw_panel(p, ticks, label_area[i % label_area.len()], cell)?;
+        areas.push(draw_panel(
+            p,
+            ticks,
+            label_area[i % label_area.len()],
+            cell,
+        )?);
     }
-    Ok(())
+    Ok(areas)
 }
 
 /// Height of a panel's plotting area in a cell `cell_h` pixels high, approximately.
@@ -135,13 +141,13 @@ impl Look {
 }
 
 /// Draw one panel (axes, series, legend) in `area`, with the given y ticks and y label area
-/// width in pixels.
+/// width in pixels; returns its plotting area.
 fn draw_panel<DB: DrawingBackend>(
     p: &PreparedPanel<'_>,
     y_ticks: Vec<Tick>,
     y_label_area: u32,
     area: &DrawingArea<DB, Shift>,
-) -> Result<(), String> {
+) -> Result<PlotArea, String> {
     let panel = p.panel;
     let plot_w = area.dim_in_pixel().0.saturating_sub(y_label_area + 20);
     let x_target = (plot_w / 80).clamp(2, 12) as usize;
@@ -237,7 +243,14 @@ fn draw_panel<DB: DrawingBackend>(
             .collect();
         draw_legend(&plot.strip_coord_spec(), panel, &p.segments, &pixels)?;
     }
-    Ok(())
+    let (x, y) = plot.get_pixel_range();
+    let px = |v: i32| u32::try_from(v).unwrap_or(0);
+    Ok(PlotArea {
+        left: px(x.start),
+        top: px(y.start),
+        right: px(x.end),
+        bottom: px(y.end),
+    })
 }
 
 /// The points of a segment plus 8 evenly spaced points inside each of its pieces, so that the

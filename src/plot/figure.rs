@@ -200,6 +200,28 @@ impl Figure {
     }
 }
 
+/// Where a panel's series are drawn: its plotting area (inside the axes), in figure pixels.
+/// `left..right` and `top..bottom` are the pixel columns and rows it covers (right and bottom
+/// excluded); in the SVG, the same numbers are the rectangle's edges in user units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlotArea {
+    /// First pixel column.
+    pub left: u32,
+    /// First pixel row.
+    pub top: u32,
+    /// One past the last pixel column.
+    pub right: u32,
+    /// One past the last pixel row.
+    pub bottom: u32,
+}
+
+impl PlotArea {
+    /// Whether pixel `(x, y)` (column, row) lies inside.
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        (self.left..self.right).contains(&x) && (self.top..self.bottom).contains(&y)
+    }
+}
+
 /// Errors of this module.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {

@@ -28,8 +28,8 @@ mod scale;
 mod text;
 
 pub use figure::{
-    Figure, Panel, PlotError, Scale, Series, Style, DEFAULT_PANEL_HEIGHT_PX, DEFAULT_WIDTH_PX,
-    MAX_FIGURE_PIXELS, MIN_PANEL_HEIGHT_PX, MIN_PANEL_WIDTH_PX,
+    Figure, Panel, PlotArea, PlotError, Scale, Series, Style, DEFAULT_PANEL_HEIGHT_PX,
+    DEFAULT_WIDTH_PX, MAX_FIGURE_PIXELS, MIN_PANEL_HEIGHT_PX, MIN_PANEL_WIDTH_PX,
 };
 pub use text::{system_font, FONT_ENV};
 
@@ -42,13 +42,26 @@ use text::{TextBackend, TextMode};
 
 /// Render `fig` as an SVG document (text only: needs no font file, identical on every machine).
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
+    Ok(render_svg_and_layout(fig)?.0)
+}
+
+/// Each panel's plotting area in `fig`'s pixels, in panel order: where its series belong. The
+/// areas are the ones the drawing lays out (the figure is drawn to find them), so that a reader
+/// of the pictures can check them against the same rectangles.
+pub fn layout(fig: &Figure) -> Result<Vec<PlotArea>, PlotError> {
+    Ok(render_svg_and_layout(fig)?.1)
+}
+
+/// The SVG document of `fig` and its panels' plotting areas.
+fn render_svg_and_layout(fig: &Figure) -> Result<(String, Vec<PlotArea>), PlotError> {
     fig.validate()?;
     let size = fig.size_px();
     let mut out = String::new();
+    let areas;
     {
         let backend = TextBackend::new(SVGBackend::with_string(&mut out, size), TextMode::Approx);
         let root = backend.into_drawing_area();
-        draw_figure(fig, &root).map_err(|message| PlotError::Render {
+        areas = draw_figure(fig, &root).map_err(|message| PlotError::Render {
             format: "SVG",
             message,
         })?;
@@ -57,7 +70,13 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
             message: e.to_string(),
         })?;
     }
-    Ok(out)
+    Ok((out, areas))
+}
+
+/// The colour of the `index`-th series of a panel (`[r, g, b]`): the palette repeats after nine.
+pub fn series_color(index: usize) -> [u8; 3] {
+    let c = draw::PALETTE[index % draw::PALETTE.len()];
+    [c.0, c.1, c.2]
 }
 
 /// Render `fig` as PNG file bytes (8-bit RGB), with text if [`system_font`] finds a font and

@@ -316,6 +316,19 @@ fn histogram(v: &[f64], lo: f64, hi: f64, bins: usize) -> Vec<(f64, f64)> {
 }
 
 fn plots(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
+    let (histograms, tornado) = figures(study, result);
+    crate::plot::write_svg_and_png(&histograms, &dir.join("histograms"))
+        .map_err(OutputError::plot("the histograms"))?;
+    if let Some(fig) = tornado {
+        crate::plot::write_svg_and_png(&fig, &dir.join("tornado"))
+            .map_err(OutputError::plot("the tornado plot"))?;
+    }
+    Ok(())
+}
+
+/// The figures of a study: the histograms of |X| and of the energy per design, and the tornado
+/// chart of each design's sensitivity (none when no design has one).
+pub fn figures(study: &Study, result: &StudyResult) -> (Figure, Option<Figure>) {
     let names: Vec<&str> = study.designs.iter().map(|(n, _)| n.as_str()).collect();
     let dist: Vec<Vec<f64>> = result
         .evaluations
@@ -363,13 +376,11 @@ fn plots(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputEr
             histogram(&energy[i], el, eh, 40),
         ));
     }
-    let fig = Figure::new(
+    let histograms = Figure::new(
         format!("robustness, {} samples per design", study.samples),
         1,
         vec![dp, ep],
     );
-    crate::plot::write_svg_and_png(&fig, &dir.join("histograms"))
-        .map_err(OutputError::plot("the histograms"))?;
     // Tornado: the eight largest standardized regression coefficients of each design, one bar
     // each, largest at the top.
     let panels: Vec<Panel> = result
@@ -395,12 +406,9 @@ fn plots(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputEr
             )
         })
         .collect();
-    if !panels.is_empty() {
-        let fig = Figure::new("sensitivity of the jump distance", 1, panels);
-        crate::plot::write_svg_and_png(&fig, &dir.join("tornado"))
-            .map_err(OutputError::plot("the tornado plot"))?;
-    }
-    Ok(())
+    let tornado =
+        (!panels.is_empty()).then(|| Figure::new("sensitivity of the jump distance", 1, panels));
+    (histograms, tornado)
 }
 
 #[cfg(test)]

@@ -52,16 +52,22 @@ pub fn plot_paths(path: &Path) -> [PathBuf; 2] {
     [path.with_extension("svg"), path.with_extension("png")]
 }
 
-/// Plot a trajectory (base x/z, hip and knee angles, hip torques, energy and phase against
-/// time, like the paper's trajectory figure, and each hip's torque–speed plane with its motor's
-/// envelope, `motors`) to the SVG and PNG files of [`plot_paths`]. Both are rendered before
-/// either is written.
+/// Plot a trajectory ([`figure`]) to the SVG and PNG files of [`plot_paths`]. Both are rendered
+/// before either is written.
 pub fn plot(
     records: &[StepRecord],
     motors: &[DcMotor; 2],
     title: &str,
     path: &Path,
 ) -> Result<(), PlotError> {
+    crate::plot::write_svg_and_png(&figure(records, motors, title), &path.with_extension(""))?;
+    Ok(())
+}
+
+/// The trajectory figure: base x/z, hip and knee angles, hip torques, energy and phase against
+/// time, like the paper's trajectory figure, and each hip's torque–speed plane with its motor's
+/// envelope, `motors`.
+pub fn figure(records: &[StepRecord], motors: &[DcMotor; 2], title: &str) -> crate::plot::Figure {
     use crate::plot::{Figure, Panel, Series, Style};
     let series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
         Series::new(
@@ -95,9 +101,7 @@ pub fn plot(
         torque_speed(records, &motors[0], 0, "left"),
         torque_speed(records, &motors[1], 1, "right"),
     ];
-    let fig = Figure::new(title, 2, panels);
-    crate::plot::write_svg_and_png(&fig, &path.with_extension(""))?;
-    Ok(())
+    Figure::new(title, 2, panels)
 }
 
 /// Points of each envelope curve of [`torque_speed`].
