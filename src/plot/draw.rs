@@ -1,12 +1,15 @@
-//! Drawing a prepared figure on any plotters backend: the title band, the panel grid, axes,
-//! series and legends.
+//! Drawing a prepared figure as an SVG document: the title band, the panel grid, axes, series
+//! and legends, each panel's series and legend clipped to its plotting area.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::figure::{Figure, Panel, PlotArea, Scale, Series, Style, TITLE_BAND_PX};
-use super::scale::{linear_ticks, log_ticks, prepare, Axis, PreparedPanel, Segments, Tick};
+use super::scale::{
+    display_point, linear_ticks, log_ticks, prepare, Axis, PreparedPanel, Segments, Tick,
+};
+use super::svg::{ClipTo, EndClip, SvgDocument};
 use super::text::FAMILY;
 
 /// Height of the x tick labels and x axis label below a plot, in pixels.
@@ -41,9 +44,9 @@ fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String
 }
 
 /// Draw the whole figure on `root`; returns each panel's plotting area, in panel order.
-pub(super) fn draw_figure<DB: DrawingBackend>(
+pub(super) fn draw_figure(
     fig: &Figure,
-    root: &DrawingArea<DB, Shift>,
+    root: &DrawingArea<SvgDocument<'_>, Shift>,
 ) -> Result<Vec<PlotArea>, String> {
     root.fill(&WHITE).map_err(err)?;
     let grid_area = if fig.title.is_empty() {
@@ -104,9 +107,24 @@ fn plot_height(panel: &Panel, cell_h: u32) -> u32 {
     cell_h.saturating_sub(caption_px + X_LABEL_AREA_PX + 10)
 }
 
-/// Y ticks of a prepared panel: labels at least 45 px apart (28 px for decades on a log
-/// axis, which look sparser).
+/// Y ticks of a prepared panel: its names where it has them ([`Panel::y_names`], those in
+/// range), or labels at least 45 px apart (28 px for decades on a log axis, which look
+/// sparser).
 fn y_ticks_for(p: &PreparedPanel<'_>, cell_h: u32) -> Vec<Tick> {
+    if !p.panel.y_names.is_empty() {
+        return p
+            .panel
+            .y_names
+            .iter()
+            .filter_map(|(y, name)| {
+                let (_, at) = display_point(0.0, *y, p.panel.y_scale)?;
+                p.y_range.contains(&at).then(|| Tick {
+                    at,
+                    label: name.clone(),
+                })
+            })
+            .collect();
+    }
     let plot_h = plot_height(p.panel, cell_h);
     match p.panel.y_scale {
         Scale::Linear => linear_ticks(&p.y_range, (plot_h / 45).clamp(2, 8) as usize),
@@ -141,12 +159,14 @@ impl Look {
 }
 
 /// Draw one panel (axes, series, legend) in `area`, with the given y ticks and y label area
-/// width in pixels; returns its plotting area.
-fn draw_panel<DB: DrawingBackend>(
+/// width in pixels; returns its plotting area. Everything inside the plotting area (series,
+/// legend, "no data") is clipped to it: a line's width, a marker's radius or a legend taller
+/// than the plot would otherwise cross the axes into the next panel.
+fn draw_panel(
     p: &PreparedPanel<'_>,
     y_ticks: Vec<Tick>,
     y_label_area: u32,
-    area: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<SvgDocument<'_>, Shift>,
 ) -> Result<PlotArea, String> {
     let panel = p.panel;
     let plot_w = area.dim_in_pixel().0.saturating_sub(y_label_area + 20);
@@ -189,6 +209,10 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
 
+    let plot = chart.plotting_area().strip_coord_spec();
+    let (w, h) = plot.dim_in_pixel();
+    plot.draw(&ClipTo([(0, 0), (w as i32, h as i32)]))
+        .map_err(err)?;
     for (i, (series, segs)) in panel.series.iter().zip(&p.segments).enumerate() {
         let color = PALETTE[i % PALETTE.len()];
         let Look {
@@ -218,15 +242,12 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?;
     }
 
-    let plot = chart.plotting_area();
     if !p.has_data {
-        let (w, h) = plot.dim_in_pixel();
         let grey = BLACK.mix(0.5);
         let style = font(LEGEND_SIZE)
             .color(&grey)
             .pos(Pos::new(HPos::Center, VPos::Center));
-        plot.strip_coord_spec()
-            .draw(&Text::new("no data", (w as i32 / 2, h as i32 / 2), style))
+        plot.draw(&Text::new("no data", (w as i32 / 2, h as i32 / 2), style))
             .map_err(err)?;
     }
     if panel.series.len() > 1 {
@@ -241,8 +262,9 @@ fn draw_panel<DB: DrawingBackend>(
                 (x - base.0, y - base.1)
             })
             .collect();
-        draw_legend(&plot.strip_coord_spec(), panel, &p.segments, &pixels)?;
+        draw_legend(&plot, panel, &p.segments, &pixels)?;
     }
+    plot.draw(&EndClip).map_err(err)?;
     let (x, y) = plot.get_pixel_range();
     let px = |v: i32| u32::try_from(v).unwrap_or(0);
     Ok(PlotArea {

@@ -77,6 +77,9 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Y axis scale.
     pub y_scale: Scale,
+    /// Names on the y axis instead of numbers: each `(y, name)` labels the value `y` (a
+    /// categorical axis, as a tornado chart names its bars). Empty: numbered ticks.
+    pub y_names: Vec<(f64, String)>,
 }
 
 impl Panel {
@@ -92,12 +95,19 @@ impl Panel {
             y_label: y_label.into(),
             series: Vec::new(),
             y_scale: Scale::Linear,
+            y_names: Vec::new(),
         }
     }
 
     /// This panel with `series` appended.
     pub fn with(mut self, series: Series) -> Self {
         self.series.push(series);
+        self
+    }
+
+    /// This panel with names on its y axis ([`Panel::y_names`]).
+    pub fn with_y_names(mut self, names: Vec<(f64, String)>) -> Self {
+        self.y_names = names;
         self
     }
 

@@ -1,9 +1,10 @@
 //! Plots (SVG and PNG) drawn from result data the caller already has (read back from the CSV or
 //! JSON it wrote): this module only draws, it never computes physics.
 //!
-//! A [`Figure`] is a grid of [`Panel`]s, each a set of [`Series`] of `(x, y)` points. The same
-//! figure description renders to SVG ([`write_svg`]) and PNG ([`write_png`]), or both
-//! ([`write_svg_and_png`]). Rendering happens in memory; files are written atomically.
+//! A [`Figure`] is a grid of [`Panel`]s, each a set of [`Series`] of `(x, y)` points. A figure
+//! is drawn once, as an SVG document ([`render_svg`]); its PNG ([`render_png`]) is that document
+//! rasterised, so that both files show the same picture. [`write_svg`], [`write_png`] and
+//! [`write_svg_and_png`] write them; rendering happens in memory, files are written atomically.
 //!
 //! Drawing rules:
 //! - Axis ranges come from the data (all series of the panel) with a small margin. Points with
@@ -12,19 +13,23 @@
 //!   the range 0..1 (1..10 on a log axis) and a "no data" note; a constant series gets a range
 //!   around its value.
 //! - Panels of one figure that have the same non-empty `x_label` share their x range.
-//! - Series colours come from a fixed palette of nine colours, by series index in the panel
-//!   (the tenth series reuses the first colour). Series are drawn in order, so put a
-//!   [`Style::Highlight`] series last to draw it on top.
+//! - Every series, and the legend, is clipped to its panel's plotting area ([`layout`] gives
+//!   the areas): nothing a panel draws reaches into the axes or another panel.
+//! - Series colours come from a fixed palette of nine colours ([`series_color`]), by series
+//!   index in the panel (the tenth series reuses the first colour). Series are drawn in order,
+//!   so put a [`Style::Highlight`] series last to draw it on top.
 //! - A panel with more than one series gets a legend (series with an empty label are left out
 //!   of it), placed in the corner of the plot that covers the fewest data points.
 //! - Text: SVG files never need a font (text is measured with a built-in width table and left
-//!   to the viewer's sans-serif font). PNG text uses the font found by [`system_font`]; if none
-//!   is found the PNG is still written, without any text.
+//!   to the viewer's sans-serif font). PNG text is set in the font found by [`system_font`];
+//!   if none is found the PNG is still written, without any text.
 
 pub mod animation;
 mod draw;
 pub mod figure;
+mod raster;
 mod scale;
+mod svg;
 mod text;
 
 pub use figure::{
@@ -38,7 +43,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use draw::draw_figure;
-use text::{TextBackend, TextMode};
+use svg::SvgDocument;
 
 /// Render `fig` as an SVG document (text only: needs no font file, identical on every machine).
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
@@ -55,12 +60,10 @@ pub fn layout(fig: &Figure) -> Result<Vec<PlotArea>, PlotError> {
 /// The SVG document of `fig` and its panels' plotting areas.
 fn render_svg_and_layout(fig: &Figure) -> Result<(String, Vec<PlotArea>), PlotError> {
     fig.validate()?;
-    let size = fig.size_px();
     let mut out = String::new();
     let areas;
     {
-        let backend = TextBackend::new(SVGBackend::with_string(&mut out, size), TextMode::Approx);
-        let root = backend.into_drawing_area();
+        let root = SvgDocument::new(&mut out, fig.size_px()).into_drawing_area();
         areas = draw_figure(fig, &root).map_err(|message| PlotError::Render {
             format: "SVG",
             message,
@@ -79,35 +82,18 @@ pub fn series_color(index: usize) -> [u8; 3] {
     [c.0, c.1, c.2]
 }
 
-/// Render `fig` as PNG file bytes (8-bit RGB), with text if [`system_font`] finds a font and
-/// without any text otherwise.
+/// Render `fig` as PNG file bytes (8-bit RGB): its SVG document rasterised, with text if
+/// [`system_font`] finds a font and without any text otherwise.
 pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
-    let mode = if system_font().is_some() {
-        TextMode::Font
-    } else {
-        TextMode::Hidden
-    };
-    render_png_with(fig, mode)
+    png_of(fig, &render_svg(fig)?, system_font().is_some())
 }
 
-/// [`render_png`] with an explicit text mode (tests use [`TextMode::Hidden`]).
-fn render_png_with(fig: &Figure, mode: TextMode) -> Result<Vec<u8>, PlotError> {
-    fig.validate()?;
+/// The PNG file bytes of `fig`, whose SVG document is `svg`; `text` false leaves text out
+/// (tests compare the two).
+fn png_of(fig: &Figure, svg: &str, text: bool) -> Result<Vec<u8>, PlotError> {
     let (w, h) = fig.size_px();
     // Bounded by MAX_FIGURE_PIXELS, checked in validate().
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    {
-        let backend = TextBackend::new(BitMapBackend::with_buffer(&mut rgb, (w, h)), mode);
-        let root = backend.into_drawing_area();
-        draw_figure(fig, &root).map_err(|message| PlotError::Render {
-            format: "PNG",
-            message,
-        })?;
-        root.present().map_err(|e| PlotError::Render {
-            format: "PNG",
-            message: e.to_string(),
-        })?;
-    }
+    let rgb = raster::rasterise(svg, (w, h), text)?;
     let mut png = Vec::new();
     image::ImageEncoder::write_image(
         image::codecs::png::PngEncoder::new(&mut png),
@@ -132,11 +118,12 @@ pub fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     write(path, &png)
 }
 
-/// Writes `<stem>.svg` and `<stem>.png`, returns both paths (SVG first). Both are rendered
-/// before either is written; `stem` keeps any dots it has (`fig.v2` gives `fig.v2.svg`).
+/// Writes `<stem>.svg` and `<stem>.png` (the same picture), returns both paths (SVG first).
+/// Both are rendered before either is written; `stem` keeps any dots it has (`fig.v2` gives
+/// `fig.v2.svg`).
 pub fn write_svg_and_png(fig: &Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
     let svg = render_svg(fig)?;
-    let png = render_png(fig)?;
+    let png = png_of(fig, &svg, system_font().is_some())?;
     let with_ext = |ext: &str| {
         let mut name = stem.as_os_str().to_owned();
         name.push(ext);
@@ -289,7 +276,7 @@ mod tests {
         assert_eq!(fig.size_px(), (900, 2 * 250 + 40));
         let png = render_png(&fig).unwrap();
         assert_eq!(png_size(&png), (900, 540));
-        let hidden = render_png_with(&fig, TextMode::Hidden).unwrap();
+        let hidden = png_of(&fig, &render_svg(&fig).unwrap(), false).unwrap();
         assert_eq!(png_size(&hidden), (900, 540));
     }
 
@@ -300,8 +287,8 @@ mod tests {
             "no font found: install fonts-dejavu-core (scripts/ensure-deps) or set {FONT_ENV}"
         );
         let fig = three_series_figure();
-        let with_text = render_png_with(&fig, TextMode::Font).unwrap();
-        let without = render_png_with(&fig, TextMode::Hidden).unwrap();
+        let with_text = png_of(&fig, &render_svg(&fig).unwrap(), true).unwrap();
+        let without = png_of(&fig, &render_svg(&fig).unwrap(), false).unwrap();
         let pixels = |png: &[u8]| image::load_from_memory(png).unwrap().to_rgb8();
         let (a, b) = (pixels(&with_text), pixels(&without));
         assert_eq!(a.dimensions(), b.dimensions());
@@ -603,5 +590,126 @@ mod tests {
         }
         assert!(xs.len() >= 4, "{xs:?}");
         assert!(xs.values().all(|&n| n == 2), "{xs:?}");
+    }
+
+    /// Pixels of `png` that are not grey (a series colour or a blend of one with white) and lie
+    /// outside every area of `areas`.
+    fn coloured_outside(png: &[u8], areas: &[PlotArea]) -> usize {
+        let img = image::load_from_memory(png).unwrap().to_rgb8();
+        img.enumerate_pixels()
+            .filter(|(_, _, p)| {
+                let [r, g, b] = p.0.map(i32::from);
+                r.max(g).max(b) - r.min(g).min(b) > 16
+            })
+            .filter(|(x, y, _)| !areas.iter().any(|a| a.contains(*x, *y)))
+            .count()
+    }
+
+    #[test]
+    fn series_markers_and_legends_are_clipped_to_the_plotting_area() {
+        // Narrow panels: the 2 % x margin is about 2 px, less than a big dot's 6 px radius, so
+        // the corner dots and the markers at the ends of the range reach over the axes; the
+        // 12-entry legend is taller than the plot.
+        let corners = vec![(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)];
+        let dots = Panel::new("", "x", "y")
+            .with(Series::new("", Style::Highlight, vec![(0.0, 0.0)]))
+            .with(Series::new("", Style::Highlight, vec![(1.0, 1.0)]))
+            .with(Series::new("", Style::Markers, corners.clone()));
+        let legend = (0..12).fold(Panel::new("", "x", "y"), |p, i| {
+            p.with(Series::new(
+                format!("series {i}"),
+                Style::LineAndMarkers,
+                corners.clone(),
+            ))
+        });
+        let mut fig = Figure::new("", 4, vec![dots.clone(), legend, dots.clone(), dots]);
+        fig.width_px = 4 * MIN_PANEL_WIDTH_PX;
+        fig.panel_height_px = MIN_PANEL_HEIGHT_PX;
+        let svg = render_svg(&fig).unwrap();
+        let areas = layout(&fig).unwrap();
+        assert_eq!(areas.len(), 4);
+        // One clip path per panel, its rectangle the panel's plotting area.
+        for (k, a) in areas.iter().enumerate() {
+            let rect = format!(
+                "<clipPath id=\"plot-{}\">\n<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>",
+                k + 1,
+                a.left,
+                a.top,
+                a.right - a.left,
+                a.bottom - a.top
+            );
+            assert!(svg.contains(&rect), "panel {k}: no {rect}");
+        }
+        assert_eq!(svg.matches("<g clip-path=").count(), 4);
+        assert_eq!(svg.matches("</g>").count(), 4);
+        // Every series element is inside a clipped group.
+        let mut open = false;
+        for l in svg.lines() {
+            if l.starts_with("<g clip-path=") {
+                open = true;
+            } else if l == "</g>" {
+                open = false;
+            } else if (l.starts_with("<circle") || l.starts_with("<polyline"))
+                && !l.contains("stroke=\"#000000\"")
+            {
+                // A series' line or marker (the axes are black polylines).
+                assert!(open, "unclipped: {l}");
+            }
+        }
+        let png = render_png(&fig).unwrap();
+        assert_eq!(coloured_outside(&png, &areas), 0);
+        // The unclipped drawing does reach out of the plotting areas: the check can fail.
+        let unclipped: String = svg
+            .lines()
+            .filter(|l| !l.starts_with("<g clip-path=") && *l != "</g>")
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let leaked = png_of(&fig, &unclipped, false).unwrap();
+        assert!(coloured_outside(&leaked, &areas) > 50);
+    }
+
+    #[test]
+    fn named_y_ticks_replace_the_numbers() {
+        let bars = [("mass", 0.5), ("friction", -0.25), ("delay", 0.125)];
+        // A name out of the y range is left out.
+        let names = bars
+            .iter()
+            .enumerate()
+            .map(|(k, (n, _))| ((3 - k) as f64, n.to_string()))
+            .chain([(9.0, "far".to_string())])
+            .collect();
+        let panel = bars
+            .iter()
+            .enumerate()
+            .fold(Panel::new("", "coefficient", "input"), |p, (k, (_, v))| {
+                let y = (3 - k) as f64;
+                p.with(Series::new("", Style::Highlight, vec![(0.0, y), (*v, y)]))
+            })
+            .with_y_names(names);
+        let svg = render_svg(&Figure::new("", 1, vec![panel])).unwrap();
+        for name in ["mass", "friction", "delay"] {
+            assert_eq!(
+                svg.matches(&format!(">\n{name}\n</text>")).count(),
+                1,
+                "{name}"
+            );
+        }
+        assert!(!svg.contains(">\nfar\n<"));
+        // No numbered y tick (1, 2 or 3), no legend box.
+        for number in ["1", "2", "3", "1.0", "2.0", "3.0"] {
+            assert!(!svg.contains(&format!(">\n{number}\n</text>")), "{number}");
+        }
+        assert!(!svg.contains("opacity=\"0.85\""));
+        // The y label area widens for the longest name: the plot starts further right.
+        let numbered = Panel::new("", "coefficient", "input").with(Series::new(
+            "",
+            Style::Highlight,
+            vec![(0.0, 1.0), (0.5, 3.0)],
+        ));
+        let named = numbered
+            .clone()
+            .with_y_names(vec![(2.0, "a much longer name".into())]);
+        let left = |p: Panel| layout(&Figure::new("", 1, vec![p])).unwrap()[0].left;
+        assert!(left(named) > left(numbered) + 60);
     }
 }

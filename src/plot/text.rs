@@ -1,12 +1,12 @@
-//! Text for the plots: the system font used for PNG output, and a drawing-backend wrapper that
-//! decides how text is measured and drawn.
+//! Text for the plots: the system font PNG text is set in, the width table SVG text is laid out
+//! with, and a drawing-backend wrapper that decides how the animation's text is drawn.
 //!
 //! Plotters measures text (to place tick labels, captions and so on) through a registered
-//! font, even for SVG output, which itself only writes `<text>` elements. [`TextBackend`]
-//! replaces that measurement with a fixed per-character width table whenever no font should
-//! be used: always for SVG (so an SVG is byte-identical on every machine and never needs a
-//! font file), and for PNG when no system font was found (the PNG is then written without
-//! text).
+//! font, even for SVG output, which itself only writes `<text>` elements. The figures' SVG
+//! backend measures with [`approx_text_width`] instead, so that an SVG is byte-identical on
+//! every machine and never needs a font file; their PNG is that SVG rasterised with the
+//! system font. The animation draws on plotters' bitmap backend through [`TextBackend`], with
+//! the system font, or without text when there is none.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -71,7 +71,7 @@ fn register(path: &Path, style: FontStyle) -> bool {
 }
 
 /// `Foo.ttf` / `Foo-Regular.ttf` -> `Foo-Bold.ttf` in the same directory, if it exists.
-fn bold_sibling(regular: &Path) -> Option<PathBuf> {
+pub(super) fn bold_sibling(regular: &Path) -> Option<PathBuf> {
     let stem = regular.file_stem()?.to_str()?;
     let base = stem.strip_suffix("-Regular").unwrap_or(stem);
     let bold = regular.with_file_name(format!("{base}-Bold.ttf"));
@@ -81,11 +81,9 @@ fn bold_sibling(regular: &Path) -> Option<PathBuf> {
 /// How a [`TextBackend`] measures and draws text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum TextMode {
-    /// Measure with the registered font and let the inner backend draw (PNG with a font).
+    /// Measure with the registered font and let the inner backend draw (a system font exists).
     Font,
-    /// Measure with [`approx_text_width`]; the inner backend draws (SVG writes `<text>`).
-    Approx,
-    /// Measure with [`approx_text_width`] and draw no text at all (PNG without a font).
+    /// Measure with [`approx_text_width`] and draw no text at all (no system font).
     Hidden,
 }
 
@@ -194,7 +192,7 @@ impl<B: DrawingBackend> DrawingBackend for TextBackend<B> {
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
         match self.mode {
-            TextMode::Font | TextMode::Approx => self.inner.draw_text(text, style, pos),
+            TextMode::Font => self.inner.draw_text(text, style, pos),
             TextMode::Hidden => Ok(()),
         }
     }
@@ -206,7 +204,7 @@ impl<B: DrawingBackend> DrawingBackend for TextBackend<B> {
     ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
         match self.mode {
             TextMode::Font => self.inner.estimate_text_size(text, style),
-            TextMode::Approx | TextMode::Hidden => Ok((
+            TextMode::Hidden => Ok((
                 approx_text_width(text, style.size()).ceil() as u32,
                 (style.size() / 1.24).ceil() as u32,
             )),
