@@ -382,25 +382,30 @@ pub fn figures(study: &Study, result: &StudyResult) -> (Figure, Option<Figure>) 
         vec![dp, ep],
     );
     // Tornado: the eight largest standardized regression coefficients of each design, one bar
-    // each, largest at the top.
+    // each, largest at the top, named on the axis.
     let panels: Vec<Panel> = result
         .summaries
         .iter()
         .map(|s| {
             let top: Vec<_> = s.sensitivity.iter().take(8).collect();
-            let n = top.len();
+            let row = |k: usize| (top.len() - k) as f64;
+            let names = top
+                .iter()
+                .enumerate()
+                .map(|(k, x)| (row(k), x.input.clone()))
+                .collect();
             top.iter().enumerate().fold(
                 Panel::new(
                     format!("{} (R² {:.2})", s.name, s.r2),
                     "standardized regression coefficient of |X|",
                     "inputs, largest at the top",
-                ),
+                )
+                .with_y_names(names),
                 |p, (k, x)| {
-                    let y = (n - k) as f64;
                     p.with(Series::new(
-                        x.input.as_str(),
+                        "",
                         Style::Highlight,
-                        vec![(0.0, y), (x.src, y)],
+                        vec![(0.0, row(k)), (x.src, row(k))],
                     ))
                 },
             )
