@@ -1,7 +1,7 @@
 //! PNG pictures of figures: the figure's SVG document rasterised (resvg), so that the PNG and
-//! the SVG are one picture in two encodings. Plotters' own bitmap backend drew thick lines as
-//! polygons whose mitred corners shoot far out of their panel; resvg strokes them as SVG
-//! viewers do, and honours the SVG's clip paths.
+//! the SVG are one picture in two encodings. Plotters' own bitmap backend draws thick lines as
+//! polygons whose mitred corners can shoot far out of their panel, and cannot clip; resvg
+//! strokes lines as SVG viewers do and honours the SVG's clip paths.
 //!
 //! Text is set in the font [`system_font`] finds (and its bold sibling for titles), loaded from
 //! the file system once per process: `sans-serif` in the SVG means that font. Without one the
@@ -65,7 +65,7 @@ pub(super) fn rasterise(svg: &str, size: (u32, u32), text: bool) -> Result<Vec<u
         tiny_skia::Transform::identity(),
         &mut pixmap.as_mut(),
     );
-    // Opaque everywhere (drawn on white), so the premultiplied RGBA is plain RGB and alpha.
+    // Opaque everywhere (drawn on white): the premultiplied colour channels are the colours.
     Ok(pixmap
         .data()
         .chunks_exact(4)
