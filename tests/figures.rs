@@ -273,7 +273,7 @@ fn robustness_figures(table: &ActuatorTable) -> Vec<Figure> {
         seed: 4,
         weights: CostWeights::default(),
     };
-    let result = run(&study, &|| {});
+    let result = run(&study, &|| {}, &std::sync::atomic::AtomicBool::new(false));
     let (histograms, tornado) = figures(&study, &result);
     vec![histograms, tornado.expect("a tornado chart")]
 }
