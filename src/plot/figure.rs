@@ -77,6 +77,9 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Y axis scale.
     pub y_scale: Scale,
+    /// Names on the y axis instead of numbers: each `(y, name)` labels the value `y` (a
+    /// categorical axis, as a tornado chart names its bars). Empty: numbered ticks.
+    pub y_names: Vec<(f64, String)>,
 }
 
 impl Panel {
@@ -92,12 +95,19 @@ impl Panel {
             y_label: y_label.into(),
             series: Vec::new(),
             y_scale: Scale::Linear,
+            y_names: Vec::new(),
         }
     }
 
     /// This panel with `series` appended.
     pub fn with(mut self, series: Series) -> Self {
         self.series.push(series);
+        self
+    }
+
+    /// This panel with names on its y axis ([`Panel::y_names`]).
+    pub fn with_y_names(mut self, names: Vec<(f64, String)>) -> Self {
+        self.y_names = names;
         self
     }
 
@@ -197,6 +207,28 @@ impl Figure {
             ));
         }
         Ok(())
+    }
+}
+
+/// Where a panel's series are drawn: its plotting area (inside the axes), in figure pixels.
+/// `left..right` and `top..bottom` are the pixel columns and rows it covers (right and bottom
+/// excluded); in the SVG, the same numbers are the rectangle's edges in user units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlotArea {
+    /// First pixel column.
+    pub left: u32,
+    /// First pixel row.
+    pub top: u32,
+    /// One past the last pixel column.
+    pub right: u32,
+    /// One past the last pixel row.
+    pub bottom: u32,
+}
+
+impl PlotArea {
+    /// Whether pixel `(x, y)` (column, row) lies inside.
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        (self.left..self.right).contains(&x) && (self.top..self.bottom).contains(&y)
     }
 }
 
