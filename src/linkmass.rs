@@ -23,8 +23,12 @@ fn table() -> &'static Table {
                     .split_once(',')
                     .expect("two columns in link_mass_table.csv");
                 (
-                    a.trim().parse::<f64>().expect("length in mm"),
-                    b.trim().parse::<f64>().expect("mass in kg"),
+                    a.trim()
+                        .parse::<f64>()
+                        .expect("the compiled-in link table holds a length in mm"),
+                    b.trim()
+                        .parse::<f64>()
+                        .expect("the compiled-in link table holds a mass in kg"),
                 )
             })
             .collect();

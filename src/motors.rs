@@ -48,7 +48,11 @@ impl Motor {
 
     /// 1-based optimizer index.
     pub fn index(self) -> usize {
-        Motor::ALL.iter().position(|&m| m == self).expect("in ALL") + 1
+        Motor::ALL
+            .iter()
+            .position(|&m| m == self)
+            .expect("Motor::ALL lists every motor variant")
+            + 1
     }
 
     /// Motor from a 1-based index.

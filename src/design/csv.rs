@@ -210,7 +210,11 @@ fn short_names() -> String {
     fields()
         .iter()
         .filter(|f| !f.starts_with("actuator.") && f.as_str() != KIND)
-        .map(|f| f.split_once('.').expect("dotted").1)
+        .map(|f| {
+            f.split_once('.')
+                .expect("every design field is named section.key")
+                .1
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -224,7 +228,9 @@ fn column_field(h: &str) -> Option<&'static str> {
         return Some("name");
     }
     fields().iter().map(String::as_str).find(|f| {
-        let (section, short) = f.split_once('.').expect("dotted");
+        let (section, short) = f
+            .split_once('.')
+            .expect("every design field is named section.key");
         if h == *f || h == short {
             return true;
         }

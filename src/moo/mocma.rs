@@ -493,7 +493,11 @@ fn select(fits: &[Fitness], mu: usize) -> Vec<bool> {
             while front.len() > room {
                 let objs: Vec<&[f64]> = front
                     .iter()
-                    .map(|&i| fits[i].objectives().expect("feasible level"))
+                    .map(|&i| {
+                        fits[i]
+                            .objectives()
+                            .expect("a level of the sort that overflows is feasible")
+                    })
                     .collect();
                 let c = hypervolume_contributions_2d(&objs, [f64::INFINITY; 2]);
                 // Smallest contribution; ties: the lowest index (front is in increasing order,
@@ -531,7 +535,7 @@ impl MoSolver for MoCmaEs {
         }
         self.pending
             .as_ref()
-            .expect("set above")
+            .expect("ask fills the pending candidates just above")
             .iter()
             .map(|c| c.evaluated.clone())
             .collect()
@@ -552,7 +556,10 @@ impl MoSolver for MoCmaEs {
             .enumerate()
             .map(|(k, f)| f.sanitised(MOCMA_OBJECTIVES, k))
             .collect::<Result<_, _>>()?;
-        let cands = self.pending.take().expect("checked above");
+        let cands = self
+            .pending
+            .take()
+            .expect("tell returned early when nothing was pending");
         for (k, (c, f)) in cands.iter().zip(&fits).enumerate() {
             if let Some(obj) = f.objectives() {
                 self.archive

@@ -211,7 +211,11 @@ impl Nsga2 {
             }
             let objs: Vec<&[f64]> = level
                 .iter()
-                .map(|&i| fits[i].objectives().expect("feasible"))
+                .map(|&i| {
+                    fits[i]
+                        .objectives()
+                        .expect("this level holds feasible members only")
+                })
                 .collect();
             for (&i, d) in level.iter().zip(crowding_distance(&objs)) {
                 cd[i] = d;
@@ -236,8 +240,10 @@ impl Nsga2 {
             };
         }
         let (oa, ob) = (
-            fa.objectives().expect("feasible"),
-            fb.objectives().expect("feasible"),
+            fa.objectives()
+                .expect("both contestants are feasible on this branch"),
+            fb.objectives()
+                .expect("both contestants are feasible on this branch"),
         );
         if dominates(oa, ob) {
             a
@@ -387,7 +393,11 @@ fn survivors(fits: &[Fitness], n: usize) -> Vec<usize> {
         } else if fits[level[0]].is_feasible() {
             let objs: Vec<&[f64]> = level
                 .iter()
-                .map(|&i| fits[i].objectives().expect("feasible"))
+                .map(|&i| {
+                    fits[i]
+                        .objectives()
+                        .expect("this level holds feasible members only")
+                })
                 .collect();
             let cd = crowding_distance(&objs);
             let mut order: Vec<usize> = (0..level.len()).collect();
@@ -417,7 +427,7 @@ impl MoSolver for Nsga2 {
         }
         self.pending
             .as_ref()
-            .expect("set above")
+            .expect("ask fills the pending genotypes just above")
             .iter()
             .map(|x| self.config.space.repair(x))
             .collect()
@@ -438,7 +448,10 @@ impl MoSolver for Nsga2 {
             .enumerate()
             .map(|(k, f)| f.sanitised(self.config.objectives, k))
             .collect::<Result<_, _>>()?;
-        let pending = self.pending.take().expect("checked above");
+        let pending = self
+            .pending
+            .take()
+            .expect("tell returned early when nothing was pending");
         let told = pending.len() as u64;
         let mut merged = std::mem::take(&mut self.population);
         for (k, (x, f)) in pending.into_iter().zip(fits).enumerate() {
@@ -460,7 +473,11 @@ impl MoSolver for Nsga2 {
         let mut slots: Vec<Option<Member>> = merged.into_iter().map(Some).collect();
         self.population = keep
             .into_iter()
-            .map(|i| slots[i].take().expect("each index once"))
+            .map(|i| {
+                slots[i]
+                    .take()
+                    .expect("survivors lists each merged index at most once")
+            })
             .collect();
         Ok(())
     }

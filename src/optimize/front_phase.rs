@@ -138,7 +138,10 @@ pub(crate) fn run(
     let stopped = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
     let solver = ex.into_solver();
     let mut rec = record.borrow_mut();
-    let phase = rec.front_phase.as_mut().expect("the phase's record");
+    let phase = rec
+        .front_phase
+        .as_mut()
+        .expect("the front phase's record was created before its run");
     phase.generations = solver.generation();
     phase.evaluations = solver.evaluations();
     phase.solver = Some(solver);

@@ -13,7 +13,7 @@ pub fn bar(prefix: String, unit: &str, len: u64, done: u64, quiet: bool) -> Prog
         ProgressStyle::with_template(&format!(
             "{{prefix}} [{{bar:25}}] {unit} {{pos}}/{{len}} {{msg}} [{{elapsed_precise}} < {{eta}}]"
         ))
-        .expect("valid template")
+        .expect("the progress template is a fixed, valid indicatif template")
         .progress_chars("=> "),
     );
     bar.set_prefix(prefix);
@@ -31,7 +31,7 @@ pub fn items(unit: &str, len: u64, quiet: bool) -> ProgressBar {
         ProgressStyle::with_template(&format!(
             "{{bar:40}} {{pos}}/{{len}} {unit} [{{elapsed_precise}} < {{eta}}]"
         ))
-        .expect("valid template"),
+        .expect("the progress template is a fixed, valid indicatif template"),
     );
     b
 }

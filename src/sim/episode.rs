@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use super::audit::{Audit, AuditEvent, AuditStep, Auditor};
 use super::error::SimError;
-use super::jump::{Frame, Jump, Phase, StepRecord, MAX_STEPS};
+use super::jump::{Frame, Jump, StepRecord, MAX_STEPS};
 use super::model::{BuiltModel, ModelIds, ModelVariation};
 use super::motor::{DcMotor, Drive, Meter, MotorStep};
+use super::phases::{PhaseMachine, Reading, Switch};
 use crate::controller::{StanceController, StanceInput};
 use crate::design::ResolvedDesign;
 use crate::mujoco::{self, Data};
@@ -290,20 +291,6 @@ pub fn run_episode(
 // The loop's first step runs unconditionally (`step` reports whether another follows).
 const _: () = assert!(MAX_STEPS > 0);
 
-/// What one iteration reads first (stage2-jump.md §6.1): the contact flag from the previous
-/// step's forward pass and the base's slide joints now.
-#[derive(Debug, Clone, Copy)]
-struct Reading {
-    /// The foot-floor contact flag ([`on_ground`]).
-    ground: bool,
-    /// Base vertical velocity (slide_z) [m/s].
-    vz: f64,
-    /// Base x (slide_x) [m].
-    x: f64,
-    /// Base z relative to the start height (slide_z) [m].
-    z: f64,
-}
-
 /// What one iteration applied, for the audit and the trajectory.
 #[derive(Debug, Clone, Copy)]
 struct Applied {
@@ -317,146 +304,6 @@ struct Applied {
     work: f64,
     /// Whether the phase machine is in the air after this iteration's update.
     in_air: bool,
-}
-
-/// A change the phase machine made in one iteration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Switch {
-    /// The push-off started.
-    Start,
-    /// The feet left the floor.
-    Takeoff,
-    /// The falling robot touched the floor.
-    Landing,
-    /// The jump is complete (the iteration after touch-down).
-    Done,
-}
-
-/// The jump's phase state machine (stage2-jump.md §6.3) and the figures it records as the
-/// phases pass. It reads nothing but the [`Reading`]s it is given.
-#[derive(Debug, Clone)]
-struct PhaseMachine {
-    /// Whether the jump is under way: from the start to completion.
-    started: bool,
-    /// Whether the jump completed (touch-down and one more ground iteration).
-    completed: bool,
-    /// The phase after the last update.
-    phase: Phase,
-    /// Positive mechanical energy of the push-off so far [J].
-    energy: f64,
-    /// Base x at the start [m], for the distance.
-    x_start: f64,
-    /// Highest base z since the start [m].
-    z_max: f64,
-    /// The figures recorded so far: the iterations of the phase changes, and the distance,
-    /// energy and height at completion (zero until then; [`Jump::NONE`]'s if the jump never
-    /// completes, set by [`EpisodeState::finish`]).
-    jump: Jump,
-}
-
-impl PhaseMachine {
-    /// Standing on the ground, nothing recorded.
-    fn new() -> PhaseMachine {
-        PhaseMachine {
-            started: false,
-            completed: false,
-            phase: Phase::Ground,
-            energy: 0.0,
-            x_start: 0.0,
-            z_max: 0.0,
-            jump: Jump {
-                distance_m: 0.0,
-                energy_j: 0.0,
-                height_m: 0.0,
-                ..Jump::NONE
-            },
-        }
-    }
-
-    /// Update the phase from iteration `iteration`'s reading `now`. The jump starts on the
-    /// ground when the floor pushes the body up, or at the first ground contact if
-    /// `start_on_contact`.
-    fn update(
-        &mut self,
-        iteration: usize,
-        now: &Reading,
-        start_on_contact: bool,
-    ) -> Option<Switch> {
-        if now.ground {
-            // The reference starts when the floor pushes the body up (vz > 0): its feet start
-            // 3 cm inside the floor, and that push is what starts its jump (stage2-jump.md
-            // §5.4, kept as published). Standing on the floor, nothing pushes, and the jump
-            // starts at the first step the feet touch it.
-            if !self.started && (now.vz > 0.0 || start_on_contact) {
-                self.start(iteration, now);
-                Some(Switch::Start)
-            } else if self.started && self.phase == Phase::Air && now.vz < 0.0 {
-                self.phase = Phase::Landing;
-                self.jump.landing_step = iteration;
-                Some(Switch::Landing)
-            } else if self.started && self.phase == Phase::Landing {
-                self.complete(iteration, now);
-                Some(Switch::Done)
-            } else {
-                None
-            }
-        } else if self.started && self.phase == Phase::GroundContact {
-            self.phase = Phase::Air;
-            self.jump.takeoff_step = iteration;
-            Some(Switch::Takeoff)
-        } else {
-            if self.started && self.phase == Phase::Air {
-                self.z_max = self.z_max.max(now.z);
-            }
-            None
-        }
-    }
-
-    /// The push-off starts at iteration `iteration`.
-    fn start(&mut self, iteration: usize, now: &Reading) {
-        self.started = true;
-        self.phase = Phase::GroundContact;
-        self.energy = 0.0;
-        self.x_start = now.x;
-        self.z_max = now.z;
-        self.jump.start_step = iteration;
-    }
-
-    /// The jump completes at iteration `iteration`: its figures, and back to the ground.
-    fn complete(&mut self, iteration: usize, now: &Reading) {
-        self.completed = true;
-        self.jump.distance_m = now.x - self.x_start;
-        self.jump.energy_j = self.energy;
-        self.jump.height_m = self.z_max;
-        self.jump.done_step = iteration;
-        self.started = false;
-        self.phase = Phase::Ground;
-    }
-
-    /// Whether the iteration reading `now` pushes off upward (its work counts as the jump's
-    /// energy).
-    fn pushing_off(&self, now: &Reading) -> bool {
-        self.started && now.ground && now.vz > 0.0 && self.phase != Phase::Landing
-    }
-
-    /// Whether the robot is in the air phase.
-    fn in_air(&self) -> bool {
-        self.started && self.phase == Phase::Air
-    }
-
-    /// Whether the push-off is under way (between the start and takeoff).
-    fn in_stance(&self) -> bool {
-        self.started && self.phase == Phase::GroundContact
-    }
-
-    /// The energy the trajectory shows: the push-off's so far once the jump started, else 0.
-    fn shown_energy(&self) -> f64 {
-        if self.started || self.completed {
-            self.energy
-        } else {
-            0.0
-        }
-    }
 }
 
 /// One episode under way: the data it steps and everything the loop carries from one control
@@ -934,50 +781,6 @@ mod tests {
         assert!(e.contains("Stack overflow"), "{e}");
     }
 
-    #[test]
-    fn the_phase_machine_walks_a_jump_through_its_phases() {
-        use Phase::{Air, Ground, GroundContact, Landing};
-        let at = |ground, vz, x, z| Reading { ground, vz, x, z };
-        let mut p = PhaseMachine::new();
-        // Standing still does not start the reference's jump; it starts standing on the floor.
-        assert_eq!(
-            p.clone().update(1, &at(true, 0.0, 0.0, 0.0), true),
-            Some(Switch::Start)
-        );
-        let run = [
-            (at(true, 0.0, 0.0, 0.0), None, Ground),
-            (at(true, 0.5, 0.1, -0.1), Some(Switch::Start), GroundContact),
-            (at(true, 0.8, 0.2, 0.0), None, GroundContact),
-            (at(false, 1.0, 0.3, 0.3), Some(Switch::Takeoff), Air),
-            (at(false, 0.1, 0.4, 0.25), None, Air),
-            (at(false, -1.0, 0.5, 0.1), None, Air),
-            (at(true, -0.5, 0.6, 0.0), Some(Switch::Landing), Landing),
-            (at(true, 0.0, 0.7, 0.0), Some(Switch::Done), Ground),
-        ];
-        let mut pushing = Vec::new();
-        for (k, (now, switch, phase)) in run.iter().enumerate() {
-            assert_eq!(p.update(k + 1, now, false), *switch, "iteration {}", k + 1);
-            assert_eq!(p.phase, *phase, "iteration {}", k + 1);
-            if p.pushing_off(now) {
-                pushing.push(k + 1);
-                p.energy += 1.5;
-            }
-        }
-        assert_eq!(pushing, [2, 3]);
-        let j = p.jump;
-        assert!(p.completed && !p.started);
-        assert_eq!(
-            (j.start_step, j.takeoff_step, j.landing_step, j.done_step),
-            (2, 4, 7, 8)
-        );
-        assert!((j.distance_m - 0.6).abs() < 1e-12, "{j:?}");
-        assert!((j.energy_j - 3.0).abs() < 1e-12, "{j:?}");
-        // The highest of the air iterations after takeoff's (stage2-jump.md §6.3: the takeoff
-        // iteration only switches the phase).
-        assert!((j.height_m - 0.25).abs() < 1e-12, "{j:?}");
-        assert!((p.shown_energy() - 3.0).abs() < 1e-12);
-    }
-
     /// What the controller saw at its first stance call.
     #[derive(Clone)]
     struct Seen {
@@ -1075,7 +878,7 @@ mod tests {
         close(t.torques[1], -32.4992661546, "tau_raw r");
         close(rec.tau[0], 15.1958629721, "ctrl l");
         close(rec.tau[1], -19.6364095547, "ctrl r");
-        assert_eq!(rec.phase, Phase::GroundContact);
+        assert_eq!(rec.phase, crate::sim::jump::Phase::GroundContact);
     }
 
     #[test]

@@ -22,6 +22,7 @@ pub mod error;
 pub mod jump;
 pub mod model;
 pub mod motor;
+mod phases;
 pub mod summary;
 pub mod trajectory;
 
