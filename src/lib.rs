@@ -46,6 +46,7 @@ pub mod front;
 pub mod fsutil;
 pub mod keys;
 pub mod linkmass;
+pub mod markdown;
 pub mod mjcf;
 pub mod moo;
 pub mod motors;

@@ -261,9 +261,12 @@ fn item_end(toks: &[(Tok, usize)], at: usize) -> usize {
     i
 }
 
+/// Tokens, each with its line.
+type Lexed = Vec<(Tok, usize)>;
+
 /// The library tokens of a file (its `#[cfg(test)]` items removed), and the names of the
 /// `#[cfg(test)] mod NAME;` files it declares. `None` when the whole file is `#![cfg(test)]`.
-fn library_tokens(text: &str) -> Option<(Vec<(Tok, usize)>, Vec<String>)> {
+fn library_tokens(text: &str) -> Option<(Lexed, Vec<String>)> {
     let toks = lex(text);
     let mut kept = Vec::new();
     let mut test_mods = Vec::new();

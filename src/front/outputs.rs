@@ -1,7 +1,6 @@
 //! Outputs of a front run: the front re-simulated at a quarter of the time step, `front.csv`,
 //! `designs/<k>.toml`, the published logs, the front and hypervolume plots and `summary.md`.
 
-use std::fmt::Write as _;
 use std::fs;
 use std::path::Path;
 
@@ -16,6 +15,7 @@ use crate::codesign::sample::{sample_row, samples_header};
 use crate::design::Design;
 use crate::error::OutputError;
 use crate::fsutil::{csv_text, write_output};
+use crate::markdown::{Document, Table};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
 use crate::sim::audit::timestep_verdict;
@@ -364,7 +364,8 @@ pub fn write_all(
     ))
 }
 
-/// `summary.md`.
+/// `summary.md`: the run, its front, the designs the re-simulation check left out, about ten
+/// designs along the front and the published designs against it.
 fn summary(
     cfg: &FrontConfig,
     o: &Outcome,
@@ -372,19 +373,20 @@ fn summary(
     dropped: &[Dropped],
     published: &[Published],
 ) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# fivebar front, case {} ({}), seed {}\n",
-        cfg.case,
-        cfg.case.description(),
-        cfg.seed
+    let mut doc = Document::new();
+    doc.heading(
+        1,
+        format!(
+            "fivebar front, case {} ({}), seed {}",
+            cfg.case,
+            cfg.case.description(),
+            cfg.seed
+        ),
     );
-    let _ = writeln!(
-        s,
+    doc.paragraph(format!(
         "{} after {} generations and {} evaluations, {:.1} s wall time in total. Algorithm `{:?}`, \
          population {}, σ0 {}, bounds `{:?}`, discrete coordinates `{:?}`, {:?} physics. The same \
-         run again: `{}`.\n",
+         run again: `{}`.",
         if o.interrupted {
             "Interrupted"
         } else {
@@ -400,15 +402,14 @@ fn summary(
         cfg.discrete,
         cfg.physics,
         cfg.command_line()
-    );
-    let _ = writeln!(
-        s,
+    ));
+    doc.paragraph(format!(
         "**{} non-dominated designs**, hypervolume **{:.2} m·J** against (|X|, E) = ({} m, {} J) \
          (the archive before the re-simulation check: {} designs, {:.2} m·J). Every design in \
          `front.csv` passes the physics audit of `--physics {}` and its re-simulation at a quarter \
          of the time step agrees; `designs/<k>.toml` reproduces row k with the command in its \
          header. The cost column is J at λ1 = {}. Energies up to {} J were searched \
-         (`--max-energy`).\n",
+         (`--max-energy`).",
         front.len(),
         hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
         reference_point(cfg.energy)[0],
@@ -418,61 +419,106 @@ fn summary(
         cfg.physics.name(),
         cfg.lambda_distance,
         cfg.max_energy_j
-    );
+    ));
     if cfg.robust_samples > 0 {
-        let _ = writeln!(
-            s,
+        doc.paragraph(format!(
             "**Robust front** (`--robust {}`): each design was evaluated on {} perturbed models \
              (the uncertainties of `fivebar robustness`, common to a generation, new each \
              generation) and searched by the P10 of |X| (a sample without a physical jump counting \
              0 m) and the P50 of the energy over them: columns `robust_distance_p10_m` and \
              `robust_energy_p50_j` of `front.csv`, which the hypervolume counts. The tables below \
              show the unperturbed jumps. Measure a design on fresh perturbations with `fivebar \
-             robustness designs/<k>.toml`.\n",
+             robustness designs/<k>.toml`.",
             cfg.robust_samples, cfg.robust_samples
-        );
+        ));
     }
-    if !dropped.is_empty() {
-        let _ = writeln!(
-            s,
-            "{} archive designs were left out because their re-simulation at a quarter of the \
-             time step disagrees (all of them in `{}`, with the reason){}:\n",
-            dropped.len(),
-            names::DROPPED_CSV,
-            if dropped.len() > 10 {
-                "; the ten shortest jumps"
-            } else {
-                ""
-            }
-        );
-        let mut shortest: Vec<&Dropped> = dropped.iter().collect();
-        shortest.sort_by(|a, b| {
-            let d = |m: &Member| m.sample.eval.jump.distance_m.abs();
-            d(&a.0).total_cmp(&d(&b.0)).then(a.0.id.cmp(&b.0.id))
-        });
-        for (m, why) in shortest.into_iter().take(10) {
-            let j = &m.sample.eval.jump;
-            let _ = writeln!(
-                s,
-                "- generation {}, candidate {}: {:+.3} m, {:.2} J: {why}",
-                m.generation, m.index, j.distance_m, j.energy_j
-            );
-        }
-        s.push('\n');
-    }
-    // About ten rows spread over the front, its two ends included.
-    let params = crate::controller::default_controller().params();
-    let heads: String = params.iter().map(|p| format!(" {} |", p.symbol)).collect();
-    let _ = writeln!(
-        s,
-        "## Along the front\n\nE_el is the electrical energy the motors draw over the push-off, V_peak the \
+    dropped_section(&mut doc, dropped);
+    doc.heading(2, "Along the front");
+    doc.paragraph(
+        "E_el is the electrical energy the motors draw over the push-off, V_peak the \
          highest voltage each hip asked for (a searched design runs its motors at the rated \
          voltage of `models/motors.toml`; docs/motors.md), J each hip's reflected inertia, E_rot \
          the energy left in both hips' rotors and gears at takeoff, ω/ω₀ each hip's peak speed \
-         against its no-load speed.\n\n\
-         | k | \\|X\\| (m) | E (J) | E_el (J) | V_peak l / r (V) | J l / r (kg·m²) | E_rot (J) | ω/ω₀ l / r | height (m) | l1 | l2 | l3 | z0 | motors | g_l / g_r |{heads} cost |\n|{}",
-        "---|".repeat(16 + params.len())
+         against its no-load speed.",
     );
+    doc.table(along_the_front(front));
+    doc.heading(2, "The published designs");
+    doc.paragraph("Evaluated as this run evaluates candidates (`models/designs`):");
+    doc.table(published_table(cfg, front, published));
+    doc.paragraph(
+        "The paper's Table I (A 0.58 m / 13.18 J, B 0.97 m / 22.72 J, C 1.03 m / 23.0 J, Nominal \
+         0.79 m / 26.0 J) is marked in `front.svg` as printed; its parameter rows do not jump \
+         under the published controller (stage2-jump.md §9.3), so they are not evaluated.",
+    );
+    doc.paragraph(
+        "Files: `front.csv`, `designs/`, `dropped.csv`, `samples.csv` (every evaluation), \
+         `generations.csv` (hypervolume by evaluations), `front.svg/png`, `hypervolume.svg/png`, \
+         `config.toml`, `checkpoint.json`.",
+    );
+    doc.render()
+}
+
+/// The archive designs the re-simulation check left out: a count, and the ten shortest jumps.
+fn dropped_section(doc: &mut Document, dropped: &[Dropped]) {
+    if dropped.is_empty() {
+        return;
+    }
+    doc.paragraph(format!(
+        "{} archive designs were left out because their re-simulation at a quarter of the \
+         time step disagrees (all of them in `{}`, with the reason){}:",
+        dropped.len(),
+        names::DROPPED_CSV,
+        if dropped.len() > 10 {
+            "; the ten shortest jumps"
+        } else {
+            ""
+        }
+    ));
+    let mut shortest: Vec<&Dropped> = dropped.iter().collect();
+    shortest.sort_by(|a, b| {
+        let d = |m: &Member| m.sample.eval.jump.distance_m.abs();
+        d(&a.0).total_cmp(&d(&b.0)).then(a.0.id.cmp(&b.0.id))
+    });
+    doc.bullets(
+        shortest
+            .into_iter()
+            .take(10)
+            .map(|(m, why)| {
+                let j = &m.sample.eval.jump;
+                format!(
+                    "generation {}, candidate {}: {:+.3} m, {:.2} J: {why}",
+                    m.generation, m.index, j.distance_m, j.energy_j
+                )
+            })
+            .collect(),
+    );
+}
+
+/// About ten rows spread over the front, its two ends included.
+fn along_the_front(front: &[Member]) -> Table {
+    let params = crate::controller::default_controller().params();
+    let mut head: Vec<String> = [
+        "k",
+        "\\|X\\| (m)",
+        "E (J)",
+        "E_el (J)",
+        "V_peak l / r (V)",
+        "J l / r (kg·m²)",
+        "E_rot (J)",
+        "ω/ω₀ l / r",
+        "height (m)",
+        "l1",
+        "l2",
+        "l3",
+        "z0",
+        "motors",
+        "g_l / g_r",
+    ]
+    .map(String::from)
+    .into();
+    head.extend(params.iter().map(|p| p.symbol.to_string()));
+    head.push("cost".into());
+    let mut table = Table::new(head);
     let n = front.len();
     let picks: Vec<usize> = if n <= 12 {
         (0..n).collect()
@@ -484,45 +530,56 @@ fn summary(
     for k in picks {
         let m = &front[k];
         let e = &m.sample.eval;
+        let el = &e.jump.electrical;
         let d = &m.sample.design;
         let l = &d.legs;
-        let cells: String = params
-            .iter()
-            .map(|p| match d.controller.get(p.key) {
-                Some(v) => format!(" {v:.*} |", p.digits),
-                None => " – |".to_string(),
-            })
-            .collect();
-        let _ = writeln!(
-            s,
-            "| {} | {:.3} | {:.2} | {:.2} | {:.1} / {:.1} | {:.2e} / {:.2e} | {:.2} | {:.2} / {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {}/{} | {:.1} / {:.1} |{cells} {:.4} |",
-            k + 1,
-            e.jump.distance_m.abs(),
-            e.jump.energy_j,
-            e.jump.electrical.electrical_energy_j,
-            e.jump.electrical.voltage_peak_v[0],
-            e.jump.electrical.voltage_peak_v[1],
-            e.jump.electrical.reflected_inertia_kgm2[0],
-            e.jump.electrical.reflected_inertia_kgm2[1],
-            e.jump.electrical.rotor_energy_takeoff_j.iter().sum::<f64>(),
-            e.jump.electrical.motor_speed_share[0],
-            e.jump.electrical.motor_speed_share[1],
-            e.jump.height_m,
-            l.l1,
-            l.l2,
-            l.l3,
-            l.z0,
-            d.actuator.left.motor,
-            d.actuator.right.motor,
-            d.actuator.left.gear_ratio,
-            d.actuator.right.gear_ratio,
-            e.cost
-        );
+        let mut row = vec![
+            format!("{}", k + 1),
+            format!("{:.3}", e.jump.distance_m.abs()),
+            format!("{:.2}", e.jump.energy_j),
+            format!("{:.2}", el.electrical_energy_j),
+            format!("{:.1} / {:.1}", el.voltage_peak_v[0], el.voltage_peak_v[1]),
+            format!(
+                "{:.2e} / {:.2e}",
+                el.reflected_inertia_kgm2[0], el.reflected_inertia_kgm2[1]
+            ),
+            format!("{:.2}", el.rotor_energy_takeoff_j.iter().sum::<f64>()),
+            format!(
+                "{:.2} / {:.2}",
+                el.motor_speed_share[0], el.motor_speed_share[1]
+            ),
+            format!("{:.3}", e.jump.height_m),
+            format!("{:.3}", l.l1),
+            format!("{:.3}", l.l2),
+            format!("{:.3}", l.l3),
+            format!("{:.3}", l.z0),
+            format!("{}/{}", d.actuator.left.motor, d.actuator.right.motor),
+            format!(
+                "{:.1} / {:.1}",
+                d.actuator.left.gear_ratio, d.actuator.right.gear_ratio
+            ),
+        ];
+        row.extend(params.iter().map(|p| match d.controller.get(p.key) {
+            Some(v) => format!("{v:.*}", p.digits),
+            None => "–".to_string(),
+        }));
+        row.push(format!("{:.4}", e.cost));
+        table.row(row);
     }
-    let _ = writeln!(
-        s,
-        "\n## The published designs\n\nEvaluated as this run evaluates candidates (`models/designs`):\n\n| design | \\|X\\| (m) | E (J) | E_el (J) | physics audit | on the front |\n|---|---|---|---|---|---|"
-    );
+    table
+}
+
+/// Each published design as this run evaluates it, and the front design that matches or
+/// dominates it.
+fn published_table(cfg: &FrontConfig, front: &[Member], published: &[Published]) -> Table {
+    let mut table = Table::new([
+        "design",
+        "\\|X\\| (m)",
+        "E (J)",
+        "E_el (J)",
+        "physics audit",
+        "on the front",
+    ]);
     for p in published {
         let j = &p.eval.jump;
         let verdict = if p.eval.feasible {
@@ -546,25 +603,16 @@ fn summary(
             }
             (true, None) => "**not dominated by the front**".to_string(),
         };
-        let _ = writeln!(
-            s,
-            "| {} | {:.3} | {:.2} | {:.2} | {verdict} | {on_front} |",
-            p.name,
-            j.distance_m.abs(),
-            j.energy_j,
-            j.electrical.electrical_energy_j
-        );
+        table.row([
+            p.name.to_string(),
+            format!("{:.3}", j.distance_m.abs()),
+            format!("{:.2}", j.energy_j),
+            format!("{:.2}", j.electrical.electrical_energy_j),
+            verdict,
+            on_front,
+        ]);
     }
-    let _ = writeln!(
-        s,
-        "\nThe paper's Table I (A 0.58 m / 13.18 J, B 0.97 m / 22.72 J, C 1.03 m / 23.0 J, Nominal \
-         0.79 m / 26.0 J) is marked in `front.svg` as printed; its parameter rows do not jump \
-         under the published controller (stage2-jump.md §9.3), so they are not evaluated.\n\n\
-         Files: `front.csv`, `designs/`, `dropped.csv`, `samples.csv` (every evaluation), `generations.csv` \
-         (hypervolume by evaluations), `front.svg/png`, `hypervolume.svg/png`, `config.toml`, \
-         `checkpoint.json`."
-    );
-    s
+    table
 }
 
 #[cfg(test)]

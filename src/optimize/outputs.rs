@@ -2,12 +2,11 @@
 //! first, pictures from results: the convergence plot is drawn from `generations.csv` as
 //! written, the trajectory plot from the re-simulated best jump.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::checkpoint::names;
+use super::checkpoint::{names, BestRecord};
 use super::config::OptimizeConfig;
 use super::outcome::Outcome;
 use crate::actuators::{ActuatorTable, TableRow};
@@ -16,10 +15,12 @@ use crate::codesign::space::Case;
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
 use crate::error::OutputError;
 use crate::fsutil::write_output;
+use crate::markdown::{Document, Table};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::files;
 use crate::sim::audit::Physics;
 use crate::sim::cost::{CostWeights, Energy};
+use crate::sim::jump::StepRecord;
 use crate::sim::motor::DcMotor;
 use crate::sim::Evaluation;
 use crate::stats::median;
@@ -83,18 +84,49 @@ pub fn write_all(
     outcome: &Outcome,
 ) -> Result<(), OutputError> {
     convergence_plot(cfg, dir)?;
-    let mut summary = String::new();
-    let _ = writeln!(
-        summary,
-        "# fivebar co-design, case {} ({}), seed {}\n",
-        cfg.case,
-        cfg.case.description(),
-        cfg.seed
+    let mut doc = Document::new();
+    run_section(&mut doc, cfg, outcome, &problem.space);
+    let Some(best) = &outcome.best else {
+        doc.paragraph("No feasible candidate was found.");
+        return write_output(&dir.join(files::SUMMARY), &doc.render());
+    };
+    let s = &best.sample;
+    let resolved = s
+        .resolved
+        .as_ref()
+        .ok_or_else(|| OutputError::Model("the best sample has no resolved actuators".into()))?;
+    let eval = write_best(cfg, dir, problem, best, resolved)?;
+    tables(&mut doc, resolved, &eval, |m, g| {
+        table.lookup(m, g).cloned()
+    });
+    crate::sim::summary::motors_section(&mut doc, resolved, &eval);
+    crate::sim::audit::report::audit_section(&mut doc, &eval.audit, &eval.jump, cfg.physics);
+    if let Some(r) = &s.robust {
+        robust_section(&mut doc, r);
+    }
+    passed_over_section(&mut doc, outcome);
+    write_output(&dir.join(files::SUMMARY), &doc.render())
+}
+
+/// The summary's opening: the run, its stop, its cost, and its search steps.
+fn run_section(
+    doc: &mut Document,
+    cfg: &OptimizeConfig,
+    outcome: &Outcome,
+    space: &crate::codesign::space::Space,
+) {
+    doc.heading(
+        1,
+        format!(
+            "fivebar co-design, case {} ({}), seed {}",
+            cfg.case,
+            cfg.case.description(),
+            cfg.seed
+        ),
     );
-    let _ = writeln!(
-        summary,
+    doc.paragraph(format!(
         "Stopped after {} generations and {} evaluations ({}), {:.1} s wall time in total. \
-         Cost J = {}; bounds `{:?}`, discrete coordinates `{:?}`.\n",
+         Cost J = {}; bounds `{:?}`, discrete coordinates `{:?}`.",
         outcome.generations,
         outcome.evaluations,
         outcome.termination,
@@ -107,20 +139,22 @@ pub fn write_all(
         .formula(),
         cfg.bounds,
         cfg.discrete
-    );
-    summary.push_str(&instances_section(&outcome.instances, &problem.space));
-    summary.push_str(&front_starts_section(cfg, outcome));
-    let Some(best) = &outcome.best else {
-        summary.push_str("No feasible candidate was found.\n");
-        write_output(&dir.join(files::SUMMARY), &summary)?;
-        return Ok(());
-    };
-    let s = &best.sample;
-    let resolved = s
-        .resolved
-        .as_ref()
-        .ok_or_else(|| OutputError::Model("the best sample has no resolved actuators".into()))?;
+    ));
+    instances_section(doc, &outcome.instances, space);
+    front_starts_section(doc, cfg, outcome);
+}
 
+/// The best design's files: `best.toml`, `best.json`, its trajectory (CSV, plot, animation) and
+/// its model (`best.xml`, `best.mjb`). The best jump is simulated once more for its trajectory,
+/// and must give the recorded figures. Returns its evaluation with the quarter-step check.
+fn write_best(
+    cfg: &OptimizeConfig,
+    dir: &Path,
+    problem: &CodesignProblem,
+    best: &BestRecord,
+    resolved: &ResolvedDesign,
+) -> Result<Evaluation, OutputError> {
+    let s = &best.sample;
     // best.toml: with the reference table the plain design reproduces the run; with other
     // Stage-1 rules the actuator values are written as overrides.
     let design = crate::codesign::setup::reproducible_design(
@@ -200,98 +234,109 @@ pub fn write_all(
             .map_err(|e| OutputError::Model(format!("cannot serialise best.json: {e}")))?
             + "\n"),
     )?;
+    write_trajectory(cfg, dir, &trace, resolved)?;
+    crate::sim::model::write_model_files("best", resolved, &cfg.physics.variation(), dir)?;
+    Ok(eval)
+}
+
+/// The best jump's trajectory: `best_trajectory.csv`, its plot and its animation.
+fn write_trajectory(
+    cfg: &OptimizeConfig,
+    dir: &Path,
+    trace: &[StepRecord],
+    resolved: &ResolvedDesign,
+) -> Result<(), OutputError> {
     write_output(
         &dir.join(names::BEST_TRAJECTORY),
-        &crate::sim::trajectory::to_csv(&trace),
+        &crate::sim::trajectory::to_csv(trace),
     )?;
+    let title = format!("best jump, case {}", cfg.case);
     crate::sim::trajectory::plot(
-        &trace,
+        trace,
         &[DcMotor::of(&resolved.left), DcMotor::of(&resolved.right)],
-        &format!("best jump, case {}", cfg.case),
+        &title,
         &dir.join("trajectory.svg"),
     )
     .map_err(OutputError::plot("the trajectory"))?;
-    crate::sim::trajectory::animate(
-        &trace,
-        &format!("best jump, case {}", cfg.case),
-        &dir.join(names::BEST_JUMP_GIF),
-    )
-    .map_err(OutputError::plot("the animation"))?;
-    crate::sim::model::write_model_files("best", resolved, &cfg.physics.variation(), dir)?;
+    crate::sim::trajectory::animate(trace, &title, &dir.join(names::BEST_JUMP_GIF))
+        .map_err(OutputError::plot("the animation"))
+}
 
-    summary.push_str(&tables(resolved, &eval, |m, g| table.lookup(m, g).cloned()));
-    summary.push('\n');
-    summary.push_str(&crate::sim::summary::motors_markdown(resolved, &eval));
-    summary.push_str(&crate::sim::audit::report::markdown(
-        &eval.audit,
-        &eval.jump,
-        cfg.physics,
+/// A robust run's cost: its statistic over the perturbed models, and the unperturbed cost.
+fn robust_section(doc: &mut Document, r: &crate::codesign::sample::RobustFigures) {
+    doc.heading(2, "Robust cost");
+    doc.paragraph(format!(
+        "The cost {:.4} is the {} of the cost over {} perturbed models (the \
+         uncertainties of `fivebar robustness`, drawn anew each generation); the unperturbed \
+         model costs {:.4}. Over the perturbations of its generation: cost P10/P50/P90 \
+         {:.4} / {:.4} / {:.4}, |X| P10 {:.3} m and P50 {:.3} m, energy P50 {}, physical \
+         jumps in {:.0} %. Measure it on fresh perturbations with `fivebar robustness best.toml`.",
+        r.cost,
+        match r.stat {
+            crate::codesign::sample::RobustStat::Mean => "mean",
+            crate::codesign::sample::RobustStat::P10 => "90th percentile (the worst 10 %)",
+        },
+        r.samples,
+        r.unperturbed_cost,
+        r.cost_p10,
+        r.cost_p50,
+        r.cost_p90,
+        r.distance_p10_m,
+        r.distance_p50_m,
+        r.energy_p50_j
+            .map_or("– (no physical jump)".to_string(), |e| format!(
+                "{e:.2} J"
+            )),
+        100.0 * r.physical_share
     ));
-    if let Some(r) = &s.robust {
-        let _ = writeln!(
-            summary,
-            "\n## Robust cost\n\nThe cost {:.4} is the {} of the cost over {} perturbed models (the \
-             uncertainties of `fivebar robustness`, drawn anew each generation); the unperturbed \
-             model costs {:.4}. Over the perturbations of its generation: cost P10/P50/P90 \
-             {:.4} / {:.4} / {:.4}, |X| P10 {:.3} m and P50 {:.3} m, energy P50 {}, physical \
-             jumps in {:.0} %. Measure it on fresh perturbations with `fivebar robustness best.toml`.",
-            r.cost,
-            match r.stat {
-                crate::codesign::sample::RobustStat::Mean => "mean",
-                crate::codesign::sample::RobustStat::P10 => "90th percentile (the worst 10 %)",
-            },
-            r.samples,
-            r.unperturbed_cost,
-            r.cost_p10,
-            r.cost_p50,
-            r.cost_p90,
-            r.distance_p10_m,
-            r.distance_p50_m,
-            r.energy_p50_j
-                .map_or("– (no physical jump)".to_string(), |e| format!("{e:.2} J")),
-            100.0 * r.physical_share
-        );
+}
+
+/// The lower-cost designs the quarter-step re-simulation passed over, with the reason.
+fn passed_over_section(doc: &mut Document, outcome: &Outcome) {
+    if outcome.passed_over.is_empty() {
+        return;
     }
-    if !outcome.passed_over.is_empty() {
-        let _ = writeln!(
-            summary,
-            "\n{} lower-cost design(s) were passed over because their re-simulation at a quarter of the time step disagrees:\n",
-            outcome.passed_over.len()
-        );
-        for (r, why) in &outcome.passed_over {
-            let e = &r.sample.eval;
-            let _ = writeln!(
-                summary,
-                "- generation {}, candidate {}: {:+.3} m, {:.2} J, cost {:.4}: {why}",
-                r.generation, r.index, e.jump.distance_m, e.jump.energy_j, e.cost
-            );
-        }
-    }
-    write_output(&dir.join(files::SUMMARY), &summary)?;
-    Ok(())
+    doc.paragraph(format!(
+        "{} lower-cost design(s) were passed over because their re-simulation at a quarter of the \
+         time step disagrees:",
+        outcome.passed_over.len()
+    ));
+    doc.bullets(
+        outcome
+            .passed_over
+            .iter()
+            .map(|(r, why)| {
+                let e = &r.sample.eval;
+                format!(
+                    "generation {}, candidate {}: {:+.3} m, {:.2} J, cost {:.4}: {why}",
+                    r.generation, r.index, e.jump.distance_m, e.jump.energy_j, e.cost
+                )
+            })
+            .collect(),
+    );
 }
 
 /// The CMA-ES instances of a run with restarts: the spread of their best costs (best, median,
-/// worst) and a row per instance. Empty for a single instance.
-pub fn instances_section(
+/// worst) and a row per instance. Nothing for a single instance.
+fn instances_section(
+    doc: &mut Document,
     runs: &[crate::cmaes::RunSummary],
     space: &crate::codesign::space::Space,
-) -> String {
+) {
+    use crate::cmaes::{Role, Step};
     if runs.len() < 2 {
-        return String::new();
+        return;
     }
-    let mut s = String::new();
     let mut best: Vec<f64> = runs.iter().filter_map(|r| r.best_f).collect();
     best.sort_by(f64::total_cmp);
-    let _ = writeln!(s, "## Instances\n");
+    doc.heading(2, "Instances");
     if let (Some(lo), Some(mid), Some(hi)) = (best.first(), median(&best), best.last()) {
-        let _ = writeln!(
-            s,
+        doc.paragraph(format!(
             "{} {}. Their lowest costs: best {lo:.4}, median {mid:.4}, worst {hi:.4} (each \
              step's lowest cost, before the quarter-step re-simulation that picks the reported \
-             design).\n",
+             design).",
             runs.len(),
-            if runs.iter().all(|r| r.role == crate::cmaes::Role::Restart) {
+            if runs.iter().all(|r| r.role == Role::Restart) {
                 "CMA-ES instances (the first run and its restarts)"
             } else {
                 "search steps (a front phase where configured, explore instances from x0, then \
@@ -299,129 +344,129 @@ pub fn instances_section(
                  instances with the actuators held: a cycle's own (refine), a ladder's rungs \
                  (rung) and, once, the draws from random legs and controllers (draw))"
             }
-        );
+        ));
     }
-    let _ = writeln!(
-        s,
-        "| instance | regime | λ | σ0 | generations | evaluations | lowest cost | stopped by |\n|---|---|---|---|---|---|---|---|"
-    );
+    let mut t = Table::new([
+        "instance",
+        "regime",
+        "λ",
+        "σ0",
+        "generations",
+        "evaluations",
+        "lowest cost",
+        "stopped by",
+    ]);
     for (k, r) in runs.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
-            k + 1,
-            match r.role {
-                crate::cmaes::Role::Front => "front (MO-CMA-ES)".to_string(),
-                crate::cmaes::Role::Explore => "explore".to_string(),
-                crate::cmaes::Role::Scan => "scan".to_string(),
-                crate::cmaes::Role::Refine => {
-                    let step = match r.step {
-                        crate::cmaes::Step::Local => "refine",
-                        crate::cmaes::Step::Rung => "rung",
-                        crate::cmaes::Step::Draw => "draw",
-                    };
-                    if r.fixed.is_empty() {
-                        step.to_string()
-                    } else {
-                        format!("{step} ({})", space.describe_fixed(&r.fixed))
-                    }
+        let regime = match r.role {
+            Role::Front => "front (MO-CMA-ES)".to_string(),
+            Role::Explore => "explore".to_string(),
+            Role::Scan => "scan".to_string(),
+            Role::Refine => {
+                let step = match r.step {
+                    Step::Local => "refine",
+                    Step::Rung => "rung",
+                    Step::Draw => "draw",
+                };
+                if r.fixed.is_empty() {
+                    step.to_string()
+                } else {
+                    format!("{step} ({})", space.describe_fixed(&r.fixed))
                 }
-                crate::cmaes::Role::Restart if r.small_regime => "small".to_string(),
-                crate::cmaes::Role::Restart => "large".to_string(),
-            },
-            r.popsize,
-            r.sigma0,
-            r.generations,
-            r.evaluations,
+            }
+            Role::Restart if r.small_regime => "small".to_string(),
+            Role::Restart => "large".to_string(),
+        };
+        t.row([
+            (k + 1).to_string(),
+            regime,
+            r.popsize.to_string(),
+            format!("{:.3}", r.sigma0),
+            r.generations.to_string(),
+            r.evaluations.to_string(),
             r.best_f.map_or("–".to_string(), |f| format!("{f:.4}")),
-            r.termination
-        );
+            r.termination.to_string(),
+        ]);
     }
-    s.push('\n');
-    s
+    doc.table(t);
 }
 
-/// The front phase's hand-over: the starts it gave the refinement. Empty without a front phase.
-fn front_starts_section(cfg: &OptimizeConfig, outcome: &Outcome) -> String {
+/// The front phase's hand-over: the starts it gave the refinement. Nothing without a front
+/// phase.
+fn front_starts_section(doc: &mut Document, cfg: &OptimizeConfig, outcome: &Outcome) {
     if outcome.front_starts.is_empty() {
-        return String::new();
+        return;
     }
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "## Front phase
-
-The first {} evaluations searched the distance–energy front (step 1: \
+    doc.heading(2, "Front phase");
+    doc.paragraph(format!(
+        "The first {} evaluations searched the distance–energy front (step 1: \
          the default `fivebar front` of this case and seed, MO-CMA-ES μ = λ = 20). Its best points \
          by this run's cost, one per motor pair and gear-ratio third, joined the best explore \
-         results as starts of the refinement ({} schedule, {} scans):\n",
+         results as starts of the refinement ({} schedule, {} scans):",
         cfg.front_evaluations(),
         crate::codesign::setup::value_name(&cfg.schedule),
         crate::codesign::setup::value_name(&cfg.scan),
-    );
-    let _ = writeln!(
-        s,
-        "| start | generation, candidate | cost | X (m) | E (J) | design |\n|---|---|---|---|---|---|"
-    );
+    ));
+    let mut t = Table::new([
+        "start",
+        "generation, candidate",
+        "cost",
+        "X (m)",
+        "E (J)",
+        "design",
+    ]);
     for (k, st) in outcome.front_starts.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "| {} | {}, {} | {:.4} | {:+.3} | {:.2} | {} |",
-            k + 1,
-            st.generation,
-            st.index,
-            st.cost,
-            st.distance_m,
-            st.energy_j,
-            st.design
-        );
+        t.row([
+            (k + 1).to_string(),
+            format!("{}, {}", st.generation, st.index),
+            format!("{:.4}", st.cost),
+            format!("{:+.3}", st.distance_m),
+            format!("{:.2}", st.energy_j),
+            st.design.to_string(),
+        ]);
     }
-    s.push('\n');
-    s
+    doc.table(t);
 }
 
 /// The best design in the layout of the paper's Tables I and II.
 pub fn tables(
+    doc: &mut Document,
     d: &ResolvedDesign,
     e: &Evaluation,
     row: impl Fn(crate::motors::Motor, f64) -> Option<TableRow>,
-) -> String {
+) {
     let l = &d.design.legs;
     let c = &d.design.controller;
-    let mut s = String::new();
+    doc.heading(2, "Design (Table I layout)");
     // The controller's columns come from its parameters (the paper's: K, C, T, l0, α0).
-    let heads: String = c
-        .iter()
-        .map(|(p, _)| format!(" {} |", p.table_head))
-        .collect();
-    let cells: String = c
-        .iter()
-        .map(|(p, v)| format!(" {v:.*} |", p.digits))
-        .collect();
-    s.push_str("## Design (Table I layout)\n\n");
-    let _ = writeln!(
-        s,
-        "| l1 (m) | l2 (m) | l3 (m) | z0 (m) | M_l / M_r | g_l / g_r |{heads} X (m) | E (J) |"
-    );
-    let _ = writeln!(s, "|{}", "---|".repeat(8 + c.values.len()));
-    let _ = writeln!(
-        s,
-        "| {:.3} | {:.3} | {:.3} | {:.3} | {} / {} | {:.1} / {:.1} |{cells} {:.3} | {:.2} |\n",
-        l.l1,
-        l.l2,
-        l.l3,
-        d.z0,
-        d.left.motor,
-        d.right.motor,
-        d.left.gear_ratio,
-        d.right.gear_ratio,
-        e.jump.distance_m.abs(),
-        e.jump.energy_j
-    );
-    let _ = writeln!(
-        s,
+    let mut head: Vec<String> = [
+        "l1 (m)",
+        "l2 (m)",
+        "l3 (m)",
+        "z0 (m)",
+        "M_l / M_r",
+        "g_l / g_r",
+    ]
+    .map(String::from)
+    .into();
+    head.extend(c.iter().map(|(p, _)| p.table_head.to_string()));
+    head.extend(["X (m)".to_string(), "E (J)".to_string()]);
+    let mut design = Table::new(head);
+    let mut cells = vec![
+        format!("{:.3}", l.l1),
+        format!("{:.3}", l.l2),
+        format!("{:.3}", l.l3),
+        format!("{:.3}", d.z0),
+        format!("{} / {}", d.left.motor, d.right.motor),
+        format!("{:.1} / {:.1}", d.left.gear_ratio, d.right.gear_ratio),
+    ];
+    cells.extend(c.iter().map(|(p, v)| format!("{v:.*}", p.digits)));
+    cells.push(format!("{:.3}", e.jump.distance_m.abs()));
+    cells.push(format!("{:.2}", e.jump.energy_j));
+    design.row(cells);
+    doc.table(design);
+    doc.paragraph(format!(
         "Signed distance {:+.6} m, energy {:.6} J, apex height {:.4} m, cost {:.6}; {} steps \
-         (start {}, takeoff {}, landing {}, done {}).\n",
+         (start {}, takeoff {}, landing {}, done {}).",
         e.jump.distance_m,
         e.jump.energy_j,
         e.jump.height_m,
@@ -431,10 +476,20 @@ pub fn tables(
         e.jump.takeoff_step,
         e.jump.landing_step,
         e.jump.done_step
-    );
-    s.push_str("## Actuators (Table II layout)\n\n");
-    s.push_str("| side | motor | gear ratio | gearbox | mass (kg) | η | torque limit (N·m) | teeth | module (mm) | planets |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    ));
+    doc.heading(2, "Actuators (Table II layout)");
+    let mut actuators = Table::new([
+        "side",
+        "motor",
+        "gear ratio",
+        "gearbox",
+        "mass (kg)",
+        "η",
+        "torque limit (N·m)",
+        "teeth",
+        "module (mm)",
+        "planets",
+    ]);
     for (side, a) in [("left", &d.left), ("right", &d.right)] {
         let (teeth, module, planets) = match row(a.motor, a.gear_ratio) {
             Some(r) => {
@@ -450,15 +505,21 @@ pub fn tables(
             }
             None => ("–".into(), "–".into(), "–".into()),
         };
-        let _ =
-            writeln!(
-            s,
-            "| {side} | {} | {:.2} | {} | {:.3} | {:.3} | {:.3} | {teeth} | {module} | {planets} |",
-            a.motor, a.gear_ratio, a.gearbox, a.mass_kg, a.efficiency, a.ctrl_limit()
-        );
+        actuators.row([
+            side.to_string(),
+            a.motor.to_string(),
+            format!("{:.2}", a.gear_ratio),
+            a.gearbox.to_string(),
+            format!("{:.3}", a.mass_kg),
+            format!("{:.3}", a.efficiency),
+            format!("{:.3}", a.ctrl_limit()),
+            teeth,
+            module,
+            planets,
+        ]);
     }
-    s.push_str("\nTorque limit = η · T_cont · g (the applied-torque bound).\n");
-    s
+    doc.table(actuators);
+    doc.paragraph("Torque limit = η · T_cont · g (the applied-torque bound).");
 }
 
 /// The convergence plot of the run in `dir` ([`convergence_figure`]), as SVG and PNG.

@@ -7,49 +7,58 @@ use std::fmt::Write as _;
 use super::motor::DcMotor;
 use super::Evaluation;
 use crate::design::ResolvedDesign;
+use crate::markdown::{Document, Table};
 
 /// The motors' figures of an evaluation as a Markdown section: per hip the supply, current
 /// limit and no-load speed, what the jump asked (peak voltage, peak and RMS current, peak hip
 /// speed, share of the push-off at the supply voltage), and the electrical energy.
-pub fn motors_markdown(d: &ResolvedDesign, e: &Evaluation) -> String {
+pub fn motors_section(doc: &mut Document, d: &ResolvedDesign, e: &Evaluation) {
     let el = &e.jump.electrical;
-    let mut s = String::from("## Motors\n\n");
-    s.push_str(
-        "| side | motor | supply (V) | R (Ω) | current limit (A) | no-load hip speed (rad/s) | \
-         peak voltage asked (V) | peak / RMS current (A) | peak hip speed (rad/s) | push-off at the \
-         supply voltage | reflected inertia (kg·m²) | rotor energy at takeoff (J) |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
+    doc.heading(2, "Motors");
+    let mut t = Table::new([
+        "side",
+        "motor",
+        "supply (V)",
+        "R (Ω)",
+        "current limit (A)",
+        "no-load hip speed (rad/s)",
+        "peak voltage asked (V)",
+        "peak / RMS current (A)",
+        "peak hip speed (rad/s)",
+        "push-off at the supply voltage",
+        "reflected inertia (kg·m²)",
+        "rotor energy at takeoff (J)",
+    ]);
     for (k, (side, a)) in [("left", &d.left), ("right", &d.right)]
         .into_iter()
         .enumerate()
     {
         let m = DcMotor::of(a);
-        let _ = writeln!(
-            s,
-            "| {side} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} / {:.1} | {:.1} ({:.0} % of no-load) | {:.0} % | {:.3e} | {:.2} |",
-            a.motor,
-            a.supply_voltage_v,
-            a.resistance_ohm,
-            a.current_limit_a,
-            m.no_load_speed(),
-            el.voltage_peak_v[k],
-            el.current_peak_a[k],
-            el.current_rms_a[k],
-            el.hip_speed_peak_radps[k],
-            100.0 * el.motor_speed_share[k],
-            100.0 * el.voltage_limited_share[k],
-            el.reflected_inertia_kgm2[k],
-            el.rotor_energy_takeoff_j[k]
-        );
+        t.row([
+            side.to_string(),
+            a.motor.to_string(),
+            a.supply_voltage_v.to_string(),
+            a.resistance_ohm.to_string(),
+            a.current_limit_a.to_string(),
+            format!("{:.1}", m.no_load_speed()),
+            format!("{:.1}", el.voltage_peak_v[k]),
+            format!("{:.1} / {:.1}", el.current_peak_a[k], el.current_rms_a[k]),
+            format!(
+                "{:.1} ({:.0} % of no-load)",
+                el.hip_speed_peak_radps[k],
+                100.0 * el.motor_speed_share[k]
+            ),
+            format!("{:.0} %", 100.0 * el.voltage_limited_share[k]),
+            format!("{:.3e}", el.reflected_inertia_kgm2[k]),
+            format!("{:.2}", el.rotor_energy_takeoff_j[k]),
+        ]);
     }
-    let _ = writeln!(
-        s,
-        "\nElectrical energy of the push-off {:.2} J (copper loss {:.2} J; whole episode {:.2} J) \
+    doc.table(t);
+    doc.paragraph(format!(
+        "Electrical energy of the push-off {:.2} J (copper loss {:.2} J; whole episode {:.2} J) \
          for {:.2} J of mechanical work at the hips (docs/motors.md).",
         el.electrical_energy_j, el.copper_loss_j, el.electrical_energy_total_j, e.jump.energy_j
-    );
-    s
+    ));
 }
 
 impl Evaluation {

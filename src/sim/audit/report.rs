@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use super::check::Figure;
 use super::{verdict, Audit, Physics, TimestepCheck};
+use crate::markdown::{Document, Table};
 use crate::sim::jump::Jump;
 
 /// A figure's value with its check's digits, or `–` when it does not exist.
@@ -51,31 +52,21 @@ pub fn text(a: &Audit, jump: &Jump) -> String {
 
 /// The physics audit of a run's best design as a Markdown section: a table of its figures, the
 /// re-simulation at a quarter of the time step, and the verdict under `physics`.
-pub fn markdown(a: &Audit, jump: &Jump, physics: Physics) -> String {
-    let mut s = String::from("\n## Physics audit\n\n");
-    let cols: Vec<String> = a
-        .figures
-        .iter()
-        .map(|f| format!(" {} ({}) |", f.check.label(), f.check.unit()))
-        .collect();
-    let _ = writeln!(s, "|{}", cols.concat());
-    let _ = writeln!(s, "|{}", "---|".repeat(a.figures.len()));
-    let vals: Vec<String> = a
-        .figures
-        .iter()
-        .map(|f| format!(" {} |", value(f)))
-        .collect();
-    let _ = writeln!(s, "|{}\n", vals.concat());
+pub fn audit_section(doc: &mut Document, a: &Audit, jump: &Jump, physics: Physics) {
+    doc.heading(2, "Physics audit");
+    let mut t = Table::new(
+        a.figures
+            .iter()
+            .map(|f| format!("{} ({})", f.check.label(), f.check.unit())),
+    );
+    t.row(a.figures.iter().map(value));
+    doc.table(t);
     if let Some(c) = &a.timestep {
-        let _ = writeln!(s, "{}\n", timestep_sentence(c));
+        doc.paragraph(timestep_sentence(c));
     }
     let mode = physics.name();
-    let _ = match verdict(a, jump) {
-        None => writeln!(
-            s,
-            "The audit passes ({mode} physics): the jump is physical."
-        ),
-        Some(why) => writeln!(s, "**The audit fails** ({mode} physics): {why}."),
-    };
-    s
+    doc.paragraph(match verdict(a, jump) {
+        None => format!("The audit passes ({mode} physics): the jump is physical."),
+        Some(why) => format!("**The audit fails** ({mode} physics): {why}."),
+    });
 }
