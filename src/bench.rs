@@ -19,7 +19,7 @@ use crate::mujoco::{Data, ObjType};
 use crate::sim::audit::Physics;
 use crate::sim::cost::CostWeights;
 use crate::sim::episode::{Episode, Footprint};
-use crate::sim::model::ModelVariation;
+use crate::sim::model::{BuiltModel, ModelVariation};
 use crate::sim::{evaluate, Scoring};
 
 /// One measurement.
@@ -152,6 +152,48 @@ fn timed<F: FnOnce() -> Result<(), BenchError>>(f: F) -> Result<f64, BenchError>
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// Replay `controls` `n` times on a fresh `mjData` of `built`, each time from `pose` (the hips'
+/// and knees' angles): `mj_step` alone, with no controller and no audit.
+fn replay(
+    built: &BuiltModel,
+    pose: &[f64; 4],
+    controls: &[[f64; 2]],
+    n: usize,
+) -> Result<(), BenchError> {
+    let mut d = Data::new(&built.model)?;
+    let joints = [
+        names::HIPS[0],
+        names::KNEES[0],
+        names::HIPS[1],
+        names::KNEES[1],
+    ];
+    let qadr: Vec<usize> = joints
+        .iter()
+        .map(|j| {
+            built
+                .model
+                .id(ObjType::Joint, j)
+                .map(|id| built.model.joint_qpos_adr(id))
+        })
+        .collect::<Result<_, _>>()?;
+    for _ in 0..n {
+        d.reset();
+        for (k, &a) in qadr.iter().enumerate() {
+            d.qpos_mut()[a] = pose[k];
+        }
+        for c in controls {
+            for (s, &u) in c.iter().enumerate() {
+                d.ctrl_mut()[built.ids.motors[s]] = u;
+            }
+            d.step_unchecked()?;
+        }
+    }
+    Ok(())
+}
+
+/// `n` runs of some work, checked to take `steps` steps each time.
+type Chunk<'a> = dyn Fn(usize) -> Result<(), BenchError> + Sync + 'a;
+
 /// Take all measurements for one design.
 pub fn measure(
     name: &str,
@@ -168,42 +210,10 @@ pub fn measure(
     let steps = result.jump.steps;
     let controls: Vec<[f64; 2]> = trace.iter().map(|r| r.tau).collect();
     let pose = episode.setup.pose;
-    let built = &episode.built;
-    let ids = built.ids;
 
-    let raw_chunk = |n: usize| -> Result<(), BenchError> {
-        let mut d = Data::new(&built.model)?;
-        let joints = [
-            names::HIPS[0],
-            names::KNEES[0],
-            names::HIPS[1],
-            names::KNEES[1],
-        ];
-        let qadr: Vec<usize> = joints
-            .iter()
-            .map(|j| {
-                built
-                    .model
-                    .id(ObjType::Joint, j)
-                    .map(|id| built.model.joint_qpos_adr(id))
-            })
-            .collect::<Result<_, _>>()?;
-        for _ in 0..n {
-            d.reset();
-            for (k, &a) in qadr.iter().enumerate() {
-                d.qpos_mut()[a] = pose[k];
-            }
-            for c in &controls {
-                for (s, &u) in c.iter().enumerate() {
-                    d.ctrl_mut()[ids.motors[s]] = u;
-                }
-                d.step_unchecked()?;
-            }
-        }
-        Ok(())
-    };
+    let raw_chunk = |n: usize| replay(&episode.built, &pose, &controls, n);
     let episode_chunk = |n: usize| -> Result<(), BenchError> {
-        let mut d = Data::new(&built.model)?;
+        let mut d = Data::new(&episode.built.model)?;
         for _ in 0..n {
             let r = episode.run_on(&mut d, None)?;
             if r.jump.steps != steps {
@@ -230,70 +240,44 @@ pub fn measure(
         }
         Ok(())
     };
-    let all = pool.current_num_threads();
-    let parallel = |f: &(dyn Fn(usize) -> Result<(), BenchError> + Sync),
-                    n: usize|
-     -> Result<f64, BenchError> {
-        let sizes = chunks(n, all);
-        timed(|| pool.install(|| sizes.par_iter().try_for_each(|&k| f(k))))
-    };
     // Warm up caches and the allocator.
     raw_chunk(2)?;
     episode_chunk(2)?;
+    let all = pool.current_num_threads();
     let candidates = (episodes / 2).max(1);
-    let mut ms = Vec::new();
-    let mut push = |what: &str, threads: usize, items: usize, secs: f64, per_item_steps: usize| {
+    let raw: (&str, &Chunk, usize) = ("raw mj_step (replayed controls)", &raw_chunk, episodes);
+    let run: (&str, &Chunk, usize) = ("episode", &episode_chunk, episodes);
+    let cand: (&str, &Chunk, usize) = (
+        "candidate (MJCF+load+episode)",
+        &candidate_chunk,
+        candidates,
+    );
+    // The order the report's ratios below read them in.
+    let plan = [
+        (raw, 1),
+        (run, 1),
+        (raw, all),
+        (run, all),
+        (cand, 1),
+        (cand, all),
+    ];
+    let mut ms = Vec::with_capacity(plan.len());
+    for ((what, chunk, items), threads) in plan {
+        let seconds = if threads == 1 {
+            timed(|| chunk(items))?
+        } else {
+            let sizes = chunks(items, threads);
+            timed(|| pool.install(|| sizes.par_iter().try_for_each(|&k| chunk(k))))?
+        };
         ms.push(Measurement {
             what: what.to_string(),
             threads,
             items,
-            seconds: secs,
-            steps_per_s: (items * per_item_steps) as f64 / secs,
-            items_per_s: items as f64 / secs,
+            seconds,
+            steps_per_s: (items * steps) as f64 / seconds,
+            items_per_s: items as f64 / seconds,
         });
-    };
-    push(
-        "raw mj_step (replayed controls)",
-        1,
-        episodes,
-        timed(|| raw_chunk(episodes))?,
-        steps,
-    );
-    push(
-        "episode",
-        1,
-        episodes,
-        timed(|| episode_chunk(episodes))?,
-        steps,
-    );
-    push(
-        "raw mj_step (replayed controls)",
-        all,
-        episodes,
-        parallel(&raw_chunk, episodes)?,
-        steps,
-    );
-    push(
-        "episode",
-        all,
-        episodes,
-        parallel(&episode_chunk, episodes)?,
-        steps,
-    );
-    push(
-        "candidate (MJCF+load+episode)",
-        1,
-        candidates,
-        timed(|| candidate_chunk(candidates))?,
-        steps,
-    );
-    push(
-        "candidate (MJCF+load+episode)",
-        all,
-        candidates,
-        parallel(&candidate_chunk, candidates)?,
-        steps,
-    );
+    }
     let rate = |i: usize| ms[i].steps_per_s;
     Ok(Report {
         physics: physics.name(),

@@ -17,8 +17,29 @@ use crate::sweep::SweepError;
 pub struct Report {
     /// The report's Markdown.
     pub text: String,
-    /// One line per warning (an interrupted run, tasks of a sweep that are not done).
-    pub warnings: Vec<String>,
+    /// What the report leaves provisional or out.
+    pub warnings: Vec<Warning>,
+}
+
+/// Something a report leaves provisional or out; the caller says how to finish it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// A run that was interrupted: its best design is provisional until it is resumed.
+    Interrupted {
+        /// The run directory.
+        dir: PathBuf,
+        /// The evaluations it had done, as its report's table writes them.
+        evaluations: String,
+    },
+    /// Tasks of a sweep that are not done, left out of its table.
+    Unfinished {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The tasks left out.
+        left_out: usize,
+        /// The sweep's tasks.
+        tasks: usize,
+    },
 }
 
 /// Why a report cannot be made.
@@ -92,7 +113,12 @@ pub fn report(dirs: &[PathBuf], out: &Path) -> Result<Report, ReportError> {
         .map(|d| read_run(d))
         .collect::<Result<_, _>>()?;
     if !runs.is_empty() {
-        warnings.extend(crate::optimize::report::warnings(&runs));
+        let interrupted = crate::optimize::report::interrupted(&runs);
+        warnings.extend(
+            interrupted
+                .into_iter()
+                .map(|(dir, evaluations)| Warning::Interrupted { dir, evaluations }),
+        );
         if !text.is_empty() {
             text.push('\n');
         }
@@ -105,13 +131,11 @@ fn sweep_report(dir: &Path) -> Result<Report, ReportError> {
     let r = crate::sweep::report::read(dir)?;
     let mut warnings = Vec::new();
     if !r.left_out.is_empty() {
-        warnings.push(format!(
-            "{} of {} tasks of the sweep are not done and are left out (see fivebar sweep \
-             status {})",
-            r.left_out.len(),
-            r.manifest.tasks.len(),
-            dir.display()
-        ));
+        warnings.push(Warning::Unfinished {
+            dir: dir.to_path_buf(),
+            left_out: r.left_out.len(),
+            tasks: r.manifest.tasks.len(),
+        });
     }
     Ok(Report {
         text: crate::sweep::report::table(&r),

@@ -1,5 +1,8 @@
 //! The shape of the house, checked on the source: which file of `src/` imports which, with no
-//! circle, and the command line named only where it belongs.
+//! circle; the command line named only where it belongs, and only it writing fivebar's flags or
+//! finding its own executable (the library is given its command lines, [`fivebar::run::Reproduce`],
+//! and a sweep's launcher); no file of `src/` over 1 000 lines, none of the search (`cmaes/`,
+//! `moo/`) over 800, and no function over 120.
 //!
 //! A file imports another when it names a path that resolves into it: `use` trees, inline
 //! paths (`crate::sim::audit::verdict(..)`, `super::x`, a child module's `x::y`) and, from
@@ -58,8 +61,15 @@ fn file_of(module: &[String], files: &BTreeMap<String, String>) -> Option<String
         .find(|f| files.contains_key(f))
 }
 
-/// The text without comments, string and char literals (replaced by spaces or `""`).
+/// The text without comments, string and char literals (replaced by spaces or `""`). The lines
+/// stay where they are: a comment or literal over several lines leaves its line breaks.
 fn strip(text: &str) -> String {
+    strip_but(text, false)
+}
+
+/// The text without comments, and without string and char literals unless `keep_strings`
+/// (then with the literals' braces made parentheses).
+fn strip_but(text: &str, keep_strings: bool) -> String {
     let c: Vec<char> = text.chars().collect();
     let mut out = String::with_capacity(text.len());
     let mut i = 0;
@@ -71,6 +81,9 @@ fn strip(text: &str) -> String {
         } else if c[i] == '/' && c.get(i + 1) == Some(&'*') {
             let mut depth = 0;
             while i < c.len() {
+                if c[i] == '\n' {
+                    out.push('\n');
+                }
                 if c[i] == '/' && c.get(i + 1) == Some(&'*') {
                     depth += 1;
                     i += 2;
@@ -112,9 +125,10 @@ fn strip(text: &str) -> String {
                 }
                 j += 1;
             }
-            out.push_str("\"\"");
+            literal(&c[i..j.min(c.len())], keep_strings, &mut out);
             i = j;
         } else if c[i] == '"' {
+            let start = i;
             i += 1;
             while i < c.len() && c[i] != '"' {
                 if c[i] == '\\' {
@@ -123,7 +137,7 @@ fn strip(text: &str) -> String {
                 i += 1;
             }
             i += 1;
-            out.push_str("\"\"");
+            literal(&c[start..i.min(c.len())], keep_strings, &mut out);
         } else if c[i] == '\'' {
             // A char literal ('x', '\n', '\''), or a lifetime ('a).
             if c.get(i + 1) == Some(&'\\') {
@@ -146,6 +160,21 @@ fn strip(text: &str) -> String {
         }
     }
     out
+}
+
+/// A string literal as `strip_but` leaves it: itself with its braces made parentheses (so that
+/// they do not count as the code's), or `""` and its line breaks.
+fn literal(s: &[char], keep: bool, out: &mut String) {
+    if keep {
+        out.extend(s.iter().map(|&ch| match ch {
+            '{' => '(',
+            '}' => ')',
+            ch => ch,
+        }));
+    } else {
+        out.push_str("\"\"");
+        out.extend(s.iter().filter(|&&ch| ch == '\n'));
+    }
 }
 
 /// The text with `#[cfg(test)] mod NAME { … }` blocks removed.
@@ -456,4 +485,213 @@ fn the_checker_reads_use_trees_inline_paths_and_skips_comments_and_tests() {
     g.insert("c.rs".to_string(), set(&["a.rs"]));
     g.insert("d.rs".to_string(), set(&["a.rs"]));
     assert_eq!(circles(&g), vec![vec!["a.rs", "b.rs", "c.rs"]]);
+}
+
+/// The files of the command line: the binary's entry, its arguments and its commands. They
+/// alone write fivebar's flags and find its executable.
+fn is_command_line(file: &str) -> bool {
+    file == "main.rs" || file == "cli.rs" || file.starts_with("commands/")
+}
+
+/// The files of `src/` that are test code only: declared `#[cfg(test)] mod NAME;` by their
+/// parent.
+fn test_files(files: &BTreeMap<String, String>) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for (file, text) in files {
+        let code = strip(text);
+        let mut rest = code.as_str();
+        while let Some(at) = rest.find("#[cfg(test)]") {
+            rest = &rest[at + "#[cfg(test)]".len()..];
+            let decl = rest.trim_start();
+            if let Some(name) = decl.strip_prefix("mod ").and_then(|d| d.split_once(';')) {
+                let name = name.0.trim();
+                if name.chars().all(|c| c.is_alphanumeric() || c == '_') {
+                    let mut module = module_of(file);
+                    module.push(name.to_string());
+                    out.extend(file_of(&module, files));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Every long flag of the command line (`optimize --max-evals` gives `--max-evals`).
+fn flags() -> BTreeSet<String> {
+    use clap::CommandFactory;
+    fn walk(cmd: &clap::Command, out: &mut BTreeSet<String>) {
+        for a in cmd.get_arguments() {
+            out.extend(a.get_long().map(|l| format!("--{l}")));
+        }
+        for sub in cmd.get_subcommands() {
+            walk(sub, out);
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(&fivebar::cli::Cli::command(), &mut out);
+    out
+}
+
+/// The flags of `flags` that `code` names: `--name` not followed by more of a flag's name. An
+/// option of an `#SBATCH` line is Slurm's (a job script's), not the command line's, even where
+/// `sweep run` spells its own the same.
+fn flags_named(code: &str, flags: &BTreeSet<String>) -> Vec<String> {
+    let mut found = Vec::new();
+    for (at, _) in code.match_indices("--") {
+        if code[..at].ends_with("#SBATCH ") {
+            continue;
+        }
+        let name: String = code[at + 2..]
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '-')
+            .collect();
+        let flag = format!("--{name}");
+        if !name.is_empty() && flags.contains(&flag) && !found.contains(&flag) {
+            found.push(flag);
+        }
+    }
+    found
+}
+
+/// The functions of `code` (comments and literals stripped, lines kept) longer than `max` lines,
+/// as `name (lines)`: from the line of `fn` to the line of its closing brace.
+fn long_functions(code: &str, max: usize) -> Vec<String> {
+    let c: Vec<char> = code.chars().collect();
+    let ident = |ch: char| ch.is_alphanumeric() || ch == '_';
+    let mut found = Vec::new();
+    let mut i = 0;
+    while i + 3 < c.len() {
+        let keyword = c[i] == 'f'
+            && c[i + 1] == 'n'
+            && c[i + 2].is_whitespace()
+            && (i == 0 || !ident(c[i - 1]));
+        if !keyword {
+            i += 1;
+            continue;
+        }
+        let mut j = i + 2;
+        while j < c.len() && c[j].is_whitespace() {
+            j += 1;
+        }
+        let name: String = c[j..].iter().take_while(|&&ch| ident(ch)).collect();
+        // The body, or `;` for a declaration without one.
+        let Some(open) = (j..c.len()).find(|&k| c[k] == '{' || c[k] == ';') else {
+            break;
+        };
+        if name.is_empty() || c[open] == ';' {
+            i = open + 1;
+            continue;
+        }
+        let mut depth = 0;
+        let mut end = open;
+        for (k, &ch) in c.iter().enumerate().skip(open) {
+            match ch {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = k;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let lines = c[i..=end].iter().filter(|&&ch| ch == '\n').count() + 1;
+        if lines > max {
+            found.push(format!("{name} ({lines} lines)"));
+        }
+        // Nested functions are inside; go on after the keyword to see them too.
+        i += 2;
+    }
+    found
+}
+
+#[test]
+fn no_file_of_src_is_over_1000_lines_and_no_file_of_the_search_over_800() {
+    let mut over = Vec::new();
+    for (file, text) in sources() {
+        let search = file.starts_with("cmaes/") || file.starts_with("moo/");
+        let max = if search { 800 } else { 1000 };
+        let n = text.lines().count();
+        if n > max {
+            over.push(format!("{file}: {n} lines (at most {max})"));
+        }
+    }
+    assert!(over.is_empty(), "files too long:\n{}", over.join("\n"));
+}
+
+#[test]
+fn no_function_is_over_120_lines() {
+    let mut files = sources();
+    let python = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/src");
+    for e in fs::read_dir(&python).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "rs") {
+            let name = format!("python/src/{}", p.file_name().unwrap().to_string_lossy());
+            files.insert(name, fs::read_to_string(&p).unwrap());
+        }
+    }
+    let over: Vec<String> = files
+        .iter()
+        .flat_map(|(f, text)| {
+            long_functions(&strip(text), 120)
+                .into_iter()
+                .map(move |x| format!("{f}: {x}"))
+        })
+        .collect();
+    assert!(over.is_empty(), "functions too long:\n{}", over.join("\n"));
+}
+
+#[test]
+fn only_the_command_line_writes_flags_or_finds_its_own_executable() {
+    let files = sources();
+    let tests = test_files(&files);
+    let flags = flags();
+    assert!(
+        flags.contains("--max-evals") && flags.contains("--resume"),
+        "{flags:?}"
+    );
+    let mut found = Vec::new();
+    for (file, text) in &files {
+        if is_command_line(file) || tests.contains(file) {
+            continue;
+        }
+        let code = without_test_modules(&strip_but(text, true));
+        let named = flags_named(&code, &flags);
+        if !named.is_empty() {
+            found.push(format!("{file} names {}", named.join(", ")));
+        }
+        if code.contains("current_exe") {
+            found.push(format!("{file} finds its own executable (current_exe)"));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "below the command line:\n{}",
+        found.join("\n")
+    );
+}
+
+/// The new rules' checkers, on made-up sources.
+#[test]
+fn the_rules_measure_functions_and_find_flags() {
+    let body = |n: usize| "    x();\n".repeat(n);
+    let code = format!(
+        "trait T {{ fn decl(&self); }}\nfn short() {{\n{}}}\nfn long() {{\n{}    let f: fn(u8) = g;\n}}\n",
+        body(118),
+        body(119)
+    );
+    assert_eq!(long_functions(&code, 120), ["long (122 lines)"]);
+    // A multi-line string keeps its lines when stripped.
+    let s = strip("fn a() {\n    let s = \"x\n\n\";\n}\n");
+    assert_eq!(s.lines().count(), 5, "{s}");
+    let flags: BTreeSet<String> = ["--out", "--max-evals"].map(String::from).into();
+    assert_eq!(
+        flags_named("run --max-evals 3 --outdoor --out x --max-evals-2", &flags),
+        ["--max-evals", "--out"]
+    );
+    assert!(strip_but("// --out\nlet a = \"--out\";", true).contains("\"--out\""));
+    assert!(!strip_but("// --out\nlet a = 1;", true).contains("--out"));
+    assert!(flags_named("\"#SBATCH --out=x\"", &flags).is_empty());
 }

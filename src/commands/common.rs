@@ -10,7 +10,7 @@ use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_C
 pub use crate::design::design_name;
 use crate::design::{ActuatorSource, ResolvedDesign};
 use crate::error::{bad_input, ConfigError};
-use crate::run::{Claimed, RunError, RunOptions, Search, Start};
+use crate::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
 use crate::sim::audit::Physics;
 use crate::sim::cost::{CostWeights, Energy};
 use crate::sim::Scoring;
@@ -117,7 +117,10 @@ pub fn flag(key: &str) -> String {
 /// test checks that the README holds them as they are).
 pub fn defaults_tables() -> [(&'static str, String); 2] {
     [
-        ("optimize", crate::optimize::config::table(&flag)),
+        (
+            "optimize",
+            crate::optimize::config::table(&flag, "`--preset reference`"),
+        ),
         ("front", crate::front::config::table(&flag)),
     ]
 }
@@ -197,6 +200,19 @@ pub struct RunFlags {
     pub quiet: bool,
 }
 
+/// The flags `fivebar evaluate` needs besides λ1 to score as a run did: its physics unless
+/// strict (evaluate's default), its energy unless mechanical.
+pub fn evaluate_flags(physics: Physics, energy: Energy) -> String {
+    let mut f = String::new();
+    if physics != Physics::Strict {
+        f.push_str(&format!(" --physics {}", physics.name()));
+    }
+    if energy != Energy::Mechanical {
+        f.push_str(&format!(" --energy {}", energy.name()));
+    }
+    f
+}
+
 /// Run a search command: resume the run `--resume` names (refused if `config_flag`, a
 /// configuration flag, is given) or start a new one with `config` (validated first) in
 /// `--out` or the first free default directory; print its report. Returns the run's directory
@@ -206,6 +222,7 @@ pub fn run_search<S: Search>(
     config: S::Config,
     config_flag: Option<&str>,
     validate: impl Fn(&S::Config) -> Result<(), ConfigError>,
+    reproduce: impl Fn(&S::Config) -> Reproduce,
 ) -> anyhow::Result<(PathBuf, S::Outcome)> {
     crate::parallel::check_threads(flags.threads).map_err(flag_error)?;
     let start = match (&flags.resume, config_flag) {
@@ -229,6 +246,7 @@ pub fn run_search<S: Search>(
         quiet: flags.quiet,
         stop: crate::run::interrupt::stop_flag(INTERRUPT_MESSAGE),
         table: actuator_table(selection, variant)?,
+        reproduce: reproduce(&run.config),
     };
     if !flags.quiet {
         eprintln!("{}", S::banner(&run.config, &run.dir));

@@ -2,10 +2,11 @@
 
 use super::common;
 use crate::actuators::{Selection, Variant};
-use crate::codesign::setup::DiscreteChoice;
+use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
 use crate::codesign::space::{BoundsKind, Case};
 use crate::front::checkpoint::Front;
 use crate::front::config::{Algorithm, FrontConfig};
+use crate::run::Reproduce;
 use crate::sim::audit::Physics;
 use crate::sim::cost::Energy;
 
@@ -82,6 +83,57 @@ impl Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (config, flag) = args.config();
-    common::run_search::<Front>(&args.run, config, flag.as_deref(), |c| c.validate())?;
+    common::run_search::<Front>(
+        &args.run,
+        config,
+        flag.as_deref(),
+        |c| c.validate(),
+        reproduce,
+    )?;
     Ok(())
+}
+
+/// What a front run's outputs say to run it, or one of its designs, again.
+fn reproduce(cfg: &FrontConfig) -> Reproduce {
+    Reproduce {
+        run: command_line(cfg),
+        evaluate: format!(
+            "fivebar evaluate {{design}} --lambda-distance {} --physics {}{}",
+            cfg.lambda_distance,
+            cfg.physics.name(),
+            match cfg.energy {
+                Energy::Mechanical => "",
+                Energy::Electrical => " --energy electrical",
+            }
+        ),
+    }
+}
+
+/// The `fivebar front` command line that runs this configuration.
+pub(crate) fn command_line(cfg: &FrontConfig) -> String {
+    let mut robust = if cfg.robust_samples > 0 {
+        format!(" --robust {}", cfg.robust_samples)
+    } else {
+        String::new()
+    };
+    if cfg.energy != Energy::Mechanical {
+        robust.push_str(&format!(" --energy {}", cfg.energy.name()));
+    }
+    robust.push_str(&format!(" --rise-margin {}", cfg.rise_margin_m));
+    format!(
+        "fivebar front --case {} --bounds {} --lambda-distance {} --seed {} --algorithm {} --popsize {} --sigma0 {} --max-evals {} --max-energy {} --discrete {} --selection {} --variant {} --physics {}{robust}",
+        cfg.case,
+        kebab(&cfg.bounds),
+        cfg.lambda_distance,
+        cfg.seed,
+        kebab(&cfg.algorithm),
+        cfg.popsize,
+        cfg.sigma0,
+        cfg.max_evaluations,
+        cfg.max_energy_j,
+        kebab(&cfg.discrete),
+        kebab(&cfg.selection),
+        kebab(&cfg.variant),
+        kebab(&cfg.physics)
+    )
 }

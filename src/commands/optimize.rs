@@ -3,10 +3,11 @@
 use super::common;
 use crate::actuators::{Selection, Variant};
 use crate::codesign::sample::RobustStat;
-use crate::codesign::setup::DiscreteChoice;
+use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
 use crate::codesign::space::{BoundsKind, Case};
 use crate::optimize::checkpoint::Optimize;
 use crate::optimize::config::{OptimizeConfig, RestartChoice, ScanChoice, ScheduleChoice};
+use crate::run::Reproduce;
 use crate::sim::audit::Physics;
 use crate::sim::cost::Energy;
 
@@ -136,8 +137,13 @@ impl Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (config, flag) = args.config();
-    let (dir, outcome) =
-        common::run_search::<Optimize>(&args.run, config, flag.as_deref(), |c| c.validate())?;
+    let (dir, outcome) = common::run_search::<Optimize>(
+        &args.run,
+        config,
+        flag.as_deref(),
+        |c| c.validate(),
+        reproduce,
+    )?;
     if outcome.best.is_none() {
         anyhow::bail!(
             "no feasible candidate in {} evaluations (see {})",
@@ -146,4 +152,70 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// What an optimize run's outputs say to run it, or its best design, again.
+fn reproduce(cfg: &OptimizeConfig) -> Reproduce {
+    Reproduce {
+        run: command_line(cfg),
+        evaluate: format!(
+            "fivebar evaluate {{design}} --lambda-distance {}{}",
+            cfg.lambda_distance,
+            common::evaluate_flags(cfg.physics, cfg.energy)
+        ),
+    }
+}
+
+/// The `fivebar optimize` command line that runs this configuration.
+pub(crate) fn command_line(cfg: &OptimizeConfig) -> String {
+    let mut c = format!(
+        "fivebar optimize --case {} --bounds {} --lambda-distance {} --seed {} --popsize {} --sigma0 {} --max-generations {} --discrete {} --restarts {} --max-restarts {} --selection {} --variant {} --physics {}",
+        cfg.case,
+        kebab(&cfg.bounds),
+        cfg.lambda_distance,
+        cfg.seed,
+        cfg.popsize,
+        cfg.sigma0,
+        cfg.max_generations,
+        kebab(&cfg.discrete),
+        kebab(&cfg.restarts),
+        cfg.max_restarts,
+        kebab(&cfg.selection),
+        kebab(&cfg.variant),
+        kebab(&cfg.physics)
+    );
+    if cfg.max_evaluations > 0 {
+        c.push_str(&format!(" --max-evals {}", cfg.max_evaluations));
+    }
+    if cfg.robust_samples > 0 {
+        c.push_str(&format!(
+            " --robust {} --robust-stat {}",
+            cfg.robust_samples,
+            kebab(&cfg.robust_stat)
+        ));
+    }
+    if cfg.energy != Energy::Mechanical {
+        c.push_str(&format!(" --energy {}", cfg.energy.name()));
+    }
+    // Always written: the default (on) is not the value of runs made before it (off).
+    c.push_str(&format!(" --confirm-timestep {}", cfg.confirm_timestep));
+    // Always written: the default is not the value of runs made before it (0).
+    c.push_str(&format!(" --rise-margin {}", cfg.rise_margin_m));
+    if cfg.restarts == RestartChoice::ExploreRefine {
+        c.push_str(&format!(
+             " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
+            cfg.explore_share, cfg.explore_tol, cfg.explore_random, cfg.refine_starts, cfg.refine_sigma, cfg.refine_tol, cfg.refine_evals
+        ));
+        c.push_str(&format!(
+            " --front-share {} --front-starts {} --schedule {} --scan {} --ladder-evals {} --draws {} --draw-evals {}",
+            cfg.front_share,
+            cfg.front_starts,
+            kebab(&cfg.schedule),
+            kebab(&cfg.scan),
+            cfg.ladder_evals,
+            cfg.draws,
+            cfg.draw_evals
+        ));
+    }
+    c
 }

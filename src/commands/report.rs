@@ -8,7 +8,7 @@ use anyhow::Context;
 
 use super::common;
 use crate::error::bad_input;
-use crate::report::ReportError;
+use crate::report::{ReportError, Warning};
 
 /// Compare runs, or aggregate a sweep.
 #[derive(Debug, clap::Args)]
@@ -22,6 +22,27 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// A warning as one line, with the command that finishes what it names.
+fn warning(w: &Warning) -> String {
+    match w {
+        Warning::Interrupted { dir, evaluations } => format!(
+            "{} was interrupted after {evaluations} evaluations: its best design is provisional \
+             (continue it with fivebar optimize --resume {})",
+            dir.display(),
+            dir.display()
+        ),
+        Warning::Unfinished {
+            dir,
+            left_out,
+            tasks,
+        } => format!(
+            "{left_out} of {tasks} tasks of the sweep are not done and are left out (see fivebar \
+             sweep status {})",
+            dir.display()
+        ),
+    }
+}
+
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     common::check_output_file(&args.out, "--out")?;
@@ -33,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         e => anyhow::Error::new(e),
     })?;
     for w in &r.warnings {
-        eprintln!("fivebar: warning: {w}");
+        eprintln!("fivebar: warning: {}", warning(w));
     }
     print!("{}", r.text);
     crate::fsutil::write_atomic_str(&args.out, &r.text)

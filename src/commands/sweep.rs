@@ -5,14 +5,16 @@ use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
 
+use anyhow::Context;
+
 use crate::error::{bad_input, usage_error_line, Interrupted};
 use crate::sweep::exec::{self, Ending, Submission, TaskEnding};
 use crate::sweep::file::SweepCommand;
 use crate::sweep::local::{self, Event};
-use crate::sweep::slurm::SlurmOptions;
+use crate::sweep::slurm::{self, SlurmOptions};
 use crate::sweep::status;
 use crate::sweep::task::Outcome;
-use crate::sweep::{Sweep, SweepError};
+use crate::sweep::{Launcher, Sweep, SweepError, Task};
 
 /// Studies of many runs: a sweep file gives a command, its fixed flags and axes of values;
 /// each combination is a task with its own run directory.
@@ -128,20 +130,82 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
-/// Check one task's arguments (after the command's name) against the command's own `Args`, as
-/// `fivebar <command>` parses them.
-fn check_task_args(command: SweepCommand, args: Vec<String>) -> Result<(), String> {
-    use clap::{Args as _, Command};
-    let name = command.name();
-    let cmd = match command {
-        SweepCommand::Optimize => super::optimize::Args::augment_args(Command::new(name)),
-        SweepCommand::Front => super::front::Args::augment_args(Command::new(name)),
-        SweepCommand::Robustness => super::robustness::Args::augment_args(Command::new(name)),
-    };
-    cmd.no_binary_name(true)
-        .try_get_matches_from(args)
-        .map(|_| ())
-        .map_err(|e| usage_error_line(&e.render().to_string()))
+/// The sweep's tasks are runs of this program: `fivebar <command> --out <dir> --quiet --threads
+/// T <the task's flags>`, resumed with `--resume <dir>`, each Slurm array task
+/// `fivebar sweep task <file> --index <i> --out <sweep dir>`.
+#[derive(Debug)]
+pub(crate) struct Itself {
+    exe: PathBuf,
+}
+
+impl Itself {
+    /// This program, found by its own path.
+    pub(crate) fn new() -> anyhow::Result<Itself> {
+        let exe = std::env::current_exe().context("fivebar cannot find its own executable")?;
+        Ok(Itself::at(exe))
+    }
+
+    /// This program, installed at `exe`.
+    pub(crate) fn at(exe: PathBuf) -> Itself {
+        Itself { exe }
+    }
+}
+
+impl Launcher for Itself {
+    fn program(&self) -> &Path {
+        &self.exe
+    }
+
+    fn start(&self, command: SweepCommand, task: &Task, dir: &Path, threads: usize) -> Vec<String> {
+        let mut v = vec![
+            command.name().to_string(),
+            "--out".into(),
+            dir.display().to_string(),
+            "--quiet".into(),
+            "--threads".into(),
+            threads.to_string(),
+        ];
+        v.extend(task.args.iter().cloned());
+        v
+    }
+
+    fn resume(&self, command: SweepCommand, dir: &Path, threads: usize) -> Vec<String> {
+        vec![
+            command.name().to_string(),
+            "--resume".into(),
+            dir.display().to_string(),
+            "--quiet".into(),
+            "--threads".into(),
+            threads.to_string(),
+        ]
+    }
+
+    fn array_task(&self, file: &Path, index: &str, sweep_dir: &Path) -> Vec<String> {
+        vec![
+            "sweep".into(),
+            "task".into(),
+            file.display().to_string(),
+            "--index".into(),
+            index.to_string(),
+            "--out".into(),
+            sweep_dir.display().to_string(),
+        ]
+    }
+
+    /// Against the command's own `Args`, as `fivebar <command>` parses them.
+    fn check(&self, command: SweepCommand, args: Vec<String>) -> Result<(), String> {
+        use clap::{Args as _, Command};
+        let name = command.name();
+        let cmd = match command {
+            SweepCommand::Optimize => super::optimize::Args::augment_args(Command::new(name)),
+            SweepCommand::Front => super::front::Args::augment_args(Command::new(name)),
+            SweepCommand::Robustness => super::robustness::Args::augment_args(Command::new(name)),
+        };
+        cmd.no_binary_name(true)
+            .try_get_matches_from(args)
+            .map(|_| ())
+            .map_err(|e| usage_error_line(&e.render().to_string()))
+    }
 }
 
 /// A sweep error with the flag that gave the directory or index.
@@ -157,7 +221,7 @@ fn sweep_error(e: SweepError) -> anyhow::Error {
 }
 
 fn load(f: &SweepFile) -> anyhow::Result<(Sweep, String, PathBuf)> {
-    let (sweep, text) = exec::load(&f.file, &check_task_args).map_err(sweep_error)?;
+    let (sweep, text) = exec::load(&f.file, &Itself::new()?).map_err(sweep_error)?;
     let dir = exec::sweep_dir(f.out.as_deref(), &sweep);
     Ok((sweep, text, dir))
 }
@@ -165,7 +229,7 @@ fn load(f: &SweepFile) -> anyhow::Result<(Sweep, String, PathBuf)> {
 fn plan(a: PlanArgs) -> anyhow::Result<()> {
     let (sweep, _, dir) = load(&a.sweep)?;
     let threads = local::threads_per_task(local::cores(), a.jobs as usize);
-    print!("{}", exec::plan(&sweep, &dir, threads));
+    print!("{}", exec::plan(&sweep, &dir, threads, &Itself::new()?));
     Ok(())
 }
 
@@ -228,7 +292,7 @@ fn run_local(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
             eprintln!("[{}/{n}] {name}: {}", index + 1, Outcome::describe(outcome));
         }
     };
-    report_ending(exec::run_local(&s, &stop, &on_event).map_err(sweep_error)?)
+    report_ending(exec::run_local(&s, &Itself::new()?, &stop, &on_event).map_err(sweep_error)?)
 }
 
 fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Result<()> {
@@ -239,9 +303,18 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
         account: a.account.clone(),
         limit: a.jobs.map_or(sweep.tasks().len(), |j| j as usize),
     };
-    opts.check().map_err(bad_input)?;
-    let submission =
-        exec::submit(dir, sweep, text, &opts, a.dry_run, a.wait).map_err(sweep_error)?;
+    // The values that go on `#SBATCH` lines, each named by its sbatch option (spelt as here).
+    for (option, v) in [
+        ("--time", &opts.time),
+        ("--partition", &opts.partition),
+        ("--account", &opts.account),
+    ] {
+        if let Some(v) = v {
+            slurm::check_sbatch_value(option, v).map_err(bad_input)?;
+        }
+    }
+    let submission = exec::submit(dir, sweep, text, &opts, &Itself::new()?, a.dry_run, a.wait)
+        .map_err(sweep_error)?;
     println!("{submission}");
     match submission {
         Submission::Submitted {
@@ -254,8 +327,8 @@ fn run_slurm(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
 fn run_one(a: TaskArgs) -> anyhow::Result<()> {
     let (sweep, text, dir) = load(&a.sweep)?;
     let threads = exec::task_threads(a.threads.map(|t| t as usize));
-    let (task, outcome) =
-        exec::run_index(&dir, &sweep, &text, a.index, threads).map_err(sweep_error)?;
+    let (task, outcome) = exec::run_index(&dir, &sweep, &text, a.index, threads, &Itself::new()?)
+        .map_err(sweep_error)?;
     let described = Outcome::describe(&outcome.as_ref().cloned().map_err(|e| e.to_string()));
     println!("task {} ({}): {described}", task.index, task.name);
     match TaskEnding::of(&task, &outcome.map_err(sweep_error)?) {
@@ -273,4 +346,46 @@ fn show_status(a: StatusArgs) -> anyhow::Result<()> {
         print!("{}", status::text(&st));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::file::shell_line;
+
+    #[test]
+    fn a_task_starts_and_resumes_as_a_run_of_this_program() {
+        let s = Sweep::parse(
+            "name = \"seeds\"\ncommand = \"optimize\"\n[fixed]\ncase = \"C\"\nmax-evals = 8000\n\
+             [axes]\nseed = [1, 2]\nlambda-distance = [0.55, 0.9]\n",
+            "seeds.toml",
+        )
+        .expect("a valid sweep file");
+        let t = &s.tasks()[3];
+        let me = Itself::at(PathBuf::from("/opt/fivebar"));
+        assert_eq!(
+            shell_line(&me.start(s.command, t, Path::new("out/x"), 2)),
+            "optimize --out out/x --quiet --threads 2 --case C --max-evals 8000 --seed 2 \
+             --lambda-distance 0.9"
+        );
+        assert_eq!(
+            me.resume(s.command, Path::new("out/x"), 1),
+            ["optimize", "--resume", "out/x", "--quiet", "--threads", "1"]
+        );
+        assert_eq!(
+            shell_line(&me.array_task(Path::new("/w/s.toml"), "7", Path::new("/w/s"))),
+            "sweep task /w/s.toml --index 7 --out /w/s"
+        );
+        assert!(me
+            .check(
+                s.command,
+                me.start(s.command, t, Path::new("x"), 1)[1..].to_vec()
+            )
+            .is_ok());
+        let bad = me.check(s.command, vec!["--popsize".into(), "many".into()]);
+        assert!(
+            bad.as_ref().is_err_and(|e| e.contains("popsize")),
+            "{bad:?}"
+        );
+    }
 }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
-    check_rise_margin, check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
+    check_rise_margin, check_robust, check_sigma0, DiscreteChoice, Setup,
 };
 use crate::codesign::space::{BoundsKind, Case};
 use crate::error::ConfigError;
@@ -165,35 +165,6 @@ impl FrontConfig {
             energy: Energy::Mechanical,
             rise_margin_m: crate::sim::SEARCH_RISE_MARGIN_M,
         }
-    }
-
-    /// The `fivebar front` command line that runs this configuration.
-    pub fn command_line(&self) -> String {
-        let mut robust = if self.robust_samples > 0 {
-            format!(" --robust {}", self.robust_samples)
-        } else {
-            String::new()
-        };
-        if self.energy != Energy::Mechanical {
-            robust.push_str(&format!(" --energy {}", self.energy.name()));
-        }
-        robust.push_str(&format!(" --rise-margin {}", self.rise_margin_m));
-        format!(
-            "fivebar front --case {} --bounds {} --lambda-distance {} --seed {} --algorithm {} --popsize {} --sigma0 {} --max-evals {} --max-energy {} --discrete {} --selection {} --variant {} --physics {}{robust}",
-            self.case,
-            kebab(&self.bounds),
-            self.lambda_distance,
-            self.seed,
-            kebab(&self.algorithm),
-            self.popsize,
-            self.sigma0,
-            self.max_evaluations,
-            self.max_energy_j,
-            kebab(&self.discrete),
-            kebab(&self.selection),
-            kebab(&self.variant),
-            kebab(&self.physics)
-        )
     }
 
     /// Check the values.

@@ -17,7 +17,7 @@ use crate::error::OutputError;
 use crate::fsutil::{csv_text, write_output};
 use crate::markdown::{Document, Table};
 use crate::plot::{Figure, Panel, Series, Style};
-use crate::run::files;
+use crate::run::{files, Reproduce};
 use crate::sim::audit::timestep_verdict;
 use crate::sim::cost::Energy;
 use crate::sim::Evaluation;
@@ -119,9 +119,14 @@ pub fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
 }
 
 /// The design file of a front point: the plain design with the reference Stage-1 table, the
-/// actuators' mass and efficiency as overrides otherwise, under a header that names the command
-/// reproducing its row.
-pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, OutputError> {
+/// actuators' mass and efficiency as overrides otherwise, under a header that names the line
+/// reproducing its row (`reproduce`'s).
+pub fn design_file(
+    cfg: &FrontConfig,
+    k: usize,
+    m: &Member,
+    reproduce: &Reproduce,
+) -> Result<String, OutputError> {
     let s = &m.sample;
     let resolved = s.resolved.as_ref().ok_or_else(no_actuators)?;
     let design = crate::codesign::setup::reproducible_design(
@@ -130,10 +135,9 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, Ou
         cfg.selection,
         cfg.variant,
     );
-    Ok(format!(
+    let mut header = format!(
         "# Front point {k} of fivebar front, case {}, seed {} (generation {}, candidate {}).\n\
-         # distance {:+.6} m, energy {:.6} J (electrical {:.6} J), cost {:.6} with λ1 = {}.\n\
-         # Reproduce with: fivebar evaluate designs/{k}.toml --lambda-distance {} --physics {}{}\n\n{}",
+         # distance {:+.6} m, energy {:.6} J (electrical {:.6} J), cost {:.6} with λ1 = {}.\n",
         cfg.case,
         cfg.seed,
         m.generation,
@@ -143,14 +147,15 @@ pub fn design_file(cfg: &FrontConfig, k: usize, m: &Member) -> Result<String, Ou
         s.eval.jump.electrical.electrical_energy_j,
         s.eval.cost,
         cfg.lambda_distance,
-        cfg.lambda_distance,
-        cfg.physics.name(),
-        match cfg.energy {
-            Energy::Mechanical => "",
-            Energy::Electrical => " --energy electrical",
-        },
-        design.to_toml_string()
-    ))
+    );
+    if !reproduce.evaluate.is_empty() {
+        let file = format!("{}/{k}.toml", names::DESIGNS);
+        header.push_str(&format!(
+            "# Reproduce with: {}\n",
+            reproduce.evaluate(&file)
+        ));
+    }
+    Ok(format!("{header}\n{}", design.to_toml_string()))
 }
 
 /// The published designs evaluated as this run evaluates candidates, each with the front point
@@ -192,7 +197,12 @@ pub fn published(
 }
 
 /// Write `designs/` whole: into a temporary directory, then swapped in.
-fn write_designs(cfg: &FrontConfig, dir: &Path, front: &[Member]) -> Result<(), OutputError> {
+fn write_designs(
+    cfg: &FrontConfig,
+    dir: &Path,
+    front: &[Member],
+    reproduce: &Reproduce,
+) -> Result<(), OutputError> {
     let write = |path: &Path| {
         let path = path.to_path_buf();
         move |source| OutputError::Write { path, source }
@@ -202,7 +212,7 @@ fn write_designs(cfg: &FrontConfig, dir: &Path, front: &[Member]) -> Result<(), 
     fs::create_dir(&tmp).map_err(write(&tmp))?;
     for (k, m) in front.iter().enumerate() {
         let path = tmp.join(format!("{}.toml", k + 1));
-        fs::write(&path, design_file(cfg, k + 1, m)?).map_err(write(&path))?;
+        fs::write(&path, design_file(cfg, k + 1, m, reproduce)?).map_err(write(&path))?;
     }
     let target = dir.join(names::DESIGNS);
     if target.exists() {
@@ -345,17 +355,18 @@ pub fn write_all(
     cfg: &FrontConfig,
     dir: &Path,
     problem: &CodesignProblem,
+    reproduce: &Reproduce,
     outcome: &Outcome,
 ) -> Result<(usize, f64, usize), OutputError> {
     let (front, dropped) = checked_front(cfg, &outcome.archive)?;
     let vars = problem.space.names();
     write_output(&dir.join(names::FRONT_CSV), &front_csv(&vars, &front))?;
     write_output(&dir.join(names::DROPPED_CSV), &dropped_csv(&vars, &dropped))?;
-    write_designs(cfg, dir, &front)?;
+    write_designs(cfg, dir, &front, reproduce)?;
     let published = published(problem, &front, cfg.energy)?;
     front_plot(cfg, dir, &front, &published)?;
     hypervolume_plot(cfg, dir)?;
-    let summary = summary(cfg, outcome, &front, &dropped, &published);
+    let summary = summary(cfg, reproduce, outcome, &front, &dropped, &published);
     write_output(&dir.join(files::SUMMARY), &summary)?;
     Ok((
         front.len(),
@@ -368,6 +379,7 @@ pub fn write_all(
 /// designs along the front and the published designs against it.
 fn summary(
     cfg: &FrontConfig,
+    reproduce: &Reproduce,
     o: &Outcome,
     front: &[Member],
     dropped: &[Dropped],
@@ -383,10 +395,14 @@ fn summary(
             cfg.seed
         ),
     );
+    let again = if reproduce.run.is_empty() {
+        String::new()
+    } else {
+        format!(" The same run again: `{}`.", reproduce.run)
+    };
     doc.paragraph(format!(
         "{} after {} generations and {} evaluations, {:.1} s wall time in total. Algorithm `{:?}`, \
-         population {}, σ0 {}, bounds `{:?}`, discrete coordinates `{:?}`, {:?} physics. The same \
-         run again: `{}`.",
+         population {}, σ0 {}, bounds `{:?}`, discrete coordinates `{:?}`, {:?} physics.{again}",
         if o.interrupted {
             "Interrupted"
         } else {
@@ -401,15 +417,14 @@ fn summary(
         cfg.bounds,
         cfg.discrete,
         cfg.physics,
-        cfg.command_line()
     ));
     doc.paragraph(format!(
         "**{} non-dominated designs**, hypervolume **{:.2} m·J** against (|X|, E) = ({} m, {} J) \
          (the archive before the re-simulation check: {} designs, {:.2} m·J). Every design in \
-         `front.csv` passes the physics audit of `--physics {}` and its re-simulation at a quarter \
-         of the time step agrees; `designs/<k>.toml` reproduces row k with the command in its \
+         `front.csv` passes the physics audit of `{}` physics and its re-simulation at a quarter \
+         of the time step agrees; `designs/<k>.toml` reproduces row k with the line in its \
          header. The cost column is J at λ1 = {}. Energies up to {} J were searched \
-         (`--max-energy`).",
+         (`max_energy_j`).",
         front.len(),
         hypervolume_of(front.iter().map(|m| &m.sample), cfg.energy),
         reference_point(cfg.energy)[0],
@@ -422,7 +437,7 @@ fn summary(
     ));
     if cfg.robust_samples > 0 {
         doc.paragraph(format!(
-            "**Robust front** (`--robust {}`): each design was evaluated on {} perturbed models \
+            "**Robust front** (`robust_samples = {}`): each design was evaluated on {} perturbed models \
              (the uncertainties of `fivebar robustness`, common to a generation, new each \
              generation) and searched by the P10 of |X| (a sample without a physical jump counting \
              0 m) and the P50 of the energy over them: columns `robust_distance_p10_m` and \

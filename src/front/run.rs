@@ -40,7 +40,7 @@ pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome
     let run = Run::start(
         dir,
         "front",
-        &cfg.command_line(),
+        &opts.reproduce.run,
         cfg,
         &samples_header(&problem.space.names()),
         &GENERATIONS_HEADER,
@@ -293,8 +293,8 @@ fn drive(
         energy: cfg.energy,
     };
     run.publish_logs()?;
-    let (size, hv, dropped) =
-        pool.install(|| super::outputs::write_all(cfg, &run.dir, problem, &outcome))?;
+    let (size, hv, dropped) = pool
+        .install(|| super::outputs::write_all(cfg, &run.dir, problem, &opts.reproduce, &outcome))?;
     outcome.front_size = size;
     outcome.hypervolume = hv;
     outcome.dropped = dropped;

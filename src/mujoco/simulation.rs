@@ -4,7 +4,8 @@
 
 use std::os::raw::c_int;
 
-use super::{clear_messages, guard, last_warning, sys, Error, Model, Result};
+use super::model::{clear_messages, guard, last_warning, Error, Model, Result};
+use super::sys;
 use crate::error::one_line;
 
 /// One contact of the current contact list.

@@ -297,12 +297,13 @@ pub fn help(key: &str) -> String {
 }
 
 /// The keys as a Markdown table (the README's), each named by `name`: default, the published
-/// set-up's value where it differs, meaning.
-pub fn table(name: &dyn Fn(&str) -> String) -> String {
+/// set-up's value where it differs (in a column headed `preset`, as the caller names the
+/// published set-up), meaning.
+pub fn table(name: &dyn Fn(&str) -> String, preset: &str) -> String {
     crate::keys::table(
         KEYS,
         &OptimizeConfig::defaults(Case::C),
-        Some(("`--preset reference`", &OptimizeConfig::reference(Case::C))),
+        Some((preset, &OptimizeConfig::reference(Case::C))),
         name,
     )
 }
@@ -375,60 +376,6 @@ impl OptimizeConfig {
             front_share: 0.0,
             ..OptimizeConfig::defaults(case)
         }
-    }
-
-    /// The `fivebar optimize` command line that runs this configuration.
-    pub fn command_line(&self) -> String {
-        let mut c = format!(
-            "fivebar optimize --case {} --bounds {} --lambda-distance {} --seed {} --popsize {} --sigma0 {} --max-generations {} --discrete {} --restarts {} --max-restarts {} --selection {} --variant {} --physics {}",
-            self.case,
-            kebab(&self.bounds),
-            self.lambda_distance,
-            self.seed,
-            self.popsize,
-            self.sigma0,
-            self.max_generations,
-            kebab(&self.discrete),
-            kebab(&self.restarts),
-            self.max_restarts,
-            kebab(&self.selection),
-            kebab(&self.variant),
-            kebab(&self.physics)
-        );
-        if self.max_evaluations > 0 {
-            c.push_str(&format!(" --max-evals {}", self.max_evaluations));
-        }
-        if self.robust_samples > 0 {
-            c.push_str(&format!(
-                " --robust {} --robust-stat {}",
-                self.robust_samples,
-                kebab(&self.robust_stat)
-            ));
-        }
-        if self.energy != Energy::Mechanical {
-            c.push_str(&format!(" --energy {}", self.energy.name()));
-        }
-        // Always written: the default (on) is not the value of runs made before it (off).
-        c.push_str(&format!(" --confirm-timestep {}", self.confirm_timestep));
-        // Always written: the default is not the value of runs made before it (0).
-        c.push_str(&format!(" --rise-margin {}", self.rise_margin_m));
-        if self.restarts == RestartChoice::ExploreRefine {
-            c.push_str(&format!(
-                 " --explore-share {} --explore-tol {} --explore-random {} --refine-starts {} --refine-sigma {} --refine-tol {} --refine-evals {}",
-                self.explore_share, self.explore_tol, self.explore_random, self.refine_starts, self.refine_sigma, self.refine_tol, self.refine_evals
-            ));
-            c.push_str(&format!(
-                " --front-share {} --front-starts {} --schedule {} --scan {} --ladder-evals {} --draws {} --draw-evals {}",
-                self.front_share,
-                self.front_starts,
-                kebab(&self.schedule),
-                kebab(&self.scan),
-                self.ladder_evals,
-                self.draws,
-                self.draw_evals
-            ));
-        }
-        c
     }
 
     /// Check the values.

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint::{names, BestRecord};
 use super::config::OptimizeConfig;
 use super::outcome::Outcome;
-use crate::actuators::{ActuatorTable, TableRow};
+use crate::actuators::TableRow;
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::space::Case;
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
@@ -17,8 +17,7 @@ use crate::error::OutputError;
 use crate::fsutil::write_output;
 use crate::markdown::{Document, Table};
 use crate::plot::{Figure, Panel, Series, Style};
-use crate::run::files;
-use crate::sim::audit::Physics;
+use crate::run::{files, Reproduce, RunOptions};
 use crate::sim::cost::{CostWeights, Energy};
 use crate::sim::jump::StepRecord;
 use crate::sim::motor::DcMotor;
@@ -61,28 +60,17 @@ pub fn energy_symbol(energy: Energy) -> &'static str {
     }
 }
 
-/// The flags `fivebar evaluate` needs besides λ1 to score as a run did: its physics unless
-/// strict (evaluate's default), its energy unless mechanical.
-pub fn evaluate_flags(physics: Physics, energy: Energy) -> String {
-    let mut f = String::new();
-    if physics != Physics::Strict {
-        f.push_str(&format!(" --physics {}", physics.name()));
-    }
-    if energy != Energy::Mechanical {
-        f.push_str(&format!(" --energy {}", energy.name()));
-    }
-    f
-}
-
-/// Write every output of a finished (or interrupted) run. `table` is the run's Stage-1 table
-/// (for the gearbox details of the summary).
+/// Write every output of a finished (or interrupted) run. `opts.table` is the run's Stage-1
+/// table (for the gearbox details of the summary), `opts.reproduce` what the outputs say to run
+/// the best design again.
 pub fn write_all(
     cfg: &OptimizeConfig,
     dir: &Path,
     problem: &CodesignProblem,
-    table: &ActuatorTable,
+    opts: &RunOptions,
     outcome: &Outcome,
 ) -> Result<(), OutputError> {
+    let table = &opts.table;
     convergence_plot(cfg, dir)?;
     let mut doc = Document::new();
     run_section(&mut doc, cfg, outcome, &problem.space);
@@ -95,7 +83,7 @@ pub fn write_all(
         .resolved
         .as_ref()
         .ok_or_else(|| OutputError::Model("the best sample has no resolved actuators".into()))?;
-    let eval = write_best(cfg, dir, problem, best, resolved)?;
+    let eval = write_best(cfg, dir, problem, best, resolved, &opts.reproduce)?;
     tables(&mut doc, resolved, &eval, |m, g| {
         table.lookup(m, g).cloned()
     });
@@ -153,6 +141,7 @@ fn write_best(
     problem: &CodesignProblem,
     best: &BestRecord,
     resolved: &ResolvedDesign,
+    reproduce: &Reproduce,
 ) -> Result<Evaluation, OutputError> {
     let s = &best.sample;
     // best.toml: with the reference table the plain design reproduces the run; with other
@@ -163,13 +152,12 @@ fn write_best(
         cfg.selection,
         cfg.variant,
     );
-    // The cost depends on λ1: name it, and the command that gives this cost again (evaluate's
-    // own default λ1 may differ from the run's).
-    let header = format!(
+    // The cost depends on λ1: name it, and the line that gives this cost again (evaluate's own
+    // default λ1 may differ from the run's).
+    let mut header = format!(
         "# Best design of fivebar optimize, case {}, seed {}: generation {}, candidate {}.\n\
          # distance {:+.6} m, energy {:.6} J (electrical {:.6} J), cost {:.6} with λ1 = {} \
-         (J = λ1·(−{}·|X|) + (1 − λ1)·{}).\n\
-         # Reproduce in this directory with: fivebar evaluate {} --lambda-distance {}{}\n\n",
+         (J = λ1·(−{}·|X|) + (1 − λ1)·{}).\n",
         cfg.case,
         cfg.seed,
         best.generation,
@@ -181,10 +169,14 @@ fn write_best(
         cfg.lambda_distance,
         cfg.k_distance,
         energy_symbol(cfg.energy),
-        names::BEST_TOML,
-        cfg.lambda_distance,
-        evaluate_flags(cfg.physics, cfg.energy)
     );
+    if !reproduce.evaluate.is_empty() {
+        header.push_str(&format!(
+            "# Reproduce in this directory with: {}\n",
+            reproduce.evaluate(names::BEST_TOML)
+        ));
+    }
+    header.push('\n');
     write_output(
         &dir.join(names::BEST_TOML),
         &(header + &design.to_toml_string()),

@@ -95,18 +95,12 @@ pub fn pct(new: f64, old: f64) -> String {
     format!("{:+.1}%", 100.0 * (new - old) / old)
 }
 
-/// A warning line for each run that was interrupted (its best design is provisional).
-pub fn warnings(runs: &[Run]) -> Vec<String> {
+/// The runs that were interrupted (their best designs are provisional): each directory, and its
+/// evaluations as the table writes them.
+pub fn interrupted(runs: &[Run]) -> Vec<(PathBuf, String)> {
     runs.iter()
         .filter(|r| !r.complete)
-        .map(|r| {
-            format!(
-                "{} was interrupted after {} evaluations: its best design is provisional (continue it with fivebar optimize --resume {})",
-                r.dir.display(),
-                r.evaluations(),
-                r.dir.display()
-            )
-        })
+        .map(|r| (r.dir.clone(), r.evaluations()))
         .collect()
 }
 

@@ -42,7 +42,7 @@ pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outc
     let run = Run::start(
         dir,
         "optimize",
-        &cfg.command_line(),
+        &opts.reproduce.run,
         cfg,
         &samples_header(&problem.space.names()),
         &GENERATIONS_HEADER,
@@ -214,6 +214,48 @@ fn checked_best(
     Ok((None, passed_over))
 }
 
+/// Run the front phase that starts a run with one, with the front's own problem (energies up to
+/// its cap, no quarter-step confirmation: the reported best is checked at the end), and
+/// checkpoint the hand-over so that a resume does not repeat it. False when it was interrupted.
+fn front_phase_first(
+    cfg: &OptimizeConfig,
+    record: &Rc<RefCell<RunRecord>>,
+    state: &mut ExecutorState,
+    bar: &ProgressBar,
+    opts: &RunOptions,
+) -> Result<bool, SearchError> {
+    let front_problem = cfg.front_config().setup().problem(opts.table.clone());
+    let ended =
+        super::front_phase::run(cfg, &front_problem, record, state, bar, opts.stop.clone())?;
+    if ended {
+        let rec = record.borrow();
+        let cp = rec.checkpoint(cfg, state, rec.front_phase.clone());
+        checkpoint::save(&rec.run.dir, &cp)?;
+    }
+    Ok(ended)
+}
+
+/// The front phase as the first instance of the run's summary.
+fn front_phase_summary(cfg: &OptimizeConfig, p: &FrontPhase, o: Offset) -> RunSummary {
+    let f = cfg.front_config();
+    RunSummary {
+        popsize: f.popsize,
+        sigma0: f.sigma0,
+        small_regime: false,
+        generations: o.generations,
+        evaluations: o.evaluations,
+        best_f: p.best_cost,
+        termination: if p.starts.is_some() {
+            Termination::MaxEvaluations
+        } else {
+            Termination::Interrupted
+        },
+        role: Role::Front,
+        fixed: Vec::new(),
+        step: Default::default(),
+    }
+}
+
 fn drive(
     cfg: &OptimizeConfig,
     run: Run,
@@ -249,36 +291,19 @@ fn drive(
             .front_phase
             .as_ref()
             .is_some_and(|p| p.starts.is_none());
-        if in_front {
-            // The front phase searches with the front's own problem (energies up to its cap,
-            // no quarter-step confirmation: the reported best is checked at the end).
-            let front_problem = cfg.front_config().setup().problem(opts.table.clone());
-            let ended = super::front_phase::run(
-                cfg,
-                &front_problem,
-                &record,
-                &mut state,
-                &bar,
-                opts.stop.clone(),
-            )?;
-            if !ended {
-                let rec = Rc::try_unwrap(record)
-                    .ok()
-                    .expect("the phase's observer is dropped with its executor")
-                    .into_inner();
-                let result = crate::cmaes::RunResult {
-                    termination: Termination::Interrupted,
-                    best: None,
-                    evaluations: 0,
-                    generations: 0,
-                    runs: Vec::new(),
-                };
-                return Ok((result, rec.run, rec.front_phase));
-            }
-            // The hand-over is checkpointed, so that a resume does not repeat it.
-            let rec = record.borrow();
-            let cp = rec.checkpoint(cfg, &state, rec.front_phase.clone());
-            checkpoint::save(&rec.run.dir, &cp)?;
+        if in_front && !front_phase_first(cfg, &record, &mut state, &bar, opts)? {
+            let rec = Rc::try_unwrap(record)
+                .ok()
+                .expect("the phase's observer is dropped with its executor")
+                .into_inner();
+            let result = crate::cmaes::RunResult {
+                termination: Termination::Interrupted,
+                best: None,
+                evaluations: 0,
+                generations: 0,
+                runs: Vec::new(),
+            };
+            return Ok((result, rec.run, rec.front_phase));
         }
         {
             let mut rec = record.borrow_mut();
@@ -316,25 +341,7 @@ fn drive(
     // The front phase is the run's first step, before the optimiser's instances.
     let mut instances: Vec<RunSummary> = front_phase
         .iter()
-        .map(|p| {
-            let f = cfg.front_config();
-            RunSummary {
-                popsize: f.popsize,
-                sigma0: f.sigma0,
-                small_regime: false,
-                generations: o.generations,
-                evaluations: o.evaluations,
-                best_f: p.best_cost,
-                termination: if p.starts.is_some() {
-                    Termination::MaxEvaluations
-                } else {
-                    Termination::Interrupted
-                },
-                role: Role::Front,
-                fixed: Vec::new(),
-                step: Default::default(),
-            }
-        })
+        .map(|p| front_phase_summary(cfg, p, o))
         .collect();
     instances.extend(result.runs);
     let outcome = Outcome {
@@ -350,7 +357,7 @@ fn drive(
         total_s: elapsed_before + wall,
     };
     run.publish_logs()?;
-    super::outputs::write_all(cfg, &run.dir, problem, &opts.table, &outcome)?;
+    super::outputs::write_all(cfg, &run.dir, problem, opts, &outcome)?;
     if result.termination != Termination::Interrupted {
         checkpoint::save(
             &run.dir,

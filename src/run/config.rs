@@ -27,16 +27,22 @@ pub fn read_config<T: DeserializeOwned>(dir: &Path, what: &str) -> Result<T, Run
     })
 }
 
-/// Write `config.toml` atomically, under a header naming the command line that runs it again.
+/// Write `config.toml` atomically, under a header naming the line that runs it again (none if
+/// `again` is empty).
 pub fn write_config<C: Serialize>(
     dir: &Path,
     command: &str,
-    command_line: &str,
+    again: &str,
     config: &C,
 ) -> Result<(), RunError> {
     let path = dir.join(files::CONFIG);
+    let header = if again.is_empty() {
+        format!("# fivebar {command} run configuration.\n\n")
+    } else {
+        format!("# fivebar {command} run configuration. The same run again:\n#   {again}\n\n")
+    };
     let text = format!(
-        "# fivebar {command} run configuration. The same run again:\n#   {command_line}\n\n{}",
+        "{header}{}",
         toml::to_string(config).map_err(|e| RunError::File {
             path: path.clone(),
             message: format!("cannot serialise the configuration: {e}"),

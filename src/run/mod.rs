@@ -52,16 +52,16 @@ pub struct Run {
 
 impl Run {
     /// Start a new run in `dir` (claimed and locked): `config.toml` under a header naming
-    /// `command_line`, and the two logs with their headers.
+    /// `again`, the line that runs it again, and the two logs with their headers.
     pub fn start<C: Serialize, S: AsRef<str>>(
         dir: &Path,
         command: &str,
-        command_line: &str,
+        again: &str,
         config: &C,
         samples_header: &[S],
         generations_header: &[&str],
     ) -> Result<Run, RunError> {
-        config::write_config(dir, command, command_line, config)?;
+        config::write_config(dir, command, again, config)?;
         Ok(Run {
             dir: dir.to_path_buf(),
             samples: AppendLog::create(dir.join(files::SAMPLES_PARTIAL), samples_header)?,
@@ -147,6 +147,28 @@ pub struct RunOptions {
     pub stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     /// The Stage-1 actuator table of the run's selection rule and variant.
     pub table: std::sync::Arc<crate::actuators::ActuatorTable>,
+    /// What the outputs say to run it, or one of its designs, again.
+    pub reproduce: Reproduce,
+}
+
+/// What a run's outputs say to do again, in the terms of whoever started the run: the command
+/// line writes its commands, a program its calls. The library writes these lines where they
+/// belong (`config.toml`'s header, `summary.md`, the header of each design file) and never
+/// composes one itself, so that it names no front end's syntax. An empty line is left out.
+#[derive(Debug, Clone, Default)]
+pub struct Reproduce {
+    /// The whole run again, from nothing.
+    pub run: String,
+    /// One design file of the run evaluated again as the run scored it, `{design}` standing for
+    /// the file's path from the run directory.
+    pub evaluate: String,
+}
+
+impl Reproduce {
+    /// The line that evaluates the design file `design` (a path from the run directory) again.
+    pub fn evaluate(&self, design: &str) -> String {
+        self.evaluate.replace("{design}", design)
+    }
 }
 
 /// A search on the run layer: a kind of run with its solver and outputs (`optimize`, `front`).

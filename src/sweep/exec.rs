@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use super::error::SweepError;
 use super::file::{Sweep, SweepCommand};
+use super::launcher::Launcher;
 use super::local::{self, Event};
 use super::slurm::{self, SlurmOptions};
 use super::status::{self, State};
@@ -15,36 +16,35 @@ use super::task::{self, run_state, Outcome, RunState, TaskEnv};
 use super::{default_dir, prepare, Manifest};
 
 /// Read and check the sweep file `file`: the file itself, then each task's arguments (after the
-/// command's name) with `check`, the command's own argument parser. Returns the sweep and the
-/// file's text.
-pub fn load(
-    file: &Path,
-    check: &dyn Fn(SweepCommand, Vec<String>) -> Result<(), String>,
-) -> Result<(Sweep, String), SweepError> {
+/// command's name) with the launcher's check, the command's own argument parser. Returns the
+/// sweep and the file's text.
+pub fn load(file: &Path, launcher: &dyn Launcher) -> Result<(Sweep, String), SweepError> {
     let text = std::fs::read_to_string(file).map_err(|e| SweepError::Unreadable {
         path: file.to_path_buf(),
         message: e.to_string(),
     })?;
     let sweep = Sweep::parse(&text, &file.display().to_string())?;
     for t in sweep.tasks() {
-        let args = t
-            .start_args(sweep.command, Path::new("x"), 1)
+        let args = launcher
+            .start(sweep.command, t, Path::new("x"), 1)
             .into_iter()
             .skip(1)
             .collect();
-        check(sweep.command, args).map_err(|why| SweepError::Task {
-            file: file.to_path_buf(),
-            index: t.index,
-            name: t.name.clone(),
-            why,
-        })?;
+        launcher
+            .check(sweep.command, args)
+            .map_err(|why| SweepError::Task {
+                file: file.to_path_buf(),
+                index: t.index,
+                name: t.name.clone(),
+                why,
+            })?;
     }
     Ok((sweep, text))
 }
 
 /// The plan of a sweep: a header line, then one line per task (index, name, the command line it
 /// runs in `dir` with `threads` threads).
-pub fn plan(sweep: &Sweep, dir: &Path, threads: usize) -> String {
+pub fn plan(sweep: &Sweep, dir: &Path, threads: usize, launcher: &dyn Launcher) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
         "sweep {}: {} of fivebar {} ({}), in {}\n",
@@ -67,7 +67,7 @@ pub fn plan(sweep: &Sweep, dir: &Path, threads: usize) -> String {
     let _ = writeln!(s, "{:>5}  {:width$}  command", "index", "task");
     for t in sweep.tasks() {
         let mut line = vec!["fivebar".to_string()];
-        line.extend(t.start_args(sweep.command, &dir.join(&t.name), threads));
+        line.extend(launcher.start(sweep.command, t, &dir.join(&t.name), threads));
         let _ = writeln!(
             s,
             "{:>5}  {:width$}  {}",
@@ -82,11 +82,6 @@ pub fn plan(sweep: &Sweep, dir: &Path, threads: usize) -> String {
 /// The sweep directory: `out`, else `results/sweeps/<name>`.
 pub fn sweep_dir(out: Option<&Path>, sweep: &Sweep) -> PathBuf {
     out.map_or_else(|| default_dir(&sweep.name), Path::to_path_buf)
-}
-
-/// This program's own path (each task runs it).
-fn exe() -> Result<PathBuf, SweepError> {
-    std::env::current_exe().map_err(|e| SweepError::io(Path::new("fivebar"), "find itself", e))
 }
 
 /// How a sweep's tasks ended.
@@ -211,12 +206,12 @@ pub fn prepare_local(
 /// are all dealt with or `stop` is raised; then how the sweep stands.
 pub fn run_local(
     s: &LocalSweep,
+    launcher: &dyn Launcher,
     stop: &AtomicBool,
     on_event: &(dyn Fn(Event) + Sync),
 ) -> Result<Ending, SweepError> {
-    let exe = exe()?;
     let env = TaskEnv {
-        exe: &exe,
+        launcher,
         sweep_dir: &s.dir,
         command: s.manifest.command,
         threads: s.threads,
@@ -302,6 +297,7 @@ pub fn submit(
     sweep: &Sweep,
     text: &str,
     opts: &SlurmOptions,
+    launcher: &dyn Launcher,
     dry_run: bool,
     wait: bool,
 ) -> Result<Submission, SweepError> {
@@ -345,7 +341,7 @@ pub fn submit(
             dir: dir.to_path_buf(),
         });
     }
-    let script_text = slurm::script(&exe()?, &abs, &cwd, &manifest.name, &todo, opts);
+    let script_text = slurm::script(launcher, &abs, &cwd, &manifest.name, &todo, opts);
     let script = slurm::write_script(dir, &script_text)?;
     let array = slurm::array_spec(&todo, opts.limit);
     if dry_run {
@@ -400,13 +396,13 @@ pub fn run_index(
     text: &str,
     index: usize,
     threads: usize,
+    launcher: &dyn Launcher,
 ) -> Result<(super::Task, Result<Outcome, SweepError>), SweepError> {
     Manifest::of(sweep).task(index)?;
     let manifest = prepare(dir, sweep, text)?;
     let task = manifest.task(index)?.clone();
-    let exe = exe()?;
     let env = TaskEnv {
-        exe: &exe,
+        launcher,
         sweep_dir: dir,
         command: manifest.command,
         threads,

@@ -440,35 +440,6 @@ impl Sweep {
     }
 }
 
-impl Task {
-    /// The arguments (after the binary) that start this task afresh in `dir`.
-    pub fn start_args(&self, command: SweepCommand, dir: &Path, threads: usize) -> Vec<String> {
-        let mut v = vec![
-            command.name().to_string(),
-            "--out".into(),
-            dir.display().to_string(),
-            "--quiet".into(),
-            "--threads".into(),
-            threads.to_string(),
-        ];
-        v.extend(self.args.iter().cloned());
-        v
-    }
-
-    /// The arguments that continue this task's interrupted run in `dir` (its configuration is
-    /// in the run directory).
-    pub fn resume_args(&self, command: SweepCommand, dir: &Path, threads: usize) -> Vec<String> {
-        vec![
-            command.name().to_string(),
-            "--resume".into(),
-            dir.display().to_string(),
-            "--quiet".into(),
-            "--threads".into(),
-            threads.to_string(),
-        ]
-    }
-}
-
 /// `args` as one shell command line, each argument quoted where the shell would split or
 /// expand it.
 pub fn shell_line<S: AsRef<str>>(args: &[S]) -> String {
@@ -550,15 +521,6 @@ lambda-distance = [0.55, 0.9]
                 ("seed".to_string(), "2".to_string()),
                 ("lambda-distance".to_string(), "0.9".to_string())
             ]
-        );
-        assert_eq!(
-            shell_line(&t.start_args(s.command, Path::new("out/x"), 2)),
-            "optimize --out out/x --quiet --threads 2 --case C --max-evals 8000 --seed 2 \
-             --lambda-distance 0.9"
-        );
-        assert_eq!(
-            t.resume_args(s.command, Path::new("out/x"), 1),
-            ["optimize", "--resume", "out/x", "--quiet", "--threads", "1"]
         );
     }
 

@@ -19,6 +19,7 @@
 pub mod error;
 pub mod exec;
 pub mod file;
+pub mod launcher;
 pub mod local;
 pub mod report;
 pub mod slurm;
@@ -32,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 pub use error::SweepError;
 pub use file::{Sweep, SweepCommand, SweepFileError, Task};
+pub use launcher::Launcher;
 
 use crate::fsutil::write_atomic;
 

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::file::shell_quote;
+use super::launcher::{Launcher, ARRAY_INDEX};
 use super::{files, unix_now};
 use crate::fsutil::write_atomic;
 
@@ -32,23 +33,6 @@ pub struct SlurmOptions {
     pub account: Option<String>,
     /// At most this many array tasks at once (`%limit`).
     pub limit: usize,
-}
-
-impl SlurmOptions {
-    /// Check the values that go on `#SBATCH` lines (each named by its sbatch option, which
-    /// `sweep run` spells the same).
-    pub fn check(&self) -> Result<(), String> {
-        for (option, v) in [
-            ("--time", &self.time),
-            ("--partition", &self.partition),
-            ("--account", &self.account),
-        ] {
-            if let Some(v) = v {
-                check_sbatch_value(option, v)?;
-            }
-        }
-        Ok(())
-    }
 }
 
 /// The job name of a sweep's arrays, by which its records are told from other jobs' (a cluster
@@ -90,7 +74,7 @@ pub fn check_sbatch_value(flag: &str, v: &str) -> Result<(), String> {
 /// The job-array script. `sweep_dir` and `workdir` (the tasks' working directory, where the
 /// Stage-1 cache is) must be absolute and free of white space (see [`check_sbatch_value`]).
 pub fn script(
-    exe: &Path,
+    launcher: &dyn Launcher,
     sweep_dir: &Path,
     workdir: &Path,
     name: &str,
@@ -100,8 +84,8 @@ pub fn script(
     let mut s = String::new();
     s.push_str("#!/bin/bash\n");
     s.push_str(&format!(
-        "# fivebar sweep {name}: one array task per sweep task, written by `fivebar sweep run \
-         --executor slurm`.\n# Each array task runs its sweep task in {}/<task>: a finished run \
+        "# fivebar sweep {name}: one array task per sweep task, written by `fivebar sweep run` \
+         for Slurm.\n# Each array task runs its sweep task in {}/<task>: a finished run \
          is skipped, an interrupted one resumed.\n",
         sweep_dir.display()
     ));
@@ -126,12 +110,18 @@ pub fn script(
         sweep_dir.join(files::SLURM_LOGS).display()
     ));
     s.push_str("set -eu\n");
-    s.push_str(&format!(
-        "exec {} sweep task {} --index \"$SLURM_ARRAY_TASK_ID\" --out {}\n",
-        shell_quote(&exe.display().to_string()),
-        shell_quote(&sweep_dir.join(files::SWEEP_FILE).display().to_string()),
-        shell_quote(&sweep_dir.display().to_string()),
-    ));
+    let file = sweep_dir.join(files::SWEEP_FILE);
+    let mut words = vec![shell_quote(&launcher.program().display().to_string())];
+    words.extend(
+        launcher
+            .array_task(&file, ARRAY_INDEX, sweep_dir)
+            .iter()
+            .map(|w| match w.as_str() {
+                ARRAY_INDEX => format!("\"{ARRAY_INDEX}\""),
+                w => shell_quote(w),
+            }),
+    );
+    s.push_str(&format!("exec {}\n", words.join(" ")));
     s
 }
 
@@ -441,8 +431,9 @@ mod tests {
             account: None,
             limit: 2,
         };
+        let me = crate::commands::sweep::Itself::at("/opt/fivebar bin/fivebar".into());
         let s = script(
-            Path::new("/opt/fivebar bin/fivebar"),
+            &me,
             Path::new("/w/results/sweeps/seeds"),
             Path::new("/w"),
             "seeds",

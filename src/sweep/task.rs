@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::file::{shell_line, SweepCommand, Task};
+use super::launcher::Launcher;
 use super::{files, hostname, unix_now, utc};
 use crate::fsutil::write_atomic;
 use crate::run::files as run_files;
@@ -175,10 +176,10 @@ fn write_record(dir: &Path, rec: &TaskRecord) -> Result<(), SweepError> {
 }
 
 /// Where and how a task runs.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct TaskEnv<'a> {
-    /// The `fivebar` binary.
-    pub exe: &'a Path,
+    /// The program the task runs, and its arguments.
+    pub launcher: &'a dyn Launcher,
     /// The sweep directory.
     pub sweep_dir: &'a Path,
     /// The command of the sweep.
@@ -268,13 +269,17 @@ pub fn run_task(env: &TaskEnv, task: &Task) -> Result<Outcome, SweepError> {
 
 fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> Result<Attempt, SweepError> {
     let (mode, args) = match run_state(dir) {
-        RunState::NoRun => (Mode::Start, task.start_args(env.command, dir, env.threads)),
+        RunState::NoRun => (
+            Mode::Start,
+            env.launcher.start(env.command, task, dir, env.threads),
+        ),
         _ => (
             Mode::Resume,
-            task.resume_args(env.command, dir, env.threads),
+            env.launcher.resume(env.command, dir, env.threads),
         ),
     };
-    let mut command = vec![env.exe.display().to_string()];
+    let exe = env.launcher.program();
+    let mut command = vec![exe.display().to_string()];
     command.extend(args.iter().cloned());
     let log_path = dir.join(files::TASK_LOG);
     let mut log = OpenOptions::new()
@@ -318,13 +323,13 @@ fn run_once(env: &TaskEnv, task: &Task, dir: &Path, attempt: u32) -> Result<Atte
         log.try_clone()
             .map_err(|e| SweepError::io(&log_path, "open", e))
     };
-    let status = Command::new(env.exe)
+    let status = Command::new(exe)
         .args(&args)
         .stdin(Stdio::null())
         .stdout(clone()?)
         .stderr(clone()?)
         .status()
-        .map_err(|e| SweepError::io(env.exe, "run", e))?;
+        .map_err(|e| SweepError::io(exe, "run", e))?;
     let wall_s = t0.elapsed().as_secs_f64();
     rec.state = RecordState::Exited;
     rec.ended_unix = Some(unix_now());
