@@ -181,7 +181,7 @@ pub fn results_columns(items: &[Item], results: &[Evaluation]) -> Vec<(String, V
     };
     let text = Values::Text;
     let audit_names = crate::sim::audit::Audit::csv_columns();
-    let electrical_names = crate::sim::motor::Electrical::csv_columns();
+    let electrical_names = crate::sim::dc_motor::Electrical::csv_columns();
     let mut cols: Vec<Values> = vec![
         Values::Count((0..results.len() as u64).collect()),
         text(items.iter().map(|it| it.name.clone()).collect()),

@@ -6,7 +6,7 @@
 //!
 //! 1. Shared helpers: [`error`] (typed errors, exit codes), [`fsutil`] (atomic writes, output
 //!    checks), [`stats`], [`parallel`] (thread pools), [`plot`] (figures from result data) and
-//!    [`keys`] (the documentation of configuration keys).
+//!    [`config_keys`] (the documentation of configuration keys).
 //! 2. Stage 1: [`motors`], [`linkmass`] and [`actuators`] (the gearbox types, their registry and
 //!    brute force, the gear-ratio → actuator table).
 //! 3. [`controller`] (the controller registry) and [`design`] (design files, CSV rows,
@@ -14,7 +14,7 @@
 //! 4. [`mujoco`], the only code that touches the C library, and [`mjcf`], the typed MJCF writer
 //!    and the five-bar model of a resolved design (compiled through [`mujoco`]).
 //! 5. [`sim`]: model, episode, audit (a registry of checks) and cost; the one per-candidate
-//!    path design → evaluation. [`batch`] and [`bench`]: many evaluations, and their speed.
+//!    path design → evaluation. [`batch`] and [`throughput`]: many evaluations, and their speed.
 //! 6. The solvers, independent of the robot: [`search_space`] (the one search-space type),
 //!    [`cmaes`] (single objective) and [`moo`] (MO-CMA-ES, NSGA-II, hypervolume).
 //! 7. [`run`]: the run layer every search shares (directory, lock, configuration, checkpoint,
@@ -34,17 +34,16 @@
 
 pub mod actuators;
 pub mod batch;
-pub mod bench;
 pub mod cli;
 pub mod cmaes;
 pub mod codesign;
 pub mod commands;
+pub mod config_keys;
 pub mod controller;
 pub mod design;
 pub mod error;
 pub mod front;
 pub mod fsutil;
-pub mod keys;
 pub mod linkmass;
 pub mod markdown;
 pub mod mjcf;
@@ -64,3 +63,4 @@ pub mod stats;
 pub mod sweep;
 #[cfg(test)]
 mod test_support;
+pub mod throughput;

@@ -15,10 +15,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use fivebar::actuators::{ActuatorTable, BuildConfig, Selection, Variant};
-use fivebar::codesign::space::Case;
+use fivebar::codesign::variables::Case;
 use fivebar::plot::{layout, render_png, series_color, Figure, PlotArea};
 use fivebar::sim::cost::CostWeights;
-use fivebar::sim::motor::DcMotor;
+use fivebar::sim::dc_motor::DcMotor;
 use fivebar::sim::Scoring;
 
 use common::{fivebar, succeeded};

@@ -2,7 +2,8 @@
 //! circle; the command line named only where it belongs, and only it writing fivebar's flags or
 //! finding its own executable (the library is given its command lines, [`fivebar::run::Reproduce`],
 //! and a sweep's launcher); no file of `src/` over 1 000 lines, none of the search (`cmaes/`,
-//! `moo/`) over 800, and no function over 120.
+//! `moo/`) over 800, and no function over 120; and no two files sharing a stem unless they play
+//! one role ([`SHARED_STEMS`]).
 //!
 //! A file imports another when it names a path that resolves into it: `use` trees, inline
 //! paths (`crate::sim::audit::verdict(..)`, `super::x`, a child module's `x::y`) and, from
@@ -694,4 +695,67 @@ fn the_rules_measure_functions_and_find_flags() {
     assert!(strip_but("// --out\nlet a = \"--out\";", true).contains("\"--out\""));
     assert!(!strip_but("// --out\nlet a = 1;", true).contains("--out"));
     assert!(flags_named("\"#SBATCH --out=x\"", &flags).is_empty());
+}
+
+/// The stems that several files of `src/` share, each for one role it plays in every module
+/// that has it. Any other stem names one file (the command line's `commands/` names each file
+/// after its command, and is not counted).
+const SHARED_STEMS: &[(&str, &str)] = &[
+    ("mod", "a module's root"),
+    ("error", "a module's error type"),
+    (
+        "config",
+        "a run kind's configuration (and the run layer's config.toml)",
+    ),
+    (
+        "checkpoint",
+        "a run kind's checkpoint (and the run layer's)",
+    ),
+    ("outputs", "the files a run kind writes"),
+    ("outcome", "how a search run ended"),
+    ("run", "a search's driver on the run layer"),
+    ("search", "a search's place on the run layer"),
+    (
+        "report",
+        "the comparison of several runs of one kind (and the dispatch over kinds)",
+    ),
+    (
+        "problem",
+        "what a solver solves: the trait, and the co-design's",
+    ),
+    ("api", "the trait a module's extensions implement"),
+    (
+        "registry",
+        "the list of an extension point's implementations",
+    ),
+    ("testfns", "a solver's test functions"),
+    (
+        "study",
+        "measurements behind a module's defaults, as ignored tests",
+    ),
+];
+
+#[test]
+fn no_two_files_share_a_stem_unless_they_play_the_same_role() {
+    let mut by_stem: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for file in sources().into_keys() {
+        if is_command_line(&file) {
+            continue;
+        }
+        let stem = file.rsplit('/').next().unwrap().trim_end_matches(".rs");
+        by_stem
+            .entry(stem.to_string())
+            .or_default()
+            .push(file.clone());
+    }
+    let shared: Vec<String> = by_stem
+        .iter()
+        .filter(|(stem, files)| files.len() > 1 && !SHARED_STEMS.iter().any(|(s, _)| s == stem))
+        .map(|(stem, files)| format!("{stem}: {}", files.join(", ")))
+        .collect();
+    assert!(
+        shared.is_empty(),
+        "files that share a stem without a shared role:\n{}",
+        shared.join("\n")
+    );
 }

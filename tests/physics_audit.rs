@@ -14,8 +14,8 @@ use std::path::Path;
 use common::{fivebar, succeeded};
 use fivebar::actuators::{ActuatorTable, Selection, Variant};
 use fivebar::sim::audit::Physics;
+use fivebar::sim::built::ModelVariation;
 use fivebar::sim::cost::CostWeights;
-use fivebar::sim::model::ModelVariation;
 use fivebar::sim::{Evaluation, Scoring};
 use serde_json::Value;
 

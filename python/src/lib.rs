@@ -16,7 +16,7 @@ use pyo3::types::{PyBool, PyBytes, PyFloat, PyInt, PyList, PyString};
 
 use fivebar::actuators::ActuatorTable;
 use fivebar::batch::{csv_items, evaluate_all, results_columns, Item, Values};
-use fivebar::codesign::space::{BoundsKind, Case, Space};
+use fivebar::codesign::variables::{BoundsKind, Case, Space};
 use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
 use fivebar::design::Design;
 use fivebar::error::{bad_input, error_line};

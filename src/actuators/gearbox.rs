@@ -1,7 +1,7 @@
 //! What a gearbox type is: a trait every type implements ([`Gearbox`], one file each: SSPG,
 //! CPG, WPG), with the type's data next to it, the design representation they share
 //! ([`Design`], [`FaceWidths`], [`Evaluation`]) and the handle the rest of the crate holds
-//! ([`GearboxType`]). The list of types is `gearboxes.rs` (docs/extending.md).
+//! ([`GearboxType`]). The list of types is `registry.rs` (docs/extending.md).
 
 use std::fmt;
 use std::hash::{Hash, Hasher};
@@ -245,7 +245,7 @@ pub struct Evaluation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuators::search::{csv_header, per_type_csv, sweep};
+    use crate::actuators::brute_force::{csv_header, per_type_csv, sweep};
     use crate::actuators::table::{select_all, BuildConfig, TargetGrid};
     use crate::actuators::{Selection, Variant};
     use crate::motors::Motor;

@@ -2,9 +2,9 @@
 //! (stage1-actuators.md).
 //!
 //! Flow: each gearbox type ([`Gearbox`], in [`gearbox`]) is a file, [`sspg`], [`cpg`], [`wpg`],
-//! listed in [`gearboxes`]. A type enumerates its feasible designs once per motor (in the
+//! listed in [`registry`]. A type enumerates its feasible designs once per motor (in the
 //! reference's nested loop order) and sizes them with the common mesh model of [`mesh`], the
-//! data of [`data`] (`models/gearbox.toml`, embedded) and its own constants; [`search`] scans
+//! data of [`data`] (`models/gearbox.toml`, embedded) and its own constants; [`brute_force`] scans
 //! the feasible set for every sweep target (window, cost, tie-breaking, the type's scan state
 //! such as WPG's stale spacer) and gives the per-type rows; [`table`] selects one gearbox per
 //! target ratio and motor and serves the Stage-2 [`ActuatorTable::lookup`].
@@ -33,17 +33,17 @@
 //! comparison, `--selection min-cost` on the reference sweeps changes 282 rows from CPG to WPG
 //! (§9: the published selection script's own result).
 
+pub mod brute_force;
 pub mod cpg;
 pub mod data;
 pub mod error;
 pub mod gearbox;
-pub mod gearboxes;
 pub mod inertia;
 pub mod mass;
 pub mod mesh;
 pub mod outputs;
 pub mod pyfmt;
-pub mod search;
+pub mod registry;
 pub mod sspg;
 pub mod table;
 pub mod variant;
@@ -51,7 +51,7 @@ pub mod wpg;
 
 pub use error::Stage1Error;
 pub use gearbox::{Gearbox, GearboxType};
-pub use gearboxes::{UnknownGearbox, GEARBOXES};
+pub use registry::{UnknownGearbox, GEARBOXES};
 pub use table::{ActuatorTable, BuildConfig, CacheStatus, TableRow, TargetGrid};
 pub use variant::{Selection, Variant};
 

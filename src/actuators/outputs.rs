@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::brute_force::{per_type_csv, TypeSweep};
 use super::gearbox::GearboxType;
-use super::search::{per_type_csv, TypeSweep};
 use super::table::selected_segments;
 use super::table::{ActuatorTable, BuildConfig, TableRow};
 use crate::error::OutputError;

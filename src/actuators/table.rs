@@ -7,9 +7,9 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::brute_force::{self, TypeRow, TypeSweep};
 use super::error::Stage1Error;
 use super::gearbox::GearboxType;
-use super::search::{self, TypeRow, TypeSweep};
 use super::variant::{Selection, Variant};
 use crate::error::ConfigError;
 use crate::motors::Motor;
@@ -284,7 +284,7 @@ pub fn run_sweeps(cfg: &BuildConfig, progress: &(dyn Fn(&TypeSweep) + Sync)) -> 
         .collect();
     jobs.par_iter()
         .map(|&(m, g)| {
-            let s = search::sweep(m, g, cfg.variant);
+            let s = brute_force::sweep(m, g, cfg.variant);
             progress(&s);
             s
         })
@@ -438,13 +438,13 @@ const INPUTS: &[&str] = &[
     include_str!("data.rs"),
     include_str!("error.rs"),
     include_str!("gearbox.rs"),
-    include_str!("gearboxes.rs"),
+    include_str!("registry.rs"),
     include_str!("inertia.rs"),
     include_str!("mass.rs"),
     include_str!("pyfmt.rs"),
     include_str!("variant.rs"),
     include_str!("mesh.rs"),
-    include_str!("search.rs"),
+    include_str!("brute_force.rs"),
     include_str!("table.rs"),
 ];
 
@@ -462,7 +462,7 @@ pub fn fingerprint(selection: Selection, variant: Variant) -> String {
     for s in INPUTS {
         eat(s.as_bytes());
     }
-    for g in super::gearboxes::GEARBOXES {
+    for g in super::registry::GEARBOXES {
         eat(g.source().as_bytes());
     }
     let g = TargetGrid::default();

@@ -555,7 +555,7 @@ pub fn evaluate(d: &Design, spec: &MotorSpec, spacer: Spacer) -> Evaluation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuators::search::{sweep, sweep_scanned};
+    use crate::actuators::brute_force::{sweep, sweep_scanned};
     use crate::motors::Motor;
 
     #[test]

@@ -1,5 +1,5 @@
 //! The co-design problem every search shares: the search space of a case and its decoding into
-//! a design ([`space`]), the problem a solver evaluates ([`problem`]: a CMA-ES
+//! a design ([`variables`]), the problem a solver evaluates ([`problem`]: a CMA-ES
 //! [`crate::cmaes::Problem`] and a multi-objective [`crate::moo::MoProblem`]), what the CMA-ES
 //! is told beyond the costs ([`search_hooks`]: the quarter-step confirmation, the actuator
 //! labels of explore-refine's starts), what is recorded about each candidate ([`sample`]), the
@@ -7,11 +7,11 @@
 //! of a search's configuration they come from, with the design file that reproduces a result
 //! ([`setup`]).
 
-#[cfg(test)]
-mod bench;
 pub mod objectives;
 pub mod problem;
 pub mod sample;
 pub mod search_hooks;
 pub mod setup;
-pub mod space;
+#[cfg(test)]
+mod study;
+pub mod variables;

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use super::objectives::fitness;
 use super::sample::{Robust, RobustFigures, RobustStat, Sample};
-use super::space::Space;
+use super::variables::Space;
 use crate::cmaes::Problem;
 use crate::design::{ActuatorSource, ResolvedDesign};
 use crate::moo::{Fitness, MoProblem};
@@ -73,7 +73,7 @@ fn robust_figures(
     s: &Scoring,
     unperturbed: f64,
 ) -> RobustFigures {
-    use crate::robustness::{evaluate_perturbed, stats::physical_distance, Uncertainties};
+    use crate::robustness::{analysis::physical_distance, evaluate_perturbed, Uncertainties};
     use crate::stats::quantile;
     let seed = rb.generation_seed(generation);
     let u = Uncertainties::default();

@@ -10,7 +10,7 @@ use crate::design::Design;
 
 use super::problem::CodesignProblem;
 use super::sample::Sample;
-use super::space::Space;
+use super::variables::Space;
 
 /// The quarter-step re-simulation of a candidate ([`crate::sim::Evaluation::confirm_timestep`]):
 /// a candidate the check rejects is infeasible, with the infeasible cost.

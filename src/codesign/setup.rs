@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::problem::CodesignProblem;
 use super::sample::Robust;
-use super::space::{BoundsKind, Case, Space};
+use super::variables::{BoundsKind, Case, Space};
 use crate::actuators::{ActuatorTable, Selection, Variant};
 use crate::design::{Design, ResolvedDesign};
 use crate::error::ConfigError;

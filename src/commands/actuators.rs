@@ -14,8 +14,8 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crate::actuators::brute_force::TypeSweep;
 use crate::actuators::outputs::{self, pick, Config};
-use crate::actuators::search::TypeSweep;
 use crate::actuators::{BuildConfig, GearboxType, Selection, TargetGrid, Variant};
 use crate::error::bad_input;
 use crate::fsutil::ensure_writable_dir;

@@ -1,12 +1,12 @@
-//! `fivebar bench`: simulation throughput of a design ([`crate::bench`]), printed as a table or
+//! `fivebar bench`: simulation throughput of a design ([`crate::throughput`]), printed as a table or
 //! as JSON.
 
 use std::path::PathBuf;
 
 use super::common;
-use crate::bench::{check_episodes, measure};
 use crate::error::bad_input;
 use crate::sim::audit::Physics;
+use crate::throughput::{check_episodes, measure};
 
 /// Measure simulation throughput.
 #[derive(Debug, clap::Args)]
@@ -90,7 +90,7 @@ fn footprint(args: &Args, table: &crate::actuators::ActuatorTable) -> anyhow::Re
         eprintln!("{unresolved} designs cannot be built and are left out");
     }
     let pool = crate::parallel::thread_pool(args.threads)?;
-    let study = crate::bench::footprint_study(&designs, args.physics, &pool);
+    let study = crate::throughput::footprint_study(&designs, args.physics, &pool);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&study)?);
     } else {

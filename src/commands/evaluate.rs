@@ -13,8 +13,8 @@ use anyhow::Context;
 use super::common;
 use crate::error::bad_input;
 use crate::fsutil::{same_path, write_atomic_str};
+use crate::sim::dc_motor::DcMotor;
 use crate::sim::evaluate;
-use crate::sim::motor::DcMotor;
 use crate::sim::trajectory;
 
 /// Simulate one design for one jump.

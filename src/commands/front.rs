@@ -3,7 +3,7 @@
 use super::common;
 use crate::actuators::{Selection, Variant};
 use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
-use crate::codesign::space::{BoundsKind, Case};
+use crate::codesign::variables::{BoundsKind, Case};
 use crate::front::checkpoint::Front;
 use crate::front::config::{Algorithm, FrontConfig};
 use crate::run::Reproduce;

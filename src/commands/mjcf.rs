@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use super::common;
 use crate::sim::audit::Physics;
-use crate::sim::model::write_model_files;
+use crate::sim::built::write_model_files;
 
 /// Write `DIR/<name>.xml` and `DIR/<name>.mjb` for a design.
 #[derive(Debug, clap::Args)]

@@ -4,7 +4,7 @@ use super::common;
 use crate::actuators::{Selection, Variant};
 use crate::codesign::sample::RobustStat;
 use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
-use crate::codesign::space::{BoundsKind, Case};
+use crate::codesign::variables::{BoundsKind, Case};
 use crate::optimize::checkpoint::Optimize;
 use crate::optimize::config::{OptimizeConfig, RestartChoice, ScanChoice, ScheduleChoice};
 use crate::run::Reproduce;

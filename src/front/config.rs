@@ -7,9 +7,9 @@ use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
     check_rise_margin, check_robust, check_sigma0, DiscreteChoice, Setup,
 };
-use crate::codesign::space::{BoundsKind, Case};
+use crate::codesign::variables::{BoundsKind, Case};
+use crate::config_keys::KeyDoc;
 use crate::error::ConfigError;
-use crate::keys::KeyDoc;
 use crate::moo::{MoCmaConfig, MoCmaEs, MooError, Nsga2, Nsga2Config, Optimizer};
 use crate::sim::audit::Physics;
 use crate::sim::cost::{CostWeights, Energy};
@@ -113,12 +113,12 @@ pub const KEYS: &[KeyDoc] = &[
 
 /// The help text of `key`: what it means and its default.
 pub fn help(key: &str) -> String {
-    crate::keys::help(KEYS, key, &FrontConfig::defaults(Case::C), None)
+    crate::config_keys::help(KEYS, key, &FrontConfig::defaults(Case::C), None)
 }
 
 /// The keys as a Markdown table (the README's), each named by `name`: default, meaning.
 pub fn table(name: &dyn Fn(&str) -> String) -> String {
-    crate::keys::table(KEYS, &FrontConfig::defaults(Case::C), None, name)
+    crate::config_keys::table(KEYS, &FrontConfig::defaults(Case::C), None, name)
 }
 
 impl FrontConfig {

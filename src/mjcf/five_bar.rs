@@ -175,7 +175,7 @@ fn size(root: &Body) -> Size {
 
 /// The five-bar monoped of stage2-jump.md §1 for a resolved design, each hip carrying its
 /// actuator's reflected inertia as `armature` (the reference's model has none:
-/// [`crate::sim::model::ModelVariation`] takes it out for `--physics reference`).
+/// [`crate::sim::built::ModelVariation`] takes it out for `--physics reference`).
 pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
     let l = &d.design.legs;
     let (l1, l2, l3) = (l.l1, l.l2, l.l3);

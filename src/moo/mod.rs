@@ -59,8 +59,6 @@
 #![forbid(unsafe_code)]
 
 mod api;
-#[cfg(test)]
-mod bench;
 mod error;
 mod executor;
 mod fitness;
@@ -69,6 +67,8 @@ mod normal;
 mod nsga2;
 mod optimizer;
 pub mod pareto;
+#[cfg(test)]
+mod study;
 pub mod testfns;
 
 pub use crate::search_space::SearchSpace;

@@ -12,9 +12,9 @@ use crate::codesign::sample::{Robust, RobustStat};
 use crate::codesign::setup::{
     check_rise_margin, check_robust, check_sigma0, value_name as kebab, DiscreteChoice, Setup,
 };
-use crate::codesign::space::{BoundsKind, Case};
+use crate::codesign::variables::{BoundsKind, Case};
+use crate::config_keys::KeyDoc;
 use crate::error::ConfigError;
-use crate::keys::KeyDoc;
 use crate::sim::audit::Physics;
 use crate::sim::cost::{CostWeights, Energy};
 
@@ -288,7 +288,7 @@ pub const KEYS: &[KeyDoc] = &[
 /// The help text of `key`: what it means, its default and, where it differs, the published
 /// set-up's ([`OptimizeConfig::reference`]).
 pub fn help(key: &str) -> String {
-    crate::keys::help(
+    crate::config_keys::help(
         KEYS,
         key,
         &OptimizeConfig::defaults(Case::C),
@@ -300,7 +300,7 @@ pub fn help(key: &str) -> String {
 /// set-up's value where it differs (in a column headed `preset`, as the caller names the
 /// published set-up), meaning.
 pub fn table(name: &dyn Fn(&str) -> String, preset: &str) -> String {
-    crate::keys::table(
+    crate::config_keys::table(
         KEYS,
         &OptimizeConfig::defaults(Case::C),
         Some((preset, &OptimizeConfig::reference(Case::C))),

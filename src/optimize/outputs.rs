@@ -11,7 +11,7 @@ use super::config::OptimizeConfig;
 use super::outcome::Outcome;
 use crate::actuators::TableRow;
 use crate::codesign::problem::CodesignProblem;
-use crate::codesign::space::Case;
+use crate::codesign::variables::Case;
 use crate::design::{Design, ResolvedActuator, ResolvedDesign};
 use crate::error::OutputError;
 use crate::fsutil::write_output;
@@ -19,8 +19,8 @@ use crate::markdown::{Document, Table};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::run::{files, Reproduce, RunOptions};
 use crate::sim::cost::{CostWeights, Energy};
+use crate::sim::dc_motor::DcMotor;
 use crate::sim::jump::StepRecord;
-use crate::sim::motor::DcMotor;
 use crate::sim::Evaluation;
 use crate::stats::median;
 
@@ -88,7 +88,7 @@ pub fn write_all(
         table.lookup(m, g).cloned()
     });
     crate::sim::summary::motors_section(&mut doc, resolved, &eval);
-    crate::sim::audit::report::audit_section(&mut doc, &eval.audit, &eval.jump, cfg.physics);
+    crate::sim::audit::section::audit_section(&mut doc, &eval.audit, &eval.jump, cfg.physics);
     if let Some(r) = &s.robust {
         robust_section(&mut doc, r);
     }
@@ -101,7 +101,7 @@ fn run_section(
     doc: &mut Document,
     cfg: &OptimizeConfig,
     outcome: &Outcome,
-    space: &crate::codesign::space::Space,
+    space: &crate::codesign::variables::Space,
 ) {
     doc.heading(
         1,
@@ -227,7 +227,7 @@ fn write_best(
             + "\n"),
     )?;
     write_trajectory(cfg, dir, &trace, resolved)?;
-    crate::sim::model::write_model_files("best", resolved, &cfg.physics.variation(), dir)?;
+    crate::sim::built::write_model_files("best", resolved, &cfg.physics.variation(), dir)?;
     Ok(eval)
 }
 
@@ -313,7 +313,7 @@ fn passed_over_section(doc: &mut Document, outcome: &Outcome) {
 fn instances_section(
     doc: &mut Document,
     runs: &[crate::cmaes::RunSummary],
-    space: &crate::codesign::space::Space,
+    space: &crate::codesign::variables::Space,
 ) {
     use crate::cmaes::{Role, Step};
     if runs.len() < 2 {

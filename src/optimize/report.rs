@@ -14,7 +14,7 @@ use serde::Deserialize;
 use super::checkpoint::names;
 use super::config::OptimizeConfig;
 use super::outputs::BestFile;
-use crate::codesign::space::Case;
+use crate::codesign::variables::Case;
 use crate::run::RunError;
 
 /// What the report reads from `checkpoint.json`: whether the run finished (the optimizer sets

@@ -27,8 +27,8 @@
 //! with all of them zero every sample reproduces the unperturbed jump exactly. Each is a file of
 //! [`uncertainty`] implementing [`Uncertainty`], listed in [`UNCERTAINTIES`] (docs/extending.md).
 
+pub mod analysis;
 pub mod outputs;
-pub mod stats;
 pub mod uncertainty;
 
 use std::fmt;
@@ -45,7 +45,7 @@ pub use uncertainty::contact::MUJOCO_CONTACT_TIMECONST;
 pub use uncertainty::Uncertainty;
 
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 use crate::sim::{Evaluation, Scoring};
 use uncertainty::{actuator, contact, electrical, legs, timing};
 

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::stats::{paired, physical_distance, summarize, DesignSummary, Paired};
+use super::analysis::{paired, physical_distance, summarize, DesignSummary, Paired};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{evaluate_perturbed, inputs, Perturbation, Uncertainties};

@@ -1,16 +1,16 @@
 //! One jump episode (stage2-jump.md §6): the loop with the reference's data-staleness rules,
 //! the ground-contact flag, the phase state machine, the controllers, saturation and efficiency,
 //! and the positive-power energy, audited as it runs ([`super::audit`]). The model and its ids
-//! come from [`super::model`], the start pose from the design; what the episode produces is in
+//! come from [`super::built`], the start pose from the design; what the episode produces is in
 //! [`super::jump`]. The cost of the result is [`super::cost`]'s business, above this file.
 
 use serde::{Deserialize, Serialize};
 
 use super::audit::{Audit, AuditEvent, AuditStep, Auditor};
+use super::built::{BuiltModel, ModelIds, ModelVariation};
+use super::dc_motor::{DcMotor, Drive, Meter, MotorStep};
 use super::error::SimError;
 use super::jump::{Frame, Jump, StepRecord, MAX_STEPS};
-use super::model::{BuiltModel, ModelIds, ModelVariation};
-use super::motor::{DcMotor, Drive, Meter, MotorStep};
 use super::phases::{PhaseMachine, Reading, Switch};
 use crate::controller::{StanceController, StanceInput};
 use crate::design::ResolvedDesign;

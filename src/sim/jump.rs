@@ -1,10 +1,10 @@
 //! What one jump episode produces, shared by every file of the simulation stage: the phases,
 //! the per-step records and the figures of the jump. It is the bottom of `sim/` with
-//! [`super::motor`] (the electrical figures), the only file of `sim/` it names.
+//! [`super::dc_motor`] (the electrical figures), the only file of `sim/` it names.
 
 use serde::{Deserialize, Serialize};
 
-use super::motor::Electrical;
+use super::dc_motor::Electrical;
 
 /// Maximum number of control iterations of one episode: 2 s at 1 ms.
 pub const MAX_STEPS: usize = 2000;

@@ -1,27 +1,27 @@
-//! The simulation stage: a resolved design becomes a MuJoCo model ([`model`]), runs one jump
+//! The simulation stage: a resolved design becomes a MuJoCo model ([`built`]), runs one jump
 //! ([`episode`], with the design's controller ([`crate::controller`]), audited by [`audit`] as
 //! it runs) and is scored ([`cost`]); [`jump`] holds what an episode produces, [`trajectory`]
 //! writes and plots its per-step records and [`summary`] prints an evaluation.
 //!
 //! The files depend on each other in one direction, from the bottom: [`jump`] and [`error`]
-//! (shared types), [`model`], [`audit`], [`episode`] (model and audit), [`cost`]
+//! (shared types), [`built`], [`audit`], [`episode`] (model and audit), [`cost`]
 //! (the jump's figures), [`trajectory`], this file, and [`summary`] on top.
 //!
 //! [`simulate`] is the one path from a resolved design to its episode, and [`evaluate_design`]
 //! the one path from a design to its [`Evaluation`]: design → Stage-1 lookup → MJCF in memory →
 //! model → one episode → audit → cost. `evaluate`, `batch`, the searches, the quarter-step
 //! re-simulation ([`timestep_check`]) and the robustness samples ([`evaluate_varied`]) all take
-//! it; the last two vary the model ([`model::ModelVariation`]). Every failure on the way becomes
+//! it; the last two vary the model ([`built::ModelVariation`]). Every failure on the way becomes
 //! an infeasible evaluation with its reason; nothing panics and nothing is retried (MuJoCo is
 //! deterministic: the episode runs once).
 
 pub mod audit;
+pub mod built;
 pub mod cost;
+pub mod dc_motor;
 pub mod episode;
 pub mod error;
 pub mod jump;
-pub mod model;
-pub mod motor;
 mod phases;
 pub mod summary;
 pub mod trajectory;
@@ -31,12 +31,12 @@ use serde::{Deserialize, Serialize};
 use crate::design::{ActuatorSource, Design, ResolvedDesign};
 use crate::error::one_line;
 use audit::{Audit, Physics, TimestepCheck};
+use built::ModelVariation;
 use cost::{CostWeights, INFEASIBLE_COST};
+use dc_motor::Drive;
 use episode::{Episode, EpisodeResult};
 use error::SimError;
 use jump::{Jump, StepRecord};
-use model::ModelVariation;
-use motor::Drive;
 
 /// How candidates are scored: the cost weights, the physics mode, and whether every jump is
 /// also re-simulated at a quarter of the time step.
@@ -142,7 +142,7 @@ impl Evaluation {
 
     /// The columns of an evaluation in `samples.csv` and `robustness.csv`: the jump's distance,
     /// energy, height and steps, the cost, feasibility and reason, then the audit's
-    /// ([`Audit::csv_columns`]) and the motors' ([`motor::Electrical::csv_columns`]).
+    /// ([`Audit::csv_columns`]) and the motors' ([`dc_motor::Electrical::csv_columns`]).
     pub fn csv_columns() -> Vec<String> {
         [
             "distance_m",
@@ -156,7 +156,7 @@ impl Evaluation {
         .iter()
         .map(|s| s.to_string())
         .chain(Audit::csv_columns())
-        .chain(motor::Electrical::csv_columns())
+        .chain(dc_motor::Electrical::csv_columns())
         .collect()
     }
 

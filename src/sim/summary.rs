@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::motor::DcMotor;
+use super::dc_motor::DcMotor;
 use super::Evaluation;
 use crate::design::ResolvedDesign;
 use crate::markdown::{Document, Table};
@@ -150,7 +150,7 @@ impl Evaluation {
                 100.0 * el.voltage_limited_share[k]
             );
         }
-        s.push_str(&super::audit::report::text(&e.audit, &e.jump));
+        s.push_str(&super::audit::section::text(&e.audit, &e.jump));
         s
     }
 }

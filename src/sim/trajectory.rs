@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use super::dc_motor::DcMotor;
 use super::jump::StepRecord;
-use super::motor::DcMotor;
 use crate::plot::PlotError;
 
 /// CSV header of a trajectory file. `tau_*_nm` is the applied hip torque; the hip speed is the

@@ -2,7 +2,7 @@
 
 use super::{relative, Uncertainty};
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// Actuator masses: × U[1 − a, 1 + a] per side (default a = 0.05): motor data sheets and the
 /// gearbox model, ±5 %.

@@ -2,7 +2,7 @@
 
 use super::{relative, Uncertainty};
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// The contact time constant MuJoCo uses when a model gives none [s].
 pub const MUJOCO_CONTACT_TIMECONST: f64 = 0.02;

@@ -4,7 +4,7 @@
 
 use super::Uncertainty;
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// Temperature coefficient of copper's resistance near room temperature [1/K].
 pub const COPPER_ALPHA: f64 = 0.00393;

@@ -2,7 +2,7 @@
 
 use super::{relative, Uncertainty};
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// Link masses: × U[1 − a, 1 + a], thighs and shanks apart (default a = 0.1). The link-mass fit
 /// (`models/link_mass_table.csv`) against a built link: fasteners, wiring, ±10 %.

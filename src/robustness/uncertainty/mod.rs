@@ -11,7 +11,7 @@ pub mod legs;
 pub mod timing;
 
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// One difference between the model and a built robot.
 pub trait Uncertainty: Sync + std::fmt::Debug {

@@ -2,7 +2,7 @@
 
 use super::{happens, Uncertainty};
 use crate::design::ResolvedDesign;
-use crate::sim::model::ModelVariation;
+use crate::sim::built::ModelVariation;
 
 /// Control delay: one 1 ms period with probability p (default 0.5). A real control loop reads,
 /// computes and writes over a bus: one period late is common.

@@ -3,7 +3,7 @@
 //! physics.
 //!
 //! Each figure is an audit check ([`Check`], one file each), listed in [`CHECKS`]
-//! (`checks.rs`):
+//! (`registry.rs`):
 //!
 //! * [`com_accel`]: `com_accel_x_mps2`, `com_accel_z_mps2`, the COM's acceleration over the
 //!   flight's longest contact-free run;
@@ -17,11 +17,10 @@
 //! re-simulation at a quarter of the time step (with `--audit timestep`, and for the best design
 //! of every search). [`verdict`] turns the figures into strict physics' decision; the thresholds,
 //! and the distributions they come from, are documented with each check and in `docs/audit.md`.
-//! [`report`] prints an audit, for the terminal and for `summary.md`.
+//! [`section`] prints an audit, for the terminal and for `summary.md`.
 
 pub mod ballistic;
 pub mod check;
-pub mod checks;
 pub mod com_accel;
 pub mod energy_balance;
 pub mod flight_rise;
@@ -30,7 +29,8 @@ pub mod ground_distance;
 pub mod hold_chatter;
 pub mod loop_gap;
 pub mod pushoff_work;
-pub mod report;
+pub mod registry;
+pub mod section;
 pub mod timestep;
 pub mod total_work;
 
@@ -39,13 +39,13 @@ use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
 pub use check::{AuditEvent, AuditStep, Check, Figure, Measure};
-pub use checks::{check_named, CHECKS};
 pub use com_accel::GRAVITY_Z;
+pub use registry::{check_named, CHECKS};
 pub use timestep::{timestep_verdict, TimestepCheck};
 
+use crate::sim::built::ModelVariation;
+use crate::sim::dc_motor::Drive;
 use crate::sim::jump::Jump;
-use crate::sim::model::ModelVariation;
-use crate::sim::motor::Drive;
 
 /// How strictly a jump must be physical to count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]

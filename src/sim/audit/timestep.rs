@@ -7,7 +7,7 @@ use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
 use super::check::{Check, Figure};
-use super::checks::{check_named, CHECKS};
+use super::registry::{check_named, CHECKS};
 
 /// Largest accepted change of distance in the quarter-step re-simulation: this absolute part
 /// [m] or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the distance, whichever is larger.

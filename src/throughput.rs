@@ -17,9 +17,9 @@ use crate::design::ResolvedDesign;
 use crate::mjcf::names;
 use crate::mujoco::{Data, ObjType};
 use crate::sim::audit::Physics;
+use crate::sim::built::{BuiltModel, ModelVariation};
 use crate::sim::cost::CostWeights;
 use crate::sim::episode::{Episode, Footprint};
-use crate::sim::model::{BuiltModel, ModelVariation};
 use crate::sim::{evaluate, Scoring};
 
 /// One measurement.

@@ -4,8 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::dc_motor::Drive;
 use super::error::SimError;
-use super::motor::Drive;
 use crate::design::ResolvedDesign;
 use crate::error::OutputError;
 use crate::mjcf::names;

@@ -16,7 +16,7 @@ use std::process::Command;
 use nalgebra::DVector;
 
 use super::setup::{DiscreteChoice, Setup};
-use super::space::{BoundsKind, Case, Space};
+use super::variables::{BoundsKind, Case, Space};
 use crate::moo::{
     DiscreteFloor, Fitness, MoCmaConfig, MoCmaEs, MoSolver, Nsga2, Nsga2Config, SearchSpace,
 };
