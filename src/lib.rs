@@ -30,6 +30,70 @@
 //! The command line ([`cli`], [`commands`]) sits on top and nothing below names it: library
 //! errors name configuration keys, and the commands render them with their flags.
 
+//!
+//! # Example
+//!
+//! Evaluate the published nominal design as `fivebar evaluate` does, then run a short
+//! co-design search of Case B (the actuators) into a run directory, as `fivebar optimize`
+//! does. The Stage-1 table is built once (a fraction of a second) and cached in `cache`.
+//!
+//! ```
+//! use std::path::Path;
+//! use std::sync::{atomic::AtomicBool, Arc};
+//!
+//! use fivebar::actuators::{ActuatorTable, Selection, Variant};
+//! use fivebar::codesign::variables::Case;
+//! use fivebar::optimize::{checkpoint::Optimize, config::OptimizeConfig, config::RestartChoice};
+//! use fivebar::run::{Claimed, Reproduce, RunOptions, Start};
+//! use fivebar::sim::{audit::Physics, cost::CostWeights, Scoring};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! fivebar::mujoco::init()?;
+//! let work = std::env::temp_dir().join(format!("fivebar-example-{}", std::process::id()));
+//! let (table, _) = ActuatorTable::load_or_build(
+//!     &work.join("cache"),
+//!     Selection::Reference,
+//!     Variant::Reference,
+//! )?;
+//!
+//! // One design: the published nominal (U10 motors at 6:1), strict physics, λ1 = 0.55.
+//! let nominal = fivebar::design::load(Path::new("models/designs/nominal.toml"), &table)?;
+//! let scoring = Scoring::new(CostWeights::new(0.55)?, Physics::Strict);
+//! let e = fivebar::sim::evaluate("nominal", &nominal, &scoring, None);
+//! assert!(e.feasible, "{}", e.reason);
+//! println!("{:+.3} m on {:.1} J", e.jump.distance_m, e.jump.energy_j);
+//!
+//! // A small search: one CMA-ES instance of 8 for 3 generations.
+//! let config = OptimizeConfig {
+//!     restarts: RestartChoice::None,
+//!     popsize: 8,
+//!     max_generations: 3,
+//!     max_evaluations: 0,
+//!     front_share: 0.0,
+//!     ..OptimizeConfig::defaults(Case::B)
+//! };
+//! config.validate()?;
+//! let run = Claimed::<Optimize>::claim(Start::New {
+//!     config,
+//!     out: Some(work.join("run")),
+//! })?;
+//! let outcome = run.run(&RunOptions {
+//!     threads: Some(2),
+//!     quiet: true,
+//!     stop: Arc::new(AtomicBool::new(false)),
+//!     table: Arc::new(table),
+//!     reproduce: Reproduce::default(),
+//! })?;
+//! assert_eq!(outcome.evaluations, 24);
+//! assert!(outcome.dir.join("summary.md").is_file());
+//! if let Some(best) = &outcome.best {
+//!     println!("best of case B: {:+.3} m", best.sample.eval.jump.distance_m);
+//! }
+//! std::fs::remove_dir_all(&work)?;
+//! # Ok(())
+//! # }
+//! ```
+
 #![deny(unsafe_code)]
 
 pub mod actuators;

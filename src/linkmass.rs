@@ -40,7 +40,7 @@ fn table() -> &'static Table {
     })
 }
 
-/// Mass [kg] of a link of length `length_m` [m]. Linear interpolation between table rows;
+/// Mass \[kg\] of a link of length `length_m` \[m\]. Linear interpolation between table rows;
 /// outside 0.15–0.35 m the end segments are extrapolated (the search bounds keep lengths inside).
 pub fn link_mass(length_m: f64) -> f64 {
     let t = table();
@@ -53,7 +53,7 @@ pub fn link_mass(length_m: f64) -> f64 {
     slope * (length_m - x0) + y0
 }
 
-/// Range of link lengths [m] covered by the table.
+/// Range of link lengths \[m\] covered by the table.
 pub fn table_range_m() -> (f64, f64) {
     let t = table();
     (t.len_m[0], t.len_m[t.len_m.len() - 1])

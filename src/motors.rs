@@ -104,23 +104,23 @@ pub struct MotorSpec {
     pub name: String,
     /// Speed constant [rpm/V].
     pub kv: f64,
-    /// Maximum continuous current [A].
+    /// Maximum continuous current \[A\].
     pub i_cont: f64,
-    /// Rated voltage [V].
+    /// Rated voltage \[V\].
     pub rated_voltage: f64,
-    /// Motor mass [kg].
+    /// Motor mass \[kg\].
     pub mass: f64,
-    /// Outer diameter [mm].
+    /// Outer diameter \[mm\].
     pub diameter: f64,
-    /// Axial length [mm].
+    /// Axial length \[mm\].
     pub length: f64,
-    /// Output mounting-hole pitch-circle diameter [mm].
+    /// Output mounting-hole pitch-circle diameter \[mm\].
     pub output_hole_pcd: f64,
-    /// Output mounting-hole diameter [mm].
+    /// Output mounting-hole diameter \[mm\].
     pub output_hole_dia: f64,
     /// Factor on the diameter bound of the gearbox [-].
     pub dia_factor: f64,
-    /// Coil resistance [Ω].
+    /// Coil resistance \[Ω\].
     pub resistance: f64,
     /// Moment of inertia of the rotor about its axis [kg·m²]: an estimate (no data sheet gives
     /// it; docs/motors.md has the method and its uncertainty).

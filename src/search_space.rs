@@ -2,7 +2,7 @@
 //! coordinates, and the repair that turns a sampled point into the point that is evaluated.
 //! The CMA-ES ([`crate::cmaes`], configured with [`crate::cmaes::SolverConfig::with_space`]) and
 //! the multi-objective solvers ([`crate::moo`]) take the same [`SearchSpace`]; the co-design
-//! problem gives its own ([`crate::codesign::variables::Space::search_space`]).
+//! problem gives its own ([`crate::codesign::setup::Setup::search_space`]).
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};

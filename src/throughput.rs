@@ -31,7 +31,7 @@ pub struct Measurement {
     pub threads: usize,
     /// Work items (episodes or candidates).
     pub items: usize,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub seconds: f64,
     /// mj_step calls per second (0 for candidate measurements).
     pub steps_per_s: f64,

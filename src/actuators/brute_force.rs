@@ -33,7 +33,7 @@ pub fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
 }
 
 /// The sweep targets r₀ = 4.0, r_{k+1} = r_k + 0.1 by repeated f64 addition, while r ≤ `max`
-/// ([FP], §4).
+/// (\[FP\], §4).
 pub fn sweep_targets(max: f64) -> Vec<f64> {
     let mut out = Vec::new();
     let mut r = 4.0f64;
@@ -61,7 +61,7 @@ pub struct TypeRow {
 }
 
 impl TypeRow {
-    /// `mass` column: round(M, 3) [kg].
+    /// `mass` column: round(M, 3) \[kg\].
     pub fn mass_rounded(&self) -> f64 {
         round3(self.eval.mass_kg)
     }
@@ -100,7 +100,7 @@ pub struct TypeSweep {
     pub evaluated: usize,
     /// One row per target that has a design, in sweep order.
     pub rows: Vec<TypeRow>,
-    /// Wall time of the sweep (enumeration, evaluation, scan) [s]; for reports only.
+    /// Wall time of the sweep (enumeration, evaluation, scan) \[s\]; for reports only.
     pub elapsed_s: f64,
 }
 

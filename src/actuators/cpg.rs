@@ -75,7 +75,7 @@ impl Gearbox for Cpg {
     }
 }
 
-/// Maximum gearbox diameter D = f·d_mot [mm] (nothing subtracted for CPG).
+/// Maximum gearbox diameter D = f·d_mot \[mm\] (nothing subtracted for CPG).
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter
 }
@@ -156,9 +156,9 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
 /// Intermediate quantities of the sizing (exposed for the check-vector tests).
 #[derive(Debug, Clone, Copy)]
 pub struct Sizing {
-    /// Sun–large-planet tooth force [N].
+    /// Sun–large-planet tooth force \[N\].
     pub force_sp_n: f64,
-    /// Small-planet–ring tooth force [N].
+    /// Small-planet–ring tooth force \[N\].
     pub force_rp_n: f64,
     /// Sun–large-planet contact ratio.
     pub cr_sp: f64,
@@ -166,7 +166,7 @@ pub struct Sizing {
     pub cr_pr: f64,
     /// Efficiency.
     pub efficiency: f64,
-    /// Face widths after the planet-bearing rule [mm].
+    /// Face widths after the planet-bearing rule \[mm\].
     pub fw: FaceWidths,
 }
 
@@ -287,7 +287,7 @@ pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Vo
     }
 }
 
-/// Actuator axial width [mm] (§6.7).
+/// Actuator axial width \[mm\] (§6.7).
 pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     fw.ring_mm + 1.5 + b.width_mm + 1.5 + (fw.planet_mm + 8.0) + 2.0 + spec.length + 4.0 + 1.5 + 4.0
 }

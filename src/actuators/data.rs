@@ -10,23 +10,23 @@ use serde::Deserialize;
 /// The embedded `models/gearbox.toml` (also part of the cache fingerprint).
 pub const GEARBOX_TOML: &str = include_str!("../../models/gearbox.toml");
 
-/// One main output bearing: bore, outer diameter and width [mm], mass [kg].
+/// One main output bearing: bore, outer diameter and width \[mm\], mass \[kg\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bearing {
-    /// Bore (inner diameter) [mm].
+    /// Bore (inner diameter) \[mm\].
     pub id_mm: f64,
-    /// Outer diameter [mm].
+    /// Outer diameter \[mm\].
     pub od_mm: f64,
-    /// Width [mm].
+    /// Width \[mm\].
     pub width_mm: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
 }
 
 /// The data of `models/gearbox.toml`.
 #[derive(Debug, Clone)]
 pub struct GearboxData {
-    /// Pressure angle α [deg].
+    /// Pressure angle α \[deg\].
     pub pressure_angle_deg: f64,
     /// Friction coefficient μ [-].
     pub friction: f64,
@@ -36,7 +36,7 @@ pub struct GearboxData {
     pub service_factor: f64,
     /// Gear and structure density [kg/m³].
     pub density: f64,
-    /// Allowable bending stress [Pa].
+    /// Allowable bending stress \[Pa\].
     pub allowable_stress: f64,
     /// Cost weight of the actuator mass [1/kg].
     pub k_mass: f64,
@@ -119,7 +119,7 @@ pub fn pick_bearing(id_required_mm: f64) -> Option<Bearing> {
         .find(|b| b.id_mm >= id_required_mm)
 }
 
-/// Mass [kg] of a printed part of volume `v_mm3` [mm³] (ρ·V·1e-9).
+/// Mass \[kg\] of a printed part of volume `v_mm3` \[mm³\] (ρ·V·1e-9).
 pub fn part_mass(v_mm3: f64) -> f64 {
     data().density * v_mm3 * 1e-9
 }
@@ -132,7 +132,7 @@ pub const RING_RADIAL_MM: f64 = 5.0;
 pub const CLEARANCE_MM: f64 = 1.5;
 /// Planet bearing width (two per planet).
 pub const PLANET_BEARING_WIDTH_MM: f64 = 3.5;
-/// Mass of one planet bearing [kg] (two per planet).
+/// Mass of one planet bearing \[kg\] (two per planet).
 pub const PLANET_BEARING_KG: f64 = 0.001;
 
 #[cfg(test)]

@@ -46,7 +46,7 @@ pub trait Gearbox: Sync + fmt::Debug {
     fn rounds_torque_density(&self) -> bool {
         true
     }
-    /// Largest gearbox diameter for the motor `spec` [mm] (§2).
+    /// Largest gearbox diameter for the motor `spec` \[mm\] (§2).
     fn max_diameter(&self, spec: &MotorSpec) -> f64;
     /// The feasible designs for the motor `spec`, in the reference's enumeration order.
     fn feasible(&self, spec: &MotorSpec) -> Vec<Design>;
@@ -182,7 +182,7 @@ impl Serialize for GearboxType {
     }
 }
 
-/// One gearbox design: type, modules [mm], tooth counts, planet count and gear ratio.
+/// One gearbox design: type, modules \[mm\], tooth counts, planet count and gear ratio.
 ///
 /// Field meaning per type: SSPG uses `module_mm` (= `module_small_mm`), `ns`, `np`, `nr`;
 /// CPG uses `module_mm` = m_B, `module_small_mm` = m_S, `ns`, `np` = NpBig, `np_small` = NpSmall,
@@ -192,9 +192,9 @@ impl Serialize for GearboxType {
 pub struct Design {
     /// Gearbox type.
     pub gearbox: GearboxType,
-    /// Module of the sun/large stage [mm] (SSPG: the module).
+    /// Module of the sun/large stage \[mm\] (SSPG: the module).
     pub module_mm: f64,
-    /// Module of the small stage [mm] (SSPG: equal to `module_mm`).
+    /// Module of the small stage \[mm\] (SSPG: equal to `module_mm`).
     pub module_small_mm: f64,
     /// Sun teeth.
     pub ns: u32,
@@ -212,33 +212,33 @@ pub struct Design {
     pub gear_ratio: f64,
 }
 
-/// Face widths [mm] of a design; fields a type does not have are `None`.
+/// Face widths \[mm\] of a design; fields a type does not have are `None`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FaceWidths {
-    /// Sun face width [mm].
+    /// Sun face width \[mm\].
     pub sun_mm: f64,
-    /// Planet (SSPG) or large-planet face width [mm].
+    /// Planet (SSPG) or large-planet face width \[mm\].
     pub planet_mm: f64,
-    /// Small-planet face width [mm] (CPG, WPG).
+    /// Small-planet face width \[mm\] (CPG, WPG).
     pub planet_small_mm: Option<f64>,
-    /// Ring (SSPG, CPG) or large-ring (WPG) face width [mm].
+    /// Ring (SSPG, CPG) or large-ring (WPG) face width \[mm\].
     pub ring_mm: f64,
-    /// Small-ring face width [mm] (WPG).
+    /// Small-ring face width \[mm\] (WPG).
     pub ring_small_mm: Option<f64>,
 }
 
 /// The evaluation of a design: everything a per-type result row reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
-    /// Face widths after the planet-bearing rule [mm].
+    /// Face widths after the planet-bearing rule \[mm\].
     pub face_widths: FaceWidths,
     /// Gearbox efficiency η [-], unrounded.
     pub efficiency: f64,
-    /// Actuator mass M (motor included) [kg], unrounded.
+    /// Actuator mass M (motor included) \[kg\], unrounded.
     pub mass_kg: f64,
     /// The main output bearing.
     pub bearing: Bearing,
-    /// Actuator axial width [mm].
+    /// Actuator axial width \[mm\].
     pub width_mm: f64,
 }
 

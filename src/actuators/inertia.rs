@@ -18,23 +18,23 @@ use crate::motors::MotorSpec;
 /// `share` is the part of a full turn it fills (½: a half tube).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tube {
-    /// Outer radius [mm].
+    /// Outer radius \[mm\].
     pub outer_mm: f64,
-    /// Inner radius [mm] (0: solid).
+    /// Inner radius \[mm\] (0: solid).
     pub inner_mm: f64,
-    /// Axial height [mm].
+    /// Axial height \[mm\].
     pub height_mm: f64,
     /// Share of a full turn [-].
     pub share: f64,
 }
 
 impl Tube {
-    /// A solid cylinder of radius `r` and height `h` [mm].
+    /// A solid cylinder of radius `r` and height `h` \[mm\].
     pub fn solid(r: f64, h: f64) -> Tube {
         Tube::hollow(r, 0.0, h)
     }
 
-    /// A tube between radii `outer` and `inner`, height `h` [mm].
+    /// A tube between radii `outer` and `inner`, height `h` \[mm\].
     pub fn hollow(outer: f64, inner: f64, h: f64) -> Tube {
         Tube {
             outer_mm: outer,
@@ -44,7 +44,7 @@ impl Tube {
         }
     }
 
-    /// Its mass [kg]: the mass model's ρ·V.
+    /// Its mass \[kg\]: the mass model's ρ·V.
     pub fn mass_kg(&self) -> f64 {
         let (ro, ri) = (self.outer_mm, self.inner_mm);
         part_mass(self.share * PI * (ro * ro - ri * ri) * self.height_mm)
@@ -65,11 +65,11 @@ pub struct MovingPart {
     pub name: &'static str,
     /// How many there are.
     pub count: u32,
-    /// Mass of one [kg].
+    /// Mass of one \[kg\].
     pub mass_kg: f64,
     /// Moment of inertia of one about its own axis [kg·m²].
     pub spin_kgm2: f64,
-    /// Radius of its axis about the gearbox axis [m] (0: coaxial).
+    /// Radius of its axis about the gearbox axis \[m\] (0: coaxial).
     pub orbit_radius_m: f64,
     /// Its absolute angular speed about its own axis per unit output speed [-].
     pub spin_ratio: f64,
@@ -143,7 +143,7 @@ pub fn sun(spec: &MotorSpec, d_s: f64, gear_h: f64, g: f64) -> MovingPart {
 }
 
 /// `count` planets (or planet clusters) of the gears `stages`, each (pitch diameter, face width)
-/// [mm] on the 10 mm planet bore, on the orbit `orbit_mm`, spinning at `spin` and orbiting at
+/// \[mm\] on the 10 mm planet bore, on the orbit `orbit_mm`, spinning at `spin` and orbiting at
 /// `orbit` times the output speed.
 pub fn planets(
     count: u32,

@@ -5,7 +5,7 @@ use super::data::{self, Bearing};
 use super::gearbox::Design;
 use crate::motors::MotorSpec;
 
-/// Printed-part volumes [mm³] of an SSPG or CPG actuator (§5.6, §6.6); the two types share the
+/// Printed-part volumes \[mm³\] of an SSPG or CPG actuator (§5.6, §6.6); the two types share the
 /// part list, only the shapes differ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Volumes {
@@ -28,7 +28,7 @@ pub struct Volumes {
 /// Sun-shaft bearing mass of SSPG and CPG [kg].
 const SUN_BEARING_KG: f64 = 0.004;
 
-/// Actuator mass [kg] of an SSPG or CPG from its part volumes (§5.6, §6.6), summed in the
+/// Actuator mass \[kg\] of an SSPG or CPG from its part volumes (§5.6, §6.6), summed in the
 /// reference's order: motor + printed parts + sun bearing + 2 bearings per planet + main bearing.
 pub fn planetary_mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
     let n = d.num_planets as f64;

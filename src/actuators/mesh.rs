@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use super::data::data;
 
-/// Pressure angle α [rad], computed as 20·π/180.
+/// Pressure angle α \[rad\], computed as 20·π/180.
 pub fn alpha() -> f64 {
     data().pressure_angle_deg * PI / 180.0
 }
@@ -31,9 +31,9 @@ fn inv_inverse(v: f64) -> f64 {
 /// Constants of the mesh model, computed once.
 #[derive(Debug, Clone, Copy)]
 pub struct MeshConsts {
-    /// Pressure angle α [rad].
+    /// Pressure angle α \[rad\].
     pub alpha: f64,
-    /// Working pressure angle α_w [rad] (approximate inverse involute of inv(α)).
+    /// Working pressure angle α_w \[rad\] (approximate inverse involute of inv(α)).
     pub alpha_w: f64,
     /// tan α_w.
     pub tan_alpha_w: f64,
@@ -155,8 +155,8 @@ pub fn qk(n: u32) -> f64 {
         + 4.44727778
 }
 
-/// MIT bending face width b [m] = FOS·|F|·(1/CR)·qk(N)/(σ·m·0.001) for a tooth force `force_n` [N],
-/// contact ratio `cr` and module `m` [mm].
+/// MIT bending face width b \[m\] = FOS·|F|·(1/CR)·qk(N)/(σ·m·0.001) for a tooth force `force_n` \[N\],
+/// contact ratio `cr` and module `m` \[mm\].
 pub fn mit_width_m(force_n: f64, cr: f64, n: u32, m: f64) -> f64 {
     let d = data();
     d.fos * force_n.abs() * (1.0 / cr) * qk(n) / (d.allowable_stress * m * 0.001)

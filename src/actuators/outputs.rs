@@ -51,7 +51,7 @@ pub struct RunOutcome {
     pub sweeps: Vec<TypeSweep>,
     /// The selection over the grid.
     pub rows: Vec<TableRow>,
-    /// Wall time of the sweeps and the selection [s].
+    /// Wall time of the sweeps and the selection \[s\].
     pub compute_s: f64,
 }
 

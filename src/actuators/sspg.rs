@@ -78,7 +78,7 @@ impl Gearbox for Sspg {
     }
 }
 
-/// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 [mm].
+/// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 \[mm\].
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
 }
@@ -140,7 +140,7 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
 /// Intermediate quantities of the sizing (exposed for the check-vector tests).
 #[derive(Debug, Clone, Copy)]
 pub struct Sizing {
-    /// Tangential sun-planet tooth force F_t [N].
+    /// Tangential sun-planet tooth force F_t \[N\].
     pub force_n: f64,
     /// Sun–planet contact ratio.
     pub cr_sp: f64,
@@ -148,7 +148,7 @@ pub struct Sizing {
     pub cr_pr: f64,
     /// Efficiency.
     pub efficiency: f64,
-    /// Face widths after the planet-bearing rule [mm].
+    /// Face widths after the planet-bearing rule \[mm\].
     pub fw: FaceWidths,
 }
 
@@ -241,7 +241,7 @@ pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Vo
     }
 }
 
-/// Actuator axial width [mm] (§5.7).
+/// Actuator axial width \[mm\] (§5.7).
 pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     spec.length + 4.0 + 1.5 + 4.0 + 6.5 + b.width_mm + 1.5 + fw.ring_mm + 1.5 + 2.0
 }

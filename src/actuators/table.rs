@@ -102,7 +102,7 @@ pub struct TableRow {
     pub actual_ratio: f64,
     /// Gearbox type.
     pub gearbox: GearboxType,
-    /// Actuator mass (motor + gearbox) [kg], rounded to 3 decimals as the published table prints it.
+    /// Actuator mass (motor + gearbox) \[kg\], rounded to 3 decimals as the published table prints it.
     pub mass_kg: f64,
     /// Gearbox efficiency [-], rounded to 3 decimals as the published table prints it.
     pub efficiency: f64,
@@ -114,9 +114,9 @@ pub struct TableRow {
     pub cost: f64,
     /// |actual_ratio − target_ratio| [-].
     pub ratio_error: f64,
-    /// Module of the sun/large stage [mm] (SSPG: the module).
+    /// Module of the sun/large stage \[mm\] (SSPG: the module).
     pub module_mm: f64,
-    /// Module of the small stage [mm] (equal to `module_mm` in every feasible design).
+    /// Module of the small stage \[mm\] (equal to `module_mm` in every feasible design).
     pub module_small_mm: f64,
     /// Sun teeth.
     pub ns: u32,
@@ -130,7 +130,7 @@ pub struct TableRow {
     pub nr_small: Option<u32>,
     /// Number of planets.
     pub num_planets: u32,
-    /// Unrounded actuator mass [kg].
+    /// Unrounded actuator mass \[kg\].
     pub mass_kg_unrounded: f64,
     /// Unrounded efficiency [-].
     pub efficiency_unrounded: f64,

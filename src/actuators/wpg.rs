@@ -21,7 +21,7 @@ pub struct Wpg;
 /// K_g of the reference's search cost for WPG.
 pub const REFERENCE_RATIO_PENALTY: f64 = 1.0;
 
-/// Initial carried-over WPG spacer face width S [mm]: the default gearbox face width (§7.8).
+/// Initial carried-over WPG spacer face width S \[mm\]: the default gearbox face width (§7.8).
 pub const INITIAL_STALE_FW_MM: f64 = 5.0;
 
 impl Gearbox for Wpg {
@@ -159,7 +159,7 @@ impl Scan for SpacerScan<'_> {
     }
 }
 
-/// Maximum gearbox (large-ring pitch) diameter D = f·d_mot − 2·5 [mm].
+/// Maximum gearbox (large-ring pitch) diameter D = f·d_mot − 2·5 \[mm\].
 pub fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
 }
@@ -229,13 +229,13 @@ pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
 /// Intermediate quantities of the sizing (exposed for the check-vector tests).
 #[derive(Debug, Clone, Copy)]
 pub struct Sizing {
-    /// Tooth forces [N]: sun–large planet, large planet–large ring, small planet–small ring.
+    /// Tooth forces \[N\]: sun–large planet, large planet–large ring, small planet–small ring.
     pub forces_n: [f64; 3],
     /// Contact ratios of the same three meshes.
     pub crs: [f64; 3],
     /// Efficiency.
     pub efficiency: f64,
-    /// Face widths after the planet-bearing rule [mm].
+    /// Face widths after the planet-bearing rule \[mm\].
     pub fw: FaceWidths,
 }
 
@@ -295,7 +295,7 @@ pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
     }
 }
 
-/// Part volumes [mm³] of the printed structure (§7.7), grouped as in the spec's breakdown.
+/// Part volumes \[mm³\] of the printed structure (§7.7), grouped as in the spec's breakdown.
 #[derive(Debug, Clone, Copy)]
 pub struct Volumes {
     /// Carrier.
@@ -317,7 +317,7 @@ pub struct Volumes {
 }
 
 /// The printed-part volumes with face widths `fw`, main bearing `b` and spacer height
-/// `h_spc_mm` [mm].
+/// `h_spc_mm` \[mm\].
 pub fn volumes(
     d: &Design,
     spec: &MotorSpec,
@@ -405,7 +405,7 @@ const INNER_BEARING_KG: f64 = 0.017;
 /// Sun-shaft bearing mass [kg].
 const SUN_BEARING_KG: f64 = 0.001;
 
-/// Actuator mass [kg] from the part volumes (§7.7).
+/// Actuator mass \[kg\] from the part volumes (§7.7).
 pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
     let n = d.num_planets as f64;
     let [v_bhs, v_spc, v_r1, v_cms, v_fil] = v.casing;
@@ -435,7 +435,7 @@ pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
         + data::part_mass(vol)
 }
 
-/// Actuator axial width [mm] (§7.9), with the design's own small-ring face width.
+/// Actuator axial width \[mm\] (§7.9), with the design's own small-ring face width.
 pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     let fw_rs = fw.ring_small_mm.expect("WPG has a small ring");
     fw.planet_mm
@@ -457,12 +457,12 @@ pub fn bearing(d: &Design) -> Bearing {
         .expect("the enumerated WPG space never needs a bearing bore above 160 mm")
 }
 
-/// The small-ring face width the spacer wall is sized with: h_spc = fw + 10.5 [mm].
+/// The small-ring face width the spacer wall is sized with: h_spc = fw + 10.5 \[mm\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Spacer {
     /// The design's own fw_RS (consistent model; also the reference's CSV mass).
     Own,
-    /// A carried-over value S [mm] (the reference's search state, §7.8).
+    /// A carried-over value S \[mm\] (the reference's search state, §7.8).
     Stale(f64),
 }
 

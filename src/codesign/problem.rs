@@ -25,7 +25,7 @@ pub struct CodesignProblem {
     pub scoring: Scoring,
     /// The robust cost (`--robust`), if asked for.
     pub robust: Option<Robust>,
-    /// The largest energy a multi-objective search searches [J] (`front --max-energy`; a
+    /// The largest energy a multi-objective search searches \[J\] (`front --max-energy`; a
     /// single-objective search has no cap: infinity).
     pub max_energy_j: f64,
     /// Confirm every candidate below the best cost so far at a quarter of the time step

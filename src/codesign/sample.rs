@@ -51,10 +51,10 @@ pub struct RobustFigures {
     pub cost_p10: f64,
     pub cost_p50: f64,
     pub cost_p90: f64,
-    /// P10 and P50 of |X| over the perturbed models (no physical jump: 0 m) [m].
+    /// P10 and P50 of |X| over the perturbed models (no physical jump: 0 m) \[m\].
     pub distance_p10_m: f64,
     pub distance_p50_m: f64,
-    /// P50 of the energy of the physical jumps [J] (`None`: none).
+    /// P50 of the energy of the physical jumps \[J\] (`None`: none).
     pub energy_p50_j: Option<f64>,
     /// Share of the perturbed models that make a physical jump.
     pub physical_share: f64,

@@ -48,9 +48,9 @@ pub struct Setup {
     pub physics: Physics,
     /// The robust cost, if asked for.
     pub robust: Option<Robust>,
-    /// The largest energy a multi-objective search searches [J] (infinity: no cap).
+    /// The largest energy a multi-objective search searches \[J\] (infinity: no cap).
     pub max_energy_j: f64,
-    /// The search's margin on the flight rise [m] ([`Scoring::rise_margin_m`]).
+    /// The search's margin on the flight rise \[m\] ([`Scoring::rise_margin_m`]).
     pub rise_margin_m: f64,
 }
 
@@ -124,7 +124,7 @@ pub fn reproducible_design(
 /// The most perturbed models per candidate a robust search accepts.
 pub const MAX_ROBUST_SAMPLES: usize = 1000;
 
-/// Check a search's margin on the flight rise [m]: finite, in [0, 0.5].
+/// Check a search's margin on the flight rise \[m\]: finite, in [0, 0.5].
 pub fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
     if !(margin_m.is_finite() && (0.0..=0.5).contains(&margin_m)) {
         return Err(ConfigError::new(

@@ -62,7 +62,7 @@ pub struct ScoringArgs {
     /// electrical (what the motors draw); both are reported.
     #[arg(long, value_enum, default_value_t = Energy::Mechanical)]
     pub energy: Energy,
-    /// A search's margin on the flight rise [m] (strict physics): a jump rising less than the
+    /// A search's margin on the flight rise in m (strict physics): a jump rising less than the
     /// audit's 1 cm plus this is infeasible. 0: the audit's verdict alone; a run's
     /// `rise_margin_m` reproduces its samples.csv rows.
     #[arg(long, value_name = "M", default_value_t = 0.0)]
@@ -188,7 +188,7 @@ pub struct RunFlags {
     /// Evaluation threads (default: one per core). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Output directory (default results/<case>-<seed>, front-<case>-<seed> for a front, with a
+    /// Output directory (default results/CASE-SEED, front-CASE-SEED for a front, with a
     /// suffix if that holds a run).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,

@@ -43,7 +43,7 @@ pub struct Args {
     /// Threads (default: one per core). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Output directory (default results/robustness-<first design>-<seed>, numbered if taken).
+    /// Output directory (default results/robustness-DESIGN-SEED, DESIGN the first design's name, numbered if taken).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// No progress bar.

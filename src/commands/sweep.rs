@@ -51,7 +51,7 @@ pub enum Executor {
 pub struct SweepFile {
     /// The sweep file (TOML); the Slurm script passes the sweep directory's copy.
     pub file: PathBuf,
-    /// Sweep directory (default results/sweeps/<name>).
+    /// Sweep directory (default results/sweeps/NAME).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

@@ -7,11 +7,11 @@
 /// What a stance controller sees, one step old where stage2-jump.md §6.1 says so.
 #[derive(Debug, Clone, Copy)]
 pub struct StanceInput<'a> {
-    /// World position of the left tip site [m].
+    /// World position of the left tip site \[m\].
     pub left_tip: [f64; 3],
-    /// World position of the right tip site [m].
+    /// World position of the right tip site \[m\].
     pub right_tip: [f64; 3],
-    /// World position of the torso centre of mass [m].
+    /// World position of the torso centre of mass \[m\].
     pub base: [f64; 3],
     /// Translational Jacobian of the left tip, 3 × nv row-major.
     pub jac_left: &'a [f64],

@@ -93,17 +93,17 @@ impl Controller for SpringDamper {
 /// Intermediate terms of the virtual spring-damper, for inspection and tests.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct VirtualTerms {
-    /// Leg length |e − b| [m].
+    /// Leg length |e − b| \[m\].
     pub length: f64,
     /// Leg-length rate as the reference computes it [m/s].
     pub length_rate: f64,
-    /// Leg angle from the downward vertical [rad].
+    /// Leg angle from the downward vertical \[rad\].
     pub alpha: f64,
-    /// Spring-damper force along the leg [N].
+    /// Spring-damper force along the leg \[N\].
     pub spring_force: f64,
     /// Torsional term T·(α0 − α) [N·m].
     pub torsion: f64,
-    /// Virtual force at the foot (world x, y, z) [N].
+    /// Virtual force at the foot (world x, y, z) \[N\].
     pub force: [f64; 3],
     /// Hip torques (left, right) = Jᵀ F at the hip dofs [N·m].
     pub torques: [f64; 2],
@@ -123,9 +123,9 @@ pub struct VirtualSpringDamper {
     pub c: f64,
     /// Torsional stiffness [N·m/rad].
     pub t: f64,
-    /// Spring rest length [m].
+    /// Spring rest length \[m\].
     pub l0: f64,
-    /// Leg-angle set point [rad].
+    /// Leg-angle set point \[rad\].
     pub alpha0: f64,
 }
 

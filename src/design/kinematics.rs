@@ -7,13 +7,13 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("target ({x}, {z}) is beyond links {l1} and {l2} (cos q2 = {cos_q2})")]
 pub struct OutOfReach {
-    /// Target x relative to the hip [m].
+    /// Target x relative to the hip \[m\].
     pub x: f64,
-    /// Target z relative to the hip [m].
+    /// Target z relative to the hip \[m\].
     pub z: f64,
-    /// Upper link [m].
+    /// Upper link \[m\].
     pub l1: f64,
-    /// Lower link [m].
+    /// Lower link \[m\].
     pub l2: f64,
     /// The law-of-cosines value that left [−1, 1].
     pub cos_q2: f64,

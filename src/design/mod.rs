@@ -66,17 +66,17 @@ pub enum DesignError {
     NoActuatorData(String),
 }
 
-/// Leg geometry [m].
+/// Leg geometry \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Legs {
-    /// Thigh (upper link) length [m].
+    /// Thigh (upper link) length \[m\].
     pub l1: f64,
-    /// Shank (lower link) length [m].
+    /// Shank (lower link) length \[m\].
     pub l2: f64,
-    /// Distance between the hips [m].
+    /// Distance between the hips \[m\].
     pub l3: f64,
-    /// Initial base height [m], before the clip of stage2-jump.md §5.1.
+    /// Initial base height \[m\], before the clip of stage2-jump.md §5.1.
     pub z0: f64,
 }
 
@@ -88,7 +88,7 @@ pub struct ActuatorSpec {
     pub motor: Motor,
     /// Gear ratio (raw; used as is for the torque limit, rounded to 0.1 for the table lookup).
     pub gear_ratio: f64,
-    /// Actuator mass override [kg].
+    /// Actuator mass override \[kg\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_kg: Option<f64>,
     /// Gearbox efficiency override [-].
@@ -97,13 +97,13 @@ pub struct ActuatorSpec {
     /// Torque limit override [N·m], before efficiency (stage2-jump.md §4.2: τmax = T_cont·g).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_limit_nm: Option<f64>,
-    /// Supply voltage of the motor [V] (default: its rated voltage).
+    /// Supply voltage of the motor \[V\] (default: its rated voltage).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub supply_voltage_v: Option<f64>,
-    /// Coil resistance [Ω] (default: the motor's data).
+    /// Coil resistance \[Ω\] (default: the motor's data).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resistance_ohm: Option<f64>,
-    /// Current limit [A] (default: the continuous current); the torque limit follows it
+    /// Current limit \[A\] (default: the continuous current); the torque limit follows it
     /// unless `torque_limit_nm` is given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current_limit_a: Option<f64>,
@@ -485,7 +485,7 @@ pub fn load_named(
 pub struct ActuatorData {
     /// Gearbox type label (`SSPG`, `CPG`, `WPG`, or `override`).
     pub gearbox: String,
-    /// Actuator mass (motor + gearbox) [kg].
+    /// Actuator mass (motor + gearbox) \[kg\].
     pub mass_kg: f64,
     /// Gearbox efficiency [-].
     pub efficiency: f64,
@@ -567,17 +567,17 @@ pub struct ResolvedActuator {
     pub gear_ratio: f64,
     /// Gearbox type label.
     pub gearbox: String,
-    /// Actuator mass [kg].
+    /// Actuator mass \[kg\].
     pub mass_kg: f64,
     /// Efficiency η [-].
     pub efficiency: f64,
     /// Torque limit τmax before efficiency [N·m] (Kt·I_max·g unless overridden).
     pub torque_limit_nm: f64,
-    /// Supply voltage of the motor [V].
+    /// Supply voltage of the motor \[V\].
     pub supply_voltage_v: f64,
-    /// Coil resistance [Ω].
+    /// Coil resistance \[Ω\].
     pub resistance_ohm: f64,
-    /// Current limit I_max [A].
+    /// Current limit I_max \[A\].
     pub current_limit_a: f64,
     /// Torque constant Kt = Ke of the motor [N·m/A] (60/(2π·kv)).
     pub kt_nm_per_a: f64,
@@ -605,7 +605,7 @@ impl ResolvedActuator {
 pub struct ResolvedDesign {
     /// The design as given.
     pub design: Design,
-    /// Base height after the clip [m].
+    /// Base height after the clip \[m\].
     pub z0: f64,
     /// Left hip actuator.
     pub left: ResolvedActuator,
@@ -622,7 +622,7 @@ impl ResolvedDesign {
         kinematics::initial_pose(l.l1, l.l2, l.l3, self.z0)
     }
 
-    /// Torso mass = 0.0 + M_act,l + M_act,r [kg] (stage2-jump.md §4.4).
+    /// Torso mass = 0.0 + M_act,l + M_act,r \[kg\] (stage2-jump.md §4.4).
     pub fn torso_mass(&self) -> f64 {
         0.0 + self.left.mass_kg + self.right.mass_kg
     }

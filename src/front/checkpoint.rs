@@ -35,11 +35,11 @@ pub struct Checkpoint {
     pub solver: Optimizer,
     /// The samples of the archive's points (the same points, in the archive's order).
     pub front: Vec<Member>,
-    /// Length of `.samples.partial.csv` at this checkpoint [bytes].
+    /// Length of `.samples.partial.csv` at this checkpoint \[bytes\].
     pub samples_bytes: u64,
-    /// Length of `.generations.partial.csv` at this checkpoint [bytes].
+    /// Length of `.generations.partial.csv` at this checkpoint \[bytes\].
     pub generations_bytes: u64,
-    /// Wall time over all sessions so far [s].
+    /// Wall time over all sessions so far \[s\].
     pub elapsed_s: f64,
     /// All outputs written: the run is final.
     pub complete: bool,

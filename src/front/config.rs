@@ -60,7 +60,7 @@ pub struct FrontConfig {
     pub sigma0: f64,
     /// Evaluation budget: generations run while the next one fits.
     pub max_evaluations: u64,
-    /// The largest energy searched [J]: a jump that takes more is outside the front's region
+    /// The largest energy searched \[J\]: a jump that takes more is outside the front's region
     /// (default: the hypervolume's reference energy, 60 J).
     pub max_energy_j: f64,
     /// Motor and gear-ratio coordinates: discrete levels (`margin`: on their grids, with the
@@ -80,7 +80,7 @@ pub struct FrontConfig {
     /// Absent in runs made before it existed (mechanical).
     #[serde(default)]
     pub energy: Energy,
-    /// Strict physics: the search's margin on the flight rise [m] (as `optimize`'s). Absent in
+    /// Strict physics: the search's margin on the flight rise \[m\] (as `optimize`'s). Absent in
     /// runs made before it existed (0).
     #[serde(default)]
     pub rise_margin_m: f64,

@@ -16,7 +16,7 @@ pub struct Outcome {
     pub generations: u64,
     /// The archive's members at the end, before the re-simulation check.
     pub archive: Vec<Member>,
-    /// Wall time of this process's part [s] and over all sessions [s].
+    /// Wall time of this process's part \[s\] and over all sessions \[s\].
     pub wall_s: f64,
     pub total_s: f64,
     /// The reported front's size and hypervolume [m·J], and how many archive designs its

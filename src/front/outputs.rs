@@ -22,7 +22,7 @@ use crate::sim::audit::timestep_verdict;
 use crate::sim::cost::Energy;
 use crate::sim::Evaluation;
 
-/// The paper's Table I: case, |X| [m], E [J] as printed.
+/// The paper's Table I: case, |X| \[m\], E \[J\] as printed.
 pub const PAPER_TABLE_I: [(&str, f64, f64); 4] = [
     ("A", 0.58, 13.18),
     ("B", 0.97, 22.72),

@@ -52,13 +52,13 @@ pub mod names {
     pub const START_KEY: &str = "start";
 }
 
-/// Capsule radius of the thighs [m].
+/// Capsule radius of the thighs \[m\].
 pub const THIGH_RADIUS: f64 = 0.03;
-/// Capsule radius of the shanks [m].
+/// Capsule radius of the shanks \[m\].
 pub const SHANK_RADIUS: f64 = 0.025;
-/// Radius of the (massless) foot spheres [m].
+/// Radius of the (massless) foot spheres \[m\].
 pub const FOOT_RADIUS: f64 = 0.03;
-/// Torso half-sizes in y and z [m].
+/// Torso half-sizes in y and z \[m\].
 pub const TORSO_HALF_YZ: f64 = 0.05;
 
 /// One leg (`s` = 0 left, 1 right): thigh body with the hip, shank body with the knee, the foot
@@ -133,7 +133,7 @@ fn leg(s: usize, hip_x: f64, l1: f64, l2: f64, m1: f64, m2: f64, armature: f64) 
 /// 721 random designs and the published ones (the 1 ms episode strict and with the ideal
 /// source, the quarter-step re-simulation, 4 robustness samples each: 5047 simulations) found at
 /// most 1020 in use, the same in every simulation: it does not grow with the contacts (35 to 43
-/// constraint rows gave the same figure), so even the [`size`] bound of 75 rows would leave a
+/// constraint rows gave the same figure), so even the `size` bound of 75 rows would leave a
 /// margin above 4×. MuJoCo's default for this model is 1 286 005 (10 MB), which `mj_makeData`
 /// zeroes twice per candidate (fivebar's data and the compiler's): a fifth of a candidate's
 /// instructions before this was set. A stack that ran out would fail the simulation with

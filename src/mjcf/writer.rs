@@ -9,7 +9,7 @@ use quick_xml::Writer;
 /// `option` element.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
-    /// Time step [s].
+    /// Time step \[s\].
     pub timestep: f64,
     /// Integrator name (`Euler`, `implicit`; `RK4` is refused by the episode).
     pub integrator: &'static str,
@@ -57,7 +57,7 @@ pub enum Shape {
 pub struct Geom {
     pub name: String,
     pub shape: Shape,
-    /// Mass [kg]; `None` lets MuJoCo use the default density.
+    /// Mass \[kg\]; `None` lets MuJoCo use the default density.
     pub mass: Option<f64>,
     /// Contact type/affinity bits (`None`: the default class).
     pub contype: Option<i32>,
@@ -90,7 +90,7 @@ pub struct Connect {
     pub name: String,
     pub body1: String,
     pub body2: String,
-    /// Anchor in body1's frame [m].
+    /// Anchor in body1's frame \[m\].
     pub anchor: [f64; 3],
     pub solref: [f64; 2],
     pub solimp: [f64; 3],
@@ -119,7 +119,7 @@ pub struct Keyframe {
 pub struct Defaults {
     pub joint_damping: f64,
     pub geom_friction: [f64; 3],
-    /// Contact `solref` (time constant [s], damping ratio); `None` leaves MuJoCo's (0.02, 1).
+    /// Contact `solref` (time constant \[s\], damping ratio); `None` leaves MuJoCo's (0.02, 1).
     pub geom_solref: Option<[f64; 2]>,
     pub geom_contype: i32,
     pub geom_conaffinity: i32,

@@ -19,7 +19,7 @@ pub trait MoProblem: Sync {
     fn evaluate(&self, x: &[f64], generation: u64) -> (Fitness, Self::Info);
 }
 
-/// The ask/tell interface shared by [`MoCmaEs`] and [`Nsga2`].
+/// The ask/tell interface shared by [`super::MoCmaEs`] and [`super::Nsga2`].
 pub trait MoSolver {
     /// The candidates to evaluate next, in population order (inside the box, discrete
     /// coordinates on their levels). Calling `ask` again before `tell` returns the same

@@ -84,7 +84,7 @@ fn motor_level(v: f64) -> usize {
 /// x0 continuous (f1 = x0); x6 and x7 "motors" with 6 levels 0, 0.2, …, 1; x8 and x9 "gears"
 /// on the 211-level grid k/210; the other eight coordinates continuous with interior optima.
 ///
-/// g = 1 + Σ_cont (x_i − t_i)² + A[k6] + B[k7] + 4 x8² + 4 (x9 − (33 + 10 (k6 − 3))/210)²,
+/// g = 1 + Σ_cont (x_i − t_i)² + A\[k6\] + B\[k7\] + 4 x8² + 4 (x9 − (33 + 10 (k6 − 3))/210)²,
 /// k = the motor level; the best x9 depends on the first motor (x9 = 33/210 at its optimum,
 /// like 7.3:1 in fivebar's grid). f2 = g (1 − √(f1/g)), so the front is ZDT1's (g = 1 exactly
 /// at the optimum, all discrete values on their grid). Infeasible ("no jump") when

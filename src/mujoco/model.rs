@@ -31,7 +31,7 @@ pub enum Error {
     /// full, so MuJoCo dropped contacts or constraints: the step was not the model's physics.
     #[error("MuJoCo ran out of room at time {time:.3} s: {what}")]
     Full { time: f64, what: String },
-    /// A call on a [`Data`] after an earlier call on it failed, without a reset in between.
+    /// A call on a [`super::Data`] after an earlier call on it failed, without a reset in between.
     #[error("MuJoCo data used after an error without a reset")]
     Poisoned,
     /// A name was not found in the model.
@@ -340,7 +340,7 @@ impl Model {
     pub fn nconmax(&self) -> usize {
         self.raw().nconmax as usize
     }
-    /// Simulation time step [s].
+    /// Simulation time step \[s\].
     pub fn timestep(&self) -> f64 {
         self.raw().opt.timestep
     }
@@ -407,7 +407,7 @@ impl Model {
     pub fn dof_armature(&self) -> &[f64] {
         self.slice_f64(self.raw().dof_armature, self.nv())
     }
-    /// Body masses [kg].
+    /// Body masses \[kg\].
     pub fn body_mass(&self) -> &[f64] {
         self.slice_f64(self.raw().body_mass, self.nbody())
     }
@@ -415,7 +415,7 @@ impl Model {
     pub fn body_inertia(&self) -> &[f64] {
         self.slice_f64(self.raw().body_inertia, 3 * self.nbody())
     }
-    /// Body centre-of-mass offsets in the body frame, 3 per body [m].
+    /// Body centre-of-mass offsets in the body frame, 3 per body \[m\].
     pub fn body_ipos(&self) -> &[f64] {
         self.slice_f64(self.raw().body_ipos, 3 * self.nbody())
     }

@@ -15,7 +15,7 @@ pub struct Contact {
     pub geom1: usize,
     /// Second geom id.
     pub geom2: usize,
-    /// Signed distance [m] (negative: penetration).
+    /// Signed distance \[m\] (negative: penetration).
     pub dist: f64,
 }
 
@@ -226,7 +226,7 @@ impl<'m> Data<'m> {
         new
     }
 
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.raw().time
     }
@@ -274,18 +274,18 @@ impl<'m> Data<'m> {
         let (p, n) = (self.raw().ctrl, self.model.nu());
         self.slice_mut(p, n)
     }
-    /// World position of a site [m].
+    /// World position of a site \[m\].
     pub fn site_xpos(&self, site: usize) -> [f64; 3] {
         let nsite = self.model.raw().nsite as usize;
         let s = self.slice(self.raw().site_xpos, 3 * nsite);
         [s[3 * site], s[3 * site + 1], s[3 * site + 2]]
     }
-    /// World position of a body's frame [m].
+    /// World position of a body's frame \[m\].
     pub fn xpos(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().xpos, 3 * self.model.nbody());
         [s[3 * body], s[3 * body + 1], s[3 * body + 2]]
     }
-    /// Centre of mass of the subtree of `body` [m] (body 0, the world: the whole model), from the
+    /// Centre of mass of the subtree of `body` \[m\] (body 0, the world: the whole model), from the
     /// last forward pass.
     pub fn subtree_com(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().subtree_com, 3 * self.model.nbody());
@@ -318,7 +318,7 @@ impl<'m> Data<'m> {
         })?;
         Ok(res)
     }
-    /// World position of a body's centre of mass [m].
+    /// World position of a body's centre of mass \[m\].
     pub fn xipos(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().xipos, 3 * self.model.nbody());
         [s[3 * body], s[3 * body + 1], s[3 * body + 2]]

@@ -44,9 +44,9 @@ pub struct Checkpoint {
     pub config: OptimizeConfig,
     /// The optimiser's whole state.
     pub state: ExecutorState,
-    /// Length of `.samples.partial.csv` at this checkpoint [bytes].
+    /// Length of `.samples.partial.csv` at this checkpoint \[bytes\].
     pub samples_bytes: u64,
-    /// Length of `.generations.partial.csv` at this checkpoint [bytes].
+    /// Length of `.generations.partial.csv` at this checkpoint \[bytes\].
     pub generations_bytes: u64,
     /// The best feasible sample so far.
     pub best: Option<BestRecord>,
@@ -54,7 +54,7 @@ pub struct Checkpoint {
     /// is `best`). Absent in checkpoints written before it existed.
     #[serde(default)]
     pub elite: Vec<BestRecord>,
-    /// Wall time over all sessions of the run so far [s].
+    /// Wall time over all sessions of the run so far \[s\].
     pub elapsed_s: f64,
     /// All outputs written: the run is final and cannot be resumed.
     pub complete: bool,
@@ -112,7 +112,7 @@ pub struct FrontStart {
     /// Generation and index of its evaluation in the run.
     pub generation: u64,
     pub index: usize,
-    /// Its cost, distance [m] and energy [J].
+    /// Its cost, distance \[m\] and energy \[J\].
     pub cost: f64,
     pub distance_m: f64,
     pub energy_j: f64,

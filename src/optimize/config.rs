@@ -109,7 +109,7 @@ pub struct OptimizeConfig {
     /// is infeasible. Absent in runs made before it existed (off).
     #[serde(default)]
     pub confirm_timestep: bool,
-    /// Strict physics: the search's margin on the flight rise [m]: a jump whose centre of mass
+    /// Strict physics: the search's margin on the flight rise \[m\]: a jump whose centre of mass
     /// rises less than the audit's 1 cm plus this is infeasible in the search. Absent in runs
     /// made before it existed (0).
     #[serde(default)]

@@ -29,9 +29,9 @@ pub struct Outcome {
     /// Lower-cost samples passed over because their re-simulation at a quarter of the time step
     /// disagrees, with the reason.
     pub passed_over: Vec<PassedOver>,
-    /// Wall time of this process's part of the run [s].
+    /// Wall time of this process's part of the run \[s\].
     pub wall_s: f64,
-    /// Wall time over all sessions of the run [s].
+    /// Wall time over all sessions of the run \[s\].
     pub total_s: f64,
 }
 

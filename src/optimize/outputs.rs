@@ -45,7 +45,7 @@ pub struct BestFile {
     pub left: ResolvedActuator,
     /// Right actuator with its Stage-1 values.
     pub right: ResolvedActuator,
-    /// Start height after the clip [m].
+    /// Start height after the clip \[m\].
     pub z0_m: f64,
     /// The robust figures of a `--robust` run (its cost is their statistic).
     #[serde(default, skip_serializing_if = "Option::is_none")]

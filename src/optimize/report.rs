@@ -4,7 +4,7 @@
 //!
 //! A run stopped before it finished (Ctrl-C: its checkpoint says `complete: false`) still has a
 //! best design, but a provisional one: its run column says `interrupted after N evals`, and
-//! [`warnings`] names it.
+//! [`interrupted`] names it.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

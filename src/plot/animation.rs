@@ -14,10 +14,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::figure::PlotError;
 use super::text::{system_font, TextBackend, TextMode, FAMILY};
 
-/// One picture of the animation: positions in the side view (world x, z) [m].
+/// One picture of the animation: positions in the side view (world x, z) \[m\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneFrame {
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub time: f64,
     /// Hips (left, right).
     pub hips: [(f64, f64); 2],
@@ -47,9 +47,9 @@ pub struct Scene {
     pub ballistic: Vec<(f64, f64)>,
     /// Where `ballistic` starts in `com_path`.
     pub ballistic_from: usize,
-    /// Foot radius [m], for the drawing.
+    /// Foot radius \[m\], for the drawing.
     pub foot_radius: f64,
-    /// Delay between frames [ms] (the time between frames, for real-time playback).
+    /// Delay between frames \[ms\] (the time between frames, for real-time playback).
     pub delay_ms: u32,
 }
 

@@ -1,6 +1,6 @@
 //! The figure description: a [`Figure`] is a titled grid of [`Panel`]s, each a set of
 //! [`Series`] of `(x, y)` points drawn in a [`Style`] on a [`Scale`]. Plain data; rendering is in
-//! [`super::draw`].
+//! `super::draw`.
 
 use std::path::PathBuf;
 

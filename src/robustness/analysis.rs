@@ -53,9 +53,9 @@ pub struct DesignSummary {
     pub unperturbed: Evaluation,
     /// Share of the samples that make a physical jump (feasible in strict physics).
     pub physical_share: f64,
-    /// |X| over all samples, a sample without a physical jump counting 0 m [m].
+    /// |X| over all samples, a sample without a physical jump counting 0 m \[m\].
     pub distance_m: Percentiles,
-    /// Energy over the physical jumps [J] (`None`: none): the study's energy (`--energy`).
+    /// Energy over the physical jumps \[J\] (`None`: none): the study's energy (`--energy`).
     pub energy_j: Option<Percentiles>,
     /// The inputs ranked by |SRC|, largest first (inputs that do not vary are left out).
     pub sensitivity: Vec<Sensitivity>,
@@ -159,7 +159,7 @@ pub struct Paired {
     pub against: String,
     /// Share of the samples in which it jumps farther (physical |X|, failures 0 m).
     pub farther_share: f64,
-    /// Median of its |X| minus the other's, sample by sample [m].
+    /// Median of its |X| minus the other's, sample by sample \[m\].
     pub median_distance_difference_m: f64,
 }
 

@@ -36,7 +36,7 @@ pub trait RunKind {
     fn config_of(cp: &Self::Checkpoint) -> &Self::Config;
     /// Whether the run is final (all outputs written; it cannot be resumed).
     fn complete(cp: &Self::Checkpoint) -> bool;
-    /// The lengths of `.samples.partial.csv` and `.generations.partial.csv` it records [bytes].
+    /// The lengths of `.samples.partial.csv` and `.generations.partial.csv` it records \[bytes\].
     fn log_bytes(cp: &Self::Checkpoint) -> [u64; 2];
     /// The search's own checks of a checkpoint against its configuration.
     fn check(cp: &Self::Checkpoint, config: &Self::Config) -> Result<(), String> {

@@ -52,7 +52,7 @@ impl AppendLog {
         Ok(AppendLog { path, bytes })
     }
 
-    /// Append `text`; returns the log's new length [bytes].
+    /// Append `text`; returns the log's new length \[bytes\].
     pub fn append(&mut self, text: &str) -> Result<u64, RunError> {
         let mut f = OpenOptions::new()
             .append(true)
@@ -67,7 +67,7 @@ impl AppendLog {
         Ok(self.bytes)
     }
 
-    /// Append CSV rows; returns the log's new length [bytes].
+    /// Append CSV rows; returns the log's new length \[bytes\].
     pub fn append_rows<R, F>(&mut self, rows: impl IntoIterator<Item = R>) -> Result<u64, RunError>
     where
         R: IntoIterator<Item = F>,
@@ -76,7 +76,7 @@ impl AppendLog {
         self.append(&csv_text(rows))
     }
 
-    /// The log's length [bytes] (what a checkpoint records).
+    /// The log's length \[bytes\] (what a checkpoint records).
     pub fn bytes(&self) -> u64 {
         self.bytes
     }

@@ -45,7 +45,7 @@ pub struct Run {
     pub samples: AppendLog,
     /// `.generations.partial.csv`.
     pub generations: AppendLog,
-    /// Wall time before this process took the run over [s].
+    /// Wall time before this process took the run over \[s\].
     pub elapsed_before: f64,
     started: Instant,
 }
@@ -86,17 +86,17 @@ impl Run {
         })
     }
 
-    /// Wall time of this process's part of the run [s].
+    /// Wall time of this process's part of the run \[s\].
     pub fn wall_s(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
     }
 
-    /// Wall time over all sessions of the run [s].
+    /// Wall time over all sessions of the run \[s\].
     pub fn elapsed_s(&self) -> f64 {
         self.elapsed_before + self.wall_s()
     }
 
-    /// The lengths of the two logs [bytes], as a checkpoint records them.
+    /// The lengths of the two logs \[bytes\], as a checkpoint records them.
     pub fn log_bytes(&self) -> [u64; 2] {
         [self.samples.bytes(), self.generations.bytes()]
     }

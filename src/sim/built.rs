@@ -21,7 +21,7 @@ pub struct ModelVariation {
     pub control_delay: usize,
     /// Factor on the sliding friction of every geom (the reference's 2.0).
     pub friction_scale: f64,
-    /// Contact time constant [s] (`solref[0]`; `None`: MuJoCo's 0.02, not written).
+    /// Contact time constant \[s\] (`solref[0]`; `None`: MuJoCo's 0.02, not written).
     pub contact_timeconst: Option<f64>,
     /// Factors on the masses of the thighs and of the shanks.
     pub link_mass_scale: [f64; 2],

@@ -13,7 +13,7 @@ pub const LAMBDA_DISTANCE: f64 = 0.55;
 pub const K_DISTANCE: f64 = 20.0;
 /// Cost of an infeasible candidate.
 pub const INFEASIBLE_COST: f64 = 1e6;
-/// Minimum recorded height for a jump to count [m].
+/// Minimum recorded height for a jump to count \[m\].
 pub const MIN_HEIGHT: f64 = 0.01;
 
 /// Which energy a search counts: the paper's positive mechanical work at the hips, or the
@@ -29,7 +29,7 @@ pub enum Energy {
 }
 
 impl Energy {
-    /// The energy of a jump [J] (1e6 if none was completed).
+    /// The energy of a jump \[J\] (1e6 if none was completed).
     pub fn of(self, j: &Jump) -> f64 {
         match self {
             Energy::Mechanical => j.energy_j,
@@ -45,7 +45,7 @@ impl Energy {
         }
     }
 
-    /// The hypervolume's reference energy and the front's default largest energy [J]: 60 J
+    /// The hypervolume's reference energy and the front's default largest energy \[J\]: 60 J
     /// mechanical (the published designs take at most 27 J), 150 J electrical (they draw at
     /// most 76 J: the same margin of about 2×, README "The distance–energy front").
     pub const fn reference_j(self) -> f64 {

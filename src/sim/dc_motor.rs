@@ -45,11 +45,11 @@ pub enum Drive {
 pub struct DcMotor {
     /// Torque constant Kt = Ke = 60/(2π·kv) [N·m/A = V·s/rad].
     pub kt: f64,
-    /// Coil resistance R [Ω].
+    /// Coil resistance R \[Ω\].
     pub resistance_ohm: f64,
-    /// Supply voltage V [V].
+    /// Supply voltage V \[V\].
     pub supply_v: f64,
-    /// Current limit I_max [A].
+    /// Current limit I_max \[A\].
     pub current_limit_a: f64,
     /// Gear ratio g (raw).
     pub gear_ratio: f64,
@@ -73,11 +73,11 @@ pub struct Clip {
 pub struct MotorStep {
     /// Motor torque τ_m [N·m].
     pub torque_nm: f64,
-    /// Current I [A].
+    /// Current I \[A\].
     pub current_a: f64,
-    /// Terminal voltage V_m [V].
+    /// Terminal voltage V_m \[V\].
     pub voltage_v: f64,
-    /// Electrical power V_m·I [W] (negative: the motor regenerates).
+    /// Electrical power V_m·I \[W\] (negative: the motor regenerates).
     pub power_w: f64,
 }
 
@@ -208,18 +208,18 @@ impl DcMotor {
 /// while the base rises on the ground.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Electrical {
-    /// Positive electrical energy of the push-off, Σ dt·max(0, P) over both motors [J] (1e6 if
+    /// Positive electrical energy of the push-off, Σ dt·max(0, P) over both motors \[J\] (1e6 if
     /// no jump, as `energy_j`).
     pub electrical_energy_j: f64,
-    /// The same over the whole episode [J].
+    /// The same over the whole episode \[J\].
     pub electrical_energy_total_j: f64,
-    /// Copper loss of the push-off, Σ dt·I²R over both motors [J].
+    /// Copper loss of the push-off, Σ dt·I²R over both motors \[J\].
     pub copper_loss_j: f64,
-    /// Largest |V_m| asked for over the episode (left, right) [V].
+    /// Largest |V_m| asked for over the episode (left, right) \[V\].
     pub voltage_peak_v: [f64; 2],
-    /// Largest |I| over the episode [A].
+    /// Largest |I| over the episode \[A\].
     pub current_peak_a: [f64; 2],
-    /// RMS current over the push-off [A].
+    /// RMS current over the push-off \[A\].
     pub current_rms_a: [f64; 2],
     /// Largest |ω| of the hip over the episode [rad/s].
     pub hip_speed_peak_radps: [f64; 2],
@@ -232,12 +232,12 @@ pub struct Electrical {
     /// through the gear ratio [kg·m²] (0 in the reference's model).
     pub reflected_inertia_kgm2: [f64; 2],
     /// Kinetic energy of that inertia at takeoff, ½·J·ω² with the hip speed of the takeoff
-    /// step [J]: energy the push-off leaves spinning in rotors and gears (0 without takeoff).
+    /// step \[J\]: energy the push-off leaves spinning in rotors and gears (0 without takeoff).
     pub rotor_energy_takeoff_j: [f64; 2],
     /// The largest hip speed as a share of the motor's no-load speed at the hip, V/(Kt·g) [-]
     /// (1: the rotor reaches the speed at which its back-EMF equals the supply).
     pub motor_speed_share: [f64; 2],
-    /// Positive electrical energy drawn in the flight, Σ dt·max(0, P) over both motors [J]:
+    /// Positive electrical energy drawn in the flight, Σ dt·max(0, P) over both motors \[J\]:
     /// what holding the legs in the air costs.
     pub electrical_energy_flight_j: f64,
 }
@@ -427,7 +427,7 @@ impl Meter {
         }
     }
 
-    /// The push-off's positive electrical energy so far [J].
+    /// The push-off's positive electrical energy so far \[J\].
     pub fn push_off_energy(&self) -> f64 {
         self.energy_push_off
     }

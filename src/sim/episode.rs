@@ -110,7 +110,7 @@ pub struct EpisodeResult {
 
 /// The room an episode's `mjData` had and the most of it the episode used: the scratch stack
 /// (mjtNums), the constraint rows and the contacts. The MJCF sizes them
-/// ([`crate::mjcf::five_bar`]); `fivebar bench --footprint` measures the use over many designs.
+/// ([`crate::mjcf::five_bar`](mod@crate::mjcf::five_bar)); `fivebar bench --footprint` measures the use over many designs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Footprint {
     /// `nstack`.

@@ -45,35 +45,35 @@ impl Phase {
 pub struct StepRecord {
     /// Iteration number (1-based).
     pub step: usize,
-    /// Time at the start of the iteration [s].
+    /// Time at the start of the iteration \[s\].
     pub time: f64,
-    /// Base x (slide_x) [m].
+    /// Base x (slide_x) \[m\].
     pub x: f64,
-    /// Base z relative to the start height (slide_z) [m].
+    /// Base z relative to the start height (slide_z) \[m\].
     pub z: f64,
     /// Base vertical velocity (slide_z) [m/s].
     pub vz: f64,
-    /// Joint angles hip_left, knee_left, hip_right, knee_right [rad].
+    /// Joint angles hip_left, knee_left, hip_right, knee_right \[rad\].
     pub q: [f64; 4],
     /// Applied hip torques η·τ (left, right) [N·m].
     pub tau: [f64; 2],
     /// Hip speeds the torques were applied at (left, right) [rad/s].
     pub hip_speed: [f64; 2],
-    /// Motor currents (left, right) [A].
+    /// Motor currents (left, right) \[A\].
     pub current_a: [f64; 2],
-    /// Motor terminal voltages asked for (left, right) [V].
+    /// Motor terminal voltages asked for (left, right) \[V\].
     pub voltage_v: [f64; 2],
     /// Phase after this iteration's update.
     pub phase: Phase,
     /// Foot-floor contact flag.
     pub on_ground: bool,
-    /// Energy accumulated so far [J].
+    /// Energy accumulated so far \[J\].
     pub energy: f64,
-    /// Where the bodies were, from the forward pass this iteration reads (world x, z) [m].
+    /// Where the bodies were, from the forward pass this iteration reads (world x, z) \[m\].
     pub frame: Frame,
 }
 
-/// Positions of the robot's parts in the side view (world x, z) [m].
+/// Positions of the robot's parts in the side view (world x, z) \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Frame {
     /// Hips (left, right).
@@ -90,11 +90,11 @@ pub struct Frame {
 /// `samples.csv`, `best.json`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Jump {
-    /// Signed distance x_end − x_start [m] (0 if no jump).
+    /// Signed distance x_end − x_start \[m\] (0 if no jump).
     pub distance_m: f64,
-    /// Positive mechanical energy [J] (1e6 if no jump).
+    /// Positive mechanical energy \[J\] (1e6 if no jump).
     pub energy_j: f64,
-    /// Apex height relative to the start pose [m] (−1e6 if no jump).
+    /// Apex height relative to the start pose \[m\] (−1e6 if no jump).
     pub height_m: f64,
     /// Number of mj_step calls.
     pub steps: usize,

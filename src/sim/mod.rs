@@ -48,7 +48,7 @@ pub struct Scoring {
     pub physics: Physics,
     /// Re-simulate every jump at a quarter of the time step (`--audit timestep`, 4× the cost).
     pub timestep_audit: bool,
-    /// A search's margin on the flight rise [m]: under strict physics a jump whose centre of
+    /// A search's margin on the flight rise \[m\]: under strict physics a jump whose centre of
     /// mass rises less than the audit's minimum ([`cost::MIN_HEIGHT`]) plus this is infeasible,
     /// so that a search's result still leaves the floor on the robot as built
     /// ([`SEARCH_RISE_MARGIN_M`]). 0 (`evaluate`, `batch`, `robustness`): the audit's verdict
@@ -57,7 +57,7 @@ pub struct Scoring {
     pub rise_margin_m: f64,
 }
 
-/// The flight-rise margin of a default search [m]. A search drives its lowest costs to the
+/// The flight-rise margin of a default search \[m\]. A search drives its lowest costs to the
 /// smallest hop the audit counts as a jump, and the differences between model and built robot
 /// (`fivebar robustness`' default uncertainties) lower the rise of such a hop by up to 1.5 cm
 /// in one sample of twenty (Case B's optima: 1.1–1.5 cm, Case C's: 0.7–0.9 cm;

@@ -1,5 +1,5 @@
 //! Sweeps (`fivebar sweep`): studies of many runs of one command, on this machine or as a
-//! Slurm job array. A sweep file ([`file`]) gives the command, its fixed flags and the axes;
+//! Slurm job array. A sweep file ([`file`](mod@file)) gives the command, its fixed flags and the axes;
 //! each task (one combination of axis values) runs the command as a subprocess of the same
 //! binary in its own run directory, so that the command's lock, checkpoint and resume do the
 //! work ([`task`]). The tasks run on a local pool ([`local`]) or as a Slurm array ([`slurm`]);

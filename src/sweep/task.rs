@@ -211,7 +211,7 @@ pub struct Attempt {
     pub exit_code: Option<i32>,
     /// Why it failed, if it did.
     pub reason: Option<String>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_s: f64,
     /// Whether the run is complete now.
     pub complete: bool,

@@ -4,7 +4,7 @@ use super::{relative, Uncertainty};
 use crate::design::ResolvedDesign;
 use crate::sim::built::ModelVariation;
 
-/// The contact time constant MuJoCo uses when a model gives none [s].
+/// The contact time constant MuJoCo uses when a model gives none \[s\].
 pub const MUJOCO_CONTACT_TIMECONST: f64 = 0.02;
 
 /// Ground friction: sliding μ × U[1 − a, 1 + a] (default a = 0.3). Floors and feet vary; the

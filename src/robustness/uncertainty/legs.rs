@@ -30,7 +30,7 @@ impl Uncertainty for LinkMass {
     }
 }
 
-/// Start height: + U[−a, a] [m] (default 5 mm): how precisely a robot is dropped or placed. The
+/// Start height: + U[−a, a] \[m\] (default 5 mm): how precisely a robot is dropped or placed. The
 /// changed height is clipped to the built legs as the reference clips it.
 #[derive(Debug)]
 pub struct StartHeight;
@@ -56,7 +56,7 @@ impl Uncertainty for StartHeight {
     }
 }
 
-/// Link lengths: + U[−a, a] [m], l1, l2 and l3 apart (default 0.5 mm): machining and assembly
+/// Link lengths: + U[−a, a] \[m\], l1, l2 and l3 apart (default 0.5 mm): machining and assembly
 /// tolerances. A changed length moves its link mass with it (through the link-mass table).
 #[derive(Debug)]
 pub struct LinkLength;

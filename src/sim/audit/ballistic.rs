@@ -5,7 +5,7 @@
 use super::check::{AuditStep, Check, FlightRuns, Measure};
 use crate::sim::jump::Jump;
 
-/// Ballistic landing error of the COM: this much [m] plus [`MAX_BALLISTIC_ERROR_PER_M`] of the
+/// Ballistic landing error of the COM: this much \[m\] plus [`MAX_BALLISTIC_ERROR_PER_M`] of the
 /// jump's distance (the slides' drag over long flights; the largest error of a quarter-step
 /// flight is 0.17 m, in a flight of over a second). From the study of docs/audit.md.
 pub const MAX_BALLISTIC_ERROR: f64 = 0.02;

@@ -10,11 +10,11 @@ use crate::sim::jump::Jump;
 /// the control just computed.
 #[derive(Debug, Clone, Copy)]
 pub struct AuditStep<'a> {
-    /// Time of the forward pass the kinematics come from [s].
+    /// Time of the forward pass the kinematics come from \[s\].
     pub time: f64,
-    /// Whole-robot COM [m].
+    /// Whole-robot COM \[m\].
     pub com: [f64; 3],
-    /// The two tip sites [m].
+    /// The two tip sites \[m\].
     pub tips: [[f64; 3]; 2],
     /// Whether any geom touches the floor (in the air phase; false otherwise).
     pub floor_contact: bool,
@@ -26,9 +26,9 @@ pub struct AuditStep<'a> {
     /// Whether the push-off is under way (between the start and takeoff).
     pub stance: bool,
     /// Positive actuator work of this iteration's step, as the reference counts it
-    /// (dt·max(0, u·q̇) per hip, with the velocity read now) [J].
+    /// (dt·max(0, u·q̇) per hip, with the velocity read now) \[J\].
     pub work: f64,
-    /// The hip angles now (left, right) [rad].
+    /// The hip angles now (left, right) \[rad\].
     pub hip_q: [f64; 2],
     /// The hip controls applied in this iteration's step (left, right) [N·m].
     pub ctrl: [f64; 2],
@@ -50,7 +50,7 @@ impl AuditStep<'_> {
 }
 
 /// A phase event, with the kinetic + potential energy of the stale state (the state one step
-/// before the iteration's) [J].
+/// before the iteration's) \[J\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AuditEvent {
     /// The push-off starts.
@@ -97,7 +97,7 @@ pub trait Check: Sync + std::fmt::Debug {
     fn rank(&self) -> u32;
 }
 
-/// The longest contact-free run of a flight: the COM samples (time [s], x [m], z [m]) and its
+/// The longest contact-free run of a flight: the COM samples (time \[s\], x \[m\], z \[m\]) and its
 /// velocity at the first sample, as the flight checks read it.
 #[derive(Debug, Clone, Default)]
 pub struct FlightRuns {
@@ -108,7 +108,7 @@ pub struct FlightRuns {
 /// One contact-free run.
 #[derive(Debug, Clone, Default)]
 pub struct FlightRun {
-    /// (time [s], COM x [m], COM z [m]) per step.
+    /// (time \[s\], COM x \[m\], COM z \[m\]) per step.
     pub samples: Vec<(f64, f64, f64)>,
     /// The COM velocity at the first sample [m/s].
     pub v0: Option<[f64; 3]>,
@@ -210,13 +210,13 @@ impl Flight {
         self.took_off.then_some(self.longest)
     }
 
-    /// How high the COM rose in the flight above its height at the flight's start [m]: 0 after
+    /// How high the COM rose in the flight above its height at the flight's start \[m\]: 0 after
     /// a takeoff with no flight, `None` without a takeoff.
     pub fn rise(&mut self) -> Option<f64> {
         self.finish().map(|r| r.map_or(0.0, |r| r.z.1 - r.z.0))
     }
 
-    /// How long the flight lasted, from its first step to the step that ends it [s]: 0 after a
+    /// How long the flight lasted, from its first step to the step that ends it \[s\]: 0 after a
     /// takeoff with no flight, `None` without a takeoff.
     pub fn duration(&mut self) -> Option<f64> {
         self.finish().map(|r| r.map_or(0.0, |r| r.t.1 - r.t.0))

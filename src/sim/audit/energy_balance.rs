@@ -9,7 +9,7 @@
 use super::check::{AuditEvent, AuditStep, Check, Measure};
 use crate::sim::jump::Jump;
 
-/// Mechanical energy the push-off may gain beyond the actuator work: this much [J], or
+/// Mechanical energy the push-off may gain beyond the actuator work: this much \[J\], or
 /// [`MAX_ENERGY_BALANCE_SHARE`] of the counted energy, whichever is larger. In the reference's
 /// model, push-offs that start after the third step (the feet have settled out of their initial
 /// 3 cm overlap with the floor) gain at most 0.53 J and 7.7 % beyond their work; more is energy

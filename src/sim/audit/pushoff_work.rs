@@ -13,7 +13,7 @@
 use super::check::{AuditEvent, AuditStep, Check, Measure};
 use crate::sim::jump::Jump;
 
-/// Work the published energy may miss: this much [J], or [`MAX_UNCOUNTED_SHARE`] of the
+/// Work the published energy may miss: this much \[J\], or [`MAX_UNCOUNTED_SHARE`] of the
 /// push-off's work, whichever is larger (the tolerance of the energy balance, whose
 /// distribution sits in the same gap).
 pub const MAX_UNCOUNTED: f64 = 0.1;

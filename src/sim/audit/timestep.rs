@@ -10,9 +10,9 @@ use super::check::{Check, Figure};
 use super::registry::{check_named, CHECKS};
 
 /// Largest accepted change of distance in the quarter-step re-simulation: this absolute part
-/// [m] or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the distance, whichever is larger.
+/// \[m\] or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the distance, whichever is larger.
 pub const MAX_TIMESTEP_DISTANCE_CHANGE: f64 = 0.02;
-/// Largest accepted change of energy in the quarter-step re-simulation: this absolute part [J]
+/// Largest accepted change of energy in the quarter-step re-simulation: this absolute part \[J\]
 /// or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the energy, whichever is larger.
 pub const MAX_TIMESTEP_ENERGY_CHANGE: f64 = 0.5;
 /// Relative part of the time-step tolerances.
@@ -21,13 +21,13 @@ pub const MAX_TIMESTEP_RELATIVE_CHANGE: f64 = 0.05;
 /// The jump re-simulated at a quarter of the time step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimestepCheck {
-    /// Signed distance of the re-simulated jump [m] (0 if it completes none).
+    /// Signed distance of the re-simulated jump \[m\] (0 if it completes none).
     pub distance_m: f64,
-    /// Its energy, as the reference counts it [J] (1e6 if it completes none).
+    /// Its energy, as the reference counts it \[J\] (1e6 if it completes none).
     pub energy_j: f64,
-    /// Re-simulated minus original distance [m].
+    /// Re-simulated minus original distance \[m\].
     pub distance_change_m: f64,
-    /// Re-simulated minus original energy [J].
+    /// Re-simulated minus original energy \[J\].
     pub energy_change_j: f64,
     /// The re-simulated jump's own values of the checks that report them
     /// ([`super::check::Check::resimulated`]), in the order of [`CHECKS`].
