@@ -436,7 +436,7 @@ fn a_robust_front_is_non_dominated_in_its_robust_figures() {
         "{summary}"
     );
     assert!(
-        summary.contains("**Robust front** (`--robust 4`)"),
+        summary.contains("**Robust front** (`robust_samples = 4`)"),
         "{summary}"
     );
     let out = fivebar()
