@@ -4,6 +4,7 @@
 //! drift from the code. A `{key}` in a description names another key; the command layer
 //! renders it as its flag.
 
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 /// One key: its name in `config.toml` and what it means.
@@ -70,6 +71,33 @@ pub fn table<C: Serialize>(
         }
     }
     t
+}
+
+/// `base` with the values of `keys` (each named as `config.toml` names it) put in: the way a
+/// program, rather than the command line, gives a configuration. `Err` is one line naming the
+/// key: an unknown key (with the known ones), or a value of the wrong type.
+pub fn overlay<C: Serialize + DeserializeOwned>(
+    base: &C,
+    keys: &serde_json::Map<String, serde_json::Value>,
+) -> Result<C, String> {
+    let mut v = serde_json::to_value(base).map_err(|e| e.to_string())?;
+    let Some(table) = v.as_object_mut() else {
+        return Err("the configuration is not a table of keys".into());
+    };
+    for (k, x) in keys {
+        if !table.contains_key(k) {
+            let known: Vec<&str> = table.keys().map(String::as_str).collect();
+            return Err(format!(
+                "unknown key '{k}' (expected one of {})",
+                known.join(", ")
+            ));
+        }
+        table.insert(k.clone(), x.clone());
+    }
+    serde_path_to_error::deserialize(v).map_err(|e| match e.path().to_string() {
+        p if p == "." => e.inner().to_string(),
+        p => format!("{p}: {}", e.inner()),
+    })
 }
 
 #[cfg(test)]

@@ -74,7 +74,7 @@ if a.compare:
     compare = Path(a.compare)
 else:
     # The same budget through `fivebar front`, in this process.
-    run = fivebar.front(out / "fivebar-front", case=a.case, seed=a.seed, max_evals=a.evals, quiet=True)
+    run = fivebar.front(out / "fivebar-front", case=a.case, seed=a.seed, max_evaluations=a.evals, quiet=True)
     compare = run.dir / "front.csv"
 with open(compare) as f:
     theirs_rows = list(csv.DictReader(f))

@@ -20,7 +20,12 @@ use fivebar::codesign::variables::{BoundsKind, Case, Space};
 use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
 use fivebar::design::Design;
 use fivebar::error::{bad_input, error_line};
+use fivebar::front::checkpoint::Front;
+use fivebar::front::config::FrontConfig;
 use fivebar::motors::Motor;
+use fivebar::optimize::checkpoint::Optimize;
+use fivebar::optimize::config::OptimizeConfig;
+use fivebar::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
 use fivebar::sim::audit::Physics;
 use fivebar::sim::cost::Energy;
 use fivebar::sim::Scoring;
@@ -464,6 +469,156 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
     })
 }
 
+/// A run-directory error as a call names it: `out=` and `resume=`, the keywords of
+/// `fivebar.optimize` and `fivebar.front`.
+fn run_dir_error(e: RunError) -> anyhow::Error {
+    let msg = match &e {
+        RunError::Taken { dir } => format!(
+            "out={}: already holds a run (use resume={0} or another directory)",
+            dir.display()
+        ),
+        RunError::NotWritable { dir, source } => {
+            format!("out={}: cannot write there: {source}", dir.display())
+        }
+        RunError::NoSuchDir { dir } => format!("resume={}: no such directory", dir.display()),
+        RunError::NotResumable { dir, why } => format!("resume={}: {why}", dir.display()),
+        RunError::Busy { .. } | RunError::Unreadable { .. } => e.to_string(),
+        RunError::File { .. } => return anyhow::Error::new(e),
+    };
+    bad_input(msg)
+}
+
+/// Run a search of kind `S` to its end in this process, as the command does: the run
+/// claimed (new) or taken over (`Start::Resume`), its Stage-1 table, its outputs; the banner
+/// on stderr unless `quiet`, the report on stdout. Returns the run directory.
+fn search<S: Search>(
+    start: Start<S::Config>,
+    threads: Option<usize>,
+    quiet: bool,
+    again: String,
+    evaluate: impl Fn(&S::Config) -> String,
+) -> anyhow::Result<String> {
+    fivebar::parallel::check_threads(threads).map_err(|e| bad_input(format!("threads: {e}")))?;
+    fivebar::mujoco::init().map_err(|e| bad_input(e.to_string()))?;
+    let run = Claimed::<S>::claim(start).map_err(run_dir_error)?;
+    let (selection, variant) = S::rules(&run.config);
+    let opts = RunOptions {
+        threads,
+        quiet,
+        stop: fivebar::run::interrupt::process_flag(),
+        table: common::actuator_table(selection, variant)?,
+        reproduce: Reproduce {
+            run: again,
+            evaluate: evaluate(&run.config),
+        },
+    };
+    if !quiet {
+        eprintln!("{}", S::banner(&run.config, &run.dir));
+    }
+    let dir = run.dir.display().to_string();
+    let outcome = run.run(&opts)?;
+    print!("{}", S::report(&outcome));
+    if let Some(generations) = S::interrupted(&outcome) {
+        return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
+            "interrupted after {generations} generations; continue with resume={dir}"
+        ))));
+    }
+    Ok(dir)
+}
+
+/// Start a search run of `kind` (`optimize` or `front`) into `out`, or continue the one in
+/// `resume`, in this process. `keys_json` is its configuration as a JSON object of
+/// `config.toml`'s keys over the defaults of its case (the published set-up's with
+/// `reference`, for `optimize`); a resumed run keeps its own, so it takes none. `again` is
+/// the call the outputs name to run it again (each design file's header names the
+/// `fivebar.evaluate` call that scores it as the run did). Returns the run directory.
+#[pyfunction]
+#[pyo3(signature = (kind, keys_json, *, out=None, resume=None, reference=false, threads=None, quiet=false, again=String::new()))]
+#[allow(clippy::too_many_arguments)]
+fn run_search(
+    py: Python<'_>,
+    kind: &str,
+    keys_json: &str,
+    out: Option<String>,
+    resume: Option<String>,
+    reference: bool,
+    threads: Option<usize>,
+    quiet: bool,
+    again: String,
+) -> PyResult<String> {
+    let keys: serde_json::Map<String, serde_json::Value> = serde_json::from_str(keys_json)
+        .map_err(|e| PyValueError::new_err(format!("the configuration: {e}")))?;
+    // Each design file's header: the call that scores it as the run did.
+    fn evaluate_call(lambda_distance: f64, physics: Physics, energy: Energy) -> String {
+        format!(
+            "fivebar.evaluate('{{design}}', lambda_distance={lambda_distance}, physics='{}', \
+             energy='{}')",
+            physics.name(),
+            energy.name()
+        )
+    }
+    fn start<C>(config: C, out: &Option<String>) -> PyResult<Start<C>> {
+        match out {
+            Some(out) => Ok(Start::New {
+                config,
+                out: Some(out.into()),
+            }),
+            None => Err(PyValueError::new_err(
+                "give the run directory: out= for a new run, or resume= to continue one",
+            )),
+        }
+    }
+    if let Some(dir) = &resume {
+        if let Some(key) = keys.keys().next() {
+            return Err(PyValueError::new_err(format!(
+                "{key} cannot be combined with resume=: the run's configuration is in \
+                 {dir}/config.toml"
+            )));
+        }
+        if out.is_some() {
+            return Err(PyValueError::new_err("give out= or resume=, not both"));
+        }
+    }
+    match kind {
+        "optimize" => {
+            let start = match &resume {
+                Some(dir) => Start::Resume(dir.into()),
+                None => start(
+                    OptimizeConfig::from_keys(&keys, reference).map_err(PyValueError::new_err)?,
+                    &out,
+                )?,
+            };
+            interruptible(py, move || {
+                search::<Optimize>(start, threads, quiet, again, |c: &OptimizeConfig| {
+                    evaluate_call(c.lambda_distance, c.physics, c.energy)
+                })
+            })
+        }
+        "front" => {
+            if reference {
+                return Err(PyValueError::new_err(
+                    "preset= is a keyword of optimize only",
+                ));
+            }
+            let start = match &resume {
+                Some(dir) => Start::Resume(dir.into()),
+                None => start(
+                    FrontConfig::from_keys(&keys).map_err(PyValueError::new_err)?,
+                    &out,
+                )?,
+            };
+            interruptible(py, move || {
+                search::<Front>(start, threads, quiet, again, |c: &FrontConfig| {
+                    evaluate_call(c.lambda_distance, c.physics, c.energy)
+                })
+            })
+        }
+        other => Err(PyValueError::new_err(format!(
+            "no search '{other}': expected optimize or front"
+        ))),
+    }
+}
+
 /// Run a command of the command line in this process: `argv` without the program name
 /// (`["optimize", "--case", "B", "--out", "runs/b"]`). The same code as the command; a usage
 /// error or bad input raises `ValueError`, any other failure `RuntimeError`, with the line the
@@ -512,6 +667,7 @@ fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(decode_json, m)?)?;
     m.add_function(wrap_pyfunction!(toml_to_json, m)?)?;
     m.add_function(wrap_pyfunction!(run_command, m)?)?;
+    m.add_function(wrap_pyfunction!(run_search, m)?)?;
     m.add_function(wrap_pyfunction!(switches, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_json, m)?)?;

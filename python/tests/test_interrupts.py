@@ -160,7 +160,7 @@ def test_a_robustness_study_stops_within_the_limit_and_writes_nothing(tmp_path, 
 def test_an_interrupted_search_keeps_its_checkpoint_and_resumes_to_the_same_end(
     tmp_path, command
 ):
-    flags = "case='B', seed=3, max_evals=3000, threads=2, quiet=True"
+    flags = "case='B', seed=3, max_evaluations=3000, threads=2, quiet=True"
     got = interrupt(
         tmp_path,
         f"""

@@ -1,5 +1,6 @@
 """Runs from Python are the command's runs: the same outputs, and a run started on one side
-resumes on the other (killed mid-run, resumed, equal to the uninterrupted run)."""
+resumes on the other (killed mid-run, resumed, equal to the uninterrupted run). Python gives a
+run its configuration by `config.toml`'s keys, the command line by its flags."""
 
 import json
 import os
@@ -14,7 +15,7 @@ import fivebar
 
 # Case B, one CMA-ES instance of 60 generations of 8: a few seconds, with a checkpoint per
 # generation to be killed between.
-FLAGS = dict(case="B", restarts="none", popsize=8, max_generations=60, seed=3, quiet=True)
+KEYS = dict(case="B", restarts="none", popsize=8, max_generations=60, seed=3)
 
 
 def cli_flags():
@@ -58,11 +59,11 @@ def whole(cli, tmp_path_factory):
 
 
 def test_a_run_from_python_is_the_commands_run(whole, tmp_path):
-    r = fivebar.optimize(tmp_path / "py", **FLAGS)
+    r = fivebar.optimize(tmp_path / "py", quiet=True, **KEYS)
     same_run(r.dir, whole)
     assert r.best["cost"] == json.loads((whole / "best.json").read_text())["cost"]
     # A second run in the same process works too (one Ctrl-C handler per process).
-    again = fivebar.optimize(tmp_path / "py2", **FLAGS)
+    again = fivebar.optimize(tmp_path / "py2", quiet=True, **KEYS)
     same_run(again.dir, whole)
 
 
@@ -70,7 +71,7 @@ def test_started_from_python_resumed_from_the_cli(cli, whole, tmp_path, root):
     run = tmp_path / "part"
     code = (
         "import fivebar, sys; "
-        f"fivebar.optimize(sys.argv[1], **{FLAGS!r})"
+        f"fivebar.optimize(sys.argv[1], quiet=True, **{KEYS!r})"
     )
     proc = subprocess.Popen([sys.executable, "-c", code, str(run)], cwd=root)
     kill_after(proc, run, 5)
@@ -89,18 +90,33 @@ def test_started_from_the_cli_resumed_from_python(cli, whole, tmp_path, root):
     same_run(r.dir, whole)
 
 
-def test_bad_flags_raise_the_clis_message(cli, tmp_path):
+def test_bad_keys_raise_the_clis_message_in_their_own_names(cli, tmp_path):
     p = cli("optimize", "--popsize", "0", "--out", tmp_path / "x", check=False)
     assert p.returncode == 2
     with pytest.raises(ValueError) as e:
         fivebar.optimize(tmp_path / "y", popsize=0)
-    assert str(e.value) == p.stderr.strip().removeprefix("fivebar: error: ")
-    with pytest.raises(ValueError, match="frobnicate"):
+    cli_line = p.stderr.strip().removeprefix("fivebar: error: ")
+    # The same problem, the value named by its key rather than its flag.
+    assert cli_line.startswith("--popsize 0 ") and str(e.value).startswith("popsize = 0 ")
+    assert str(e.value).removeprefix("popsize = 0 ") == cli_line.removeprefix("--popsize 0 ")
+    with pytest.raises(ValueError, match="unknown key 'frobnicate'.*max_evaluations"):
         fivebar.optimize(tmp_path / "z", frobnicate=3)
+    # A flag's name is not a key: the message lists the keys.
+    with pytest.raises(ValueError, match="unknown key 'max_evals'"):
+        fivebar.optimize(tmp_path / "z", max_evals=3)
+    with pytest.raises(ValueError, match="^seed: "):
+        fivebar.optimize(tmp_path / "z", seed="five")
+    with pytest.raises(ValueError, match="sigma0: nan is not a finite number"):
+        fivebar.optimize(tmp_path / "z", sigma0=float("nan"))
     with pytest.raises(ValueError, match="run directory"):
         fivebar.optimize()
-    with pytest.raises(ValueError, match="switch"):
+    with pytest.raises(ValueError, match="True or False"):
         fivebar.optimize(tmp_path / "w", quiet="yes")
+    with pytest.raises(ValueError, match="cannot be combined with resume="):
+        fivebar.optimize(resume=tmp_path / "y", seed=2)
+    # Nothing was written for any of them.
+    for d in "yzw":
+        assert not (tmp_path / d).exists(), d
 
 
 def test_pythons_ctrl_c_handler_is_back_after_a_run(tmp_path):
@@ -120,7 +136,7 @@ def test_pythons_ctrl_c_handler_is_back_after_a_run(tmp_path):
 
 def test_front_and_robustness_from_python_are_the_commands(cli, root, tmp_path):
     cli("front", "--case", "B", "--max-evals", "60", "--seed", "2", "--quiet", "--out", tmp_path / "cf")
-    r = fivebar.front(tmp_path / "pf", case="B", max_evals=60, seed=2, quiet=True)
+    r = fivebar.front(tmp_path / "pf", case="B", max_evaluations=60, seed=2, quiet=True)
     assert (r.dir / "front.csv").read_text() == (tmp_path / "cf" / "front.csv").read_text()
     assert r.front is not None and len(r.front["distance_m"]) >= 1
     nominal = root / "models" / "designs" / "nominal.toml"

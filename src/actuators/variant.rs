@@ -33,6 +33,17 @@ pub enum Variant {
     Paper,
 }
 
+impl Variant {
+    /// The selection rule this variant implies where none is given: the paper's text selects by
+    /// minimum cost, the reference code by its own rule.
+    pub fn implied_selection(self) -> Selection {
+        match self {
+            Variant::Reference => Selection::Reference,
+            Variant::Paper => Selection::MinCost,
+        }
+    }
+}
+
 impl fmt::Display for Selection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {

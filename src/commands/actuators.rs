@@ -68,10 +68,7 @@ impl Args {
             crate::actuators::Stage1Error::InvalidGrid(c) => super::common::flag_error(c),
             other => bad_input(other.to_string()),
         })?;
-        let selection = self.selection.unwrap_or(match self.variant {
-            Variant::Reference => Selection::Reference,
-            Variant::Paper => Selection::MinCost,
-        });
+        let selection = self.selection.unwrap_or(self.variant.implied_selection());
         Ok(Config {
             build: BuildConfig {
                 motors,

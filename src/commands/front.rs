@@ -60,11 +60,11 @@ impl Args {
         let mut c = FrontConfig::defaults(self.case.unwrap_or(Case::C));
         let mut first = self.case.map(|_| "case");
         if let Some(a) = self.algorithm {
-            c = c.with_algorithm(a);
+            c.algorithm = a;
             first = first.or(Some("algorithm"));
         }
         if let Some(e) = self.energy {
-            c = c.with_energy(e);
+            c.energy = e;
             first = first.or(Some("energy"));
         }
         common::apply_flags!(self, c, first;
@@ -73,9 +73,12 @@ impl Args {
             max_energy => max_energy_j, discrete => discrete, selection => selection,
             variant => variant, physics => physics, robust => robust_samples,
             rise_margin => rise_margin_m);
-        if self.selection.is_none() && c.variant == Variant::Paper {
-            c.selection = Selection::MinCost;
-        }
+        c.imply(&|key| match key {
+            "popsize" => self.popsize.is_some(),
+            "max_energy_j" => self.max_energy.is_some(),
+            "selection" => self.selection.is_some(),
+            _ => true,
+        });
         (c, first.map(|f| format!("--{}", f.replace('_', "-"))))
     }
 }

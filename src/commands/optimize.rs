@@ -122,14 +122,11 @@ impl Args {
             refine_tol => refine_tol, refine_evals => refine_evals, front_share => front_share,
             front_starts => front_starts, schedule => schedule,
             scan => scan, ladder_evals => ladder_evals, draws => draws, draw_evals => draw_evals);
-        // The front phase searches the plain jump: a robust run has none unless told.
-        if self.front_share.is_none() && c.robust_samples > 0 {
-            c.front_share = 0.0;
-        }
-        // As in `fivebar actuators`: the paper variant selects by minimum cost unless told otherwise.
-        if self.selection.is_none() && c.variant == Variant::Paper {
-            c.selection = Selection::MinCost;
-        }
+        c.imply(&|key| match key {
+            "front_share" => self.front_share.is_some(),
+            "selection" => self.selection.is_some(),
+            _ => true,
+        });
         (c, first.map(|f| format!("--{}", f.replace('_', "-"))))
     }
 }

@@ -167,6 +167,34 @@ impl FrontConfig {
         }
     }
 
+    /// What the keys given imply for those not given: an algorithm its population
+    /// ([`FrontConfig::with_algorithm`]), an energy its cap ([`FrontConfig::with_energy`]),
+    /// and the paper variant selection by minimum cost.
+    pub fn imply(&mut self, given: &dyn Fn(&str) -> bool) {
+        if !given("popsize") && self.algorithm == Algorithm::Nsga2 {
+            self.popsize = 100;
+        }
+        if !given("max_energy_j") {
+            self.max_energy_j = self.energy.reference_j();
+        }
+        if !given("selection") {
+            self.selection = self.variant.implied_selection();
+        }
+    }
+
+    /// The configuration `keys` give (named as `config.toml` names them) over the defaults of
+    /// their case (C if none), with what they imply ([`FrontConfig::imply`]); validated.
+    /// `Err`: one line naming the key.
+    pub fn from_keys(
+        keys: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<FrontConfig, String> {
+        let case = crate::optimize::config::case_of(keys)?;
+        let mut c = crate::config_keys::overlay(&FrontConfig::defaults(case), keys)?;
+        c.imply(&|k| keys.contains_key(k));
+        c.validate().map_err(|e| e.to_string())?;
+        Ok(c)
+    }
+
     /// Check the values.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.command != COMMAND {

@@ -378,6 +378,37 @@ impl OptimizeConfig {
         }
     }
 
+    /// What the keys given imply for those not given: a robust search has no front phase (the
+    /// front phase searches the plain jump) unless `front_share` is given, and the paper
+    /// variant selects by minimum cost unless `selection` is given.
+    pub fn imply(&mut self, given: &dyn Fn(&str) -> bool) {
+        if !given("front_share") && self.robust_samples > 0 {
+            self.front_share = 0.0;
+        }
+        if !given("selection") {
+            self.selection = self.variant.implied_selection();
+        }
+    }
+
+    /// The configuration `keys` give (named as `config.toml` names them) over the defaults of
+    /// their case (C if none), or over the published set-up's with `reference`, with what they
+    /// imply ([`OptimizeConfig::imply`]); validated. `Err`: one line naming the key.
+    pub fn from_keys(
+        keys: &serde_json::Map<String, serde_json::Value>,
+        reference: bool,
+    ) -> Result<OptimizeConfig, String> {
+        let case = case_of(keys)?;
+        let base = if reference {
+            OptimizeConfig::reference(case)
+        } else {
+            OptimizeConfig::defaults(case)
+        };
+        let mut c = crate::config_keys::overlay(&base, keys)?;
+        c.imply(&|k| keys.contains_key(k));
+        c.validate().map_err(|e| e.to_string())?;
+        Ok(c)
+    }
+
     /// Check the values.
     pub fn validate(&self) -> Result<(), ConfigError> {
         CostWeights::new(self.lambda_distance)?;
@@ -593,5 +624,13 @@ impl OptimizeConfig {
                 }
             }),
         }
+    }
+}
+
+/// The case `keys` name (`case`), C if none.
+pub(crate) fn case_of(keys: &serde_json::Map<String, serde_json::Value>) -> Result<Case, String> {
+    match keys.get("case") {
+        None => Ok(Case::C),
+        Some(v) => serde_json::from_value(v.clone()).map_err(|e| format!("case: {e}")),
     }
 }

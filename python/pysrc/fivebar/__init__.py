@@ -396,27 +396,95 @@ def _run_command(argv: List[str]) -> None:
     _fivebar.run_command(argv)
 
 
-def _run(command: str, out: Any, resume: Any, flags: Mapping[str, Any]) -> Run:
-    if (out is None) == (resume is None):
-        raise ValueError("give the run directory: out= for a new run, or resume= to continue one")
-    flags = dict(flags)
-    flags["out" if resume is None else "resume"] = os.fspath(out if resume is None else resume)
-    _run_command(_argv(command, flags))
-    return load_run(out if resume is None else resume)
+def _config_value(key: str, v: Any) -> Any:
+    """A configuration value as JSON takes it; a non-finite number is refused, naming the key."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(float(v)):
+            raise ValueError(f"{key}: {float(v)!r} is not a finite number")
+        return float(v)
+    if isinstance(v, str):
+        return v
+    raise ValueError(f"{key}: expected a number, a string or a bool, got {type(v).__name__}")
 
 
-def optimize(out: Any = None, *, resume: Any = None, **flags: Any) -> Run:
-    """Run ``fivebar optimize`` in this process into the run directory ``out`` (or continue the
-    run in ``resume``) and return its outputs (:func:`load_run`). ``flags`` are the command's
-    flags with ``_`` for ``-``: ``fivebar.optimize("runs/c1", case="C", seed=1,
-    max_evals=8000)``. The run is the command's: the same directory, checkpoint, lock, and
-    resume from either side."""
-    return _run("optimize", out, resume, flags)
+def _search(
+    kind: str,
+    out: Any,
+    resume: Any,
+    reference: bool,
+    threads: Optional[int],
+    quiet: bool,
+    config: Mapping[str, Any],
+) -> Run:
+    keys = {k: _config_value(k, v) for k, v in config.items()}
+    if out is not None and resume is not None:
+        raise ValueError("give out= or resume=, not both")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))):
+        raise ValueError(f"threads: expected a whole number, got {threads!r}")
+    if not isinstance(quiet, bool):
+        raise ValueError(f"quiet: give True or False, not {quiet!r}")
+    call = [repr(os.fspath(out))] if out is not None else []
+    if reference:
+        call.append("preset='reference'")
+    call += [f"{k}={v!r}" for k, v in keys.items()]
+    again = f"fivebar.{kind}({', '.join(call)})"
+    d = _fivebar.run_search(
+        kind,
+        json.dumps(keys),
+        out=None if out is None else os.fspath(out),
+        resume=None if resume is None else os.fspath(resume),
+        reference=reference,
+        threads=None if threads is None else int(threads),
+        quiet=quiet,
+        again=again,
+    )
+    return load_run(d)
 
 
-def front(out: Any = None, *, resume: Any = None, **flags: Any) -> Run:
-    """Run ``fivebar front`` in this process (as :func:`optimize`)."""
-    return _run("front", out, resume, flags)
+def _preset(preset: Optional[str]) -> bool:
+    if preset is None:
+        return False
+    if preset == "reference":
+        return True
+    raise ValueError(f"preset: expected 'reference', got {preset!r}")
+
+
+def optimize(
+    out: Any = None,
+    *,
+    resume: Any = None,
+    preset: Optional[str] = None,
+    threads: Optional[int] = None,
+    quiet: bool = False,
+    **config: Any,
+) -> Run:
+    """Run the co-design search (``fivebar optimize``) in this process into the run directory
+    ``out``, or continue the run in ``resume``, and return its outputs (:func:`load_run`).
+    ``config`` are the keys of the run's ``config.toml`` over the defaults of its case (or
+    over the published set-up with ``preset="reference"``): ``fivebar.optimize("runs/c1",
+    case="C", seed=1, max_evaluations=8000)``; a resumed run keeps its own configuration.
+    ``threads`` and ``quiet`` are how it runs. The run is the command's: the same directory,
+    checkpoint, lock, and resume from either side. Ctrl-C raises KeyboardInterrupt within about
+    a second and keeps the checkpoint."""
+    return _search("optimize", out, resume, _preset(preset), threads, quiet, config)
+
+
+def front(
+    out: Any = None,
+    *,
+    resume: Any = None,
+    threads: Optional[int] = None,
+    quiet: bool = False,
+    **config: Any,
+) -> Run:
+    """Search the distance–energy front (``fivebar front``) in this process, as
+    :func:`optimize` (``config`` are the keys of a front run's ``config.toml``:
+    ``fivebar.front("runs/f1", case="B", max_evaluations=2000)``)."""
+    return _search("front", out, resume, False, threads, quiet, config)
 
 
 def robustness(designs: Any, out: Any, **flags: Any) -> Path:

@@ -67,6 +67,20 @@ def toml_to_json(text: str) -> str:
 def run_command(argv: List[str]) -> None:
     """Run a command of the command line in this process (argv without the program name)."""
 
+def run_search(
+    kind: str,
+    keys_json: str,
+    *,
+    out: Optional[str] = None,
+    resume: Optional[str] = None,
+    reference: bool = False,
+    threads: Optional[int] = None,
+    quiet: bool = False,
+    again: str = "",
+) -> str:
+    """Start (``out``) or continue (``resume``) an ``optimize`` or ``front`` run from its
+    configuration keys (JSON); returns the run directory."""
+
 def switches(command: str) -> List[str]:
     """The flags of ``command`` that take no value, as ``--name``."""
 
