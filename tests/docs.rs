@@ -1,0 +1,232 @@
+//! The documentation against the code and against itself.
+//!
+//! - The tables of defaults in docs/reference.md are the configuration's own: each is the block
+//!   between `<!-- defaults: NAME -->` and `<!-- end defaults -->`, and must equal what the code
+//!   gives (`fivebar::commands::common::defaults_tables`, which the help text reads too). After
+//!   changing a default or a description, rewrite them with `FIVEBAR_BLESS=1 cargo test
+//!   --release --test docs`.
+//! - Every relative link of README.md and docs/ (files, and `#anchors` as GitHub makes them
+//!   from headings) leads somewhere that exists.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+fn repository() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn block(doc: &str, name: &str) -> Option<(usize, usize)> {
+    let open = format!("<!-- defaults: {name} -->\n");
+    let start = doc.find(&open)? + open.len();
+    let end = start + doc[start..].find("<!-- end defaults -->")?;
+    Some((start, end))
+}
+
+#[test]
+fn the_reference_tables_of_defaults_are_the_configurations_own() {
+    let path = repository().join("docs/reference.md");
+    let mut doc = std::fs::read_to_string(&path).expect("docs/reference.md");
+    let bless = std::env::var_os("FIVEBAR_BLESS").is_some();
+    for (name, table) in fivebar::commands::common::defaults_tables() {
+        let (start, end) = block(&doc, name)
+            .unwrap_or_else(|| panic!("docs/reference.md has no block <!-- defaults: {name} -->"));
+        if bless {
+            doc.replace_range(start..end, &table);
+        } else {
+            assert_eq!(
+                &doc[start..end],
+                table,
+                "docs/reference.md's defaults of {name} differ from the code's; rewrite them with \
+                 FIVEBAR_BLESS=1 cargo test --release --test docs"
+            );
+        }
+    }
+    if bless {
+        std::fs::write(&path, doc).expect("write docs/reference.md");
+    }
+    // The tables name real defaults: spot checks against the published set-up (stage2-jump.md
+    // §8.3: σ0 0.1, λ 8, seed 5, λ1 0.55) and docs/search.md (explore-refine with λ 16 and the
+    // quarter-step confirmation, in 40 000 evaluations).
+    let [(_, optimize), (_, front)] = fivebar::commands::common::defaults_tables();
+    for row in [
+        "| `--sigma0` | `0.1` | same |",
+        "| `--popsize` | `16` | `8` |",
+        "| `--seed` | `5` | same |",
+        "| `--lambda-distance` | `0.55` | same |",
+        "| `--restarts` | `explore-refine` | `none` |",
+        "| `--confirm-timestep` | `true` | `false` |",
+        "| `--max-evals` | `40000` | `0` |",
+        "| `--max-generations` | `1000` | same |",
+        "| `--front-share` | `0.2` | `0` |",
+        "| `--schedule` | `halving` | same |",
+        "| `--scan` | `coarse` | same |",
+    ] {
+        assert!(optimize.contains(row), "{row} not in\n{optimize}");
+    }
+    assert!(front.contains("| `--max-evals` | `8000` |"), "{front}");
+}
+
+/// The Markdown files whose links are checked: README.md and every `.md` under docs/.
+fn documents() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("read docs/") {
+            let path = entry.expect("a directory entry").path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "md") {
+                out.push(path);
+            }
+        }
+    }
+    let mut docs = vec![repository().join("README.md")];
+    walk(&repository().join("docs"), &mut docs);
+    docs.sort();
+    docs
+}
+
+/// The lines of a Markdown text outside fenced code blocks, with their numbers (1-based).
+fn prose_lines(md: &str) -> Vec<(usize, &str)> {
+    let mut fenced = false;
+    let mut out = Vec::new();
+    for (k, line) in md.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+        } else if !fenced {
+            out.push((k + 1, line));
+        }
+    }
+    out
+}
+
+/// A line without its inline code spans (`…`), whose brackets are not links.
+fn without_code(line: &str) -> String {
+    let mut out = String::new();
+    let mut in_code = false;
+    for c in line.chars() {
+        if c == '`' {
+            in_code = !in_code;
+        } else if !in_code {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// GitHub's anchor of a heading: its text in lower case, without the characters that are not
+/// letters, digits, `_`, `-` or spaces (code spans keep their text, without the backticks),
+/// each space a `-`.
+fn slug(heading: &str) -> String {
+    heading
+        .chars()
+        .filter(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | ' '))
+        .flat_map(char::to_lowercase)
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+/// The anchors of a Markdown text's headings (ATX headings outside code blocks); the n-th
+/// repeat of an anchor gets `-n`.
+fn anchors(md: &str) -> Vec<String> {
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut out = Vec::new();
+    for (_, line) in prose_lines(md) {
+        let hashes = line.chars().take_while(|&c| c == '#').count();
+        if !(1..=6).contains(&hashes) || !line[hashes..].starts_with(' ') {
+            continue;
+        }
+        let base = slug(line[hashes..].trim().trim_end_matches('#').trim());
+        let n = seen.entry(base.clone()).or_insert(0);
+        out.push(if *n == 0 {
+            base.clone()
+        } else {
+            format!("{base}-{n}")
+        });
+        *n += 1;
+    }
+    out
+}
+
+/// The link targets of a line of prose: the `(…)` after each `](`, up to its first space.
+fn link_targets(line: &str) -> Vec<String> {
+    let line = without_code(line);
+    let mut out = Vec::new();
+    let mut rest = line.as_str();
+    while let Some(k) = rest.find("](") {
+        rest = &rest[k + 2..];
+        let end = rest.find(')').unwrap_or(rest.len());
+        let target = rest[..end].split_whitespace().next().unwrap_or("");
+        out.push(target.trim_matches(|c| c == '<' || c == '>').to_string());
+        rest = &rest[end..];
+    }
+    out
+}
+
+#[test]
+fn slugs_are_githubs() {
+    assert_eq!(slug("The distance–energy front"), "the-distanceenergy-front");
+    assert_eq!(
+        slug("What it found in the paper's pipeline"),
+        "what-it-found-in-the-papers-pipeline"
+    );
+    assert_eq!(
+        slug("Rotors and gears: reflected inertia"),
+        "rotors-and-gears-reflected-inertia"
+    );
+    assert_eq!(anchors("# A\n```\n# not a heading\n```\n## A\n"), ["a", "a-1"]);
+    assert_eq!(
+        anchors("## `fivebar bench`, before and after\n"),
+        ["fivebar-bench-before-and-after"]
+    );
+    assert_eq!(
+        link_targets("see [a](b.md#c) and `[x](y)` or ![p](d/e.png \"t\")"),
+        ["b.md#c", "d/e.png"]
+    );
+}
+
+#[test]
+fn every_relative_link_of_the_docs_resolves() {
+    let docs = documents();
+    assert!(docs.len() > 10, "{docs:?}");
+    let mut anchors_of: HashMap<PathBuf, Vec<String>> = HashMap::new();
+    let mut broken = Vec::new();
+    let mut checked = 0;
+    for doc in &docs {
+        let text = std::fs::read_to_string(doc).expect("a Markdown file");
+        let name = doc.strip_prefix(repository()).unwrap_or(doc).display().to_string();
+        for (line, prose) in prose_lines(&text) {
+            for target in link_targets(prose) {
+                if target.contains("://") || target.starts_with("mailto:") {
+                    continue;
+                }
+                checked += 1;
+                let (file, anchor) = match target.split_once('#') {
+                    Some((f, a)) => (f, Some(a)),
+                    None => (target.as_str(), None),
+                };
+                let dir = doc.parent().expect("a file has a directory");
+                let path = if file.is_empty() {
+                    doc.clone()
+                } else {
+                    dir.join(file)
+                };
+                if !path.exists() {
+                    broken.push(format!("{name}:{line}: {target}: no such file"));
+                    continue;
+                }
+                let Some(anchor) = anchor else { continue };
+                let Ok(path) = path.canonicalize() else {
+                    broken.push(format!("{name}:{line}: {target}: cannot resolve"));
+                    continue;
+                };
+                let known = anchors_of.entry(path.clone()).or_insert_with(|| {
+                    anchors(&std::fs::read_to_string(&path).unwrap_or_default())
+                });
+                if !known.iter().any(|a| a == anchor) {
+                    broken.push(format!("{name}:{line}: {target}: no heading #{anchor}"));
+                }
+            }
+        }
+    }
+    assert!(checked > 50, "only {checked} links found");
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+}
