@@ -52,9 +52,9 @@ fn fenced_blocks(md: &str) -> Vec<Block> {
 }
 
 /// The shell blocks to run and the number marked `no-run`. An `sh` block's info string is `sh`
-/// or `sh no-run`; anything else after `sh` is refused, so that a misspelt mark cannot drop a
-/// block unnoticed.
-fn shell_blocks(md: &str) -> (Vec<Block>, usize) {
+/// or `sh no-run`; anything else after `sh` is an error naming the block's line, so that a
+/// misspelt mark cannot drop a block unnoticed.
+fn shell_blocks(md: &str) -> Result<(Vec<Block>, usize), String> {
     let mut run = Vec::new();
     let mut skipped = 0;
     for b in fenced_blocks(md) {
@@ -65,14 +65,16 @@ fn shell_blocks(md: &str) -> (Vec<Block>, usize) {
         match words.collect::<Vec<_>>().as_slice() {
             [] => run.push(b),
             ["no-run"] => skipped += 1,
-            other => panic!(
-                "docs/guide.md:{}: a shell block's info string is `sh` or `sh no-run`, not `sh {}`",
-                b.line - 1,
-                other.join(" ")
-            ),
+            other => {
+                return Err(format!(
+                    "line {}: a shell block's info string is `sh` or `sh no-run`, not `sh {}`",
+                    b.line - 1,
+                    other.join(" ")
+                ))
+            }
         }
     }
-    (run, skipped)
+    Ok((run, skipped))
 }
 
 fn repository() -> &'static Path {
@@ -92,20 +94,22 @@ fn path_with_fivebar() -> String {
 #[test]
 fn the_shell_blocks_of_the_guide_parse_as_marked() {
     let md = "intro\n```sh\nfivebar --version\n```\n```toml\na = 1\n```\n```sh no-run\nsbatch x\n```\n";
-    let (run, skipped) = shell_blocks(md);
+    let (run, skipped) = shell_blocks(md).expect("well-formed blocks");
     assert_eq!(run.len(), 1);
     assert_eq!(run[0].text, "fivebar --version\n");
     assert_eq!(run[0].line, 3);
     assert_eq!(skipped, 1);
-    let bad = std::panic::catch_unwind(|| shell_blocks("```sh norun\nx\n```\n"));
-    assert!(bad.is_err(), "a misspelt mark is refused");
+    assert_eq!(
+        shell_blocks("text\n```sh norun\nx\n```\n").err().as_deref(),
+        Some("line 2: a shell block's info string is `sh` or `sh no-run`, not `sh norun`")
+    );
 }
 
 #[test]
 fn every_shell_block_of_the_guide_runs_as_written() {
     let guide = repository().join("docs/guide.md");
     let md = std::fs::read_to_string(&guide).expect("docs/guide.md");
-    let (blocks, skipped) = shell_blocks(&md);
+    let (blocks, skipped) = shell_blocks(&md).unwrap_or_else(|e| panic!("docs/guide.md: {e}"));
     assert!(
         blocks.len() >= 10,
         "docs/guide.md has only {} shell blocks to run",
