@@ -163,7 +163,10 @@ fn link_targets(line: &str) -> Vec<String> {
 
 #[test]
 fn slugs_are_githubs() {
-    assert_eq!(slug("The distance–energy front"), "the-distanceenergy-front");
+    assert_eq!(
+        slug("The distance–energy front"),
+        "the-distanceenergy-front"
+    );
     assert_eq!(
         slug("What it found in the paper's pipeline"),
         "what-it-found-in-the-papers-pipeline"
@@ -172,7 +175,10 @@ fn slugs_are_githubs() {
         slug("Rotors and gears: reflected inertia"),
         "rotors-and-gears-reflected-inertia"
     );
-    assert_eq!(anchors("# A\n```\n# not a heading\n```\n## A\n"), ["a", "a-1"]);
+    assert_eq!(
+        anchors("# A\n```\n# not a heading\n```\n## A\n"),
+        ["a", "a-1"]
+    );
     assert_eq!(
         anchors("## `fivebar bench`, before and after\n"),
         ["fivebar-bench-before-and-after"]
@@ -192,7 +198,11 @@ fn every_relative_link_of_the_docs_resolves() {
     let mut checked = 0;
     for doc in &docs {
         let text = std::fs::read_to_string(doc).expect("a Markdown file");
-        let name = doc.strip_prefix(repository()).unwrap_or(doc).display().to_string();
+        let name = doc
+            .strip_prefix(repository())
+            .unwrap_or(doc)
+            .display()
+            .to_string();
         for (line, prose) in prose_lines(&text) {
             for target in link_targets(prose) {
                 if target.contains("://") || target.starts_with("mailto:") {

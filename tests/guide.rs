@@ -93,7 +93,8 @@ fn path_with_fivebar() -> String {
 
 #[test]
 fn the_shell_blocks_of_the_guide_parse_as_marked() {
-    let md = "intro\n```sh\nfivebar --version\n```\n```toml\na = 1\n```\n```sh no-run\nsbatch x\n```\n";
+    let md =
+        "intro\n```sh\nfivebar --version\n```\n```toml\na = 1\n```\n```sh no-run\nsbatch x\n```\n";
     let (run, skipped) = shell_blocks(md).expect("well-formed blocks");
     assert_eq!(run.len(), 1);
     assert_eq!(run[0].text, "fivebar --version\n");
