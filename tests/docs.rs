@@ -7,6 +7,8 @@
 //!   --release --test docs`.
 //! - Every relative link of README.md and docs/ (files, and `#anchors` as GitHub makes them
 //!   from headings) leads somewhere that exists.
+//! - Every file of the repository the docs name in code (`src/sim/episode.rs`), and every file
+//!   of docs/layout.md's tree, exists: a renamed file is renamed in the docs too.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -239,4 +241,107 @@ fn every_relative_link_of_the_docs_resolves() {
     }
     assert!(checked > 50, "only {checked} links found");
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+}
+
+/// The top folders whose paths the docs name in code spans.
+const TOP: [&str; 9] = [
+    "src/",
+    "tests/",
+    "scripts/",
+    "python/",
+    "bench/",
+    "models/",
+    "docs/",
+    "vendor-headers/",
+    ".ci/",
+];
+
+/// The repository paths a line of prose names as a whole code span (`src/sim/episode.rs`; not
+/// `src/actuators/<type>.rs` or `models/designs/*.toml`, which are patterns).
+fn named_paths(line: &str) -> Vec<String> {
+    line.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|span| TOP.iter().any(|t| span.starts_with(t)))
+        .filter(|span| {
+            span.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '/' | '.' | '_' | '-'))
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+/// The paths of docs/layout.md's source tree: each line's first column (up to two spaces),
+/// where a name without a `/` is a file beside the line's first path (`src/error.rs fsutil.rs`).
+fn tree_paths(layout: &str) -> Vec<String> {
+    let mut fenced = false;
+    let mut out = Vec::new();
+    for line in layout.lines() {
+        if line.starts_with("```") {
+            fenced = !fenced;
+            continue;
+        }
+        if !fenced || line.starts_with(' ') || line.is_empty() {
+            continue;
+        }
+        let names = line.split("  ").next().unwrap_or("");
+        let mut dir = String::new();
+        for (k, name) in names.split_whitespace().enumerate() {
+            if k == 0 || name.contains('/') {
+                dir = match name.rfind('/') {
+                    Some(i) if !name.ends_with('/') => name[..=i].to_string(),
+                    _ => String::new(),
+                };
+                out.push(name.to_string());
+            } else {
+                out.push(format!("{dir}{name}"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn paths_are_read_as_named() {
+    assert_eq!(
+        named_paths("see `src/sim/episode.rs`, `src/actuators/<type>.rs` and `fivebar x`"),
+        ["src/sim/episode.rs"]
+    );
+    assert_eq!(
+        tree_paths("```\nsrc/error.rs fsutil.rs   errors\n                 more\nsrc/cli.rs src/commands/  cli\n```\n"),
+        ["src/error.rs", "src/fsutil.rs", "src/cli.rs", "src/commands/"]
+    );
+}
+
+#[test]
+fn every_file_the_docs_name_exists() {
+    let mut missing = Vec::new();
+    let mut checked = 0;
+    for doc in documents() {
+        let text = std::fs::read_to_string(&doc).expect("a Markdown file");
+        let name = doc
+            .strip_prefix(repository())
+            .unwrap_or(&doc)
+            .display()
+            .to_string();
+        let mut paths: Vec<(usize, String)> = prose_lines(&text)
+            .into_iter()
+            .flat_map(|(n, line)| named_paths(line).into_iter().map(move |p| (n, p)))
+            .collect();
+        if name == "docs/layout.md" {
+            paths.extend(tree_paths(&text).into_iter().map(|p| (0, p)));
+        }
+        for (line, path) in paths {
+            checked += 1;
+            if !repository().join(&path).exists() {
+                missing.push(format!("{name}:{line}: {path}"));
+            }
+        }
+    }
+    assert!(checked > 100, "only {checked} paths found");
+    assert!(
+        missing.is_empty(),
+        "the docs name files that do not exist:\n{}",
+        missing.join("\n")
+    );
 }
