@@ -1,5 +1,5 @@
 //! The documentation of a configuration's keys, in one place for the help text, `config.toml`
-//! and the README: each search lists its keys with what they mean, and the defaults are read
+//! and docs/reference.md: each search lists its keys with what they mean, and the defaults are read
 //! from its default configuration itself (as `config.toml` writes it), so that neither can
 //! drift from the code. A `{key}` in a description names another key; the command layer
 //! renders it as its flag.
@@ -41,7 +41,7 @@ pub fn help<C: Serialize>(
 }
 
 /// The keys of `docs` as a Markdown table: each key as `name` gives it (its flag, for the
-/// README), its default from `defaults`, its value in `preset` (a column named by the preset,
+/// reference tables of docs/reference.md), its default from `defaults`, its value in `preset` (a column named by the preset,
 /// if any) and what it means (`{key}`s named by `name` too).
 pub fn table<C: Serialize>(
     docs: &[KeyDoc],

@@ -6,7 +6,18 @@ use std::process::ExitCode;
 use clap::error::ErrorKind;
 use clap::Parser;
 
+/// A closed pipe (`fivebar evaluate --json | head`) ends the program quietly, as it ends any Unix
+/// tool. Rust ignores SIGPIPE, so that a print to a closed pipe fails, and `println!` then
+/// panics; the default action instead ends the process when the reader has gone.
+fn end_on_closed_pipe() {
+    // SAFETY: `signal` with the default disposition, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    end_on_closed_pipe();
     let cli = match fivebar::cli::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {

@@ -299,3 +299,29 @@ fn batch_records_failures_and_goes_on() {
         lines[2]
     );
 }
+
+/// A reader that goes away (`fivebar evaluate --json | head -c 1`) ends the program as it ends
+/// any Unix tool, by SIGPIPE, never with a panic's message.
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut child = Command::cargo_bin("fivebar")
+        .unwrap()
+        .args(["evaluate", "--json", "models/designs/nominal.toml"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The read end closes before the program writes.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(
+        out.status.signal(),
+        Some(libc::SIGPIPE),
+        "{:?} {stderr}",
+        out.status
+    );
+}

@@ -113,8 +113,8 @@ pub fn flag(key: &str) -> String {
     }
 }
 
-/// The README's tables of the defaults of `optimize` and `front`, their keys named as flags (a
-/// test checks that the README holds them as they are).
+/// docs/reference.md's tables of the defaults of `optimize` and `front`, their keys named as
+/// flags (`tests/docs.rs` checks that the page holds them as they are).
 pub fn defaults_tables() -> [(&'static str, String); 2] {
     [
         (

@@ -20,7 +20,7 @@ pub enum Preset {
 }
 
 /// Run the co-design optimisation (default: Case C). The defaults shown are the configuration's
-/// own ([`OptimizeConfig::defaults`]), as `config.toml` and the README give them.
+/// own ([`OptimizeConfig::defaults`]), as `config.toml` and docs/reference.md give them.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Start from a named configuration; the other flags change it.

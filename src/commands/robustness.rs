@@ -30,7 +30,7 @@ pub struct Args {
     /// Seed of the perturbations.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// TOML file of uncertainties (keys of the README's table; absent keys keep their default).
+    /// TOML file of uncertainties (the keys of docs/reference.md, "Uncertainty files"; absent keys keep their default).
     #[arg(long, value_name = "FILE.toml")]
     pub perturb: Option<PathBuf>,
     /// Weight of distance in the cost column, λ1.

@@ -90,7 +90,7 @@ pub struct FrontConfig {
 pub const COMMAND: &str = "front";
 
 /// The keys a front run is configured by, with what they mean, in the order of the command line
-/// (the help text of `fivebar front` and the README read them, with the defaults from
+/// (the help text of `fivebar front` and docs/reference.md read them, with the defaults from
 /// [`FrontConfig::defaults`]).
 pub const KEYS: &[KeyDoc] = &[
     ("case", "Which variables are searched: nominal, A, B, C"),
@@ -101,14 +101,14 @@ pub const KEYS: &[KeyDoc] = &[
     ("popsize", "μ = λ of the MO-CMA-ES, or NSGA-II's population (even; pymoo's 100 with nsga2 unless given)"),
     ("sigma0", "Initial step size of the MO-CMA-ES as a fraction of the box"),
     ("max_evaluations", "Evaluation budget: generations run while the next one fits"),
-    ("max_energy_j", "The largest energy searched [J] (the hypervolume's reference energy): a jump that takes more is outside the front's region; inf searches every energy"),
+    ("max_energy_j", "The largest energy searched (J; the hypervolume's reference): a jump that takes more is outside the front; inf searches every energy"),
     ("discrete", "Motor and gear-ratio coordinates: margin (discrete levels) or round"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
-    ("physics", "strict: the hips driven by their DC motors, non-physical jumps infeasible; strict-ideal: the same with the ideal torque source; reference: nothing rejected"),
-    ("energy", "The energy of the second objective: mechanical or electrical (the motors' draw); sets the default {max_energy_j} and the hypervolume's reference energy (60 J mechanical, 150 J electrical)"),
-    ("rise_margin_m", "Strict physics: the search's margin on the flight rise [m]: a candidate whose centre of mass rises less than the audit's 1 cm plus this is infeasible (docs/search.md, \"A margin on the flight rise\"); 0: the audit's minimum alone"),
-    ("robust_samples", "Robust front: each candidate is evaluated on N perturbed models (the uncertainties of `fivebar robustness`, common to a generation) and searched by the P10 of |X| and the P50 of the energy over them; 0: the plain jump"),
+    ("physics", "strict: DC motors within their limits, non-physical jumps infeasible; strict-ideal: the same, ideal torque source; reference: nothing rejected"),
+    ("energy", "The second objective: mechanical or electrical energy; sets the default {max_energy_j} and the hypervolume's reference (60 J or 150 J)"),
+    ("rise_margin_m", "Strict physics: a candidate must rise this much (m) above the audit's 1 cm minimum (docs/search.md); 0: the audit's minimum alone"),
+    ("robust_samples", "Robust front: each candidate on N perturbed models, searched by the P10 of |X| and the P50 of the energy over them; 0: the plain jump"),
 ];
 
 /// The help text of `key`: what it means and its default.
@@ -116,7 +116,7 @@ pub fn help(key: &str) -> String {
     crate::config_keys::help(KEYS, key, &FrontConfig::defaults(Case::C), None)
 }
 
-/// The keys as a Markdown table (the README's), each named by `name`: default, meaning.
+/// The keys as a Markdown table (docs/reference.md's), each named by `name`: default, meaning.
 pub fn table(name: &dyn Fn(&str) -> String) -> String {
     crate::config_keys::table(KEYS, &FrontConfig::defaults(Case::C), None, name)
 }

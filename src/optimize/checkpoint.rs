@@ -70,7 +70,7 @@ pub struct FrontPhase {
     /// The MO-CMA-ES's whole state (RNG and archive included) while the phase runs; dropped
     /// when it ends (written before that: kept). The checkpoint is written every generation,
     /// and this state was more than half of it (264 KB against 121 KB at 12 000 evaluations
-    /// of Case C; 2 % of that run's wall time, docs/search.md, "Wall time").
+    /// of Case C; 2 % of that run's wall time, docs/search.md, on wall time).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solver: Option<crate::moo::Optimizer>,
     /// The generations the phase ran (set when it ends; 0 in runs written before it existed,

@@ -35,7 +35,7 @@ pub enum RestartChoice {
 }
 
 /// The evaluation budget of a default run (explore-refine): 100–150 s of Case C on 2 cores
-/// (measured in the README, "A default that is not a lottery", and docs/search.md).
+/// (measured in docs/results.md, "Search set-ups compared", and docs/search.md).
 pub const DEFAULT_MAX_EVALUATIONS: u64 = 40_000;
 
 pub use crate::codesign::setup::MAX_ROBUST_SAMPLES;
@@ -238,7 +238,7 @@ mod defaults {
 }
 
 /// The front phase's share of the budget in a default run: 8000 of 40 000, the default
-/// `fivebar front`'s budget (docs/search.md, "Front and explore starts").
+/// `fivebar front`'s budget (docs/search.md, "Front starts, halving and the ladder, without the draws").
 pub const DEFAULT_FRONT_SHARE: f64 = 0.2;
 
 /// The physics of runs made before the audit existed.
@@ -247,41 +247,41 @@ fn reference_physics() -> Physics {
 }
 
 /// The keys a run is configured by, with what they mean, in the order of the command line (the
-/// help text of `fivebar optimize` and the README's table of defaults read them, with the
+/// help text of `fivebar optimize` and docs/reference.md's table of defaults read them, with the
 /// defaults from [`OptimizeConfig::defaults`]).
 pub const KEYS: &[KeyDoc] = &[
     ("case", "Which variables are optimised: nominal (controller and z0), A (legs), B (actuators), C (everything)"),
     ("bounds", "Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35, l0 0–10)"),
-    ("lambda_distance", "Weight λ1 of distance in the cost (λ2 = 1 − λ1); the published Nominal and A runs behave as if λ1 ≈ 0.99 (see the README)"),
+    ("lambda_distance", "Weight λ1 of distance in the cost (λ2 = 1 − λ1); the published Nominal and A runs behave as if λ1 ≈ 0.99 (docs/paper.md)"),
     ("seed", "Random seed"),
     ("popsize", "Population size λ of the CMA-ES instances (ipop and bipop change it at each restart)"),
     ("sigma0", "Initial step size in normalised units"),
     ("max_generations", "Generation limit of each CMA-ES instance (without restarts: of the run)"),
-    ("max_evaluations", "Evaluation budget of the whole run (0: none); explore-refine cuts its last generation to it, the other strategies check it after each generation and complete the last one"),
+    ("max_evaluations", "Evaluation budget of the whole run (0: none); explore-refine stops at it exactly, the other strategies after the generation that reaches it"),
     ("discrete", "Motor and gear-ratio coordinates: margin (CMA-ES with margin) or round (plain rounding at decode time, as the reference)"),
-    ("restarts", "Search strategy: explore-refine (a front phase, explore instances from x0, then scans of each side's motor and gear ratio and local CMA-ES with the actuators held, from the best of both; docs/search.md), or one CMA-ES instance with restarts none, ipop or bipop"),
+    ("restarts", "Search strategy: explore-refine (front phase, explore instances, actuator scans, local refinements; docs/search.md), or none, ipop or bipop"),
     ("max_restarts", "Most restarts of ipop and bipop"),
     ("selection", "Stage-1 selection rule of the actuator table (min-cost with {variant} paper unless given)"),
     ("variant", "Stage-1 model variant"),
-    ("physics", "strict: the hips driven by their DC motors (current and voltage limits), and a jump the physics audit finds non-physical is infeasible; strict-ideal: the same with the published ideal torque source; reference: the published pipeline exactly (ideal source, nothing rejected)"),
+    ("physics", "strict: DC motors within their limits, non-physical jumps infeasible; strict-ideal: the same, ideal torque source; reference: the published pipeline"),
     ("energy", "The energy E of the cost: mechanical (the paper's positive work at the hips) or electrical (what the motors draw); both are reported"),
-    ("robust_samples", "Robust co-design: each candidate's cost is a statistic of its cost over N perturbed models (the uncertainties of `fivebar robustness`, common to a generation's candidates); 0: the plain cost"),
+    ("robust_samples", "Robust co-design: a candidate's cost is a statistic over N perturbed models (those of `fivebar robustness`); 0: the plain cost"),
     ("robust_stat", "The statistic of the perturbed costs: mean, or p10 (the cost of the worst 10 %)"),
-    ("confirm_timestep", "Strict physics: re-simulate every candidate that beats the best cost so far at a quarter of the time step during the search; one the check rejects is infeasible (a jump only the 1 ms step makes cheap neither steers the search nor becomes its result)"),
-    ("rise_margin_m", "Strict physics: the search's margin on the flight rise [m]: a candidate whose centre of mass rises less than the audit's 1 cm plus this is infeasible, so that the result still jumps on the robot as built (docs/search.md, \"A margin on the flight rise\"); 0: the audit's minimum alone"),
+    ("confirm_timestep", "Strict physics: re-simulate each new best at a quarter of the time step; one the check rejects is infeasible"),
+    ("rise_margin_m", "Strict physics: a candidate must rise this much (m) above the audit's 1 cm minimum (docs/search.md); 0: the audit's minimum alone"),
     ("explore_share", "explore-refine: new explore instances start while fewer than this share of the optimiser's budget ({max_evaluations} less the front phase's) are spent"),
     ("explore_tol", "explore-refine: an explore instance ends when the spread (standard deviation) of its continuous coordinates, in normalised units, is below this"),
     ("explore_random", "explore-refine: explore instances after the first start at points drawn uniformly in the box instead of x0"),
-    ("refine_starts", "explore-refine: how many of the best explore results are starts of the refinement (one per motor pair and gear-ratio third under the halving schedule)"),
+    ("refine_starts", "explore-refine: how many of the best explore results start refinements (one per motor pair and ratio third under halving)"),
     ("refine_sigma", "explore-refine: initial step size of a refinement, in normalised units"),
     ("refine_tol", "explore-refine: a refinement ends when its continuous spread is below this"),
     ("refine_evals", "explore-refine: the evaluation allowance of one local CMA-ES of a refinement"),
-    ("front_share", "explore-refine: the share of {max_evaluations} spent first on a front search (the default `fivebar front`, same seed), whose best distinct points by this cost join the explore results as starts; 0: none (the default with {robust_samples} > 0)"),
-    ("front_starts", "explore-refine: how many of the front phase's best distinct points (another motor pair, another third of a gear ratio's range, or the other direction) are starts"),
-    ("schedule", "explore-refine: the order of the refinements: halving (one cycle for every start, then their results refined to the end, best first, while the budget lasts) or in-turn (each start to the end, then explore instances)"),
-    ("scan", "explore-refine: how each side's motor and gear ratio are scanned: coarse (every motor at every fifth ratio, then the ratios within 0.4 of the three best) or full (every combination)"),
-    ("ladder_evals", "explore-refine: the allowance of each rung of the gear-ratio ladder, in every cycle after the halving schedule's first round: each side's ratio moved 1.0, 2.0 and 3.0 either way, the legs and controller re-tuned by a short local CMA-ES; 0: none"),
-    ("draws", "explore-refine: how many random points of the legs and controller, the actuators held, get a short local CMA-ES of {draw_evals} evaluations, once in a run (before the ladder of the best start's first cycle after the halving schedule's first round); one that beats the incumbent becomes it; 0: none"),
+    ("front_share", "explore-refine: the share of {max_evaluations} spent first on a front search whose best points are starts; 0: none (default with {robust_samples} > 0)"),
+    ("front_starts", "explore-refine: how many of the front phase's best distinct points (motor pair, ratio third or direction) are starts"),
+    ("schedule", "explore-refine: halving (one cycle per start, then the best refined to the end) or in-turn (each start to the end, then explore)"),
+    ("scan", "explore-refine: coarse (every motor at every fifth ratio, then near the three best) or full (every motor and ratio)"),
+    ("ladder_evals", "explore-refine: the allowance of each rung of the gear-ratio ladder (each ratio moved ±1, ±2, ±3, legs and controller re-tuned); 0: none"),
+    ("draws", "explore-refine: random legs-and-controller points, actuators held, each tuned by {draw_evals} evaluations once in a run; 0: none"),
     ("draw_evals", "explore-refine: the evaluation allowance of each draw's local CMA-ES"),
 ];
 
@@ -296,7 +296,7 @@ pub fn help(key: &str) -> String {
     )
 }
 
-/// The keys as a Markdown table (the README's), each named by `name`: default, the published
+/// The keys as a Markdown table (docs/reference.md's), each named by `name`: default, the published
 /// set-up's value where it differs (in a column headed `preset`, as the caller names the
 /// published set-up), meaning.
 pub fn table(name: &dyn Fn(&str) -> String, preset: &str) -> String {
@@ -316,7 +316,7 @@ impl OptimizeConfig {
     /// explore-refine search within [`DEFAULT_MAX_EVALUATIONS`] evaluations (λ 16, a front
     /// phase on a fifth of them, coarse-to-fine scans, the halving schedule, the quarter-step
     /// confirmation; the reference: one run of 1000 generations, whose result depends on the
-    /// seed far more than on anything else; see the README and docs/search.md).
+    /// seed far more than on anything else; see docs/search.md).
     pub fn defaults(case: Case) -> OptimizeConfig {
         OptimizeConfig {
             version: env!("CARGO_PKG_VERSION").to_string(),

@@ -4,8 +4,8 @@
 //! weighted cost become starts of the refinement ([`crate::cmaes::ExecutorState::add_starts`]).
 //!
 //! Why: on Case C the fronts hold the far backward jumps that explore instances from x0 miss on
-//! some seeds, and the explore instances hold them on others (docs/search.md, "Front and
-//! explore starts"). Its evaluations are the run's: `samples.csv` numbers them as instance 0,
+//! some seeds, and the explore instances hold them on others (docs/search.md, "Front starts,
+//! halving and the ladder, without the draws"). Its evaluations are the run's: `samples.csv` numbers them as instance 0,
 //! generations 1 to G; the optimiser's generations and instances follow.
 
 use std::cell::RefCell;

@@ -47,7 +47,7 @@ impl Energy {
 
     /// The hypervolume's reference energy and the front's default largest energy \[J\]: 60 J
     /// mechanical (the published designs take at most 27 J), 150 J electrical (they draw at
-    /// most 76 J: the same margin of about 2×, README "The distance–energy front").
+    /// most 76 J: the same margin of about 2×, docs/moo.md, "How `fivebar front` runs it").
     pub const fn reference_j(self) -> f64 {
         match self {
             Energy::Mechanical => 60.0,

@@ -56,8 +56,8 @@ pub enum Physics {
     /// is infeasible (its figures are still reported).
     #[default]
     Strict,
-    /// As strict, with the published ideal torque source instead of the motors: the physics
-    /// before the motor model, for comparison.
+    /// As strict, with the published ideal torque source instead of the motors, for
+    /// comparison.
     StrictIdeal,
     /// The reference's pipeline exactly: the ideal torque source, and the audit is reported and
     /// rejects nothing.
