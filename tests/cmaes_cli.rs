@@ -151,7 +151,7 @@ fn median_evaluations(args: &[&str]) -> (f64, u64) {
     )
 }
 
-/// The README's benchmark rows for sphere-10 and Rastrigin-10 with both damping formulas
+/// docs/cmaes.md's benchmark rows for sphere-10 and Rastrigin-10 with both damping formulas
 /// (seeds 1–10): the figures are exact, so any change to the algorithm shows here.
 #[test]
 fn readme_benchmark_rows_hold() {

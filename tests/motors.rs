@@ -265,8 +265,8 @@ fn the_nominal_electrical_energy_worked_out_by_hand() {
     let (e_el, copper, n, _) = nominal_by_hand(design, "reference");
     assert_eq!(n, 288);
     // In round numbers: 26.7 J of work at the hips costs 76.3 J from the supply, 51.4 J of it
-    // copper loss (holding 20–36 A for 0.29 s in 0.1 Ω coils); issue 17's estimate from the
-    // same trajectory was "about 73 J" and "about 49 J", within 5 %.
+    // copper loss (holding 20–36 A for 0.29 s in 0.1 Ω coils); the motor model's first estimate from
+    // the same trajectory was "about 73 J" and "about 49 J", within 5 %.
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert!((e_el - 76.3).abs() < 0.05, "{e_el}");
     assert!((copper - 51.4).abs() < 0.05, "{copper}");

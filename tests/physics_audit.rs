@@ -310,8 +310,8 @@ fn artefacts_found_by_fivebars_own_searches_are_rejected_naming_the_figure() {
 
 #[test]
 fn the_floating_jump_is_a_time_step_artefact() {
-    // At a quarter of the time step the 3.2 m "jump" is under 0.3 m (issue 10 measured 0.20 m
-    // for its floating design), and the flight falls at close to g.
+    // At a quarter of the time step the 3.2 m "jump" is under 0.3 m (an earlier floating design
+    // went 0.20 m), and the flight falls at close to g.
     let v = eval(
         ARTEFACTS[0].0,
         &["--physics", "reference", "--audit", "timestep"],

@@ -132,7 +132,7 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
         let rows = csv_rows(&text);
         assert_eq!(rows.len(), 3 * 8, "{name}");
         // A search judges its candidates with its margin on the flight rise (the default's
-        // 1.5 cm, README): `batch` reproduces its rows with the same margin.
+        // 1.5 cm, docs/search.md): `batch` reproduces its rows with the same margin.
         let config = fs::read_to_string(dir.join("config.toml")).unwrap();
         let margin = config
             .lines()
@@ -292,7 +292,7 @@ fn samples_csv_rows_are_reproduced_from_their_own_columns() {
     assert!(infeasible >= 5, "{infeasible} infeasible rows");
 }
 
-/// The median of a list as the README's "generation median" (the mean of the two middle
+/// The median of a list as docs/reference.md's "generation median" (the mean of the two middle
 /// values for an even count).
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

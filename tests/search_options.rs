@@ -1,4 +1,4 @@
-//! Each search option the README documents, run once through `fivebar optimize`: the published
+//! Each search option docs/reference.md documents, run once through `fivebar optimize`: the published
 //! set-up (`--bounds reference --discrete round`), IPOP and BIPOP restarts, a resume across a
 //! restart, and `fivebar bench --json`.
 //!

@@ -6,8 +6,8 @@
 //! Strict physics rejects a jump whose published energy misses more of this work than
 //! [`MAX_UNCOUNTED_SHARE`] of it (or [`MAX_UNCOUNTED`], whichever is larger): its energy is not
 //! the energy of its push-off. Searches find such jumps: the legs push while the body sinks or
-//! falls forward, and 0.24 m hops report 0.01 J. Over 28 603 physical designs of the issue-19
-//! searches, 25 487 miss less than 5 % of their work (most nothing), one misses 5–10 %, 135 miss
+//! falls forward, and 0.24 m hops report 0.01 J. Over 28 603 physical designs of the searches
+//! that found them, 25 487 miss less than 5 % of their work (most nothing), one misses 5–10 %, 135 miss
 //! 10–35 %, and 2 962 miss 90 % or more (docs/audit.md, "Jumps that are not jumps").
 
 use super::check::{AuditEvent, AuditStep, Check, Measure};

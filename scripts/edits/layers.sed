@@ -1,4 +1,4 @@
-# The intended output changes of issue 18 (architecture round 2); everything else is unchanged.
+# The intended output changes of the refactor into layers; everything else is unchanged.
 # summary.md of optimize: λ2 = 1 − λ1 printed as a reader writes it (0.45, not
 # 0.44999999999999996).
 s/ \+ 0\.44999999999999996·E;/ + 0.45·E;/
