@@ -619,33 +619,83 @@ fn run_search(
     }
 }
 
-/// Run a command of the command line in this process: `argv` without the program name
-/// (`["optimize", "--case", "B", "--out", "runs/b"]`). The same code as the command; a usage
-/// error or bad input raises `ValueError`, any other failure `RuntimeError`, with the line the
-/// command prints.
+/// Run a robustness study of the design files `designs` in this process into `out` (or the
+/// first free default directory), as `fivebar robustness` does: `samples` perturbed models per
+/// design from `seed`, the uncertainties of the file `perturb` (the defaults without one), the
+/// cost column with `lambda_distance` and `energy`. Returns the study's directory; an
+/// interrupted study writes nothing.
 #[pyfunction]
-fn run_command(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
-    use clap::Parser;
-    let cli = fivebar::cli::Cli::try_parse_from(std::iter::once("fivebar".to_string()).chain(argv))
-        .map_err(|e| {
-            PyValueError::new_err(fivebar::error::usage_error_line(&e.render().to_string()))
-        })?;
-    interruptible(py, move || cli.run())
-}
-
-/// The flags of the command `command` that take no value (`--quiet`), as `--name`.
-#[pyfunction]
-fn switches(command: &str) -> PyResult<Vec<String>> {
-    use clap::CommandFactory;
-    let cmd = fivebar::cli::Cli::command();
-    let sub = cmd
-        .find_subcommand(command)
-        .ok_or_else(|| PyValueError::new_err(format!("no command '{command}'")))?;
-    Ok(sub
-        .get_arguments()
-        .filter(|a| !a.get_action().takes_values())
-        .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
-        .collect())
+#[pyo3(signature = (designs, *, out=None, samples=1000, seed=1, perturb=None, lambda_distance=0.55, energy="mechanical", threads=None, quiet=false))]
+#[allow(clippy::too_many_arguments)]
+fn robustness_study(
+    py: Python<'_>,
+    designs: Vec<String>,
+    out: Option<String>,
+    samples: usize,
+    seed: u64,
+    perturb: Option<String>,
+    lambda_distance: f64,
+    energy: &str,
+    threads: Option<usize>,
+    quiet: bool,
+) -> PyResult<String> {
+    use fivebar::robustness::outputs::{check_samples, run_in, Study, StudyEnd, StudyError};
+    let energy = self::energy(energy).map_err(value_error)?;
+    let weights = fivebar::sim::cost::CostWeights::new(lambda_distance)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?
+        .with_energy(energy);
+    check_samples(samples).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    fivebar::parallel::check_threads(threads)
+        .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
+    if designs.is_empty() {
+        return Err(PyValueError::new_err(
+            "designs: give at least one design file",
+        ));
+    }
+    interruptible(py, move || -> anyhow::Result<String> {
+        let uncertainties = match &perturb {
+            Some(p) => fivebar::robustness::Uncertainties::from_file(Path::new(p))
+                .map_err(|e| bad_input(e.to_string()))?,
+            None => fivebar::robustness::Uncertainties::default(),
+        };
+        let table = table()?;
+        let paths: Vec<&Path> = designs.iter().map(Path::new).collect();
+        let designs = fivebar::design::load_named(&paths, table.as_ref())
+            .map_err(|e| bad_input(e.to_string()))?;
+        let study = Study {
+            designs,
+            uncertainties,
+            samples,
+            seed,
+            weights,
+        };
+        let total = (study.samples * study.designs.len()) as u64;
+        let bar = fivebar::run::progress::items("samples", total, quiet);
+        let stop = fivebar::run::interrupt::process_flag();
+        let end = run_in(
+            out.as_deref().map(Path::new),
+            &study,
+            threads,
+            &|| bar.inc(1),
+            &stop,
+        );
+        bar.finish_and_clear();
+        match end {
+            Ok(StudyEnd::Written { dir, .. }) => Ok(dir.display().to_string()),
+            Ok(StudyEnd::Interrupted { dir }) => {
+                Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
+                    "robustness study interrupted; nothing was written to {}",
+                    dir.display()
+                ))))
+            }
+            Err(StudyError::Dir(RunError::Taken { dir })) => Err(bad_input(format!(
+                "out={}: already holds a robustness study",
+                dir.display()
+            ))),
+            Err(StudyError::Dir(e)) => Err(run_dir_error(e)),
+            Err(e) => Err(anyhow::Error::new(e)),
+        }
+    })
 }
 
 /// A TOML text (a run's config.toml) as JSON.
@@ -666,9 +716,8 @@ fn _fivebar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(space_names, m)?)?;
     m.add_function(wrap_pyfunction!(decode_json, m)?)?;
     m.add_function(wrap_pyfunction!(toml_to_json, m)?)?;
-    m.add_function(wrap_pyfunction!(run_command, m)?)?;
     m.add_function(wrap_pyfunction!(run_search, m)?)?;
-    m.add_function(wrap_pyfunction!(switches, m)?)?;
+    m.add_function(wrap_pyfunction!(robustness_study, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_table_json, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

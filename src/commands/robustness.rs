@@ -8,7 +8,7 @@ use super::common;
 use crate::design::load_named;
 use crate::error::bad_input;
 use crate::robustness::outputs::{
-    check_samples, claim_dir, run as run_study, summary_lines, write, Study,
+    check_samples, run_in, summary_lines, Study, StudyEnd, StudyError,
 };
 use crate::robustness::Uncertainties;
 use crate::run::RunError;
@@ -77,31 +77,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         weights,
     };
-    // The lock is held until the study is written.
-    let (dir, _lock) = claim_dir(args.out.as_deref(), &study).map_err(|e| match e {
-        RunError::Taken { dir } => bad_input(format!(
-            "--out {}: already holds a robustness study",
-            dir.display()
-        )),
-        e => common::run_error(e),
-    })?;
     let total = (study.samples * study.designs.len()) as u64;
     let bar = crate::run::progress::items("samples", total, args.quiet);
-    let pool = crate::parallel::thread_pool(args.threads)?;
     // The process's stop flag: raised by a host that delivers interrupts (the Python module);
     // on the command line no handler is installed and Ctrl-C ends the process before anything
     // is written.
     let stop = crate::run::interrupt::process_flag();
-    let result = pool.install(|| run_study(&study, &|| bar.inc(1), &stop));
+    let end = run_in(
+        args.out.as_deref(),
+        &study,
+        args.threads,
+        &|| bar.inc(1),
+        &stop,
+    );
     bar.finish_and_clear();
-    if stop.load(std::sync::atomic::Ordering::SeqCst) {
-        return Err(anyhow::Error::new(crate::error::Interrupted(format!(
-            "robustness study interrupted; nothing was written to {}",
-            dir.display()
-        ))));
-    }
-    write(&dir, &study, &result)?;
-    print!("{}", summary_lines(&result.summaries));
+    let (dir, summaries) = match end {
+        Ok(StudyEnd::Written { dir, summaries }) => (dir, summaries),
+        Ok(StudyEnd::Interrupted { dir }) => {
+            return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+                "robustness study interrupted; nothing was written to {}",
+                dir.display()
+            ))))
+        }
+        Err(StudyError::Dir(RunError::Taken { dir })) => {
+            return Err(bad_input(format!(
+                "--out {}: already holds a robustness study",
+                dir.display()
+            )))
+        }
+        Err(StudyError::Dir(e)) => return Err(common::run_error(e)),
+        Err(e) => return Err(anyhow::Error::new(e)),
+    };
+    print!("{}", summary_lines(&summaries));
     println!("results in {}", dir.display());
     Ok(())
 }

@@ -195,6 +195,62 @@ fn header() -> Vec<String> {
     h
 }
 
+/// How a study run by [`run_in`] ended.
+#[derive(Debug)]
+pub enum StudyEnd {
+    /// Its outputs are in `dir`; each design's summary, in the study's order.
+    Written {
+        /// The study's directory.
+        dir: PathBuf,
+        /// Each design's summary.
+        summaries: Vec<DesignSummary>,
+    },
+    /// The stop flag was raised: nothing was written to `dir`.
+    Interrupted {
+        /// The directory the study had claimed.
+        dir: PathBuf,
+    },
+}
+
+/// Why [`run_in`] could not run a study.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The directory cannot be claimed.
+    #[error(transparent)]
+    Dir(#[from] RunError),
+    /// The thread pool cannot be made.
+    #[error(transparent)]
+    Pool(#[from] crate::parallel::PoolError),
+    /// An output cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// Run `study` to its end as `fivebar robustness` does, for the command line and programs
+/// alike: the directory `out` (or the first free default one) claimed and locked until the
+/// study is written, the samples on a pool of `threads` threads with `progress` called after
+/// each, and nothing written if `stop` is raised.
+pub fn run_in(
+    out: Option<&Path>,
+    study: &Study,
+    threads: Option<usize>,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Result<StudyEnd, StudyError> {
+    let pool = crate::parallel::thread_pool(threads)?;
+    // The lock is held until the study is written.
+    let (dir, _lock) = claim_dir(out, study)?;
+    let result = pool.install(|| run(study, progress, stop));
+    if stop.load(Ordering::SeqCst) {
+        return Ok(StudyEnd::Interrupted { dir });
+    }
+    write(&dir, study, &result)?;
+    Ok(StudyEnd::Written {
+        dir,
+        summaries: result.summaries,
+    })
+}
+
 /// Write every output of `result` into `dir`.
 pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
     let w = |name: &str, text: &str| {

@@ -356,46 +356,6 @@ def load_run(dir: Union[str, "os.PathLike[str]"]) -> Run:
     )
 
 
-def _flag_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
-    if isinstance(v, (os.PathLike,)):
-        return os.fspath(v)
-    return str(v)
-
-
-def _argv(command: str, flags: Mapping[str, Any]) -> List[str]:
-    """The command line of ``command`` with ``flags`` (``max_evals=8000`` is ``--max-evals
-    8000``; a switch such as ``quiet`` is given when True)."""
-    switches = set(_fivebar.switches(command))
-    argv = [command]
-    for key, v in flags.items():
-        if v is None:
-            continue
-        name = "--" + key.replace("_", "-")
-        if name in switches:
-            if not isinstance(v, bool):
-                raise ValueError(f"{name} is a switch: give True or False, not {v!r}")
-            if v:
-                argv.append(name)
-        elif isinstance(v, (list, tuple)):
-            for item in v:
-                argv += [name, _flag_value(item)]
-        else:
-            argv += [name, _flag_value(v)]
-    return argv
-
-
-def _run_command(argv: List[str]) -> None:
-    """Run a command in this process. Ctrl-C (Python's SIGINT handler, which the module leaves
-    in place) raises KeyboardInterrupt within about a second: a search stops at its next
-    generation and keeps its checkpoint, so that ``resume=`` (or ``--resume`` on the command
-    line) continues it; a robustness study writes nothing."""
-    _fivebar.run_command(argv)
-
-
 def _config_value(key: str, v: Any) -> Any:
     """A configuration value as JSON takes it; a non-finite number is refused, naming the key."""
     if isinstance(v, (bool, np.bool_)):
@@ -487,12 +447,41 @@ def front(
     return _search("front", out, resume, False, threads, quiet, config)
 
 
-def robustness(designs: Any, out: Any, **flags: Any) -> Path:
-    """Run ``fivebar robustness`` in this process on the design files ``designs`` (a path or a
-    list of paths) into the directory ``out``; returns the directory."""
+def robustness(
+    designs: Any,
+    out: Any = None,
+    *,
+    samples: int = 1000,
+    seed: int = 1,
+    perturb: Any = None,
+    lambda_distance: float = 0.55,
+    energy: str = "mechanical",
+    threads: Optional[int] = None,
+    quiet: bool = False,
+) -> Path:
+    """Run a robustness study (``fivebar robustness``) in this process on the design files
+    ``designs`` (a path or a list of paths): ``samples`` perturbed models per design from
+    ``seed``, with the uncertainties of the TOML file ``perturb`` (the defaults without one).
+    Writes into ``out`` (or the first free default directory) and returns it; an interrupted
+    study writes nothing."""
     if _is_path(designs):
         designs = [designs]
-    flags = dict(flags)
-    flags["out"] = os.fspath(out)
-    _run_command(_argv("robustness", flags) + [os.fspath(p) for p in designs])
-    return Path(out)
+    for name, v in (("samples", samples), ("seed", seed)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+            raise ValueError(f"{name}: expected a whole number, got {v!r}")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))):
+        raise ValueError(f"threads: expected a whole number, got {threads!r}")
+    if not isinstance(quiet, bool):
+        raise ValueError(f"quiet: give True or False, not {quiet!r}")
+    d = _fivebar.robustness_study(
+        [os.fspath(p) for p in designs],
+        out=None if out is None else os.fspath(out),
+        samples=int(samples),
+        seed=int(seed),
+        perturb=None if perturb is None else os.fspath(perturb),
+        lambda_distance=float(_config_value("lambda_distance", lambda_distance)),
+        energy=energy,
+        threads=None if threads is None else int(threads),
+        quiet=quiet,
+    )
+    return Path(d)

@@ -64,9 +64,6 @@ def batch_array(
 def toml_to_json(text: str) -> str:
     """A TOML text as JSON."""
 
-def run_command(argv: List[str]) -> None:
-    """Run a command of the command line in this process (argv without the program name)."""
-
 def run_search(
     kind: str,
     keys_json: str,
@@ -81,8 +78,19 @@ def run_search(
     """Start (``out``) or continue (``resume``) an ``optimize`` or ``front`` run from its
     configuration keys (JSON); returns the run directory."""
 
-def switches(command: str) -> List[str]:
-    """The flags of ``command`` that take no value, as ``--name``."""
+def robustness_study(
+    designs: List[str],
+    *,
+    out: Optional[str] = None,
+    samples: int = 1000,
+    seed: int = 1,
+    perturb: Optional[str] = None,
+    lambda_distance: float = 0.55,
+    energy: str = "mechanical",
+    threads: Optional[int] = None,
+    quiet: bool = False,
+) -> str:
+    """Run a robustness study of design files; returns its directory."""
 
 def decode_json(x: List[float], *, case: str = "C", bounds: str = "paper") -> str:
     """The design file, as JSON, of a normalised point of ``case``'s search space."""
