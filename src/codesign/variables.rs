@@ -146,6 +146,14 @@ pub enum Case {
 }
 
 impl Case {
+    /// The case a configuration's `keys` name (`case`), C if none.
+    pub fn from_keys(keys: &serde_json::Map<String, serde_json::Value>) -> Result<Case, String> {
+        match keys.get("case") {
+            None => Ok(Case::C),
+            Some(v) => serde_json::from_value(v.clone()).map_err(|e| format!("case: {e}")),
+        }
+    }
+
     /// Fixed variables: (name, value in design units).
     pub fn fixed(self) -> Vec<(&'static str, f64)> {
         let legs = [("l1", 0.297), ("l2", 0.302), ("l3", 0.125)];

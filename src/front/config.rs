@@ -188,7 +188,7 @@ impl FrontConfig {
     pub fn from_keys(
         keys: &serde_json::Map<String, serde_json::Value>,
     ) -> Result<FrontConfig, String> {
-        let case = crate::optimize::config::case_of(keys)?;
+        let case = Case::from_keys(keys)?;
         let mut c = crate::config_keys::overlay(&FrontConfig::defaults(case), keys)?;
         c.imply(&|k| keys.contains_key(k));
         c.validate().map_err(|e| e.to_string())?;

@@ -397,7 +397,7 @@ impl OptimizeConfig {
         keys: &serde_json::Map<String, serde_json::Value>,
         reference: bool,
     ) -> Result<OptimizeConfig, String> {
-        let case = case_of(keys)?;
+        let case = Case::from_keys(keys)?;
         let base = if reference {
             OptimizeConfig::reference(case)
         } else {
@@ -624,13 +624,5 @@ impl OptimizeConfig {
                 }
             }),
         }
-    }
-}
-
-/// The case `keys` name (`case`), C if none.
-pub(crate) fn case_of(keys: &serde_json::Map<String, serde_json::Value>) -> Result<Case, String> {
-    match keys.get("case") {
-        None => Ok(Case::C),
-        Some(v) => serde_json::from_value(v.clone()).map_err(|e| format!("case: {e}")),
     }
 }
