@@ -759,3 +759,15 @@ fn no_two_files_share_a_stem_unless_they_play_the_same_role() {
         shared.join("\n")
     );
 }
+
+#[test]
+fn the_python_module_uses_the_library_not_the_command_line() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/src");
+    for e in fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let code = strip(&fs::read_to_string(&p).unwrap());
+        for layer in ["fivebar::cli", "fivebar::commands"] {
+            assert!(!code.contains(layer), "{} names {layer}", p.display());
+        }
+    }
+}

@@ -14,10 +14,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyFloat, PyInt, PyList, PyString};
 
-use fivebar::actuators::ActuatorTable;
+use fivebar::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
 use fivebar::batch::{csv_items, evaluate_all, results_columns, Item, Values};
 use fivebar::codesign::variables::{BoundsKind, Case, Space};
-use fivebar::commands::common::{self, ExtraAudit, ScoringArgs};
 use fivebar::design::Design;
 use fivebar::error::{bad_input, error_line};
 use fivebar::front::checkpoint::Front;
@@ -108,6 +107,18 @@ fn call_error(e: &anyhow::Error) -> PyErr {
     }
 }
 
+/// The Stage-1 table of `selection` and `variant`, read from the command line's cache
+/// (`results/cache` under the working directory) or built and cached there.
+fn stage1_table(selection: Selection, variant: Variant) -> anyhow::Result<Arc<ActuatorTable>> {
+    let (table, status) =
+        ActuatorTable::load_or_build(Path::new(DEFAULT_CACHE_DIR), selection, variant)
+            .context("cannot build the Stage-1 actuator table")?;
+    if let CacheStatus::NotWritten(e) = status {
+        eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
+    }
+    Ok(Arc::new(table))
+}
+
 /// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
 fn table() -> anyhow::Result<Arc<ActuatorTable>> {
     // The library check and MuJoCo's error capture, before any MuJoCo call (as `Cli::run`).
@@ -116,7 +127,7 @@ fn table() -> anyhow::Result<Arc<ActuatorTable>> {
     if let Some(t) = TABLE.get() {
         return Ok(t.clone());
     }
-    let t = common::actuator_table_reference()?;
+    let t = stage1_table(Selection::Reference, Variant::Reference)?;
     Ok(TABLE.get_or_init(|| t).clone())
 }
 
@@ -149,14 +160,14 @@ fn scoring(
     energy_name: &str,
     audit_timestep: bool,
 ) -> anyhow::Result<Scoring> {
-    ScoringArgs {
+    fivebar::codesign::setup::scoring(
         lambda_distance,
-        physics: physics(physics_name)?,
-        audit: audit_timestep.then_some(ExtraAudit::Timestep),
-        energy: energy(energy_name)?,
-        rise_margin: 0.0,
-    }
-    .scoring()
+        physics(physics_name)?,
+        energy(energy_name)?,
+        audit_timestep,
+        0.0,
+    )
+    .map_err(|e| bad_input(e.to_string()))
 }
 
 /// Evaluate one design, given as design-file JSON or as a path: (the JSON `evaluate --json`
@@ -187,8 +198,9 @@ fn evaluate(
             (None, Some(p)) => {
                 let p = Path::new(&p);
                 (
-                    common::design_name(p),
-                    common::load_design(p, table.as_ref())?,
+                    fivebar::design::design_name(p),
+                    fivebar::design::load(p, table.as_ref())
+                        .map_err(|e| bad_input(e.to_string()))?,
                 )
             }
             _ => return Err(bad_input("give a design or a path, not both")),
@@ -316,8 +328,7 @@ fn run_batch(
     items: impl FnOnce() -> anyhow::Result<Vec<Item>> + Send,
 ) -> PyResult<Vec<(String, Values)>> {
     fivebar::parallel::check_threads(threads)
-        .map_err(common::flag_error)
-        .map_err(value_error)?;
+        .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
     interruptible(py, move || -> anyhow::Result<Vec<(String, Values)>> {
         let items = items()?;
         let table = table()?;
@@ -506,7 +517,7 @@ fn search<S: Search>(
         threads,
         quiet,
         stop: fivebar::run::interrupt::process_flag(),
-        table: common::actuator_table(selection, variant)?,
+        table: stage1_table(selection, variant)?,
         reproduce: Reproduce {
             run: again,
             evaluate: evaluate(&run.config),

@@ -177,7 +177,10 @@ def test_bad_arguments_raise_value_error(cli, root):
     p = cli("batch", "--lambda-distance", "-0.5", nominal, check=False)
     with pytest.raises(ValueError) as e:
         fivebar.batch([{"l1": 0.3}], lambda_distance=-0.5)
-    assert str(e.value) == p.stderr.strip().removeprefix("fivebar: error: ")
+    # The CLI's problem, the value named by the keyword the caller wrote rather than the flag.
+    line = p.stderr.strip().removeprefix("fivebar: error: ")
+    assert line.startswith("--lambda-distance -0.5 ")
+    assert str(e.value) == "lambda_distance = -0.5 " + line.removeprefix("--lambda-distance -0.5 ")
     # A header the CLI refuses as a whole is refused the same way.
     with pytest.raises(ValueError, match="unknown column 'frob'"):
         fivebar.batch([{"frob": 1.0}])

@@ -58,7 +58,9 @@ def test_bad_arguments_raise_the_clis_message(cli, root, tmp_path):
     line = p.stderr.strip().removeprefix("fivebar: error: ")
     with pytest.raises(ValueError) as e:
         fivebar.evaluate(path, lambda_distance=1.5)
-    assert str(e.value) == line
+    # The CLI's problem, the value named by the keyword the caller wrote rather than the flag.
+    assert line.startswith("--lambda-distance 1.5 ")
+    assert str(e.value) == "lambda_distance = 1.5 " + line.removeprefix("--lambda-distance 1.5 ")
 
     missing = tmp_path / "nope.toml"
     p = cli("evaluate", missing, check=False)

@@ -124,6 +124,23 @@ pub fn reproducible_design(
 /// The most perturbed models per candidate a robust search accepts.
 pub const MAX_ROBUST_SAMPLES: usize = 1000;
 
+/// The checked scoring of `evaluate` and `batch` (and of a program's calls): λ1, the physics,
+/// the energy of the cost, a re-simulation of every jump at a quarter of the time step if
+/// `timestep_audit`, and the margin on the flight rise (0: the audit's minimum alone).
+pub fn scoring(
+    lambda_distance: f64,
+    physics: Physics,
+    energy: Energy,
+    timestep_audit: bool,
+    rise_margin_m: f64,
+) -> Result<Scoring, ConfigError> {
+    let weights = CostWeights::new(lambda_distance)?.with_energy(energy);
+    check_rise_margin(rise_margin_m)?;
+    Ok(Scoring::new(weights, physics)
+        .with_timestep_audit(timestep_audit)
+        .with_rise_margin(rise_margin_m))
+}
+
 /// Check a search's margin on the flight rise \[m\]: finite, in [0, 0.5].
 pub fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
     if !(margin_m.is_finite() && (0.0..=0.5).contains(&margin_m)) {

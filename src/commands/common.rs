@@ -12,7 +12,7 @@ use crate::design::{ActuatorSource, ResolvedDesign};
 use crate::error::{bad_input, ConfigError};
 use crate::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
 use crate::sim::audit::Physics;
-use crate::sim::cost::{CostWeights, Energy};
+use crate::sim::cost::Energy;
 use crate::sim::Scoring;
 
 /// The Stage-1 actuator table with the given rules: loaded from the cache under
@@ -79,13 +79,14 @@ pub enum ExtraAudit {
 impl ScoringArgs {
     /// The checked scoring (λ1 out of range is bad input).
     pub fn scoring(&self) -> anyhow::Result<Scoring> {
-        let weights = CostWeights::new(self.lambda_distance)
-            .map_err(flag_error)?
-            .with_energy(self.energy);
-        crate::codesign::setup::check_rise_margin(self.rise_margin).map_err(flag_error)?;
-        Ok(Scoring::new(weights, self.physics)
-            .with_timestep_audit(self.audit == Some(ExtraAudit::Timestep))
-            .with_rise_margin(self.rise_margin))
+        crate::codesign::setup::scoring(
+            self.lambda_distance,
+            self.physics,
+            self.energy,
+            self.audit == Some(ExtraAudit::Timestep),
+            self.rise_margin,
+        )
+        .map_err(flag_error)
     }
 }
 
