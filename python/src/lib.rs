@@ -483,20 +483,10 @@ fn actuator_json(py: Python<'_>, motor: &str, gear_ratio: f64) -> PyResult<Strin
 /// A run-directory error as a call names it: `out=` and `resume=`, the keywords of
 /// `fivebar.optimize` and `fivebar.front`.
 fn run_dir_error(e: RunError) -> anyhow::Error {
-    let msg = match &e {
-        RunError::Taken { dir } => format!(
-            "out={}: already holds a run (use resume={0} or another directory)",
-            dir.display()
-        ),
-        RunError::NotWritable { dir, source } => {
-            format!("out={}: cannot write there: {source}", dir.display())
-        }
-        RunError::NoSuchDir { dir } => format!("resume={}: no such directory", dir.display()),
-        RunError::NotResumable { dir, why } => format!("resume={}: {why}", dir.display()),
-        RunError::Busy { .. } | RunError::Unreadable { .. } => e.to_string(),
-        RunError::File { .. } => return anyhow::Error::new(e),
-    };
-    bad_input(msg)
+    match e.line_naming(&|arg, dir| format!("{arg}={}", dir.display())) {
+        Some(line) => bad_input(line),
+        None => anyhow::Error::new(e),
+    }
 }
 
 /// Run a search of kind `S` to its end in this process, as the command does: the run

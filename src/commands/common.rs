@@ -154,20 +154,10 @@ pub fn flag_error(e: ConfigError) -> anyhow::Error {
 /// A run-directory error with the flag that named the directory: `--out` for a new run,
 /// `--resume` for a run to continue. Everything but a failing file is bad input.
 pub fn run_error(e: RunError) -> anyhow::Error {
-    let msg = match &e {
-        RunError::Taken { dir } => format!(
-            "--out {}: already holds a run (use --resume {0} or another directory)",
-            dir.display()
-        ),
-        RunError::NotWritable { dir, source } => {
-            format!("--out {}: cannot write there: {source}", dir.display())
-        }
-        RunError::NoSuchDir { dir } => format!("--resume {}: no such directory", dir.display()),
-        RunError::NotResumable { dir, why } => format!("--resume {}: {why}", dir.display()),
-        RunError::Busy { .. } | RunError::Unreadable { .. } => e.to_string(),
-        RunError::File { .. } => return anyhow::Error::new(e),
-    };
-    bad_input(msg)
+    match e.line_naming(&|arg, dir| format!("--{arg} {}", dir.display())) {
+        Some(line) => bad_input(line),
+        None => anyhow::Error::new(e),
+    }
 }
 
 /// A run-directory error met while running a sweep task (its directory is the sweep's).

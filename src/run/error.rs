@@ -1,7 +1,7 @@
 //! Why a run directory cannot be used. The messages name the directory and the file, never a
 //! command-line flag: the command layer says which flag gave the directory.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A run directory that cannot be claimed, locked, resumed or written.
 #[derive(Debug, thiserror::Error)]
@@ -36,6 +36,27 @@ impl RunError {
     /// Whether the error is the user's (a directory they named), not a failure of the machine.
     pub fn is_bad_input(&self) -> bool {
         !matches!(self, RunError::File { .. })
+    }
+
+    /// The one line of a bad-input error, its directory named as the caller's front end names
+    /// the argument that gave it: `named("out", dir)` for a new run's directory,
+    /// `named("resume", dir)` for a run to continue (`--out DIR` on the command line, `out=DIR`
+    /// in Python). `None` for a failing file, which is not the user's.
+    pub fn line_naming(&self, named: &dyn Fn(&str, &Path) -> String) -> Option<String> {
+        Some(match self {
+            RunError::Taken { dir } => format!(
+                "{}: already holds a run (use {} or another directory)",
+                named("out", dir),
+                named("resume", dir)
+            ),
+            RunError::NotWritable { dir, source } => {
+                format!("{}: cannot write there: {source}", named("out", dir))
+            }
+            RunError::NoSuchDir { dir } => format!("{}: no such directory", named("resume", dir)),
+            RunError::NotResumable { dir, why } => format!("{}: {why}", named("resume", dir)),
+            RunError::Busy { .. } | RunError::Unreadable { .. } => self.to_string(),
+            RunError::File { .. } => return None,
+        })
     }
 
     /// A file error from an I/O error.
