@@ -45,7 +45,7 @@ impl Cli {
     pub fn run(self) -> anyhow::Result<()> {
         // The shared library must be the 2.2.2 the crate was built against (mj_version()); this
         // also installs the error/warning capture before any MuJoCo call.
-        crate::mujoco::init().map_err(|e| crate::error::bad_input(e.to_string()))?;
+        fivebar::mujoco::init().map_err(|e| fivebar::error::bad_input(e.to_string()))?;
         match self.command {
             Command::Evaluate(a) => commands::evaluate::run(a),
             Command::Batch(a) => commands::batch::run(a),
@@ -74,7 +74,7 @@ mod tests {
 
     fn parse_error(args: &[&str]) -> String {
         let err = Cli::try_parse_from(args).expect_err("must not parse");
-        crate::error::usage_error_line(&err.render().to_string())
+        fivebar::error::usage_error_line(&err.render().to_string())
     }
 
     #[test]
@@ -96,6 +96,6 @@ mod tests {
             unknown.starts_with("unrecognized subcommand 'frob'"),
             "{unknown}"
         );
-        assert_eq!(crate::error::usage_error_line(""), "invalid arguments");
+        assert_eq!(fivebar::error::usage_error_line(""), "invalid arguments");
     }
 }

@@ -27,8 +27,9 @@
 //! 10. [`sweep`] (studies of many runs, each a subprocess in its own run directory, on a local
 //!     pool or as a Slurm job array) and [`report`] (runs, fronts and sweeps compared).
 //!
-//! The command line ([`cli`], [`commands`]) sits on top and nothing below names it: library
-//! errors name configuration keys, and the commands render them with their flags.
+//! The command line is the binary's, not the library's (`src/main.rs`, `src/cli.rs`,
+//! `src/commands/`): it parses flags into the typed configurations of these modules, and renders
+//! their errors, which name configuration keys, with its flags.
 
 //!
 //! # Example
@@ -98,10 +99,8 @@
 
 pub mod actuators;
 pub mod batch;
-pub mod cli;
 pub mod cmaes;
 pub mod codesign;
-pub mod commands;
 pub mod config_keys;
 pub mod controller;
 pub mod design;

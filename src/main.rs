@@ -6,6 +6,9 @@ use std::process::ExitCode;
 use clap::error::ErrorKind;
 use clap::Parser;
 
+mod cli;
+mod commands;
+
 /// A closed pipe (`fivebar evaluate --json | head`) ends the program quietly, as it ends any Unix
 /// tool. Rust ignores SIGPIPE, so that a print to a closed pipe fails, and `println!` then
 /// panics; the default action instead ends the process when the reader has gone.
@@ -18,7 +21,7 @@ fn end_on_closed_pipe() {
 
 fn main() -> ExitCode {
     end_on_closed_pipe();
-    let cli = match fivebar::cli::Cli::try_parse() {
+    let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
             e.exit()

@@ -1,10 +1,7 @@
 //! The documentation against the code and against itself.
 //!
-//! - The tables of defaults in docs/reference.md are the configuration's own: each is the block
-//!   between `<!-- defaults: NAME -->` and `<!-- end defaults -->`, and must equal what the code
-//!   gives (`fivebar::commands::common::defaults_tables`, which the help text reads too). After
-//!   changing a default or a description, rewrite them with `FIVEBAR_BLESS=1 cargo test
-//!   --release --test docs`.
+//! - (The tables of defaults in docs/reference.md are written with the command line's flag names,
+//!   so their test is the binary's own: `src/commands/common.rs`.)
 //! - Every relative link of README.md and docs/ (files, and `#anchors` as GitHub makes them
 //!   from headings) leads somewhere that exists.
 //! - Every file of the repository the docs name in code (`src/sim/episode.rs`), and every file
@@ -15,57 +12,6 @@ use std::path::{Path, PathBuf};
 
 fn repository() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn block(doc: &str, name: &str) -> Option<(usize, usize)> {
-    let open = format!("<!-- defaults: {name} -->\n");
-    let start = doc.find(&open)? + open.len();
-    let end = start + doc[start..].find("<!-- end defaults -->")?;
-    Some((start, end))
-}
-
-#[test]
-fn the_reference_tables_of_defaults_are_the_configurations_own() {
-    let path = repository().join("docs/reference.md");
-    let mut doc = std::fs::read_to_string(&path).expect("docs/reference.md");
-    let bless = std::env::var_os("FIVEBAR_BLESS").is_some();
-    for (name, table) in fivebar::commands::common::defaults_tables() {
-        let (start, end) = block(&doc, name)
-            .unwrap_or_else(|| panic!("docs/reference.md has no block <!-- defaults: {name} -->"));
-        if bless {
-            doc.replace_range(start..end, &table);
-        } else {
-            assert_eq!(
-                &doc[start..end],
-                table,
-                "docs/reference.md's defaults of {name} differ from the code's; rewrite them with \
-                 FIVEBAR_BLESS=1 cargo test --release --test docs"
-            );
-        }
-    }
-    if bless {
-        std::fs::write(&path, doc).expect("write docs/reference.md");
-    }
-    // The tables name real defaults: spot checks against the published set-up (stage2-jump.md
-    // §8.3: σ0 0.1, λ 8, seed 5, λ1 0.55) and docs/search.md (explore-refine with λ 16 and the
-    // quarter-step confirmation, in 40 000 evaluations).
-    let [(_, optimize), (_, front)] = fivebar::commands::common::defaults_tables();
-    for row in [
-        "| `--sigma0` | `0.1` | same |",
-        "| `--popsize` | `16` | `8` |",
-        "| `--seed` | `5` | same |",
-        "| `--lambda-distance` | `0.55` | same |",
-        "| `--restarts` | `explore-refine` | `none` |",
-        "| `--confirm-timestep` | `true` | `false` |",
-        "| `--max-evals` | `40000` | `0` |",
-        "| `--max-generations` | `1000` | same |",
-        "| `--front-share` | `0.2` | `0` |",
-        "| `--schedule` | `halving` | same |",
-        "| `--scan` | `coarse` | same |",
-    ] {
-        assert!(optimize.contains(row), "{row} not in\n{optimize}");
-    }
-    assert!(front.contains("| `--max-evals` | `8000` |"), "{front}");
 }
 
 /// The Markdown files whose links are checked: README.md and every `.md` under docs/.

@@ -266,7 +266,7 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
     let mut graph = BTreeMap::new();
     for (file, text) in &files {
         let here = module_of(file);
-        let is_main = file == "main.rs";
+        let in_binary = is_command_line(file);
         let code = without_test_modules(&strip(text));
         let mut paths: Vec<Vec<String>> = Vec::new();
         // `use` statements (their trees), then every inline path.
@@ -319,7 +319,8 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
             // The path as a module path from the crate root.
             let abs: Vec<String> = match p[0].as_str() {
                 "crate" => p[1..].to_vec(),
-                "fivebar" if is_main => p[1..].to_vec(),
+                // The binary's files (main.rs, cli.rs, commands/) name the library as `fivebar`.
+                "fivebar" if is_command_line(file) => p[1..].to_vec(),
                 "self" => here.iter().chain(&p[1..]).cloned().collect(),
                 "super" => {
                     let mut m = here.clone();
@@ -334,7 +335,7 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
                     // A child module of this one (`audit::verdict` in sim/mod.rs).
                     let mut child = here.clone();
                     child.push(first.to_string());
-                    if !is_main && file_of(&child, &files).is_some() && here.len() + 1 > 0 {
+                    if file_of(&child, &files).is_some() {
                         here.iter().chain(&p).cloned().collect()
                     } else {
                         continue;
@@ -348,7 +349,7 @@ fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
                 }
             }
             if let Some(f) = best {
-                if &f != file && !(is_main && f == "lib.rs") {
+                if &f != file && !(in_binary && f == "lib.rs") {
                     deps.insert(f);
                 }
             }
@@ -517,19 +518,61 @@ fn test_files(files: &BTreeMap<String, String>) -> BTreeSet<String> {
     out
 }
 
-/// Every long flag of the command line (`optimize --max-evals` gives `--max-evals`).
+/// Every long flag of the command line (`optimize --max-evals` gives `--max-evals`), read from
+/// the binary's help: the command line is the binary's own, not the library's.
 fn flags() -> BTreeSet<String> {
-    use clap::CommandFactory;
-    fn walk(cmd: &clap::Command, out: &mut BTreeSet<String>) {
-        for a in cmd.get_arguments() {
-            out.extend(a.get_long().map(|l| format!("--{l}")));
+    fn help(path: &[String]) -> String {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_fivebar"))
+            .args(path)
+            .arg("--help")
+            .output()
+            .expect("run fivebar --help");
+        assert!(out.status.success(), "fivebar {path:?} --help failed");
+        String::from_utf8(out.stdout).expect("UTF-8 help")
+    }
+    fn walk(path: &mut Vec<String>, out: &mut BTreeSet<String>) {
+        let text = help(path);
+        let mut in_commands = false;
+        let mut subcommands = Vec::new();
+        for line in text.lines() {
+            let trimmed = line.trim_start();
+            if line.ends_with(':') && !line.starts_with(' ') {
+                in_commands = line == "Commands:";
+                continue;
+            }
+            if in_commands && line.starts_with("  ") && !line.starts_with("   ") {
+                let name = trimmed.split_whitespace().next().unwrap_or("");
+                if !name.is_empty() && name != "help" {
+                    subcommands.push(name.to_string());
+                }
+            }
+            // An option's line: `  -s, --long <V>` or `      --long <V>` (a description's lines
+            // are indented further).
+            let indent = line.len() - trimmed.len();
+            let option = match trimmed.strip_prefix('-') {
+                Some(short) if !short.starts_with('-') => {
+                    trimmed.split_once(", ").map_or(trimmed, |(_, rest)| rest)
+                }
+                _ => trimmed,
+            };
+            if let Some(rest) = option.strip_prefix("--") {
+                let name: String = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '-')
+                    .collect();
+                if !name.is_empty() && (indent == 2 || indent == 6) {
+                    out.insert(format!("--{name}"));
+                }
+            }
         }
-        for sub in cmd.get_subcommands() {
-            walk(sub, out);
+        for sub in subcommands {
+            path.push(sub);
+            walk(path, out);
+            path.pop();
         }
     }
     let mut out = BTreeSet::new();
-    walk(&fivebar::cli::Cli::command(), &mut out);
+    walk(&mut Vec::new(), &mut out);
     out
 }
 
@@ -649,10 +692,16 @@ fn only_the_command_line_writes_flags_or_finds_its_own_executable() {
     let files = sources();
     let tests = test_files(&files);
     let flags = flags();
-    assert!(
-        flags.contains("--max-evals") && flags.contains("--resume"),
-        "{flags:?}"
-    );
+    // Flags of a command, of a subcommand's subcommand, and the short-and-long `-h, --help`.
+    for known in [
+        "--max-evals",
+        "--resume",
+        "--index",
+        "--cpus-per-task",
+        "--help",
+    ] {
+        assert!(flags.contains(known), "{known} not in {flags:?}");
+    }
     let mut found = Vec::new();
     for (file, text) in &files {
         if is_command_line(file) || tests.contains(file) {
@@ -760,14 +809,24 @@ fn no_two_files_share_a_stem_unless_they_play_the_same_role() {
     );
 }
 
+/// The command line is the binary's: `main.rs` declares `cli` and `commands`, the library
+/// (`lib.rs`) neither, so that no library file and no user of the library (the Python module,
+/// the tests) can reach it.
 #[test]
-fn the_python_module_uses_the_library_not_the_command_line() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/src");
-    for e in fs::read_dir(&dir).unwrap() {
-        let p = e.unwrap().path();
-        let code = strip(&fs::read_to_string(&p).unwrap());
-        for layer in ["fivebar::cli", "fivebar::commands"] {
-            assert!(!code.contains(layer), "{} names {layer}", p.display());
-        }
+fn the_command_line_is_the_binarys_own() {
+    let files = sources();
+    let declares = |file: &str, module: &str| {
+        let code = strip(&files[file]);
+        code.lines().any(|l| {
+            let l = l.trim();
+            l == format!("mod {module};") || l == format!("pub mod {module};")
+        })
+    };
+    for module in ["cli", "commands"] {
+        assert!(
+            declares("main.rs", module),
+            "main.rs does not declare {module}"
+        );
+        assert!(!declares("lib.rs", module), "lib.rs declares {module}");
     }
 }

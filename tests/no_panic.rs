@@ -35,7 +35,13 @@ fn runner() -> TestRunner {
 
 fn table() -> Arc<ActuatorTable> {
     fivebar::mujoco::init().expect("MuJoCo loads");
-    fivebar::commands::common::actuator_table_reference().expect("the Stage-1 table")
+    let (table, _) = ActuatorTable::load_or_build(
+        std::path::Path::new(fivebar::actuators::DEFAULT_CACHE_DIR),
+        fivebar::actuators::Selection::Reference,
+        fivebar::actuators::Variant::Reference,
+    )
+    .expect("the Stage-1 table");
+    Arc::new(table)
 }
 
 /// TOML value texts a user may write anywhere.

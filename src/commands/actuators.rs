@@ -14,12 +14,12 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::actuators::brute_force::TypeSweep;
-use crate::actuators::outputs::{self, pick, Config};
-use crate::actuators::{BuildConfig, GearboxType, Selection, TargetGrid, Variant};
-use crate::error::bad_input;
-use crate::fsutil::ensure_writable_dir;
-use crate::motors::Motor;
+use fivebar::actuators::brute_force::TypeSweep;
+use fivebar::actuators::outputs::{self, pick, Config};
+use fivebar::actuators::{BuildConfig, GearboxType, Selection, TargetGrid, Variant};
+use fivebar::error::bad_input;
+use fivebar::fsutil::ensure_writable_dir;
+use fivebar::motors::Motor;
 
 /// Arguments of `fivebar actuators`.
 #[derive(Debug, clap::Args)]
@@ -65,7 +65,7 @@ impl Args {
             step: self.gr_step,
         };
         grid.validate().map_err(|e| match e {
-            crate::actuators::Stage1Error::InvalidGrid(c) => super::common::flag_error(c),
+            fivebar::actuators::Stage1Error::InvalidGrid(c) => super::common::flag_error(c),
             other => bad_input(other.to_string()),
         })?;
         let selection = self.selection.unwrap_or(self.variant.implied_selection());
@@ -95,7 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let start = Instant::now();
     let jobs = (cfg.build.motors.len() * cfg.build.gearboxes.len()) as u64;
     let quiet = cfg.quiet || !std::io::stderr().is_terminal();
-    let bar = crate::run::progress::bar("stage 1".into(), "sweeps", jobs, 0, quiet);
+    let bar = fivebar::run::progress::bar("stage 1".into(), "sweeps", jobs, 0, quiet);
     let outcome = outputs::run(&cfg, &|s: &TypeSweep| {
         bar.set_message(format!("{} {}", s.motor, s.gearbox));
         bar.inc(1);

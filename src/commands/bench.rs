@@ -1,12 +1,12 @@
-//! `fivebar bench`: simulation throughput of a design ([`crate::throughput`]), printed as a table or
+//! `fivebar bench`: simulation throughput of a design ([`fivebar::throughput`]), printed as a table or
 //! as JSON.
 
 use std::path::PathBuf;
 
 use super::common;
-use crate::error::bad_input;
-use crate::sim::audit::Physics;
-use crate::throughput::{check_episodes, measure};
+use fivebar::error::bad_input;
+use fivebar::sim::audit::Physics;
+use fivebar::throughput::{check_episodes, measure};
 
 /// Measure simulation throughput.
 #[derive(Debug, clap::Args)]
@@ -39,7 +39,7 @@ pub struct Args {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     check_episodes(args.episodes).map_err(common::flag_error)?;
-    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
+    fivebar::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     let table = common::actuator_table_reference()?;
     if !args.footprint.is_empty() {
         return footprint(&args, table.as_ref());
@@ -50,12 +50,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             common::load_design(p, table.as_ref())?,
         ),
         None => {
-            let (_, nominal) = crate::design::PUBLISHED[0];
-            let d = crate::design::Design::from_toml_str(nominal)?.resolve(table.as_ref())?;
+            let (_, nominal) = fivebar::design::PUBLISHED[0];
+            let d = fivebar::design::Design::from_toml_str(nominal)?.resolve(table.as_ref())?;
             ("nominal".to_string(), d)
         }
     };
-    let pool = crate::parallel::thread_pool(args.threads)?;
+    let pool = fivebar::parallel::thread_pool(args.threads)?;
     let report = measure(&name, &design, args.episodes, args.physics, &pool)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -69,11 +69,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// `--footprint`: the mjData study over the given designs.
-fn footprint(args: &Args, table: &crate::actuators::ActuatorTable) -> anyhow::Result<()> {
+fn footprint(args: &Args, table: &fivebar::actuators::ActuatorTable) -> anyhow::Result<()> {
     let mut designs = Vec::new();
     let mut unresolved = 0;
     for p in &args.footprint {
-        for item in crate::batch::read_input(p).map_err(|e| bad_input(e.to_string()))? {
+        for item in fivebar::batch::read_input(p).map_err(|e| bad_input(e.to_string()))? {
             // A design that cannot be built (a start height out of the legs' reach, say) has no
             // simulation to measure.
             match item
@@ -89,8 +89,8 @@ fn footprint(args: &Args, table: &crate::actuators::ActuatorTable) -> anyhow::Re
     if unresolved > 0 {
         eprintln!("{unresolved} designs cannot be built and are left out");
     }
-    let pool = crate::parallel::thread_pool(args.threads)?;
-    let study = crate::throughput::footprint_study(&designs, args.physics, &pool);
+    let pool = fivebar::parallel::thread_pool(args.threads)?;
+    let study = fivebar::throughput::footprint_study(&designs, args.physics, &pool);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&study)?);
     } else {

@@ -4,8 +4,8 @@
 
 use anyhow::Context;
 
-use crate::cmaes::bench::{BenchSettings, Outcome};
-use crate::error::bad_input;
+use fivebar::cmaes::bench::{BenchSettings, Outcome};
+use fivebar::error::bad_input;
 
 /// Arguments of `fivebar cmaes-bench`.
 #[derive(Debug, clap::Args)]
@@ -81,13 +81,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         results,
         bests,
         summary,
-    } = crate::cmaes::bench::run(&bench).context("cmaes-bench")?;
+    } = fivebar::cmaes::bench::run(&bench).context("cmaes-bench")?;
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         print!(
             "{}",
-            crate::cmaes::bench::text(&bench, &results, &bests, &summary)
+            fivebar::cmaes::bench::text(&bench, &results, &bests, &summary)
         );
     }
     Ok(())

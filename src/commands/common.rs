@@ -6,14 +6,14 @@ use std::sync::Arc;
 
 use anyhow::Context;
 
-use crate::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
-pub use crate::design::design_name;
-use crate::design::{ActuatorSource, ResolvedDesign};
-use crate::error::{bad_input, ConfigError};
-use crate::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
-use crate::sim::audit::Physics;
-use crate::sim::cost::Energy;
-use crate::sim::Scoring;
+use fivebar::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
+pub use fivebar::design::design_name;
+use fivebar::design::{ActuatorSource, ResolvedDesign};
+use fivebar::error::{bad_input, ConfigError};
+use fivebar::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
+use fivebar::sim::audit::Physics;
+use fivebar::sim::cost::Energy;
+use fivebar::sim::Scoring;
 
 /// The Stage-1 actuator table with the given rules: loaded from the cache under
 /// [`DEFAULT_CACHE_DIR`] (relative to the working directory), or built (a fraction of a second)
@@ -39,14 +39,14 @@ pub fn actuator_table_reference() -> anyhow::Result<Arc<ActuatorTable>> {
 
 /// Read, validate and resolve a design file; every problem is bad input (exit code 2).
 pub fn load_design(path: &Path, source: &dyn ActuatorSource) -> anyhow::Result<ResolvedDesign> {
-    crate::design::load(path, source).map_err(|e| bad_input(e.to_string()))
+    fivebar::design::load(path, source).map_err(|e| bad_input(e.to_string()))
 }
 
 /// The scoring flags of `evaluate` and `batch`: λ1, the physics mode and the extra audit.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ScoringArgs {
     /// Weight of distance in the cost, λ1 (λ2 = 1 − λ1).
-    #[arg(long, default_value_t = crate::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = fivebar::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
     pub lambda_distance: f64,
     /// strict: the hips driven by their DC motors (current and voltage limits) and a jump the
     /// physics audit finds non-physical infeasible; strict-ideal: the same with the published
@@ -79,7 +79,7 @@ pub enum ExtraAudit {
 impl ScoringArgs {
     /// The checked scoring (λ1 out of range is bad input).
     pub fn scoring(&self) -> anyhow::Result<Scoring> {
-        crate::codesign::setup::scoring(
+        fivebar::codesign::setup::scoring(
             self.lambda_distance,
             self.physics,
             self.energy,
@@ -92,13 +92,13 @@ impl ScoringArgs {
 
 /// Check that an output file can be written, before any work; the error names `flag`.
 pub fn check_output_file(path: &Path, flag: &str) -> anyhow::Result<()> {
-    crate::fsutil::check_output_file(path)
+    fivebar::fsutil::check_output_file(path)
         .map_err(|e| bad_input(format!("{flag} {}: {e}", path.display())))
 }
 
 /// Check (and create) an output directory before any work.
 pub fn check_output_dir(dir: &Path, flag: &str) -> anyhow::Result<()> {
-    crate::fsutil::ensure_writable_dir(dir)
+    fivebar::fsutil::ensure_writable_dir(dir)
         .map_err(|e| bad_input(format!("{flag} {}: cannot write there: {e}", dir.display())))
 }
 
@@ -114,21 +114,9 @@ pub fn flag(key: &str) -> String {
     }
 }
 
-/// docs/reference.md's tables of the defaults of `optimize` and `front`, their keys named as
-/// flags (`tests/docs.rs` checks that the page holds them as they are).
-pub fn defaults_tables() -> [(&'static str, String); 2] {
-    [
-        (
-            "optimize",
-            crate::optimize::config::table(&flag, "`--preset reference`"),
-        ),
-        ("front", crate::front::config::table(&flag)),
-    ]
-}
-
 /// A help text with every `{key}` named as its flag.
 pub fn key_help(text: &str) -> String {
-    crate::error::render_keys(text, &flag)
+    fivebar::error::render_keys(text, &flag)
 }
 
 /// Set `cfg.field` from every flag `args.flag` given, in order, and note the first flag given in
@@ -207,7 +195,7 @@ pub fn evaluate_flags(physics: Physics, energy: Energy) -> String {
 /// Run a search command: resume the run `--resume` names (refused if `config_flag`, a
 /// configuration flag, is given) or start a new one with `config` (validated first) in
 /// `--out` or the first free default directory; print its report. Returns the run's directory
-/// and outcome; a run stopped by Ctrl-C is an [`crate::error::Interrupted`] error.
+/// and outcome; a run stopped by Ctrl-C is an [`fivebar::error::Interrupted`] error.
 pub fn run_search<S: Search>(
     flags: &RunFlags,
     config: S::Config,
@@ -215,12 +203,12 @@ pub fn run_search<S: Search>(
     validate: impl Fn(&S::Config) -> Result<(), ConfigError>,
     reproduce: impl Fn(&S::Config) -> Reproduce,
 ) -> anyhow::Result<(PathBuf, S::Outcome)> {
-    crate::parallel::check_threads(flags.threads).map_err(flag_error)?;
+    fivebar::parallel::check_threads(flags.threads).map_err(flag_error)?;
     let start = match (&flags.resume, config_flag) {
         (Some(dir), Some(flag)) => {
             return Err(bad_input(format!(
                 "{flag} cannot be combined with --resume: the run's configuration is in {}",
-                dir.join(crate::run::files::CONFIG).display()
+                dir.join(fivebar::run::files::CONFIG).display()
             )))
         }
         (Some(dir), None) => Start::Resume(dir.clone()),
@@ -235,7 +223,7 @@ pub fn run_search<S: Search>(
     let opts = RunOptions {
         threads: flags.threads,
         quiet: flags.quiet,
-        stop: crate::run::interrupt::stop_flag(INTERRUPT_MESSAGE),
+        stop: fivebar::run::interrupt::stop_flag(INTERRUPT_MESSAGE),
         table: actuator_table(selection, variant)?,
         reproduce: reproduce(&run.config),
     };
@@ -246,7 +234,7 @@ pub fn run_search<S: Search>(
     let outcome = run.run(&opts)?;
     print!("{}", S::report(&outcome));
     if let Some(generations) = S::interrupted(&outcome) {
-        return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+        return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
             "interrupted after {generations} generations; the outputs so far are in {}; continue \
              with --resume {}",
             dir.display(),
@@ -254,4 +242,78 @@ pub fn run_search<S: Search>(
         ))));
     }
     Ok((dir, outcome))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flag;
+
+    /// docs/reference.md's tables of the defaults of `optimize` and `front`, their keys named as
+    /// flags.
+    fn defaults_tables() -> [(&'static str, String); 2] {
+        [
+            (
+                "optimize",
+                fivebar::optimize::config::table(&flag, "`--preset reference`"),
+            ),
+            ("front", fivebar::front::config::table(&flag)),
+        ]
+    }
+
+    /// The block of docs/reference.md between `<!-- defaults: NAME -->` and
+    /// `<!-- end defaults -->`.
+    fn block(doc: &str, name: &str) -> Option<(usize, usize)> {
+        let open = format!("<!-- defaults: {name} -->\n");
+        let start = doc.find(&open)? + open.len();
+        let end = start + doc[start..].find("<!-- end defaults -->")?;
+        Some((start, end))
+    }
+
+    /// The tables of defaults in docs/reference.md are the configurations' own. After changing a
+    /// default or a description, rewrite them with `FIVEBAR_BLESS=1 cargo test --release --bin
+    /// fivebar reference_tables`.
+    #[test]
+    fn the_reference_tables_of_defaults_are_the_configurations_own() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference.md");
+        let mut doc = std::fs::read_to_string(&path).expect("docs/reference.md");
+        let bless = std::env::var_os("FIVEBAR_BLESS").is_some();
+        for (name, table) in defaults_tables() {
+            let (start, end) = block(&doc, name).unwrap_or_else(|| {
+                panic!("docs/reference.md has no block <!-- defaults: {name} -->")
+            });
+            if bless {
+                doc.replace_range(start..end, &table);
+            } else {
+                assert_eq!(
+                    &doc[start..end],
+                    table,
+                    "docs/reference.md's defaults of {name} differ from the code's; rewrite them with \
+                     FIVEBAR_BLESS=1 cargo test --release --bin fivebar reference_tables"
+                );
+            }
+        }
+        if bless {
+            std::fs::write(&path, doc).expect("write docs/reference.md");
+        }
+        // The tables name real defaults: spot checks against the published set-up (stage2-jump.md
+        // §8.3: σ0 0.1, λ 8, seed 5, λ1 0.55) and docs/search.md (explore-refine with λ 16 and the
+        // quarter-step confirmation, in 40 000 evaluations).
+        let [(_, optimize), (_, front)] = defaults_tables();
+        for row in [
+            "| `--sigma0` | `0.1` | same |",
+            "| `--popsize` | `16` | `8` |",
+            "| `--seed` | `5` | same |",
+            "| `--lambda-distance` | `0.55` | same |",
+            "| `--restarts` | `explore-refine` | `none` |",
+            "| `--confirm-timestep` | `true` | `false` |",
+            "| `--max-evals` | `40000` | `0` |",
+            "| `--max-generations` | `1000` | same |",
+            "| `--front-share` | `0.2` | `0` |",
+            "| `--schedule` | `halving` | same |",
+            "| `--scan` | `coarse` | same |",
+        ] {
+            assert!(optimize.contains(row), "{row} not in\n{optimize}");
+        }
+        assert!(front.contains("| `--max-evals` | `8000` |"), "{front}");
+    }
 }

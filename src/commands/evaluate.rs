@@ -3,7 +3,7 @@
 //! [--audit timestep]`
 //!
 //! `--plot PATH` writes PATH with its extension replaced by `.svg` and by `.png` (see
-//! [`crate::sim::trajectory::plot_paths`]). No output may be the design file or another output:
+//! [`fivebar::sim::trajectory::plot_paths`]). No output may be the design file or another output:
 //! such a command is refused before anything is simulated or written.
 
 use std::path::{Path, PathBuf};
@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::common;
-use crate::error::bad_input;
-use crate::fsutil::{same_path, write_atomic_str};
-use crate::sim::dc_motor::DcMotor;
-use crate::sim::evaluate;
-use crate::sim::trajectory;
+use fivebar::error::bad_input;
+use fivebar::fsutil::{same_path, write_atomic_str};
+use fivebar::sim::dc_motor::DcMotor;
+use fivebar::sim::evaluate;
+use fivebar::sim::trajectory;
 
 /// Simulate one design for one jump.
 #[derive(Debug, clap::Args)]

@@ -1,14 +1,14 @@
-//! `fivebar front`: the distance–energy front of a case ([`crate::front`]).
+//! `fivebar front`: the distance–energy front of a case ([`fivebar::front`]).
 
 use super::common;
-use crate::actuators::{Selection, Variant};
-use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
-use crate::codesign::variables::{BoundsKind, Case};
-use crate::front::checkpoint::Front;
-use crate::front::config::{Algorithm, FrontConfig};
-use crate::run::Reproduce;
-use crate::sim::audit::Physics;
-use crate::sim::cost::Energy;
+use fivebar::actuators::{Selection, Variant};
+use fivebar::codesign::setup::{value_name as kebab, DiscreteChoice};
+use fivebar::codesign::variables::{BoundsKind, Case};
+use fivebar::front::checkpoint::Front;
+use fivebar::front::config::{Algorithm, FrontConfig};
+use fivebar::run::Reproduce;
+use fivebar::sim::audit::Physics;
+use fivebar::sim::cost::Energy;
 
 /// Search the whole distance–energy front (default: Case C, MO-CMA-ES, 8000 evaluations).
 #[derive(Debug, clap::Args)]
@@ -51,7 +51,7 @@ pub struct Args {
 
 /// The help text of a configuration key, its other keys named as flags.
 fn help(key: &str) -> String {
-    common::key_help(&crate::front::config::help(key))
+    common::key_help(&fivebar::front::config::help(key))
 }
 
 impl Args {

@@ -6,8 +6,8 @@
 use std::path::PathBuf;
 
 use super::common;
-use crate::sim::audit::Physics;
-use crate::sim::built::write_model_files;
+use fivebar::sim::audit::Physics;
+use fivebar::sim::built::write_model_files;
 
 /// Write `DIR/<name>.xml` and `DIR/<name>.mjb` for a design.
 #[derive(Debug, clap::Args)]

@@ -1,15 +1,15 @@
 //! `fivebar optimize`: the co-design search (Stage 2), cases Nominal, A, B, C.
 
 use super::common;
-use crate::actuators::{Selection, Variant};
-use crate::codesign::sample::RobustStat;
-use crate::codesign::setup::{value_name as kebab, DiscreteChoice};
-use crate::codesign::variables::{BoundsKind, Case};
-use crate::optimize::checkpoint::Optimize;
-use crate::optimize::config::{OptimizeConfig, RestartChoice, ScanChoice, ScheduleChoice};
-use crate::run::Reproduce;
-use crate::sim::audit::Physics;
-use crate::sim::cost::Energy;
+use fivebar::actuators::{Selection, Variant};
+use fivebar::codesign::sample::RobustStat;
+use fivebar::codesign::setup::{value_name as kebab, DiscreteChoice};
+use fivebar::codesign::variables::{BoundsKind, Case};
+use fivebar::optimize::checkpoint::Optimize;
+use fivebar::optimize::config::{OptimizeConfig, RestartChoice, ScanChoice, ScheduleChoice};
+use fivebar::run::Reproduce;
+use fivebar::sim::audit::Physics;
+use fivebar::sim::cost::Energy;
 
 /// A named starting configuration; the other flags change it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -98,7 +98,7 @@ pub struct Args {
 
 /// The help text of a configuration key, its other keys named as flags.
 fn help(key: &str) -> String {
-    common::key_help(&crate::optimize::config::help(key))
+    common::key_help(&fivebar::optimize::config::help(key))
 }
 
 impl Args {
@@ -145,7 +145,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::bail!(
             "no feasible candidate in {} evaluations (see {})",
             outcome.evaluations,
-            dir.join(crate::run::files::SAMPLES).display()
+            dir.join(fivebar::run::files::SAMPLES).display()
         );
     }
     Ok(())

@@ -1,4 +1,4 @@
-//! `fivebar report DIR... [--out report.md]`: the report of [`crate::report`] (runs compared,
+//! `fivebar report DIR... [--out report.md]`: the report of [`fivebar::report`] (runs compared,
 //! fronts drawn together, or one sweep by configuration) on stdout and in a Markdown file; one
 //! warning line per interrupted run or unfinished sweep on stderr.
 
@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::common;
-use crate::error::bad_input;
-use crate::report::{ReportError, Warning};
+use fivebar::error::bad_input;
+use fivebar::report::{ReportError, Warning};
 
 /// Compare runs, or aggregate a sweep.
 #[derive(Debug, clap::Args)]
@@ -46,7 +46,7 @@ fn warning(w: &Warning) -> String {
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     common::check_output_file(&args.out, "--out")?;
-    let r = crate::report::report(&args.runs, &args.out).map_err(|e| match e {
+    let r = fivebar::report::report(&args.runs, &args.out).map_err(|e| match e {
         ReportError::SweepNotAlone(_) | ReportError::MixedEnergies { .. } => {
             bad_input(e.to_string())
         }
@@ -57,7 +57,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         eprintln!("fivebar: warning: {}", warning(w));
     }
     print!("{}", r.text);
-    crate::fsutil::write_atomic_str(&args.out, &r.text)
+    fivebar::fsutil::write_atomic_str(&args.out, &r.text)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     Ok(())
 }

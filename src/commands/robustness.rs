@@ -1,18 +1,18 @@
 //! `fivebar robustness DESIGN... [--samples N] [--seed S] [--perturb FILE.toml] [--threads N]
 //! [--quiet] [--out DIR]`: a Monte Carlo over the differences between the model and a built
-//! robot ([`crate::robustness`]).
+//! robot ([`fivebar::robustness`]).
 
 use std::path::{Path, PathBuf};
 
 use super::common;
-use crate::design::load_named;
-use crate::error::bad_input;
-use crate::robustness::outputs::{
+use fivebar::design::load_named;
+use fivebar::error::bad_input;
+use fivebar::robustness::outputs::{
     check_samples, run_in, summary_lines, Study, StudyEnd, StudyError,
 };
-use crate::robustness::Uncertainties;
-use crate::run::RunError;
-use crate::sim::cost::{CostWeights, Energy};
+use fivebar::robustness::Uncertainties;
+use fivebar::run::RunError;
+use fivebar::sim::cost::{CostWeights, Energy};
 
 /// How far does a design jump on a real robot?
 #[derive(Debug, clap::Args)]
@@ -34,7 +34,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml")]
     pub perturb: Option<PathBuf>,
     /// Weight of distance in the cost column, λ1.
-    #[arg(long, default_value_t = crate::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = fivebar::sim::cost::LAMBDA_DISTANCE, allow_negative_numbers = true)]
     pub lambda_distance: f64,
     /// The energy of the statistics and the cost column: mechanical or electrical (both are in
     /// robustness.csv).
@@ -56,7 +56,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let weights = CostWeights::new(args.lambda_distance)
         .map_err(common::flag_error)?
         .with_energy(args.energy);
-    crate::parallel::check_threads(args.threads).map_err(common::flag_error)?;
+    fivebar::parallel::check_threads(args.threads).map_err(common::flag_error)?;
     check_samples(args.samples).map_err(common::flag_error)?;
     let uncertainties = match &args.perturb {
         Some(p) => Uncertainties::from_file(p).map_err(|e| bad_input(e.to_string()))?,
@@ -78,11 +78,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         weights,
     };
     let total = (study.samples * study.designs.len()) as u64;
-    let bar = crate::run::progress::items("samples", total, args.quiet);
+    let bar = fivebar::run::progress::items("samples", total, args.quiet);
     // The process's stop flag: raised by a host that delivers interrupts (the Python module);
     // on the command line no handler is installed and Ctrl-C ends the process before anything
     // is written.
-    let stop = crate::run::interrupt::process_flag();
+    let stop = fivebar::run::interrupt::process_flag();
     let end = run_in(
         args.out.as_deref(),
         &study,
@@ -94,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (dir, summaries) = match end {
         Ok(StudyEnd::Written { dir, summaries }) => (dir, summaries),
         Ok(StudyEnd::Interrupted { dir }) => {
-            return Err(anyhow::Error::new(crate::error::Interrupted(format!(
+            return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
                 "robustness study interrupted; nothing was written to {}",
                 dir.display()
             ))))

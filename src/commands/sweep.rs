@@ -1,4 +1,4 @@
-//! `fivebar sweep plan|run|task|status`: studies of many runs ([`crate::sweep`]) on this
+//! `fivebar sweep plan|run|task|status`: studies of many runs ([`fivebar::sweep`]) on this
 //! machine or as a Slurm job array.
 
 use std::path::{Path, PathBuf};
@@ -7,14 +7,14 @@ use clap::Subcommand;
 
 use anyhow::Context;
 
-use crate::error::{bad_input, usage_error_line, Interrupted};
-use crate::sweep::exec::{self, Ending, Submission, TaskEnding};
-use crate::sweep::file::SweepCommand;
-use crate::sweep::local::{self, Event};
-use crate::sweep::slurm::{self, SlurmOptions};
-use crate::sweep::status;
-use crate::sweep::task::Outcome;
-use crate::sweep::{Launcher, Sweep, SweepError, Task};
+use fivebar::error::{bad_input, usage_error_line, Interrupted};
+use fivebar::sweep::exec::{self, Ending, Submission, TaskEnding};
+use fivebar::sweep::file::SweepCommand;
+use fivebar::sweep::local::{self, Event};
+use fivebar::sweep::slurm::{self, SlurmOptions};
+use fivebar::sweep::status;
+use fivebar::sweep::task::Outcome;
+use fivebar::sweep::{Launcher, Sweep, SweepError, Task};
 
 /// Studies of many runs: a sweep file gives a command, its fixed flags and axes of values;
 /// each combination is a task with its own run directory.
@@ -278,7 +278,7 @@ fn run_local(a: &RunArgs, dir: &Path, sweep: &Sweep, text: &str) -> anyhow::Resu
     }
     // Ctrl-C reaches the tasks' commands too (one process group): each stops after its current
     // generation, resumable; the sweep starts no further task.
-    let stop = crate::run::interrupt::stop_flag(
+    let stop = fivebar::run::interrupt::stop_flag(
         "fivebar sweep: interrupted; no further task starts (run the sweep again to go on)",
     );
     let quiet = a.quiet;
@@ -351,7 +351,8 @@ fn show_status(a: StatusArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::file::shell_line;
+    use fivebar::sweep::file::shell_line;
+    use fivebar::sweep::slurm;
 
     #[test]
     fn a_task_starts_and_resumes_as_a_run_of_this_program() {
@@ -387,5 +388,54 @@ mod tests {
             bad.as_ref().is_err_and(|e| e.contains("popsize")),
             "{bad:?}"
         );
+    }
+
+    #[test]
+    fn the_script_runs_each_task_of_the_array() {
+        let opts = slurm::SlurmOptions {
+            cpus_per_task: 2,
+            time: Some("10".into()),
+            partition: Some("debug".into()),
+            account: None,
+            limit: 2,
+        };
+        let me = Itself::at("/opt/fivebar bin/fivebar".into());
+        let s = slurm::script(
+            &me,
+            Path::new("/w/results/sweeps/seeds"),
+            Path::new("/w"),
+            "seeds",
+            &[0, 1, 2, 3],
+            &opts,
+        );
+        let sbatch: Vec<&str> = s.lines().filter(|l| l.starts_with("#SBATCH")).collect();
+        assert_eq!(
+            sbatch,
+            [
+                "#SBATCH --job-name=fivebar-seeds",
+                "#SBATCH --array=0-3%2",
+                "#SBATCH --cpus-per-task=2",
+                "#SBATCH --time=10",
+                "#SBATCH --partition=debug",
+                "#SBATCH --chdir=/w",
+                "#SBATCH --output=/w/results/sweeps/seeds/slurm/%A_%a.out",
+            ]
+        );
+        assert!(s.starts_with("#!/bin/bash\n"));
+        assert!(s.ends_with(
+            "exec '/opt/fivebar bin/fivebar' sweep task /w/results/sweeps/seeds/sweep.toml \
+             --index \"$SLURM_ARRAY_TASK_ID\" --out /w/results/sweeps/seeds\n"
+        ));
+        // No command before the last #SBATCH line: sbatch stops reading them at the first.
+        let first_command = s.lines().position(|l| !l.starts_with('#')).unwrap();
+        let lines: Vec<&str> = s.lines().collect();
+        let last_sbatch = lines
+            .iter()
+            .rposition(|l| l.starts_with("#SBATCH"))
+            .unwrap();
+        assert!(last_sbatch < first_command);
+        assert!(slurm::check_sbatch_value("--account", "a b").is_err());
+        assert!(slurm::check_sbatch_value("--account", "").is_err());
+        assert!(slurm::check_sbatch_value("--account", "proj-1").is_ok());
     }
 }

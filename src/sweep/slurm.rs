@@ -423,55 +423,6 @@ mod tests {
     }
 
     #[test]
-    fn the_script_runs_each_task_of_the_array() {
-        let opts = SlurmOptions {
-            cpus_per_task: 2,
-            time: Some("10".into()),
-            partition: Some("debug".into()),
-            account: None,
-            limit: 2,
-        };
-        let me = crate::commands::sweep::Itself::at("/opt/fivebar bin/fivebar".into());
-        let s = script(
-            &me,
-            Path::new("/w/results/sweeps/seeds"),
-            Path::new("/w"),
-            "seeds",
-            &[0, 1, 2, 3],
-            &opts,
-        );
-        let sbatch: Vec<&str> = s.lines().filter(|l| l.starts_with("#SBATCH")).collect();
-        assert_eq!(
-            sbatch,
-            [
-                "#SBATCH --job-name=fivebar-seeds",
-                "#SBATCH --array=0-3%2",
-                "#SBATCH --cpus-per-task=2",
-                "#SBATCH --time=10",
-                "#SBATCH --partition=debug",
-                "#SBATCH --chdir=/w",
-                "#SBATCH --output=/w/results/sweeps/seeds/slurm/%A_%a.out",
-            ]
-        );
-        assert!(s.starts_with("#!/bin/bash\n"));
-        assert!(s.ends_with(
-            "exec '/opt/fivebar bin/fivebar' sweep task /w/results/sweeps/seeds/sweep.toml \
-             --index \"$SLURM_ARRAY_TASK_ID\" --out /w/results/sweeps/seeds\n"
-        ));
-        // No command before the last #SBATCH line: sbatch stops reading them at the first.
-        let first_command = s.lines().position(|l| !l.starts_with('#')).unwrap();
-        let lines: Vec<&str> = s.lines().collect();
-        let last_sbatch = lines
-            .iter()
-            .rposition(|l| l.starts_with("#SBATCH"))
-            .unwrap();
-        assert!(last_sbatch < first_command);
-        assert!(check_sbatch_value("--account", "a b").is_err());
-        assert!(check_sbatch_value("--account", "").is_err());
-        assert!(check_sbatch_value("--account", "proj-1").is_ok());
-    }
-
-    #[test]
     fn squeue_and_jobcomp_lines_are_read() {
         let rows = parse_queue(
             "2|2|PENDING|JobArrayTaskLimit|fivebar-s\n2|1|RUNNING|None|fivebar-s\n7|N/A|RUNNING|None|a|b\n",
