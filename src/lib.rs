@@ -5,14 +5,15 @@
 //! `src/` imports a file that imports it.
 //!
 //! 1. Shared helpers: [`error`] (typed errors, exit codes), [`fsutil`] (atomic writes, output
-//!    checks), [`stats`], [`parallel`] (thread pools), [`plot`] (figures from result data) and
-//!    [`config_keys`] (the documentation of configuration keys).
-//! 2. Stage 1: [`motors`], [`linkmass`] and [`actuators`] (the gearbox types, their registry and
-//!    brute force, the gear-ratio → actuator table).
+//!    checks), [`parallel`] (thread pools), [`plot`] (figures from result data), and inside the
+//!    crate `stats` and `config_keys` (the documentation of configuration keys).
+//! 2. Stage 1: [`motors`] and [`actuators`] (the gearbox types, their registry and brute force,
+//!    the gear-ratio → actuator table), and inside the crate `linkmass` (the links' mass table).
 //! 3. [`controller`] (the controller registry) and [`design`] (design files, CSV rows,
 //!    validation, the Stage-1 lookup).
-//! 4. [`mujoco`], the only code that touches the C library, and [`mjcf`], the typed MJCF writer
-//!    and the five-bar model of a resolved design (compiled through [`mujoco`]).
+//! 4. [`mujoco`], the only code that touches the C library, and inside the crate `mjcf`, the
+//!    typed MJCF writer and the five-bar model of a resolved design (compiled through [`mujoco`];
+//!    users write a design's model files with [`sim::built::write_model_files`]).
 //! 5. [`sim`]: model, episode, audit (a registry of checks) and cost; the one per-candidate
 //!    path design → evaluation. [`batch`] and [`throughput`]: many evaluations, and their speed.
 //! 6. The solvers, independent of the robot: [`search_space`] (the one search-space type),
@@ -97,19 +98,24 @@
 
 #![deny(unsafe_code)]
 
+// The public API is what a user of the library needs: designs, their evaluation and audit, the
+// Stage-1 table, the searches and their run directories, sweeps, reports, and the generic
+// solvers (`cmaes`, `moo`, `search_space`). The modules below that serve only these are the
+// crate's own: `config_keys`, `linkmass`, `markdown`, `mjcf`, `stats`.
+
 pub mod actuators;
 pub mod batch;
 pub mod cmaes;
 pub mod codesign;
-pub mod config_keys;
+pub(crate) mod config_keys;
 pub mod controller;
 pub mod design;
 pub mod error;
 pub mod front;
 pub mod fsutil;
-pub mod linkmass;
-pub mod markdown;
-pub mod mjcf;
+pub(crate) mod linkmass;
+pub(crate) mod markdown;
+pub(crate) mod mjcf;
 pub mod moo;
 pub mod motors;
 #[allow(unsafe_code)]
@@ -122,7 +128,7 @@ pub mod robustness;
 pub mod run;
 pub mod search_space;
 pub mod sim;
-pub mod stats;
+pub(crate) mod stats;
 pub mod sweep;
 #[cfg(test)]
 mod test_support;

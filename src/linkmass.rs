@@ -53,12 +53,6 @@ pub fn link_mass(length_m: f64) -> f64 {
     slope * (length_m - x0) + y0
 }
 
-/// Range of link lengths \[m\] covered by the table.
-pub fn table_range_m() -> (f64, f64) {
-    let t = table();
-    (t.len_m[0], t.len_m[t.len_m.len() - 1])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,7 +60,8 @@ mod tests {
     #[test]
     fn table_has_201_rows_from_150_to_350_mm() {
         assert_eq!(table().len_m.len(), 201);
-        assert_eq!(table_range_m(), (0.15, 0.35));
+        let t = table();
+        assert_eq!((t.len_m[0], t.len_m[t.len_m.len() - 1]), (0.15, 0.35));
     }
 
     #[test]

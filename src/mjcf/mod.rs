@@ -5,5 +5,5 @@
 pub mod five_bar;
 pub mod writer;
 
-pub use five_bar::{anchor_patch, five_bar, names, NSTACK, SOLVER};
+pub use five_bar::{anchor_patch, five_bar, names};
 pub use writer::*;

@@ -109,8 +109,8 @@ pub struct EpisodeResult {
 }
 
 /// The room an episode's `mjData` had and the most of it the episode used: the scratch stack
-/// (mjtNums), the constraint rows and the contacts. The MJCF sizes them
-/// ([`crate::mjcf::five_bar`](mod@crate::mjcf::five_bar)); `fivebar bench --footprint` measures the use over many designs.
+/// (mjtNums), the constraint rows and the contacts. The MJCF sizes them (`src/mjcf/five_bar.rs`);
+/// `fivebar bench --footprint` measures the use over many designs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Footprint {
     /// `nstack`.
@@ -684,7 +684,7 @@ mod tests {
         // the spec gives).
         let (mut b, xml) = Episode::new("nominal", &nominal()).unwrap();
         let patch = crate::mujoco::ModelPatch {
-            solver: Some(crate::mjcf::SOLVER),
+            solver: Some(crate::mjcf::five_bar::SOLVER),
             eq_data: Vec::new(),
         };
         b.built.model = Model::from_xml_str_patched(&xml, &patch).unwrap();
@@ -749,7 +749,7 @@ mod tests {
         let f = r.footprint;
         assert_eq!(
             (f.nconmax, f.njmax, f.nstack),
-            (18, 75, crate::mjcf::NSTACK)
+            (18, 75, crate::mjcf::five_bar::NSTACK)
         );
         assert!(f.maxuse_con >= 1 && f.maxuse_con <= f.nconmax, "{f:?}");
         assert!(f.maxuse_efc >= 3 && f.maxuse_efc <= f.njmax, "{f:?}");
@@ -772,9 +772,9 @@ mod tests {
             Ok(r) => panic!("ran to the end: {:?}", r.footprint),
         };
         // The nominal design touches down with both feet: two contacts.
-        let e = full(nominal_sized(sized(75, 1, crate::mjcf::NSTACK)));
+        let e = full(nominal_sized(sized(75, 1, crate::mjcf::five_bar::NSTACK)));
         assert!(e.contains("contact list (nconmax) is full"), "{e}");
-        let e = full(nominal_sized(sized(5, 18, crate::mjcf::NSTACK)));
+        let e = full(nominal_sized(sized(5, 18, crate::mjcf::five_bar::NSTACK)));
         assert!(e.contains("constraint rows (njmax) are full"), "{e}");
         let e = full(nominal_sized(sized(75, 18, 200)));
         // The compiler's own mjData already overflows: the load fails.
