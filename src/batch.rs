@@ -121,12 +121,12 @@ pub fn evaluate_all(
 }
 
 /// The reason of a design a raised stop flag left out of a batch.
-pub const INTERRUPTED: &str = "interrupted before this design was simulated";
+pub(crate) const INTERRUPTED: &str = "interrupted before this design was simulated";
 
 /// `eval()`, or, if it panics, an infeasible evaluation whose reason names the design `name`
 /// and the panic: a panic is a bug of fivebar's, and one design's bug must not end the batch
 /// (the panic's own report still goes to stderr through the panic hook).
-pub fn guarded(name: &str, eval: impl FnOnce() -> Evaluation) -> Evaluation {
+pub(crate) fn guarded(name: &str, eval: impl FnOnce() -> Evaluation) -> Evaluation {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(eval)).unwrap_or_else(|p| {
         Evaluation::failed(format!(
             "internal error while evaluating design '{name}' (a bug of fivebar's; please report it): {}",

@@ -8,11 +8,11 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 /// One key: its name in `config.toml` and what it means.
-pub type KeyDoc = (&'static str, &'static str);
+pub(crate) type KeyDoc = (&'static str, &'static str);
 
 /// The value of `key` in `config`, as `config.toml` writes it (strings without quotes); empty if
 /// the configuration has no such key.
-pub fn value<C: Serialize>(config: &C, key: &str) -> String {
+pub(crate) fn value<C: Serialize>(config: &C, key: &str) -> String {
     toml::Value::try_from(config)
         .ok()
         .and_then(|t| t.get(key).cloned())
@@ -26,7 +26,7 @@ pub fn value<C: Serialize>(config: &C, key: &str) -> String {
 
 /// The description of `key` among `docs`, with its default from `defaults` and, where it
 /// differs, its value in `preset` (named `preset_name`): `Initial step size … [default: 0.1]`.
-pub fn help<C: Serialize>(
+pub(crate) fn help<C: Serialize>(
     docs: &[KeyDoc],
     key: &str,
     defaults: &C,
@@ -43,7 +43,7 @@ pub fn help<C: Serialize>(
 /// The keys of `docs` as a Markdown table: each key as `name` gives it (its flag, for the
 /// reference tables of docs/reference.md), its default from `defaults`, its value in `preset` (a column named by the preset,
 /// if any) and what it means (`{key}`s named by `name` too).
-pub fn table<C: Serialize>(
+pub(crate) fn table<C: Serialize>(
     docs: &[KeyDoc],
     defaults: &C,
     preset: Option<(&str, &C)>,
@@ -76,7 +76,7 @@ pub fn table<C: Serialize>(
 /// `base` with the values of `keys` (each named as `config.toml` names it) put in: the way a
 /// program, rather than the command line, gives a configuration. `Err` is one line naming the
 /// key: an unknown key (with the known ones), or a value of the wrong type.
-pub fn overlay<C: Serialize + DeserializeOwned>(
+pub(crate) fn overlay<C: Serialize + DeserializeOwned>(
     base: &C,
     keys: &serde_json::Map<String, serde_json::Value>,
 ) -> Result<C, String> {

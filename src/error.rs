@@ -12,7 +12,7 @@ pub struct BadInput(pub String);
 
 impl BadInput {
     /// A bad-input error with a one-line message naming the problem.
-    pub fn new(msg: impl Into<String>) -> Self {
+    pub(crate) fn new(msg: impl Into<String>) -> Self {
         BadInput(msg.into())
     }
 }
@@ -41,7 +41,11 @@ pub struct ConfigError {
 
 impl ConfigError {
     /// `key` = `value` `problem`.
-    pub fn new(key: &'static str, value: impl fmt::Display, problem: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        key: &'static str,
+        value: impl fmt::Display,
+        problem: impl Into<String>,
+    ) -> Self {
         ConfigError {
             key,
             value: value.to_string(),
@@ -118,7 +122,9 @@ pub enum OutputError {
 
 impl OutputError {
     /// A figure error, naming the figure.
-    pub fn plot(what: &str) -> impl FnOnce(crate::plot::figure::PlotError) -> OutputError + '_ {
+    pub(crate) fn plot(
+        what: &str,
+    ) -> impl FnOnce(crate::plot::figure::PlotError) -> OutputError + '_ {
         move |source| OutputError::Plot {
             what: what.to_string(),
             source,
@@ -126,7 +132,7 @@ impl OutputError {
     }
 
     /// A read error of `path`.
-    pub fn read(path: &std::path::Path, message: impl fmt::Display) -> OutputError {
+    pub(crate) fn read(path: &std::path::Path, message: impl fmt::Display) -> OutputError {
         OutputError::Read {
             path: path.to_path_buf(),
             message: message.to_string(),

@@ -18,7 +18,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 
 /// Copy the file `from` to `to` atomically, as [`write_atomic`] writes. The bytes go file to
 /// file (the kernel's copy), never through memory: a run's published logs are tens of MB.
-pub fn copy_atomic(from: &Path, to: &Path) -> io::Result<()> {
+pub(crate) fn copy_atomic(from: &Path, to: &Path) -> io::Result<()> {
     replace_via_temp(to, |tmp| {
         fs::copy(from, tmp)?;
         fs::File::open(tmp)?.sync_all()
@@ -37,7 +37,7 @@ fn replace_via_temp(path: &Path, fill: impl FnOnce(&Path) -> io::Result<()>) -> 
 }
 
 /// [`write_atomic`] of an output: the error names the file.
-pub fn write_output(path: &Path, text: &str) -> Result<(), crate::error::OutputError> {
+pub(crate) fn write_output(path: &Path, text: &str) -> Result<(), crate::error::OutputError> {
     write_atomic_str(path, text).map_err(|source| crate::error::OutputError::Write {
         path: path.to_path_buf(),
         source,
@@ -66,7 +66,7 @@ fn temp_path(path: &Path) -> PathBuf {
 /// (numbers as shortest round-trip decimals, so that they read back exactly), written with the
 /// csv crate: comma-separated, `\n`-terminated, a field quoted only when it holds a comma, a
 /// quote or a line break.
-pub fn csv_text<R, F>(records: impl IntoIterator<Item = R>) -> String
+pub(crate) fn csv_text<R, F>(records: impl IntoIterator<Item = R>) -> String
 where
     R: IntoIterator<Item = F>,
     F: AsRef<[u8]>,

@@ -42,7 +42,7 @@ fn table() -> &'static Table {
 
 /// Mass \[kg\] of a link of length `length_m` \[m\]. Linear interpolation between table rows;
 /// outside 0.15–0.35 m the end segments are extrapolated (the search bounds keep lengths inside).
-pub fn link_mass(length_m: f64) -> f64 {
+pub(crate) fn link_mass(length_m: f64) -> f64 {
     let t = table();
     let n = t.len_m.len();
     // First index with x_i >= L (left-side binary search), clamped to [1, n-1].

@@ -7,14 +7,14 @@
 /// A table: a header and rows of cells, each already formatted. A `|` inside a cell is the
 /// caller's to escape (`\|`), as it is in any Markdown.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Table {
+pub(crate) struct Table {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
 }
 
 impl Table {
     /// A table with these column headings and no rows.
-    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Table {
+    pub(crate) fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Table {
         Table {
             header: header.into_iter().map(Into::into).collect(),
             rows: Vec::new(),
@@ -23,21 +23,14 @@ impl Table {
 
     /// Append a row. It must have one cell per column: a row of another width is a bug in the
     /// summary that builds it, and panics in debug builds.
-    pub fn row<S: Into<String>>(&mut self, cells: impl IntoIterator<Item = S>) -> &mut Table {
+    pub(crate) fn row<S: Into<String>>(
+        &mut self,
+        cells: impl IntoIterator<Item = S>,
+    ) -> &mut Table {
         let row: Vec<String> = cells.into_iter().map(Into::into).collect();
         debug_assert_eq!(row.len(), self.header.len(), "a table row's width");
         self.rows.push(row);
         self
-    }
-
-    /// The number of rows.
-    pub fn len(&self) -> usize {
-        self.rows.len()
-    }
-
-    /// Whether the table has no rows.
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
     }
 
     fn render(&self, out: &mut String) {
@@ -62,7 +55,7 @@ impl Table {
 
 /// One block of a [`Document`].
 #[derive(Debug, Clone, PartialEq)]
-pub enum Block {
+pub(crate) enum Block {
     /// `#`…`######` and its text.
     Heading(u8, String),
     /// A paragraph (it may hold Markdown inline markup, and line breaks of its own).
@@ -71,41 +64,38 @@ pub enum Block {
     Bullets(Vec<String>),
     /// A table.
     Table(Table),
-    /// Markdown another writer rendered (a section of the audit report, say), kept as it is
-    /// apart from its trailing newlines.
-    Markdown(String),
 }
 
 /// A Markdown document: blocks in order.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Document {
+pub(crate) struct Document {
     blocks: Vec<Block>,
 }
 
 impl Document {
     /// An empty document.
-    pub fn new() -> Document {
+    pub(crate) fn new() -> Document {
         Document::default()
     }
 
     /// Append a block.
-    pub fn push(&mut self, block: Block) -> &mut Document {
+    pub(crate) fn push(&mut self, block: Block) -> &mut Document {
         self.blocks.push(block);
         self
     }
 
     /// Append a heading of this level (1–6).
-    pub fn heading(&mut self, level: u8, text: impl Into<String>) -> &mut Document {
+    pub(crate) fn heading(&mut self, level: u8, text: impl Into<String>) -> &mut Document {
         self.push(Block::Heading(level.clamp(1, 6), text.into()))
     }
 
     /// Append a paragraph.
-    pub fn paragraph(&mut self, text: impl Into<String>) -> &mut Document {
+    pub(crate) fn paragraph(&mut self, text: impl Into<String>) -> &mut Document {
         self.push(Block::Paragraph(text.into()))
     }
 
     /// Append a bullet list (nothing when it is empty).
-    pub fn bullets(&mut self, items: Vec<String>) -> &mut Document {
+    pub(crate) fn bullets(&mut self, items: Vec<String>) -> &mut Document {
         if items.is_empty() {
             return self;
         }
@@ -113,21 +103,12 @@ impl Document {
     }
 
     /// Append a table.
-    pub fn table(&mut self, table: Table) -> &mut Document {
+    pub(crate) fn table(&mut self, table: Table) -> &mut Document {
         self.push(Block::Table(table))
     }
 
-    /// Append Markdown rendered elsewhere (nothing when it is blank).
-    pub fn markdown(&mut self, text: impl Into<String>) -> &mut Document {
-        let text = text.into();
-        if text.trim().is_empty() {
-            return self;
-        }
-        self.push(Block::Markdown(text))
-    }
-
     /// The Markdown text: the blocks separated by one blank line, ending in one newline.
-    pub fn render(&self) -> String {
+    pub(crate) fn render(&self) -> String {
         let mut out = String::new();
         for (k, b) in self.blocks.iter().enumerate() {
             if k > 0 {
@@ -140,7 +121,7 @@ impl Document {
                     out.push_str(text);
                     out.push('\n');
                 }
-                Block::Paragraph(text) | Block::Markdown(text) => {
+                Block::Paragraph(text) => {
                     out.push_str(text.trim_end_matches('\n'));
                     out.push('\n');
                 }
@@ -168,13 +149,9 @@ mod tests {
         doc.heading(2, "Runs")
             .bullets(vec!["a".into(), "b".into()])
             .bullets(Vec::new())
-            .markdown("## Audit\n\ntext\n\n\n")
-            .markdown("  \n")
+            .paragraph("text")
             .paragraph("end");
-        assert_eq!(
-            doc.render(),
-            "## Runs\n\n- a\n- b\n\n## Audit\n\ntext\n\nend\n"
-        );
+        assert_eq!(doc.render(), "## Runs\n\n- a\n- b\n\ntext\n\nend\n");
     }
 
     #[test]

@@ -47,7 +47,7 @@ impl Motor {
     }
 
     /// 1-based optimizer index.
-    pub fn index(self) -> usize {
+    pub(crate) fn index(self) -> usize {
         Motor::ALL
             .iter()
             .position(|&m| m == self)
@@ -56,12 +56,12 @@ impl Motor {
     }
 
     /// Motor from a 1-based index.
-    pub fn from_index(i: usize) -> Option<Motor> {
+    pub(crate) fn from_index(i: usize) -> Option<Motor> {
         i.checked_sub(1).and_then(|k| Motor::ALL.get(k).copied())
     }
 
     /// Data sheet values.
-    pub fn spec(self) -> &'static MotorSpec {
+    pub(crate) fn spec(self) -> &'static MotorSpec {
         &database()[self.index() - 1]
     }
 }
@@ -129,12 +129,12 @@ pub struct MotorSpec {
 
 impl MotorSpec {
     /// Continuous torque T = I_cont / (Kv·2π/60) [N·m], computed in this order (stage 1 §2).
-    pub fn torque_cont(&self) -> f64 {
+    pub(crate) fn torque_cont(&self) -> f64 {
         self.i_cont / (self.kv * 2.0 * std::f64::consts::PI / 60.0)
     }
 
     /// Torque constant Kt = 60/(2π·Kv) [N·m/A] (stage 2 §4.2).
-    pub fn kt(&self) -> f64 {
+    pub(crate) fn kt(&self) -> f64 {
         60.0 / (2.0 * std::f64::consts::PI * self.kv)
     }
 }

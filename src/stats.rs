@@ -2,7 +2,7 @@
 
 /// The median of the non-NaN values of `v` (the mean of the two middle values for an even
 /// count), or `None` if there are none.
-pub fn median(v: &[f64]) -> Option<f64> {
+pub(crate) fn median(v: &[f64]) -> Option<f64> {
     let s = sorted(v);
     let n = s.len();
     match n {
@@ -21,7 +21,7 @@ fn sorted(v: &[f64]) -> Vec<f64> {
 
 /// The `q`-quantile (0 ≤ q ≤ 1) of the non-NaN values of `v` with linear interpolation between
 /// order statistics (NumPy's default, "linear": position q·(n − 1)), or `None` if there are none.
-pub fn quantile(v: &[f64], q: f64) -> Option<f64> {
+pub(crate) fn quantile(v: &[f64], q: f64) -> Option<f64> {
     let s = sorted(v);
     if s.is_empty() {
         return None;

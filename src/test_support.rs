@@ -5,14 +5,15 @@ use std::sync::OnceLock;
 use crate::actuators::{ActuatorTable, Selection, Variant};
 
 /// The published nominal design file (actuator values from the Stage-1 table).
-pub const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
+pub(crate) const NOMINAL: &str = include_str!("../models/designs/nominal.toml");
 
 /// The nominal design with the Stage-1 values for U10 @ 6.0 given as overrides, so that
 /// simulation tests do not depend on building the table.
-pub const NOMINAL_WITH_OVERRIDES: &str = include_str!("../tests/data/nominal_overrides.toml");
+pub(crate) const NOMINAL_WITH_OVERRIDES: &str =
+    include_str!("../tests/data/nominal_overrides.toml");
 
 /// [`NOMINAL_WITH_OVERRIDES`], resolved (no table needed).
-pub fn nominal() -> crate::design::ResolvedDesign {
+pub(crate) fn nominal() -> crate::design::ResolvedDesign {
     crate::design::Design::from_toml_str(NOMINAL_WITH_OVERRIDES)
         .unwrap()
         .resolve(&crate::design::NoTable)
@@ -20,7 +21,7 @@ pub fn nominal() -> crate::design::ResolvedDesign {
 }
 
 /// The Stage-1 table (reference rules), built once per test process.
-pub fn table() -> &'static ActuatorTable {
+pub(crate) fn table() -> &'static ActuatorTable {
     static T: OnceLock<ActuatorTable> = OnceLock::new();
     T.get_or_init(|| ActuatorTable::build(Selection::Reference, Variant::Reference).unwrap())
 }

@@ -15,7 +15,7 @@ const INITIAL_MIN_COST: f64 = 100000.0;
 
 /// Ratio penalty K_g of the search cost: the type's reference value (10/10/1 for SSPG, CPG,
 /// WPG), or 1 for every type in the paper variant.
-pub fn ratio_penalty(g: GearboxType, variant: Variant) -> f64 {
+pub(crate) fn ratio_penalty(g: GearboxType, variant: Variant) -> f64 {
     match variant {
         Variant::Reference => g.reference_ratio_penalty(),
         Variant::Paper => 1.0,
@@ -25,7 +25,7 @@ pub fn ratio_penalty(g: GearboxType, variant: Variant) -> f64 {
 /// Last target of the per-type sweep: the type's reference value (SSPG 7.2, CPG 18.0, WPG 60);
 /// 60 for every type in the paper variant, so that each type competes over the whole selection
 /// grid.
-pub fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
+pub(crate) fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
     match variant {
         Variant::Reference => g.reference_sweep_max(),
         Variant::Paper => 60.0,
@@ -34,7 +34,7 @@ pub fn sweep_max(g: GearboxType, variant: Variant) -> f64 {
 
 /// The sweep targets r₀ = 4.0, r_{k+1} = r_k + 0.1 by repeated f64 addition, while r ≤ `max`
 /// (\[FP\], §4).
-pub fn sweep_targets(max: f64) -> Vec<f64> {
+pub(crate) fn sweep_targets(max: f64) -> Vec<f64> {
     let mut out = Vec::new();
     let mut r = 4.0f64;
     while r <= max {
@@ -62,20 +62,20 @@ pub struct TypeRow {
 
 impl TypeRow {
     /// `mass` column: round(M, 3) \[kg\].
-    pub fn mass_rounded(&self) -> f64 {
+    pub(crate) fn mass_rounded(&self) -> f64 {
         round3(self.eval.mass_kg)
     }
     /// `eff` column: round(η, 3).
-    pub fn eff_rounded(&self) -> f64 {
+    pub(crate) fn eff_rounded(&self) -> f64 {
         round3(self.eval.efficiency)
     }
     /// `peakTorque` column: round(T·GR, 3) [N·m] (efficiency not applied).
-    pub fn peak_torque(&self, spec: &MotorSpec) -> f64 {
+    pub(crate) fn peak_torque(&self, spec: &MotorSpec) -> f64 {
         round3(spec.torque_cont() * self.design.gear_ratio)
     }
     /// `Torque_Density` column [N·m/kg]: peakTorque/mass from the rounded columns, the quotient
     /// rounded to 3 decimals for CPG and WPG but not for SSPG.
-    pub fn torque_density(&self, spec: &MotorSpec) -> f64 {
+    pub(crate) fn torque_density(&self, spec: &MotorSpec) -> f64 {
         let q = self.peak_torque(spec) / self.mass_rounded();
         if self.design.gearbox.rounds_torque_density() {
             round3(q)
@@ -106,7 +106,7 @@ pub struct TypeSweep {
 
 /// Run the sweep of one type for one motor (§4), reproducing the reference in
 /// [`Variant::Reference`].
-pub fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
+pub(crate) fn sweep(motor: Motor, g: GearboxType, variant: Variant) -> TypeSweep {
     let start = std::time::Instant::now();
     let spec = motor.spec();
     let designs = g.feasible(spec);
@@ -229,7 +229,7 @@ pub fn csv_fields(row: &TypeRow, spec: &MotorSpec) -> Vec<String> {
 }
 
 /// The per-type CSV (plain comma-separated, header line first).
-pub fn per_type_csv(sweep: &TypeSweep) -> String {
+pub(crate) fn per_type_csv(sweep: &TypeSweep) -> String {
     let spec = sweep.motor.spec();
     let header = csv_header(sweep.gearbox)
         .iter()

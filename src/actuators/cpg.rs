@@ -14,10 +14,10 @@ use crate::motors::MotorSpec;
 
 /// The compound planetary gearbox type.
 #[derive(Debug)]
-pub struct Cpg;
+pub(crate) struct Cpg;
 
 /// K_g of the reference's search cost for CPG (the paper's text: 1).
-pub const REFERENCE_RATIO_PENALTY: f64 = 10.0;
+pub(crate) const REFERENCE_RATIO_PENALTY: f64 = 10.0;
 
 impl Gearbox for Cpg {
     fn code(&self) -> &'static str {
@@ -76,7 +76,7 @@ impl Gearbox for Cpg {
 }
 
 /// Maximum gearbox diameter D = f·d_mot \[mm\] (nothing subtracted for CPG).
-pub fn max_diameter(spec: &MotorSpec) -> f64 {
+pub(crate) fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter
 }
 
@@ -95,7 +95,7 @@ pub(crate) fn rounded_modules() -> Vec<f64> {
 ///
 /// The ring-envelope bound and the geometric condition do not depend on NpS or n, so when
 /// either fails the inner loops are skipped; this keeps the order of the feasible designs.
-pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
+pub(crate) fn feasible(spec: &MotorSpec) -> Vec<Design> {
     let d_max = max_diameter(spec);
     let modules = rounded_modules();
     let mut out = Vec::new();
@@ -171,7 +171,7 @@ pub struct Sizing {
 }
 
 /// Efficiency and MIT face widths (§6.4–§6.5) for motor torque `torque_nm`.
-pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
+pub(crate) fn sizing(d: &Design, torque_nm: f64) -> Sizing {
     let (mb, ms) = (d.module_mm, d.module_small_mm);
     let (ns, npb, nps, nr) = (d.ns, d.np, d.np_small, d.nr);
     let y_sp = mesh::y_coeff((ns + npb) as i64);
@@ -230,7 +230,7 @@ pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
 }
 
 /// The printed-part volumes of a design with face widths `fw` and main bearing `b`.
-pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
+pub(crate) fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
     let m = d.module_mm;
     let n = d.num_planets as f64;
     let d_s = m * d.ns as f64;
@@ -288,12 +288,12 @@ pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Vo
 }
 
 /// Actuator axial width \[mm\] (§6.7).
-pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
+pub(crate) fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     fw.ring_mm + 1.5 + b.width_mm + 1.5 + (fw.planet_mm + 8.0) + 2.0 + spec.length + 4.0 + 1.5 + 4.0
 }
 
 /// Main bearing of a design: the table pick for m·(Ns + NpB) + 10.
-pub fn bearing(d: &Design) -> Bearing {
+pub(crate) fn bearing(d: &Design) -> Bearing {
     pick_bearing(d.module_mm * (d.ns + d.np) as f64 + 10.0)
         .expect("the enumerated CPG space never needs a bearing bore above 160 mm")
 }
@@ -303,7 +303,7 @@ pub fn bearing(d: &Design) -> Bearing {
 /// the carrier's 3n pins (fw_PB + fw_PS + 1.5 + 3 long) and the n planet clusters on the orbit
 /// (Ns + NpB)·m/2, turning at 1 − Nr/NpS about their own axes (the small planet rolls on the
 /// fixed ring).
-pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
+pub(crate) fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
     let m = d.module_mm;
     let (ns, npb, nps, nr) = (d.ns as f64, d.np as f64, d.np_small as f64, d.nr as f64);
     let (d_s, d_pb, d_ps) = (m * ns, m * npb, m * nps);
@@ -335,7 +335,7 @@ pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<Moving
 }
 
 /// Full evaluation of a design for motor `spec`.
-pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
+pub(crate) fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
     let s = sizing(d, spec.torque_cont());
     let b = bearing(d);
     let v = volumes(d, spec, &s.fw, &b);

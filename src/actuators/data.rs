@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use serde::Deserialize;
 
 /// The embedded `models/gearbox.toml` (also part of the cache fingerprint).
-pub const GEARBOX_TOML: &str = include_str!("../../models/gearbox.toml");
+pub(crate) const GEARBOX_TOML: &str = include_str!("../../models/gearbox.toml");
 
 /// One main output bearing: bore, outer diameter and width \[mm\], mass \[kg\].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,7 +25,7 @@ pub struct Bearing {
 
 /// The data of `models/gearbox.toml`.
 #[derive(Debug, Clone)]
-pub struct GearboxData {
+pub(crate) struct GearboxData {
     /// Pressure angle α \[deg\].
     pub pressure_angle_deg: f64,
     /// Friction coefficient μ [-].
@@ -80,7 +80,7 @@ struct BearingSection {
 }
 
 /// The embedded gearbox data (parsed once; the unit tests check that it parses).
-pub fn data() -> &'static GearboxData {
+pub(crate) fn data() -> &'static GearboxData {
     static DATA: OnceLock<GearboxData> = OnceLock::new();
     DATA.get_or_init(|| {
         let f: File = toml::from_str(GEARBOX_TOML)
@@ -111,7 +111,7 @@ pub fn data() -> &'static GearboxData {
 
 /// The first bearing of the table (top to bottom) with bore ≥ `id_required_mm` (§3.7). `None`
 /// above the largest bore (160 mm), which the enumerated design space never reaches.
-pub fn pick_bearing(id_required_mm: f64) -> Option<Bearing> {
+pub(crate) fn pick_bearing(id_required_mm: f64) -> Option<Bearing> {
     data()
         .bearings
         .iter()
@@ -120,20 +120,20 @@ pub fn pick_bearing(id_required_mm: f64) -> Option<Bearing> {
 }
 
 /// Mass \[kg\] of a printed part of volume `v_mm3` \[mm³\] (ρ·V·1e-9).
-pub fn part_mass(v_mm3: f64) -> f64 {
+pub(crate) fn part_mass(v_mm3: f64) -> f64 {
     data().density * v_mm3 * 1e-9
 }
 
 // Fixed design constants of §3.8 [mm unless noted], shared by the three types.
 
 /// Ring radial thickness; also the radial width subtracted (twice) from the SSPG/WPG diameter bound.
-pub const RING_RADIAL_MM: f64 = 5.0;
+pub(crate) const RING_RADIAL_MM: f64 = 5.0;
 /// Clearance used throughout the printed structure.
-pub const CLEARANCE_MM: f64 = 1.5;
+pub(crate) const CLEARANCE_MM: f64 = 1.5;
 /// Planet bearing width (two per planet).
-pub const PLANET_BEARING_WIDTH_MM: f64 = 3.5;
+pub(crate) const PLANET_BEARING_WIDTH_MM: f64 = 3.5;
 /// Mass of one planet bearing \[kg\] (two per planet).
-pub const PLANET_BEARING_KG: f64 = 0.001;
+pub(crate) const PLANET_BEARING_KG: f64 = 0.001;
 
 #[cfg(test)]
 mod tests {

@@ -103,7 +103,7 @@ pub struct Precomputed {
 
 impl Precomputed {
     /// The scan over designs with these evaluations.
-    pub fn new(evals: Vec<Evaluation>) -> Precomputed {
+    pub(crate) fn new(evals: Vec<Evaluation>) -> Precomputed {
         Precomputed {
             evals: evals
                 .into_iter()
@@ -126,7 +126,7 @@ impl Scan for Precomputed {
 }
 
 /// 0.33·M + (−0.67)·η, the ratio-free part of the search cost (K_width = 0 adds nothing).
-pub fn base_cost(mass_kg: f64, efficiency: f64) -> f64 {
+pub(crate) fn base_cost(mass_kg: f64, efficiency: f64) -> f64 {
     let d = data::data();
     d.k_mass * mass_kg + d.k_eff * efficiency
 }

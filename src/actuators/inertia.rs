@@ -17,7 +17,7 @@ use crate::motors::MotorSpec;
 /// A coaxial solid cylinder or tube of a printed part, in the millimetres of the mass model;
 /// `share` is the part of a full turn it fills (½: a half tube).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tube {
+pub(crate) struct Tube {
     /// Outer radius \[mm\].
     pub outer_mm: f64,
     /// Inner radius \[mm\] (0: solid).
@@ -30,12 +30,12 @@ pub struct Tube {
 
 impl Tube {
     /// A solid cylinder of radius `r` and height `h` \[mm\].
-    pub fn solid(r: f64, h: f64) -> Tube {
+    pub(crate) fn solid(r: f64, h: f64) -> Tube {
         Tube::hollow(r, 0.0, h)
     }
 
     /// A tube between radii `outer` and `inner`, height `h` \[mm\].
-    pub fn hollow(outer: f64, inner: f64, h: f64) -> Tube {
+    pub(crate) fn hollow(outer: f64, inner: f64, h: f64) -> Tube {
         Tube {
             outer_mm: outer,
             inner_mm: inner,
@@ -45,14 +45,14 @@ impl Tube {
     }
 
     /// Its mass \[kg\]: the mass model's ρ·V.
-    pub fn mass_kg(&self) -> f64 {
+    pub(crate) fn mass_kg(&self) -> f64 {
         let (ro, ri) = (self.outer_mm, self.inner_mm);
         part_mass(self.share * PI * (ro * ro - ri * ri) * self.height_mm)
     }
 
     /// Its moment of inertia about its own axis, ½·m·(r_o² + r_i²) [kg·m²] (a share of a turn
     /// keeps its mass at the same radii).
-    pub fn axial_kgm2(&self) -> f64 {
+    pub(crate) fn axial_kgm2(&self) -> f64 {
         let (ro, ri) = (self.outer_mm, self.inner_mm);
         0.5 * self.mass_kg() * (ro * ro + ri * ri) * 1e-6
     }
@@ -79,7 +79,7 @@ pub struct MovingPart {
 
 impl MovingPart {
     /// A coaxial part made of `tubes`, turning at `ratio` times the output.
-    pub fn coaxial(name: &'static str, tubes: &[Tube], ratio: f64) -> MovingPart {
+    pub(crate) fn coaxial(name: &'static str, tubes: &[Tube], ratio: f64) -> MovingPart {
         MovingPart {
             name,
             count: 1,
@@ -93,7 +93,7 @@ impl MovingPart {
 
     /// `count` equal parts made of `tubes` on axes `orbit_mm` from the gearbox axis, spinning
     /// at `spin` and orbiting at `orbit` times the output speed.
-    pub fn orbiting(
+    pub(crate) fn orbiting(
         name: &'static str,
         count: u32,
         tubes: &[Tube],
@@ -112,7 +112,7 @@ impl MovingPart {
     }
 
     /// Its inertia reflected to the output, n·(I·r_spin² + m·a²·r_orbit²) [kg·m²].
-    pub fn reflected_kgm2(&self) -> f64 {
+    pub(crate) fn reflected_kgm2(&self) -> f64 {
         let a = self.orbit_radius_m;
         self.count as f64
             * (self.spin_kgm2 * self.spin_ratio * self.spin_ratio
@@ -121,7 +121,7 @@ impl MovingPart {
 }
 
 /// The inertia all `parts` reflect to the output [kg·m²].
-pub fn reflected_kgm2(parts: &[MovingPart]) -> f64 {
+pub(crate) fn reflected_kgm2(parts: &[MovingPart]) -> f64 {
     parts.iter().map(MovingPart::reflected_kgm2).sum()
 }
 
@@ -129,7 +129,7 @@ pub fn reflected_kgm2(parts: &[MovingPart]) -> f64 {
 /// output holes (diameter PCD + hole + 6 mm, 4 mm thick, as the mass model has it), the gear of
 /// pitch diameter `d_s` over `gear_h` and the 8 mm shaft (radius 4, 8 long), all at motor
 /// speed `g`.
-pub fn sun(spec: &MotorSpec, d_s: f64, gear_h: f64, g: f64) -> MovingPart {
+pub(crate) fn sun(spec: &MotorSpec, d_s: f64, gear_h: f64, g: f64) -> MovingPart {
     let hub = spec.output_hole_pcd + spec.output_hole_dia + 6.0;
     MovingPart::coaxial(
         "sun",
@@ -145,7 +145,7 @@ pub fn sun(spec: &MotorSpec, d_s: f64, gear_h: f64, g: f64) -> MovingPart {
 /// `count` planets (or planet clusters) of the gears `stages`, each (pitch diameter, face width)
 /// \[mm\] on the 10 mm planet bore, on the orbit `orbit_mm`, spinning at `spin` and orbiting at
 /// `orbit` times the output speed.
-pub fn planets(
+pub(crate) fn planets(
     count: u32,
     stages: &[(f64, f64)],
     orbit_mm: f64,
@@ -161,7 +161,7 @@ pub fn planets(
 
 /// The carrier's pins (radius 4, `h` long, `count` of them) on the planets' orbit `orbit_mm`,
 /// turning with the carrier at `ratio`.
-pub fn pins(count: u32, h: f64, orbit_mm: f64, ratio: f64) -> MovingPart {
+pub(crate) fn pins(count: u32, h: f64, orbit_mm: f64, ratio: f64) -> MovingPart {
     MovingPart::orbiting(
         "carrier pins",
         count,

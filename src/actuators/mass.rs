@@ -8,7 +8,7 @@ use crate::motors::MotorSpec;
 /// Printed-part volumes \[mm³\] of an SSPG or CPG actuator (§5.6, §6.6); the two types share the
 /// part list, only the shapes differ.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Volumes {
+pub(crate) struct Volumes {
     /// Motor case.
     pub case: f64,
     /// Gearbox casing: ring, bearing holder, case-mount ring, large fillet (CPG: may be negative).
@@ -30,7 +30,7 @@ const SUN_BEARING_KG: f64 = 0.004;
 
 /// Actuator mass \[kg\] of an SSPG or CPG from its part volumes (§5.6, §6.6), summed in the
 /// reference's order: motor + printed parts + sun bearing + 2 bearings per planet + main bearing.
-pub fn planetary_mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
+pub(crate) fn planetary_mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
     let n = d.num_planets as f64;
     let [v_ring, v_bhs, v_cms, v_fil] = v.casing;
     let vol = v.case

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use super::data::data;
 
 /// Pressure angle α \[rad\], computed as 20·π/180.
-pub fn alpha() -> f64 {
+pub(crate) fn alpha() -> f64 {
     data().pressure_angle_deg * PI / 180.0
 }
 
@@ -44,7 +44,7 @@ pub struct MeshConsts {
 }
 
 /// The mesh constants.
-pub fn consts() -> &'static MeshConsts {
+pub(crate) fn consts() -> &'static MeshConsts {
     static C: OnceLock<MeshConsts> = OnceLock::new();
     C.get_or_init(|| {
         let a = alpha();
@@ -62,32 +62,32 @@ pub fn consts() -> &'static MeshConsts {
 
 /// Centre-distance modification coefficient y = (ΣN/2)·c of a mesh with tooth sum (external) or
 /// difference (internal) `sum_teeth`.
-pub fn y_coeff(sum_teeth: i64) -> f64 {
+pub(crate) fn y_coeff(sum_teeth: i64) -> f64 {
     (sum_teeth as f64 / 2.0) * consts().c
 }
 
 /// Smooth minimum qmin(a, b) = (a + b − sqrt((a − b)² + 0.01²))/2 (§3.2).
-pub fn qmin(a: f64, b: f64) -> f64 {
+pub(crate) fn qmin(a: f64, b: f64) -> f64 {
     (a + b - ((a - b).powi(2) + 0.01f64.powi(2)).sqrt()) / 2.0
 }
 
 /// Tip diameter of a sun (external gear driving planets): m·N + 2m·(1 + y).
-pub fn tip_sun(m: f64, n: u32, y: f64) -> f64 {
+pub(crate) fn tip_sun(m: f64, n: u32, y: f64) -> f64 {
     m * n as f64 + 2.0 * m * (1.0 + y)
 }
 
 /// Tip diameter of a planet with the smooth-min addendum: m·N + 2m·(1 + qmin(y, 0)).
-pub fn tip_planet(m: f64, n: u32, y: f64) -> f64 {
+pub(crate) fn tip_planet(m: f64, n: u32, y: f64) -> f64 {
     m * n as f64 + 2.0 * m * (1.0 + qmin(y, 0.0))
 }
 
 /// Tip diameter with the full addendum: m·N + 2m.
-pub fn tip_full(m: f64, n: u32) -> f64 {
+pub(crate) fn tip_full(m: f64, n: u32) -> f64 {
     m * n as f64 + 2.0 * m
 }
 
 /// Tip diameter of a ring (internal gear): m·N − 2m.
-pub fn tip_ring(m: f64, n: u32) -> f64 {
+pub(crate) fn tip_ring(m: f64, n: u32) -> f64 {
     m * n as f64 - 2.0 * m
 }
 
@@ -108,18 +108,18 @@ pub struct Contact {
 
 impl Contact {
     /// Total contact ratio CR = ε_A + ε_R.
-    pub fn ratio(&self) -> f64 {
+    pub(crate) fn ratio(&self) -> f64 {
         self.eps_a + self.eps_r
     }
 
     /// Contact-ratio factor E = ε_A² + ε_R² − ε_A − ε_R + 1.
-    pub fn factor(&self) -> f64 {
+    pub(crate) fn factor(&self) -> f64 {
         self.eps_a.powi(2) + self.eps_r.powi(2) - self.eps_a - self.eps_r + 1.0
     }
 }
 
 /// External mesh sun (`n_sun`, tip `da_sun`) – planet (`n_pl`, tip `da_pl`) at module `m`.
-pub fn external(m: f64, n_sun: u32, da_sun: f64, n_pl: u32, da_pl: f64) -> Contact {
+pub(crate) fn external(m: f64, n_sun: u32, da_sun: f64, n_pl: u32, da_pl: f64) -> Contact {
     let taw = consts().tan_alpha_w;
     Contact {
         eps_a: n_pl as f64 / (2.0 * PI) * (tan_tip(m, n_pl, da_pl) - taw),
@@ -128,7 +128,7 @@ pub fn external(m: f64, n_sun: u32, da_sun: f64, n_pl: u32, da_pl: f64) -> Conta
 }
 
 /// Internal mesh planet (`n_pl`, tip `da_pl`) – ring (`n_ring`, tip m·N − 2m) at module `m`.
-pub fn internal(m: f64, n_pl: u32, da_pl: f64, n_ring: u32) -> Contact {
+pub(crate) fn internal(m: f64, n_pl: u32, da_pl: f64, n_ring: u32) -> Contact {
     let taw = consts().tan_alpha_w;
     Contact {
         eps_a: -(n_ring as f64 / (2.0 * PI)) * (tan_tip(m, n_ring, tip_ring(m, n_ring)) - taw),
@@ -137,17 +137,17 @@ pub fn internal(m: f64, n_pl: u32, da_pl: f64, n_ring: u32) -> Contact {
 }
 
 /// Efficiency of an external mesh: 1 − μπ·(1/N1 + 1/N2)·E.
-pub fn eff_external(n1: u32, n2: u32, c: &Contact) -> f64 {
+pub(crate) fn eff_external(n1: u32, n2: u32, c: &Contact) -> f64 {
     1.0 - data().friction * PI * (1.0 / n1 as f64 + 1.0 / n2 as f64) * c.factor()
 }
 
 /// Efficiency of an internal mesh: 1 − μπ·(1/Np − 1/Nr)·E.
-pub fn eff_internal(n_pl: u32, n_ring: u32, c: &Contact) -> f64 {
+pub(crate) fn eff_internal(n_pl: u32, n_ring: u32, c: &Contact) -> f64 {
     1.0 - data().friction * PI * (1.0 / n_pl as f64 - 1.0 / n_ring as f64) * c.factor()
 }
 
 /// MIT stress-concentration polynomial qk(N), evaluated with integer powers of N.
-pub fn qk(n: u32) -> f64 {
+pub(crate) fn qk(n: u32) -> f64 {
     let n = n as u64;
     7.65734266e-08 * (n * n * n * n) as f64 - 2.19500130e-05 * (n * n * n) as f64
         + 2.33893357e-03 * (n * n) as f64
@@ -157,7 +157,7 @@ pub fn qk(n: u32) -> f64 {
 
 /// MIT bending face width b \[m\] = FOS·|F|·(1/CR)·qk(N)/(σ·m·0.001) for a tooth force `force_n` \[N\],
 /// contact ratio `cr` and module `m` \[mm\].
-pub fn mit_width_m(force_n: f64, cr: f64, n: u32, m: f64) -> f64 {
+pub(crate) fn mit_width_m(force_n: f64, cr: f64, n: u32, m: f64) -> f64 {
     let d = data();
     d.fos * force_n.abs() * (1.0 / cr) * qk(n) / (d.allowable_stress * m * 0.001)
 }

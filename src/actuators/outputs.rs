@@ -108,7 +108,7 @@ fn format_error(e: impl std::fmt::Display) -> OutputError {
 
 /// Write the per-type CSVs, `actuator_table.csv`/`.json` and `config.json` (the resolved
 /// configuration `config`) into `out`.
-pub fn write_outputs(
+pub(crate) fn write_outputs(
     out: &Path,
     config: &impl Serialize,
     sweeps: &[TypeSweep],
@@ -198,7 +198,7 @@ pub fn summary(build: &BuildConfig, sweeps: &[TypeSweep], rows: &[TableRow]) -> 
 }
 
 /// The plots of [`figures`], each written as `<name>.svg` and `<name>.png` in `out`.
-pub fn write_plots(out: &Path, build: &BuildConfig) -> Result<(), OutputError> {
+pub(crate) fn write_plots(out: &Path, build: &BuildConfig) -> Result<(), OutputError> {
     for (stem, fig) in figures(out, build)? {
         let (name, m) = stem.split_once('_').unwrap_or((&stem, ""));
         crate::plot::write_svg_and_png(&fig, &out.join(&stem))

@@ -2,7 +2,7 @@
 //! per-type CSVs compare textually with the published files.
 
 /// Python's `round(x, 3)`: the double nearest to x rounded to 3 decimals.
-pub fn round3(x: f64) -> f64 {
+pub(crate) fn round3(x: f64) -> f64 {
     format!("{x:.3}").parse().expect("formatted float parses")
 }
 
@@ -10,7 +10,7 @@ pub fn round3(x: f64) -> f64 {
 /// for 1e-4 ≤ |x| < 1e16 and otherwise an exponent with a sign and at least two digits
 /// (`1e-05`, `1.5e+16`), `nan` and `inf`. Rust's `{:?}` has the same digits and the same fixed
 /// range, so only the exponent and NaN need rewriting.
-pub fn py_float(x: f64) -> String {
+pub(crate) fn py_float(x: f64) -> String {
     if x.is_nan() {
         return "nan".to_string();
     }

@@ -14,10 +14,10 @@ use crate::motors::MotorSpec;
 
 /// The single-stage planetary gearbox type.
 #[derive(Debug)]
-pub struct Sspg;
+pub(crate) struct Sspg;
 
 /// K_g of the reference's search cost for SSPG (the paper's text: 1).
-pub const REFERENCE_RATIO_PENALTY: f64 = 10.0;
+pub(crate) const REFERENCE_RATIO_PENALTY: f64 = 10.0;
 
 impl Gearbox for Sspg {
     fn code(&self) -> &'static str {
@@ -79,13 +79,13 @@ impl Gearbox for Sspg {
 }
 
 /// Maximum gearbox (ring pitch) diameter D = f·d_mot − 2·5 \[mm\].
-pub fn max_diameter(spec: &MotorSpec) -> f64 {
+pub(crate) fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
 }
 
 /// The SSPG with module `m`, sun `ns`, planet `np` and `n` planets: ring Nr = Ns + 2·Np and
 /// GR = (Nr + Ns)/Ns (§5.1, §5.3).
-pub fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
+pub(crate) fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
     let nr = ns + 2 * np;
     Design {
         gearbox: GearboxType(&Sspg),
@@ -103,7 +103,7 @@ pub fn design(m: f64, ns: u32, np: u32, n: u32) -> Design {
 
 /// The feasible designs (all constraints passed), in the reference's nested enumeration order
 /// (module, Ns, Np, n; §5.1–§5.2).
-pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
+pub(crate) fn feasible(spec: &MotorSpec) -> Vec<Design> {
     let d_max = max_diameter(spec);
     let mut out = Vec::new();
     // [FP] the module is accumulated by repeated f64 addition, without rounding.
@@ -153,7 +153,7 @@ pub struct Sizing {
 }
 
 /// Efficiency and MIT face widths (§5.4–§5.5) for motor torque `torque_nm`.
-pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
+pub(crate) fn sizing(d: &Design, torque_nm: f64) -> Sizing {
     let (m, ns, np, nr) = (d.module_mm, d.ns, d.np, d.nr);
     let y_sp = mesh::y_coeff((ns + np) as i64);
     let da_planet = mesh::tip_planet(m, np, y_sp);
@@ -191,7 +191,7 @@ pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
 }
 
 /// The printed-part volumes of a design with face widths `fw` and main bearing `b`.
-pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
+pub(crate) fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Volumes {
     let m = d.module_mm;
     let n = d.num_planets as f64;
     let (d_s, d_p, d_r) = (m * d.ns as f64, m * d.np as f64, m * d.nr as f64);
@@ -242,12 +242,12 @@ pub fn volumes(d: &Design, spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> Vo
 }
 
 /// Actuator axial width \[mm\] (§5.7).
-pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
+pub(crate) fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     spec.length + 4.0 + 1.5 + 4.0 + 6.5 + b.width_mm + 1.5 + fw.ring_mm + 1.5 + 2.0
 }
 
 /// Main bearing of a design: the table pick for m·(Ns + Np) + 10.
-pub fn bearing(d: &Design) -> Bearing {
+pub(crate) fn bearing(d: &Design) -> Bearing {
     pick_bearing(d.module_mm * (d.ns + d.np) as f64 + 10.0)
         .expect("the enumerated SSPG space never needs a bearing bore above 160 mm")
 }
@@ -256,7 +256,7 @@ pub fn bearing(d: &Design) -> Bearing {
 /// the secondary carrier at output speed, the carrier's 2n pins (radius 4, fw_planet + 3 long)
 /// and the n planets on the orbit (Ns + Np)·m/2, turning at 1 − Nr/Np about their own axes (the
 /// ring is fixed: relative to the carrier a planet turns back at Nr/Np).
-pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
+pub(crate) fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
     let m = d.module_mm;
     let (ns, np, nr) = (d.ns as f64, d.np as f64, d.nr as f64);
     let (d_s, d_p) = (m * ns, m * np);
@@ -286,7 +286,7 @@ pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<Moving
 }
 
 /// Full evaluation of a design for motor `spec`.
-pub fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
+pub(crate) fn evaluate(d: &Design, spec: &MotorSpec) -> Evaluation {
     let s = sizing(d, spec.torque_cont());
     let b = bearing(d);
     let v = volumes(d, spec, &s.fw, &b);

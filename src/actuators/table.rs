@@ -15,7 +15,7 @@ use crate::error::ConfigError;
 use crate::motors::Motor;
 
 /// Largest accepted |actual − target| of a candidate row (`MAX_RATIO_ERROR`).
-pub const MAX_RATIO_ERROR: f64 = 0.1;
+pub(crate) const MAX_RATIO_ERROR: f64 = 0.1;
 
 /// The selection grid: targets t_k = round(min + k·step, 1 decimal), k = 0, 1, … while
 /// min + k·step ≤ max (up to a relative 1e-9 of the step).
@@ -81,7 +81,7 @@ impl TargetGrid {
 
     /// The target ratios (call [`TargetGrid::validate`] first). Rounding to 0.1 can make two
     /// neighbours equal (e.g. min 4.05); such duplicates are dropped.
-    pub fn targets(&self) -> Vec<f64> {
+    pub(crate) fn targets(&self) -> Vec<f64> {
         let n = ((self.max - self.min) / self.step + 1e-9).floor() as usize;
         let mut t: Vec<f64> = (0..=n)
             .map(|k| ((self.min + k as f64 * self.step) * 10.0).round_ties_even() / 10.0)
@@ -220,7 +220,7 @@ fn lowest<'a>(rows: impl Iterator<Item = &'a TypeRow>) -> Option<&'a TypeRow> {
 }
 
 /// The selection for one motor (§9). `sweeps` are this motor's sweeps in type order.
-pub fn select_motor(
+pub(crate) fn select_motor(
     motor: Motor,
     sweeps: &[&TypeSweep],
     targets: &[f64],
@@ -276,7 +276,10 @@ impl BuildConfig {
 
 /// Run every motor × type sweep of `cfg` in parallel (results in motor-major, type order, the
 /// same for any thread count); `progress` is called once per finished sweep.
-pub fn run_sweeps(cfg: &BuildConfig, progress: &(dyn Fn(&TypeSweep) + Sync)) -> Vec<TypeSweep> {
+pub(crate) fn run_sweeps(
+    cfg: &BuildConfig,
+    progress: &(dyn Fn(&TypeSweep) + Sync),
+) -> Vec<TypeSweep> {
     let jobs: Vec<(Motor, GearboxType)> = cfg
         .motors
         .iter()
@@ -292,7 +295,7 @@ pub fn run_sweeps(cfg: &BuildConfig, progress: &(dyn Fn(&TypeSweep) + Sync)) -> 
 }
 
 /// The selection rows of every motor of `cfg` from its sweeps (motor order, then target order).
-pub fn select_all(cfg: &BuildConfig, sweeps: &[TypeSweep]) -> Vec<TableRow> {
+pub(crate) fn select_all(cfg: &BuildConfig, sweeps: &[TypeSweep]) -> Vec<TableRow> {
     let targets = cfg.grid.targets();
     cfg.motors
         .iter()
@@ -313,7 +316,7 @@ pub struct ActuatorTable {
 
 impl ActuatorTable {
     /// A table from rows in file order.
-    pub fn from_rows(rows: Vec<TableRow>) -> ActuatorTable {
+    pub(crate) fn from_rows(rows: Vec<TableRow>) -> ActuatorTable {
         let mut by_motor: [Vec<usize>; 6] = Default::default();
         for (i, r) in rows.iter().enumerate() {
             by_motor[r.motor.index() - 1].push(i);
@@ -377,7 +380,7 @@ impl ActuatorTable {
     }
 
     /// The rows of one motor, in file order.
-    pub fn motor_rows(&self, motor: Motor) -> impl Iterator<Item = &TableRow> {
+    pub(crate) fn motor_rows(&self, motor: Motor) -> impl Iterator<Item = &TableRow> {
         self.by_motor[motor.index() - 1]
             .iter()
             .map(|&i| &self.rows[i])
@@ -423,7 +426,7 @@ struct CacheFile {
 }
 
 /// The cache file for a selection rule and variant.
-pub fn cache_path(cache_dir: &Path, selection: Selection, variant: Variant) -> PathBuf {
+pub(crate) fn cache_path(cache_dir: &Path, selection: Selection, variant: Variant) -> PathBuf {
     cache_dir.join(format!("actuator_table-{selection}-{variant}.json"))
 }
 
@@ -449,7 +452,7 @@ const INPUTS: &[&str] = &[
 ];
 
 /// Cache key: FNV-1a 64 of the inputs, the rules and the grid.
-pub fn fingerprint(selection: Selection, variant: Variant) -> String {
+pub(crate) fn fingerprint(selection: Selection, variant: Variant) -> String {
     let mut h: u64 = 0xcbf29ce484222325;
     let mut eat = |bytes: &[u8]| {
         for &b in bytes {
@@ -472,7 +475,7 @@ pub fn fingerprint(selection: Selection, variant: Variant) -> String {
 
 /// Consecutive target ranges `[(type, first, last)]` over which each gearbox type is selected
 /// (one motor's rows, in order; a gap in the grid starts a new range).
-pub fn selected_segments(rows: &[&TableRow], step: f64) -> Vec<(GearboxType, f64, f64)> {
+pub(crate) fn selected_segments(rows: &[&TableRow], step: f64) -> Vec<(GearboxType, f64, f64)> {
     let mut out: Vec<(GearboxType, f64, f64)> = Vec::new();
     for r in rows {
         match out.last_mut() {

@@ -16,13 +16,13 @@ use crate::motors::MotorSpec;
 
 /// The Wolfrom gearbox type.
 #[derive(Debug)]
-pub struct Wpg;
+pub(crate) struct Wpg;
 
 /// K_g of the reference's search cost for WPG.
-pub const REFERENCE_RATIO_PENALTY: f64 = 1.0;
+pub(crate) const REFERENCE_RATIO_PENALTY: f64 = 1.0;
 
 /// Initial carried-over WPG spacer face width S \[mm\]: the default gearbox face width (§7.8).
-pub const INITIAL_STALE_FW_MM: f64 = 5.0;
+pub(crate) const INITIAL_STALE_FW_MM: f64 = 5.0;
 
 impl Gearbox for Wpg {
     fn code(&self) -> &'static str {
@@ -160,7 +160,7 @@ impl Scan for SpacerScan<'_> {
 }
 
 /// Maximum gearbox (large-ring pitch) diameter D = f·d_mot − 2·5 \[mm\].
-pub fn max_diameter(spec: &MotorSpec) -> f64 {
+pub(crate) fn max_diameter(spec: &MotorSpec) -> f64 {
     spec.dia_factor * spec.diameter - 2.0 * data::RING_RADIAL_MM
 }
 
@@ -171,7 +171,7 @@ const PLANET_MIN_DISTANCE_MM: f64 = 7.5;
 ///
 /// The large-ring bound and the geometric equality do not depend on NpS or n; when either fails
 /// the inner loops are skipped, which keeps the order of the feasible designs.
-pub fn feasible(spec: &MotorSpec) -> Vec<Design> {
+pub(crate) fn feasible(spec: &MotorSpec) -> Vec<Design> {
     let d_max = max_diameter(spec);
     let modules = rounded_modules();
     let mut out = Vec::new();
@@ -240,7 +240,7 @@ pub struct Sizing {
 }
 
 /// Efficiency and MIT face widths (§7.3–§7.6) for motor torque `torque_nm`.
-pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
+pub(crate) fn sizing(d: &Design, torque_nm: f64) -> Sizing {
     let (mb, ms) = (d.module_mm, d.module_small_mm);
     let (ns, npb, nps, nrb, nrs) = (d.ns, d.np, d.np_small, d.nr, d.nr_small);
     let i1 = nrb as f64 / ns as f64;
@@ -297,7 +297,7 @@ pub fn sizing(d: &Design, torque_nm: f64) -> Sizing {
 
 /// Part volumes \[mm³\] of the printed structure (§7.7), grouped as in the spec's breakdown.
 #[derive(Debug, Clone, Copy)]
-pub struct Volumes {
+pub(crate) struct Volumes {
     /// Carrier.
     pub carrier: f64,
     /// Motor case.
@@ -318,7 +318,7 @@ pub struct Volumes {
 
 /// The printed-part volumes with face widths `fw`, main bearing `b` and spacer height
 /// `h_spc_mm` \[mm\].
-pub fn volumes(
+pub(crate) fn volumes(
     d: &Design,
     spec: &MotorSpec,
     fw: &FaceWidths,
@@ -406,7 +406,7 @@ const INNER_BEARING_KG: f64 = 0.017;
 const SUN_BEARING_KG: f64 = 0.001;
 
 /// Actuator mass \[kg\] from the part volumes (§7.7).
-pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
+pub(crate) fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
     let n = d.num_planets as f64;
     let [v_bhs, v_spc, v_r1, v_cms, v_fil] = v.casing;
     let [v_r2, v_cone, v_disc, v_bh, v_wall, v_ssb] = v.small_ring;
@@ -436,7 +436,7 @@ pub fn mass(d: &Design, spec: &MotorSpec, v: &Volumes, b: &Bearing) -> f64 {
 }
 
 /// Actuator axial width \[mm\] (§7.9), with the design's own small-ring face width.
-pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
+pub(crate) fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
     let fw_rs = fw.ring_small_mm.expect("WPG has a small ring");
     fw.planet_mm
         + 1.5
@@ -452,14 +452,14 @@ pub fn width(spec: &MotorSpec, fw: &FaceWidths, b: &Bearing) -> f64 {
 }
 
 /// Main bearing of a design: the table pick for m·(Ns + NpB) + 5.
-pub fn bearing(d: &Design) -> Bearing {
+pub(crate) fn bearing(d: &Design) -> Bearing {
     pick_bearing(d.module_mm * (d.ns + d.np) as f64 + 5.0)
         .expect("the enumerated WPG space never needs a bearing bore above 160 mm")
 }
 
 /// The small-ring face width the spacer wall is sized with: h_spc = fw + 10.5 \[mm\].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Spacer {
+pub(crate) enum Spacer {
     /// The design's own fw_RS (consistent model; also the reference's CSV mass).
     Own,
     /// A carried-over value S \[mm\] (the reference's search state, §7.8).
@@ -473,7 +473,7 @@ pub enum Spacer {
 /// about their own axes (the large planet rolls on the fixed large ring); and the output: the
 /// small ring with its cone, disc, bearing holder, wall and sun-bearing holder, and the shaft
 /// through the inner bearing, at output speed. The WPG spacer wall is part of the fixed casing.
-pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
+pub(crate) fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<MovingPart> {
     let m = d.module_mm;
     let (ns, npb, nps) = (d.ns as f64, d.np as f64, d.np_small as f64);
     let (nrb, nrs) = (d.nr as f64, d.nr_small as f64);
@@ -535,7 +535,7 @@ pub fn moving_parts(d: &Design, fw: &FaceWidths, spec: &MotorSpec) -> Vec<Moving
 }
 
 /// Full evaluation of a design for motor `spec`, with the spacer sized as `spacer` says.
-pub fn evaluate(d: &Design, spec: &MotorSpec, spacer: Spacer) -> Evaluation {
+pub(crate) fn evaluate(d: &Design, spec: &MotorSpec, spacer: Spacer) -> Evaluation {
     let s = sizing(d, spec.torque_cont());
     let b = bearing(d);
     let fw_rs = match spacer {

@@ -19,7 +19,7 @@ pub fn reference_point(energy: Energy) -> [f64; 2] {
 /// The (|X|, E) point of a sample as the search sees it: its jump, or under `--robust` the
 /// P10 of |X| and the P50 of the energy over its perturbed models (`None`: no physical jump
 /// among them); E is `energy` (a robust sample's figures count the search's energy already).
-pub fn point(s: &Sample, energy: Energy) -> Option<(f64, f64)> {
+pub(crate) fn point(s: &Sample, energy: Energy) -> Option<(f64, f64)> {
     match &s.robust {
         Some(r) => r.energy_p50_j.map(|e| (r.distance_p10_m, e)),
         None => Some((s.eval.jump.distance_m.abs(), energy.of(&s.eval.jump))),
@@ -31,7 +31,7 @@ pub fn point(s: &Sample, energy: Energy) -> Option<(f64, f64)> {
 /// with violation (E − E_max)/E, in (0, 1) (ranked with the jumps the audit rejects). Under
 /// `--robust`, a design none of whose perturbed models jumps physically has violation
 /// 1 − 1e-9.
-pub fn fitness(s: &Sample, energy: Energy, max_energy_j: f64) -> Fitness {
+pub(crate) fn fitness(s: &Sample, energy: Energy, max_energy_j: f64) -> Fitness {
     let e = &s.eval;
     if !e.feasible {
         return Fitness::Infeasible {
@@ -82,7 +82,10 @@ pub fn violation(e: &Evaluation) -> f64 {
 
 /// The hypervolume of the feasible samples `samples` (their [`point`]s) in the (|X|, E) plane
 /// against [`reference_point`] of `energy` [m·J] (dominated ones add nothing).
-pub fn hypervolume_of<'a>(samples: impl IntoIterator<Item = &'a Sample>, energy: Energy) -> f64 {
+pub(crate) fn hypervolume_of<'a>(
+    samples: impl IntoIterator<Item = &'a Sample>,
+    energy: Energy,
+) -> f64 {
     let pts: Vec<(f64, f64)> = samples
         .into_iter()
         .filter(|s| s.eval.feasible)

@@ -37,7 +37,7 @@ pub struct CodesignProblem {
 impl CodesignProblem {
     /// Evaluate one normalised free vector (as a candidate of generation `generation`, which
     /// only a robust cost depends on).
-    pub fn sample(&self, x: &[f64], generation: u64) -> Sample {
+    pub(crate) fn sample(&self, x: &[f64], generation: u64) -> Sample {
         let decoded = self.space.decode(x);
         let done = evaluate_design(
             "candidate",

@@ -74,14 +74,14 @@ pub struct Robust {
 impl Robust {
     /// The seed of generation `g`'s perturbations: common to every candidate of the generation,
     /// new each generation, the same on every resume.
-    pub fn generation_seed(&self, g: u64) -> u64 {
+    pub(crate) fn generation_seed(&self, g: u64) -> u64 {
         self.seed ^ g.wrapping_mul(0x9E37_79B9_7F4A_7C15)
     }
 }
 
 /// Columns of `samples.csv`: generation, index and run, the search variables `names`, the
 /// actuators, the evaluation's columns and the robust ones.
-pub fn samples_header(names: &[&str]) -> Vec<String> {
+pub(crate) fn samples_header(names: &[&str]) -> Vec<String> {
     let mut cols = vec!["generation".to_string(), "index".into(), "run".into()];
     cols.extend(names.iter().map(|n| n.to_string()));
     cols.extend(
@@ -118,7 +118,7 @@ const ROBUST_COLUMNS: [&str; 8] = [
 ];
 
 /// One `samples.csv` row (numbers as shortest round-trip decimals).
-pub fn sample_row(generation: u64, index: usize, run: u32, s: &Sample) -> Vec<String> {
+pub(crate) fn sample_row(generation: u64, index: usize, run: u32, s: &Sample) -> Vec<String> {
     let mut f: Vec<String> = vec![generation.to_string(), index.to_string(), run.to_string()];
     f.extend(s.y.iter().map(|v| v.to_string()));
     f.push(s.design.actuator.left.motor.to_string());

@@ -56,7 +56,7 @@ pub struct Setup {
 
 impl Setup {
     /// The search space of the case.
-    pub fn space(&self) -> Space {
+    pub(crate) fn space(&self) -> Space {
         Space::new(self.case, self.bounds)
     }
 
@@ -78,7 +78,7 @@ impl Setup {
     }
 
     /// The cost weights.
-    pub fn weights(&self) -> CostWeights {
+    pub(crate) fn weights(&self) -> CostWeights {
         CostWeights {
             lambda_distance: self.lambda_distance,
             k_distance: self.k_distance,
@@ -88,12 +88,12 @@ impl Setup {
 
     /// How candidates are scored: the weights and the physics mode (no per-candidate
     /// re-simulation; the reported designs are re-simulated at the end).
-    pub fn scoring(&self) -> Scoring {
+    pub(crate) fn scoring(&self) -> Scoring {
         Scoring::new(self.weights(), self.physics).with_rise_margin(self.rise_margin_m)
     }
 
     /// The problem, with the actuators of `table`.
-    pub fn problem(&self, table: Arc<ActuatorTable>) -> CodesignProblem {
+    pub(crate) fn problem(&self, table: Arc<ActuatorTable>) -> CodesignProblem {
         CodesignProblem {
             space: self.space(),
             source: table,
@@ -108,7 +108,7 @@ impl Setup {
 /// The design file that reproduces `resolved`: the plain design with the reference Stage-1
 /// table (which `fivebar evaluate` uses), else with the actuators' mass and efficiency written
 /// as overrides.
-pub fn reproducible_design(
+pub(crate) fn reproducible_design(
     design: &Design,
     resolved: &ResolvedDesign,
     selection: Selection,
@@ -142,7 +142,7 @@ pub fn scoring(
 }
 
 /// Check a search's margin on the flight rise \[m\]: finite, in [0, 0.5].
-pub fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
     if !(margin_m.is_finite() && (0.0..=0.5).contains(&margin_m)) {
         return Err(ConfigError::new(
             "rise_margin_m",
@@ -154,7 +154,7 @@ pub fn check_rise_margin(margin_m: f64) -> Result<(), ConfigError> {
 }
 
 /// Check an initial step size in normalised units: (0, 1].
-pub fn check_sigma0(sigma0: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_sigma0(sigma0: f64) -> Result<(), ConfigError> {
     if !(sigma0 > 0.0 && sigma0 <= 1.0) {
         return Err(ConfigError::new(
             "sigma0",
@@ -167,7 +167,7 @@ pub fn check_sigma0(sigma0: f64) -> Result<(), ConfigError> {
 
 /// Check a robust search's perturbed models per candidate: at most [`MAX_ROBUST_SAMPLES`], and
 /// none under reference physics (the perturbed jumps are judged in strict physics).
-pub fn check_robust(samples: usize, physics: Physics) -> Result<(), ConfigError> {
+pub(crate) fn check_robust(samples: usize, physics: Physics) -> Result<(), ConfigError> {
     if samples > MAX_ROBUST_SAMPLES {
         return Err(ConfigError::new(
             "robust_samples",

@@ -19,10 +19,10 @@ pub const DIM: usize = 13;
 
 /// Indices of the leg variables (the first four of every space).
 pub mod var {
-    pub const L1: usize = 0;
-    pub const L2: usize = 1;
-    pub const L3: usize = 2;
-    pub const Z0: usize = 3;
+    pub(crate) const L1: usize = 0;
+    pub(crate) const L2: usize = 1;
+    pub(crate) const L3: usize = 2;
+    pub(crate) const Z0: usize = 3;
 }
 
 /// Which bounds to use.
@@ -65,7 +65,7 @@ pub struct Variable {
 
 impl Variable {
     /// Its bounds of `kind`.
-    pub fn bounds(&self, kind: BoundsKind) -> (f64, f64) {
+    pub(crate) fn bounds(&self, kind: BoundsKind) -> (f64, f64) {
         match kind {
             BoundsKind::Paper => self.paper,
             BoundsKind::Reference => self.reference,
@@ -76,7 +76,7 @@ impl Variable {
 /// The variables of the search with `controller`, in the reference's order: the legs, the
 /// controller's set points, the motors and gear ratios, the controller's gains. The reference
 /// x0 is U12/MN8014 at 10:1.
-pub fn variables(controller: &'static dyn Controller) -> Vec<Variable> {
+pub(crate) fn variables(controller: &'static dyn Controller) -> Vec<Variable> {
     let same = |name, b: (f64, f64), x0, role| Variable {
         name,
         role,
@@ -147,7 +147,9 @@ pub enum Case {
 
 impl Case {
     /// The case a configuration's `keys` name (`case`), C if none.
-    pub fn from_keys(keys: &serde_json::Map<String, serde_json::Value>) -> Result<Case, String> {
+    pub(crate) fn from_keys(
+        keys: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<Case, String> {
         match keys.get("case") {
             None => Ok(Case::C),
             Some(v) => serde_json::from_value(v.clone()).map_err(|e| format!("case: {e}")),
@@ -155,7 +157,7 @@ impl Case {
     }
 
     /// Fixed variables: (name, value in design units).
-    pub fn fixed(self) -> Vec<(&'static str, f64)> {
+    pub(crate) fn fixed(self) -> Vec<(&'static str, f64)> {
         let legs = [("l1", 0.297), ("l2", 0.302), ("l3", 0.125)];
         let acts = [("M_l", 2.0), ("M_r", 2.0), ("g_l", 6.0), ("g_r", 6.0)];
         match self {
@@ -177,7 +179,7 @@ impl Case {
     }
 
     /// What the case optimises, in words.
-    pub fn description(self) -> &'static str {
+    pub(crate) fn description(self) -> &'static str {
         match self {
             Case::Nominal => "nominal hardware, controller and start height optimised",
             Case::A => "legs optimised, actuators fixed (U10/U10 at 6:1)",
@@ -194,7 +196,7 @@ impl fmt::Display for Case {
 }
 
 /// NumPy-style rounding to one decimal: rint(10·v)/10, ties to even.
-pub fn round1(v: f64) -> f64 {
+pub(crate) fn round1(v: f64) -> f64 {
     (10.0 * v).round_ties_even() / 10.0
 }
 
@@ -203,7 +205,7 @@ pub fn round1(v: f64) -> f64 {
 /// NaN, which clamping leaves NaN, decodes as the first motor rather than panic: no entry point
 /// lets a non-finite coordinate through ([`Space::check_point`]), and a search's candidates are
 /// finite, so this only keeps a bug from becoming a panic.
-pub fn motor_from_index(m: f64) -> Motor {
+pub(crate) fn motor_from_index(m: f64) -> Motor {
     let i = m.round_ties_even().clamp(1.0, 6.0);
     let i = if i.is_nan() { 1 } else { i as usize };
     Motor::from_index(i).expect("an index in 1..=6 names one of the six motors")
@@ -244,7 +246,7 @@ impl Space {
     }
 
     /// Space of `case` with the given bounds, searching the parameters of `controller`.
-    pub fn with_controller(
+    pub(crate) fn with_controller(
         case: Case,
         bounds_kind: BoundsKind,
         controller: &'static dyn Controller,
@@ -276,7 +278,7 @@ impl Space {
     }
 
     /// Dimension of the search (number of free variables).
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.free.len()
     }
 
@@ -297,7 +299,7 @@ impl Space {
     }
 
     /// The reference x0 (§8.3) restricted to the free variables, normalised.
-    pub fn x0(&self) -> Vec<f64> {
+    pub(crate) fn x0(&self) -> Vec<f64> {
         self.free
             .iter()
             .map(|&i| self.normalize(i, self.variables[i].x0))
@@ -307,7 +309,7 @@ impl Space {
     /// Per side, the positions (in the free vector) of its free actuator coordinates, motor
     /// first, then gear ratio: the groups of coordinates that pick one actuator from the
     /// table. Sides without free actuator coordinates are left out.
-    pub fn actuator_groups(&self) -> Vec<Vec<usize>> {
+    pub(crate) fn actuator_groups(&self) -> Vec<Vec<usize>> {
         (0..2)
             .map(|side| {
                 let pos = |want: VarKind| {
@@ -326,7 +328,7 @@ impl Space {
 
     /// Coordinates of the free vector held at values (normalised), as a reader writes them:
     /// "M_l U8, g_l 4.0" (motors by name, the others in design units).
-    pub fn describe_fixed(&self, fixed: &[(usize, f64)]) -> String {
+    pub(crate) fn describe_fixed(&self, fixed: &[(usize, f64)]) -> String {
         fixed
             .iter()
             .filter_map(|&(pos, v)| {
@@ -344,7 +346,7 @@ impl Space {
     }
 
     /// Positions (in the free vector) of the motor coordinates, ascending.
-    pub fn motor_positions(&self) -> Vec<usize> {
+    pub(crate) fn motor_positions(&self) -> Vec<usize> {
         self.free
             .iter()
             .enumerate()
@@ -355,7 +357,7 @@ impl Space {
 
     /// Positions (in the free vector) and grids of the discrete coordinates: motor indices
     /// (6 levels) and gear ratios (0.1 grid), as (position, levels in normalised units).
-    pub fn discrete_levels(&self) -> Vec<(usize, Vec<f64>)> {
+    pub(crate) fn discrete_levels(&self) -> Vec<(usize, Vec<f64>)> {
         let mut out = Vec::new();
         for (pos, &i) in self.free.iter().enumerate() {
             let (lo, hi) = self.bounds[i];
@@ -403,7 +405,7 @@ impl Space {
     }
 
     /// The names of the free variables, in the order of a normalised point's coordinates.
-    pub fn free_names(&self) -> Vec<&'static str> {
+    pub(crate) fn free_names(&self) -> Vec<&'static str> {
         self.free.iter().map(|&i| self.variables[i].name).collect()
     }
 

@@ -24,12 +24,12 @@ use crate::error::num;
 pub static CONTROLLERS: &[&dyn Controller] = &[&spring_damper::SpringDamper];
 
 /// The default controller (the paper's virtual spring-damper).
-pub fn default_controller() -> &'static dyn Controller {
+pub(crate) fn default_controller() -> &'static dyn Controller {
     CONTROLLERS[0]
 }
 
 /// The controller named `name` among `registry`.
-pub fn controller_named(
+pub(crate) fn controller_named(
     name: &str,
     registry: &[&'static dyn Controller],
 ) -> Option<&'static dyn Controller> {
@@ -73,13 +73,13 @@ impl fmt::Debug for ControllerParams {
 
 impl ControllerParams {
     /// The values `values` of the controller `kind` (in the order of its parameters).
-    pub fn new(kind: &'static dyn Controller, values: Vec<f64>) -> ControllerParams {
+    pub(crate) fn new(kind: &'static dyn Controller, values: Vec<f64>) -> ControllerParams {
         assert_eq!(values.len(), kind.params().len(), "one value per parameter");
         ControllerParams { kind, values }
     }
 
     /// The value of the parameter `key`.
-    pub fn get(&self, key: &str) -> Option<f64> {
+    pub(crate) fn get(&self, key: &str) -> Option<f64> {
         self.kind
             .params()
             .iter()
@@ -88,7 +88,7 @@ impl ControllerParams {
     }
 
     /// (parameter, value) pairs in the order of the design file.
-    pub fn iter(&self) -> impl Iterator<Item = (&'static Param, f64)> + '_ {
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (&'static Param, f64)> + '_ {
         self.kind.params().iter().zip(self.values.iter().copied())
     }
 
@@ -126,14 +126,14 @@ impl ControllerParams {
     }
 
     /// The stance law of these values.
-    pub fn stance(&self) -> Box<dyn StanceController> {
+    pub(crate) fn stance(&self) -> Box<dyn StanceController> {
         self.kind.stance(&self.values)
     }
 
     /// Read a `[controller]` section given as (key, value) entries in file order, the
     /// controllers of `registry` known: `kind` picks the controller (default: the first of
     /// `registry`), every other key must be one of its parameters, each given once.
-    pub fn from_entries<E: de::Error>(
+    pub(crate) fn from_entries<E: de::Error>(
         kind: Option<&str>,
         entries: Vec<(String, f64)>,
         registry: &[&'static dyn Controller],

@@ -7,10 +7,10 @@ use super::api::{Controller, Param, Role, StanceController, StanceInput};
 
 /// The controller kind (parameters K, C, T, l0, α0).
 #[derive(Debug)]
-pub struct SpringDamper;
+pub(crate) struct SpringDamper;
 
 /// Its parameters, in the design file's order. Bounds and x0: stage2-jump.md §8.
-pub const PARAMS: [Param; 5] = [
+pub(crate) const PARAMS: [Param; 5] = [
     Param {
         key: "K",
         doc: "leg spring stiffness [N/m]",
@@ -92,7 +92,7 @@ impl Controller for SpringDamper {
 
 /// Intermediate terms of the virtual spring-damper, for inspection and tests.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct VirtualTerms {
+pub(crate) struct VirtualTerms {
     /// Leg length |e − b| \[m\].
     pub length: f64,
     /// Leg-length rate as the reference computes it [m/s].
@@ -116,7 +116,7 @@ pub struct VirtualTerms {
 /// * J is the mean of the two open-chain tip Jacobians, not the closed-chain five-bar Jacobian;
 /// * gravity compensation is off.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct VirtualSpringDamper {
+pub(crate) struct VirtualSpringDamper {
     /// Leg spring stiffness [N/m].
     pub k: f64,
     /// Leg damping [N·s/m].
@@ -131,7 +131,7 @@ pub struct VirtualSpringDamper {
 
 impl VirtualSpringDamper {
     /// The law for values in the order of [`PARAMS`].
-    pub fn from_values(v: &[f64]) -> VirtualSpringDamper {
+    pub(crate) fn from_values(v: &[f64]) -> VirtualSpringDamper {
         VirtualSpringDamper {
             k: v[0],
             c: v[1],
@@ -142,7 +142,7 @@ impl VirtualSpringDamper {
     }
 
     /// All intermediate terms for one input.
-    pub fn terms(&self, s: &StanceInput<'_>) -> VirtualTerms {
+    pub(crate) fn terms(&self, s: &StanceInput<'_>) -> VirtualTerms {
         let nv = s.qvel.len();
         let e = [
             (s.left_tip[0] + s.right_tip[0]) / 2.0,

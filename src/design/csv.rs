@@ -49,7 +49,7 @@ pub struct Row {
 }
 
 /// Read every row of a designs CSV.
-pub fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
+pub(crate) fn read(path: &Path) -> Result<Vec<Row>, CsvError> {
     let display = path.display().to_string();
     let reader = ::csv::ReaderBuilder::new()
         .trim(::csv::Trim::All)

@@ -21,7 +21,13 @@ pub struct OutOfReach {
 
 /// Hip and knee angles that put the tip at (x, z) relative to the hip, with elbow sign `elbow`
 /// (+1 or −1), angles measured from +x about −y as in the reference layout.
-pub fn two_link_ik(x: f64, z: f64, l1: f64, l2: f64, elbow: f64) -> Result<(f64, f64), OutOfReach> {
+pub(crate) fn two_link_ik(
+    x: f64,
+    z: f64,
+    l1: f64,
+    l2: f64,
+    elbow: f64,
+) -> Result<(f64, f64), OutOfReach> {
     let d = (x * x + z * z - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
     if d.abs() > 1.0 {
         return Err(OutOfReach {
@@ -39,7 +45,7 @@ pub fn two_link_ik(x: f64, z: f64, l1: f64, l2: f64, elbow: f64) -> Result<(f64,
 
 /// Initial joint angles [q1_l, q2_l, q1_r, q2_r]: both tips directly below the base centre at
 /// depth z0 (the clipped start height), knees outward (left elbow +1, right −1).
-pub fn initial_pose(l1: f64, l2: f64, l3: f64, z0: f64) -> Result<[f64; 4], OutOfReach> {
+pub(crate) fn initial_pose(l1: f64, l2: f64, l3: f64, z0: f64) -> Result<[f64; 4], OutOfReach> {
     let h = l3 / 2.0;
     let (q1l, q2l) = two_link_ik(h, -z0, l1, l2, 1.0)?;
     let (q1r, q2r) = two_link_ik(-h, -z0, l1, l2, -1.0)?;

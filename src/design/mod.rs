@@ -119,7 +119,7 @@ pub struct ActuatorSpec {
 
 impl ActuatorSpec {
     /// `motor` at `gear_ratio`, every other value from the motor data and the Stage-1 table.
-    pub fn new(motor: Motor, gear_ratio: f64) -> ActuatorSpec {
+    pub(crate) fn new(motor: Motor, gear_ratio: f64) -> ActuatorSpec {
         ActuatorSpec {
             motor,
             gear_ratio,
@@ -243,7 +243,7 @@ fn json_message_without_position(e: &serde_json::Error) -> String {
 
 impl Design {
     /// Read a design file: TOML, or JSON if the extension is `.json`.
-    pub fn from_file(path: &Path) -> Result<Design, DesignError> {
+    pub(crate) fn from_file(path: &Path) -> Result<Design, DesignError> {
         let p = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
             path: p.clone(),
@@ -294,7 +294,7 @@ impl Design {
     }
 
     /// Parse and validate JSON text.
-    pub fn from_json_str(text: &str) -> Result<Design, DesignError> {
+    pub(crate) fn from_json_str(text: &str) -> Result<Design, DesignError> {
         let d: Design = serde_json::from_str(text).map_err(|e| DesignError::Parse {
             path: String::new(),
             message: one_line(&e.to_string()),
@@ -305,7 +305,7 @@ impl Design {
 
     /// The same design with the resolved actuators' mass and efficiency written as overrides,
     /// so that it reproduces `resolved` without the Stage-1 table it was resolved with.
-    pub fn with_actuator_values(&self, resolved: &ResolvedDesign) -> Design {
+    pub(crate) fn with_actuator_values(&self, resolved: &ResolvedDesign) -> Design {
         let mut d = self.clone();
         for (spec, r) in [
             (&mut d.actuator.left, &resolved.left),
@@ -319,7 +319,7 @@ impl Design {
     }
 
     /// The design as TOML text (loadable by [`Design::from_toml_str`]).
-    pub fn to_toml_string(&self) -> String {
+    pub(crate) fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("a Design always serialises")
     }
 
@@ -421,7 +421,7 @@ impl Design {
     }
 
     /// Base height actually used: clip(z0, |l1 − l2|, l1 + l2 − 0.01) (stage2-jump.md §5.1).
-    pub fn clipped_z0(&self) -> f64 {
+    pub(crate) fn clipped_z0(&self) -> f64 {
         let l = &self.legs;
         let lo = (l.l1 - l.l2).abs();
         let hi = l.l1 + l.l2 - 0.01;
@@ -595,7 +595,7 @@ pub struct ResolvedActuator {
 
 impl ResolvedActuator {
     /// Applied-torque limit η·τmax [N·m] (the motor's ctrlrange).
-    pub fn ctrl_limit(&self) -> f64 {
+    pub(crate) fn ctrl_limit(&self) -> f64 {
         self.efficiency * self.torque_limit_nm
     }
 }
@@ -617,13 +617,13 @@ impl ResolvedDesign {
     /// The start pose [q1_l, q2_l, q1_r, q2_r]: both feet l3/2 beside their hips and the clipped
     /// z0 below them (stage2-jump.md §5.2). The episode starts from it and the model's `start`
     /// keyframe shows it.
-    pub fn start_pose(&self) -> Result<[f64; 4], kinematics::OutOfReach> {
+    pub(crate) fn start_pose(&self) -> Result<[f64; 4], kinematics::OutOfReach> {
         let l = &self.design.legs;
         kinematics::initial_pose(l.l1, l.l2, l.l3, self.z0)
     }
 
     /// Torso mass = 0.0 + M_act,l + M_act,r \[kg\] (stage2-jump.md §4.4).
-    pub fn torso_mass(&self) -> f64 {
+    pub(crate) fn torso_mass(&self) -> f64 {
         0.0 + self.left.mass_kg + self.right.mass_kg
     }
 }
@@ -635,7 +635,7 @@ pub fn torque_limit(motor: Motor, gear_ratio: f64) -> f64 {
 
 /// τmax = (Kt·I_max)·g for the current limit `current_a` (the reference's with the continuous
 /// current, in its order of operations).
-pub fn torque_limit_at(motor: Motor, current_a: f64, gear_ratio: f64) -> f64 {
+pub(crate) fn torque_limit_at(motor: Motor, current_a: f64, gear_ratio: f64) -> f64 {
     motor.spec().kt() * current_a * gear_ratio
 }
 

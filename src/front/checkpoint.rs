@@ -60,15 +60,15 @@ pub(crate) struct CheckpointRef<'a> {
 
 /// Names of the files of a front run besides the run layer's.
 pub mod names {
-    pub const FRONT_CSV: &str = "front.csv";
-    pub const DROPPED_CSV: &str = "dropped.csv";
-    pub const DESIGNS: &str = "designs";
-    pub const FRONT_PLOT: &str = "front";
-    pub const HYPERVOLUME_PLOT: &str = "hypervolume";
+    pub(crate) const FRONT_CSV: &str = "front.csv";
+    pub(crate) const DROPPED_CSV: &str = "dropped.csv";
+    pub(crate) const DESIGNS: &str = "designs";
+    pub(crate) const FRONT_PLOT: &str = "front";
+    pub(crate) const HYPERVOLUME_PLOT: &str = "hypervolume";
 }
 
 /// The files a front run writes besides the run layer's.
-pub const WRITTEN: &[&str] = &[
+pub(crate) const WRITTEN: &[&str] = &[
     names::FRONT_CSV,
     names::DROPPED_CSV,
     names::DESIGNS,
@@ -113,7 +113,7 @@ impl RunKind for Front {
 }
 
 /// Whether `dir` holds a front run (its `config.toml` says `command = "front"`).
-pub fn is_front_dir(dir: &Path) -> bool {
+pub(crate) fn is_front_dir(dir: &Path) -> bool {
     std::fs::read_to_string(dir.join(files::CONFIG))
         .ok()
         .and_then(|t| t.parse::<toml::Table>().ok())

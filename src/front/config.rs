@@ -87,12 +87,12 @@ pub struct FrontConfig {
 }
 
 /// The value of [`FrontConfig::command`].
-pub const COMMAND: &str = "front";
+pub(crate) const COMMAND: &str = "front";
 
 /// The keys a front run is configured by, with what they mean, in the order of the command line
 /// (the help text of `fivebar front` and docs/reference.md read them, with the defaults from
 /// [`FrontConfig::defaults`]).
-pub const KEYS: &[KeyDoc] = &[
+pub(crate) const KEYS: &[KeyDoc] = &[
     ("case", "Which variables are searched: nominal, A, B, C"),
     ("bounds", "Bounds of g and l0: paper or reference"),
     ("lambda_distance", "λ1 of the cost column of front.csv (the search itself has no weights)"),
@@ -249,7 +249,7 @@ impl FrontConfig {
     /// The co-design part of the configuration (the problem every search shares): its robust
     /// evaluation uses perturbations common to a generation, new each generation (their
     /// statistic is not a cost here, so `stat` only names it).
-    pub fn setup(&self) -> Setup {
+    pub(crate) fn setup(&self) -> Setup {
         Setup {
             case: self.case,
             bounds: self.bounds,
@@ -269,7 +269,7 @@ impl FrontConfig {
     }
 
     /// The solver at its start.
-    pub fn solver(&self) -> Result<Optimizer, MooError> {
+    pub(crate) fn solver(&self) -> Result<Optimizer, MooError> {
         let space = self.setup().search_space();
         Ok(match self.algorithm {
             Algorithm::MoCmaEs => {

@@ -30,7 +30,7 @@ pub struct Outcome {
 
 impl Outcome {
     /// The run in a few lines, as `fivebar front` prints it.
-    pub fn report(&self) -> String {
+    pub(crate) fn report(&self) -> String {
         let r = crate::codesign::objectives::reference_point(self.energy);
         format!(
             "{} after {} generations, {} evaluations, {:.1} s ({:.0} evaluations/s)\n\

@@ -23,7 +23,7 @@ use crate::sim::cost::Energy;
 use crate::sim::Evaluation;
 
 /// The paper's Table I: case, |X| \[m\], E \[J\] as printed.
-pub const PAPER_TABLE_I: [(&str, f64, f64); 4] = [
+pub(crate) const PAPER_TABLE_I: [(&str, f64, f64); 4] = [
     ("A", 0.58, 13.18),
     ("B", 0.97, 22.72),
     ("C", 1.03, 23.0),
@@ -42,12 +42,12 @@ pub struct Published {
 }
 
 /// An archive design left out of the front, and why.
-pub type Dropped = (Member, String);
+pub(crate) type Dropped = (Member, String);
 
 /// The front as reported: the archive's members whose re-simulation at a quarter of the time
 /// step agrees (under reference physics: all of them, with their check), by increasing |X|, and
 /// the members dropped with the reason.
-pub fn checked_front(
+pub(crate) fn checked_front(
     cfg: &FrontConfig,
     archive: &[Member],
 ) -> Result<(Vec<Member>, Vec<Dropped>), OutputError> {
@@ -89,7 +89,7 @@ fn no_actuators() -> OutputError {
 }
 
 /// `front.csv`: `k` (1-based, by increasing |X|) and then the columns of `samples.csv`.
-pub fn front_csv(names: &[&str], front: &[Member]) -> String {
+pub(crate) fn front_csv(names: &[&str], front: &[Member]) -> String {
     let mut header = vec!["k".to_string()];
     header.extend(samples_header(names));
     let rows = front.iter().enumerate().map(|(k, m)| {
@@ -102,7 +102,7 @@ pub fn front_csv(names: &[&str], front: &[Member]) -> String {
 
 /// `dropped.csv`: the archive designs the re-simulation check left out, by increasing |X|: the
 /// columns of `samples.csv` and `timestep_reason`.
-pub fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
+pub(crate) fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
     let mut header = samples_header(names);
     header.push("timestep_reason".into());
     let mut sorted: Vec<&Dropped> = dropped.iter().collect();
@@ -121,7 +121,7 @@ pub fn dropped_csv(names: &[&str], dropped: &[Dropped]) -> String {
 /// The design file of a front point: the plain design with the reference Stage-1 table, the
 /// actuators' mass and efficiency as overrides otherwise, under a header that names the line
 /// reproducing its row (`reproduce`'s).
-pub fn design_file(
+pub(crate) fn design_file(
     cfg: &FrontConfig,
     k: usize,
     m: &Member,
@@ -160,7 +160,7 @@ pub fn design_file(
 
 /// The published designs evaluated as this run evaluates candidates, each with the front point
 /// that weakly dominates it (at least as far, at most as much energy).
-pub fn published(
+pub(crate) fn published(
     problem: &CodesignProblem,
     front: &[Member],
     energy: Energy,

@@ -32,7 +32,7 @@ pub struct FrontRun {
 }
 
 /// The non-dominated points of `pts` (max |X|, min E), by increasing |X|; equal points once.
-pub fn non_dominated(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+pub(crate) fn non_dominated(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     pts.retain(|p| p.0.is_finite() && p.1.is_finite());
     // By decreasing |X|, then increasing E: a point is kept if it uses less energy than every
     // point before it.
@@ -135,7 +135,7 @@ pub fn read(dir: &Path) -> Result<FrontRun, RunError> {
 
 /// The energy every run of `runs` counts, or the first two that differ (fronts of different
 /// energies are not drawn or compared together).
-pub fn common_energy(runs: &[FrontRun]) -> Result<Energy, (&FrontRun, &FrontRun)> {
+pub(crate) fn common_energy(runs: &[FrontRun]) -> Result<Energy, (&FrontRun, &FrontRun)> {
     let first = &runs[0];
     match runs.iter().find(|r| r.energy != first.energy) {
         Some(other) => Err((first, other)),
@@ -145,7 +145,7 @@ pub fn common_energy(runs: &[FrontRun]) -> Result<Energy, (&FrontRun, &FrontRun)
 
 /// The hypervolume table: one row per run, and the union of the optimisation runs' archives
 /// when there are several (the runs count one energy, [`common_energy`]).
-pub fn table(runs: &[FrontRun]) -> String {
+pub(crate) fn table(runs: &[FrontRun]) -> String {
     let energy = runs.first().map_or(Energy::Mechanical, |r| r.energy);
     let mut s = String::new();
     let which = match energy {
@@ -194,7 +194,7 @@ pub fn table(runs: &[FrontRun]) -> String {
 }
 
 /// The fronts drawn together ([`figure`]) as `<stem>.svg` and `.png`.
-pub fn plot(runs: &[FrontRun], stem: &Path) -> Result<(), crate::error::OutputError> {
+pub(crate) fn plot(runs: &[FrontRun], stem: &Path) -> Result<(), crate::error::OutputError> {
     crate::plot::write_svg_and_png(&figure(runs), stem)
         .map_err(crate::error::OutputError::plot("the fronts"))?;
     Ok(())

@@ -23,7 +23,7 @@ use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
 use crate::sim::cost::Energy;
 
 /// Columns of a front run's `generations.csv`.
-pub const GENERATIONS_HEADER: [&str; 7] = [
+pub(crate) const GENERATIONS_HEADER: [&str; 7] = [
     "generation",
     "evaluations",
     "feasible",
@@ -34,7 +34,11 @@ pub const GENERATIONS_HEADER: [&str; 7] = [
 ];
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub fn start(cfg: &FrontConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {
+pub(crate) fn start(
+    cfg: &FrontConfig,
+    dir: &Path,
+    opts: &RunOptions,
+) -> Result<Outcome, SearchError> {
     let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
     let problem = cfg.setup().problem(opts.table.clone());
     let run = Run::start(

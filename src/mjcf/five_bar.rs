@@ -17,49 +17,49 @@ use crate::mujoco::{ModelPatch, SolverOverrides};
 /// Names of the model's elements, as the simulation looks them up.
 pub mod names {
     /// The ground plane (geom).
-    pub const FLOOR: &str = "floor";
+    pub(crate) const FLOOR: &str = "floor";
     /// The torso (geom).
-    pub const TORSO: &str = "torso";
+    pub(crate) const TORSO: &str = "torso";
     /// The torso body.
-    pub const BASE: &str = "base";
+    pub(crate) const BASE: &str = "base";
     /// The body carrying the two slides.
-    pub const ROOT: &str = "root";
+    pub(crate) const ROOT: &str = "root";
     /// Horizontal slide of the root (joint).
-    pub const SLIDE_X: &str = "slide_x";
+    pub(crate) const SLIDE_X: &str = "slide_x";
     /// Vertical slide of the root (joint).
-    pub const SLIDE_Z: &str = "slide_z";
+    pub(crate) const SLIDE_Z: &str = "slide_z";
     /// Hip joints, left then right.
-    pub const HIPS: [&str; 2] = ["hip_left", "hip_right"];
+    pub(crate) const HIPS: [&str; 2] = ["hip_left", "hip_right"];
     /// Knee joints, left then right.
-    pub const KNEES: [&str; 2] = ["knee_left", "knee_right"];
+    pub(crate) const KNEES: [&str; 2] = ["knee_left", "knee_right"];
     /// Thigh bodies.
-    pub const THIGH_BODIES: [&str; 2] = ["l1_left", "l1_right"];
+    pub(crate) const THIGH_BODIES: [&str; 2] = ["l1_left", "l1_right"];
     /// Shank bodies.
-    pub const SHANK_BODIES: [&str; 2] = ["l2_left", "l2_right"];
+    pub(crate) const SHANK_BODIES: [&str; 2] = ["l2_left", "l2_right"];
     /// Thigh geoms.
-    pub const THIGHS: [&str; 2] = ["thigh_left", "thigh_right"];
+    pub(crate) const THIGHS: [&str; 2] = ["thigh_left", "thigh_right"];
     /// Shank geoms.
-    pub const SHANKS: [&str; 2] = ["shank_left", "shank_right"];
+    pub(crate) const SHANKS: [&str; 2] = ["shank_left", "shank_right"];
     /// Foot geoms.
-    pub const FEET: [&str; 2] = ["foot_left", "foot_right"];
+    pub(crate) const FEET: [&str; 2] = ["foot_left", "foot_right"];
     /// Shank tip sites.
-    pub const TIPS: [&str; 2] = ["left_tip", "right_tip"];
+    pub(crate) const TIPS: [&str; 2] = ["left_tip", "right_tip"];
     /// Hip motors (actuators).
-    pub const MOTORS: [&str; 2] = ["motor_left", "motor_right"];
+    pub(crate) const MOTORS: [&str; 2] = ["motor_left", "motor_right"];
     /// The loop-closing connect equality.
-    pub const LOOP: &str = "loop";
+    pub(crate) const LOOP: &str = "loop";
     /// The keyframe holding the start pose.
-    pub const START_KEY: &str = "start";
+    pub(crate) const START_KEY: &str = "start";
 }
 
 /// Capsule radius of the thighs \[m\].
-pub const THIGH_RADIUS: f64 = 0.03;
+pub(crate) const THIGH_RADIUS: f64 = 0.03;
 /// Capsule radius of the shanks \[m\].
-pub const SHANK_RADIUS: f64 = 0.025;
+pub(crate) const SHANK_RADIUS: f64 = 0.025;
 /// Radius of the (massless) foot spheres \[m\].
-pub const FOOT_RADIUS: f64 = 0.03;
+pub(crate) const FOOT_RADIUS: f64 = 0.03;
 /// Torso half-sizes in y and z \[m\].
-pub const TORSO_HALF_YZ: f64 = 0.05;
+pub(crate) const TORSO_HALF_YZ: f64 = 0.05;
 
 /// One leg (`s` = 0 left, 1 right): thigh body with the hip, shank body with the knee, the foot
 /// and the tip site.
@@ -138,7 +138,7 @@ fn leg(s: usize, hip_x: f64, l1: f64, l2: f64, m1: f64, m2: f64, armature: f64) 
 /// zeroes twice per candidate (fivebar's data and the compiler's): a fifth of a candidate's
 /// instructions before this was set. A stack that ran out would fail the simulation with
 /// MuJoCo's error, never change a result.
-pub const NSTACK: usize = 8192;
+pub(crate) const NSTACK: usize = 8192;
 
 /// Contacts one geom of a body can make with the floor, the only geom it collides with (the
 /// contact bits pair every body geom with the floor and no two body geoms): MuJoCo's plane–
@@ -283,7 +283,7 @@ pub fn five_bar(model_name: &str, d: &ResolvedDesign) -> Mjcf {
 }
 
 /// Solver settings written after loading (stage2-jump.md §1.1): 500 iterations, tolerance 1e-10.
-pub const SOLVER: SolverOverrides = SolverOverrides {
+pub(crate) const SOLVER: SolverOverrides = SolverOverrides {
     iterations: 500,
     tolerance: 1e-10,
 };

@@ -6,4 +6,4 @@ pub mod five_bar;
 pub mod writer;
 
 pub use five_bar::{anchor_patch, five_bar, names};
-pub use writer::*;
+pub(crate) use writer::*;

@@ -8,7 +8,7 @@ use quick_xml::Writer;
 
 /// `option` element.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Options {
+pub(crate) struct Options {
     /// Time step \[s\].
     pub timestep: f64,
     /// Integrator name (`Euler`, `implicit`; `RK4` is refused by the episode).
@@ -18,7 +18,7 @@ pub struct Options {
 /// `size` element: what MuJoCo allocates in every `mjData` of the model (fivebar's and the one
 /// the compiler makes inside `mj_loadXML`), instead of its defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Size {
+pub(crate) struct Size {
     /// Constraint rows (`njmax`).
     pub njmax: usize,
     /// Contacts (`nconmax`).
@@ -29,7 +29,7 @@ pub struct Size {
 
 /// A joint.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Joint {
+pub(crate) struct Joint {
     pub name: String,
     /// `slide` or `hinge`.
     pub kind: &'static str,
@@ -41,7 +41,7 @@ pub struct Joint {
 
 /// Geometry of a geom.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Shape {
+pub(crate) enum Shape {
     /// Plane with MJCF size (x half-size, y half-size, grid spacing).
     Plane { size: [f64; 3] },
     /// Box with half-sizes.
@@ -54,7 +54,7 @@ pub enum Shape {
 
 /// A geom.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Geom {
+pub(crate) struct Geom {
     pub name: String,
     pub shape: Shape,
     /// Mass \[kg\]; `None` lets MuJoCo use the default density.
@@ -68,14 +68,14 @@ pub struct Geom {
 
 /// A site.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Site {
+pub(crate) struct Site {
     pub name: String,
     pub pos: [f64; 3],
 }
 
 /// A body and its subtree.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Body {
+pub(crate) struct Body {
     pub name: String,
     pub pos: [f64; 3],
     pub joints: Vec<Joint>,
@@ -86,7 +86,7 @@ pub struct Body {
 
 /// A `connect` equality in the 2.2 body form.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Connect {
+pub(crate) struct Connect {
     pub name: String,
     pub body1: String,
     pub body2: String,
@@ -98,7 +98,7 @@ pub struct Connect {
 
 /// A `motor` actuator on a joint.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Motor {
+pub(crate) struct Motor {
     pub name: String,
     pub joint: String,
     /// Symmetric control range ±limit [N·m].
@@ -108,7 +108,7 @@ pub struct Motor {
 /// A keyframe: a named state that viewers (`mujoco-simulate`'s Load key) and
 /// `mj_resetDataKeyframe` can restore. It does not change `qpos0` or the simulation.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Keyframe {
+pub(crate) struct Keyframe {
     pub name: String,
     /// Generalized positions, nq values in the model's qpos order.
     pub qpos: Vec<f64>,
@@ -116,7 +116,7 @@ pub struct Keyframe {
 
 /// Defaults applied to every joint and geom.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Defaults {
+pub(crate) struct Defaults {
     pub joint_damping: f64,
     pub geom_friction: [f64; 3],
     /// Contact `solref` (time constant \[s\], damping ratio); `None` leaves MuJoCo's (0.02, 1).
@@ -127,7 +127,7 @@ pub struct Defaults {
 
 /// A complete MJCF document.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Mjcf {
+pub(crate) struct Mjcf {
     pub model: String,
     pub option: Options,
     /// `None` leaves MuJoCo's default sizes.
@@ -283,7 +283,7 @@ impl Mjcf {
     /// through a string stream, and these are a tenth of what a load costs (docs/performance.md),
     /// so the model a candidate simulates goes without them; the files written for inspection
     /// keep them.
-    pub fn without_display(mut self) -> Mjcf {
+    pub(crate) fn without_display(mut self) -> Mjcf {
         self.light = false;
         self.keyframes.clear();
         for g in &mut self.world_geoms {
@@ -296,17 +296,17 @@ impl Mjcf {
     }
 
     /// The geom called `name`, anywhere in the body tree.
-    pub fn geom_mut(&mut self, name: &str) -> Option<&mut Geom> {
+    pub(crate) fn geom_mut(&mut self, name: &str) -> Option<&mut Geom> {
         self.bodies.iter_mut().find_map(|b| b.geom_mut(name))
     }
 
     /// The joint called `name`, anywhere in the body tree.
-    pub fn joint_mut(&mut self, name: &str) -> Option<&mut Joint> {
+    pub(crate) fn joint_mut(&mut self, name: &str) -> Option<&mut Joint> {
         self.bodies.iter_mut().find_map(|b| b.joint_mut(name))
     }
 
     /// The document as MJCF text.
-    pub fn to_xml(&self) -> String {
+    pub(crate) fn to_xml(&self) -> String {
         let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
         w.write_event(Event::Decl(BytesDecl::new("1.0", Some("utf-8"), None)))
             .expect("writing to memory cannot fail");

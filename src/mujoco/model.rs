@@ -51,7 +51,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// Whether MuJoCo ran out of the room the model gives it: a full contact list or constraint
     /// set ([`Error::Full`]), or the stack (MuJoCo's "Stack overflow", in a load or a step).
-    pub fn is_out_of_room(&self) -> bool {
+    pub(crate) fn is_out_of_room(&self) -> bool {
         match self {
             Error::Full { .. } => true,
             Error::Load(m) | Error::Mujoco { message: m, .. } => m.contains("Stack overflow"),
@@ -230,7 +230,7 @@ impl Model {
     }
 
     /// Compile MJCF text, then apply `patch` before the model becomes immutable.
-    pub fn from_xml_str_patched(xml: &str, patch: &ModelPatch) -> Result<Model> {
+    pub(crate) fn from_xml_str_patched(xml: &str, patch: &ModelPatch) -> Result<Model> {
         init()?;
         clear_messages();
         let len =
@@ -309,39 +309,39 @@ impl Model {
     }
 
     /// Number of generalized coordinates.
-    pub fn nq(&self) -> usize {
+    pub(crate) fn nq(&self) -> usize {
         self.raw().nq as usize
     }
     /// Number of degrees of freedom.
-    pub fn nv(&self) -> usize {
+    pub(crate) fn nv(&self) -> usize {
         self.raw().nv as usize
     }
     /// Number of actuators.
-    pub fn nu(&self) -> usize {
+    pub(crate) fn nu(&self) -> usize {
         self.raw().nu as usize
     }
     /// Number of bodies (world included).
-    pub fn nbody(&self) -> usize {
+    pub(crate) fn nbody(&self) -> usize {
         self.raw().nbody as usize
     }
     /// Number of equality constraints.
-    pub fn neq(&self) -> usize {
+    pub(crate) fn neq(&self) -> usize {
         self.raw().neq as usize
     }
     /// Size of an `mjData`'s stack in mjtNums (`<size nstack>`).
-    pub fn nstack(&self) -> usize {
+    pub(crate) fn nstack(&self) -> usize {
         self.raw().nstack as usize
     }
     /// Rows available in the constraint Jacobian (`<size njmax>`).
-    pub fn njmax(&self) -> usize {
+    pub(crate) fn njmax(&self) -> usize {
         self.raw().njmax as usize
     }
     /// Contacts available in the contact list (`<size nconmax>`).
-    pub fn nconmax(&self) -> usize {
+    pub(crate) fn nconmax(&self) -> usize {
         self.raw().nconmax as usize
     }
     /// Simulation time step \[s\].
-    pub fn timestep(&self) -> f64 {
+    pub(crate) fn timestep(&self) -> f64 {
         self.raw().opt.timestep
     }
     /// Solver iteration cap.
@@ -353,7 +353,7 @@ impl Model {
         self.raw().opt.tolerance
     }
     /// Gravitational acceleration (world x, y, z) [m/s²].
-    pub fn gravity(&self) -> [f64; 3] {
+    pub(crate) fn gravity(&self) -> [f64; 3] {
         self.raw().opt.gravity
     }
     /// Number of keyframes.
@@ -367,12 +367,12 @@ impl Model {
         &all[key * nq..(key + 1) * nq]
     }
     /// True if the integrator is RK4 (which the step1/controller/step2 split does not support).
-    pub fn is_rk4(&self) -> bool {
+    pub(crate) fn is_rk4(&self) -> bool {
         self.raw().opt.integrator == sys::mjtIntegrator__mjINT_RK4 as c_int
     }
 
     /// Id of a named object.
-    pub fn id(&self, kind: ObjType, name: &str) -> Result<usize> {
+    pub(crate) fn id(&self, kind: ObjType, name: &str) -> Result<usize> {
         let c = CString::new(name).map_err(|_| Error::NotFound {
             kind: kind.label(),
             name: name.to_string(),
@@ -389,11 +389,11 @@ impl Model {
     }
 
     /// qpos address of a joint.
-    pub fn joint_qpos_adr(&self, joint: usize) -> usize {
+    pub(crate) fn joint_qpos_adr(&self, joint: usize) -> usize {
         self.slice_i32(self.raw().jnt_qposadr, self.raw().njnt as usize)[joint] as usize
     }
     /// dof address of a joint.
-    pub fn joint_dof_adr(&self, joint: usize) -> usize {
+    pub(crate) fn joint_dof_adr(&self, joint: usize) -> usize {
         self.slice_i32(self.raw().jnt_dofadr, self.raw().njnt as usize)[joint] as usize
     }
 
@@ -404,11 +404,11 @@ impl Model {
         &all[id * stride..(id + 1) * stride]
     }
     /// Armature (inertia added to the dof) of every degree of freedom [kg·m² for a hinge].
-    pub fn dof_armature(&self) -> &[f64] {
+    pub(crate) fn dof_armature(&self) -> &[f64] {
         self.slice_f64(self.raw().dof_armature, self.nv())
     }
     /// Body masses \[kg\].
-    pub fn body_mass(&self) -> &[f64] {
+    pub(crate) fn body_mass(&self) -> &[f64] {
         self.slice_f64(self.raw().body_mass, self.nbody())
     }
     /// Body diagonal inertias in the body's principal frame, 3 per body [kg·m²].

@@ -45,7 +45,7 @@ impl Drop for Data<'_> {
 
 impl<'m> Data<'m> {
     /// Allocate data for `model`, in the model's reference state (qpos0, zero velocity).
-    pub fn new(model: &'m Model) -> Result<Data<'m>> {
+    pub(crate) fn new(model: &'m Model) -> Result<Data<'m>> {
         let mut ptr: *mut sys::mjData = std::ptr::null_mut();
         // SAFETY: valid model; the shim writes the new pointer into ptr.
         let rc = unsafe { sys::fb_make_data(model.ptr, &mut ptr) };
@@ -60,7 +60,7 @@ impl<'m> Data<'m> {
     }
 
     /// The model this data belongs to.
-    pub fn model(&self) -> &'m Model {
+    pub(crate) fn model(&self) -> &'m Model {
         self.model
     }
 
@@ -86,15 +86,15 @@ impl<'m> Data<'m> {
     }
 
     /// The most of the stack used since the data was made or reset, in mjtNums.
-    pub fn maxuse_stack(&self) -> usize {
+    pub(crate) fn maxuse_stack(&self) -> usize {
         self.raw().maxuse_stack as usize
     }
     /// The most constraint rows used since the data was made or reset.
-    pub fn maxuse_efc(&self) -> usize {
+    pub(crate) fn maxuse_efc(&self) -> usize {
         self.raw().maxuse_efc as usize
     }
     /// The most contacts used since the data was made or reset.
-    pub fn maxuse_con(&self) -> usize {
+    pub(crate) fn maxuse_con(&self) -> usize {
         self.raw().maxuse_con as usize
     }
 
@@ -118,7 +118,7 @@ impl<'m> Data<'m> {
     }
 
     /// Full step: `mj_step`.
-    pub fn step(&mut self) -> Result<()> {
+    pub(crate) fn step(&mut self) -> Result<()> {
         self.fresh.set(false);
         if self.poisoned.get() {
             return Err(Error::Poisoned);
@@ -131,7 +131,7 @@ impl<'m> Data<'m> {
     }
 
     /// `mj_step` without the divergence check, for benchmarks that measure MuJoCo alone.
-    pub fn step_unchecked(&mut self) -> Result<()> {
+    pub(crate) fn step_unchecked(&mut self) -> Result<()> {
         // SAFETY: as step.
         self.checked(|| guard("mj_step", unsafe { sys::fb_step(self.model.ptr, self.ptr) }))
     }
@@ -227,7 +227,7 @@ impl<'m> Data<'m> {
     }
 
     /// Simulation time \[s\].
-    pub fn time(&self) -> f64 {
+    pub(crate) fn time(&self) -> f64 {
         self.raw().time
     }
 
@@ -248,16 +248,16 @@ impl<'m> Data<'m> {
     }
 
     /// Generalized positions.
-    pub fn qpos(&self) -> &[f64] {
+    pub(crate) fn qpos(&self) -> &[f64] {
         self.slice(self.raw().qpos, self.model.nq())
     }
     /// Generalized positions, mutable.
-    pub fn qpos_mut(&mut self) -> &mut [f64] {
+    pub(crate) fn qpos_mut(&mut self) -> &mut [f64] {
         let (p, n) = (self.raw().qpos, self.model.nq());
         self.slice_mut(p, n)
     }
     /// Generalized velocities.
-    pub fn qvel(&self) -> &[f64] {
+    pub(crate) fn qvel(&self) -> &[f64] {
         self.slice(self.raw().qvel, self.model.nv())
     }
     /// Generalized velocities, mutable.
@@ -270,31 +270,31 @@ impl<'m> Data<'m> {
         self.slice(self.raw().ctrl, self.model.nu())
     }
     /// Controls, mutable.
-    pub fn ctrl_mut(&mut self) -> &mut [f64] {
+    pub(crate) fn ctrl_mut(&mut self) -> &mut [f64] {
         let (p, n) = (self.raw().ctrl, self.model.nu());
         self.slice_mut(p, n)
     }
     /// World position of a site \[m\].
-    pub fn site_xpos(&self, site: usize) -> [f64; 3] {
+    pub(crate) fn site_xpos(&self, site: usize) -> [f64; 3] {
         let nsite = self.model.raw().nsite as usize;
         let s = self.slice(self.raw().site_xpos, 3 * nsite);
         [s[3 * site], s[3 * site + 1], s[3 * site + 2]]
     }
     /// World position of a body's frame \[m\].
-    pub fn xpos(&self, body: usize) -> [f64; 3] {
+    pub(crate) fn xpos(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().xpos, 3 * self.model.nbody());
         [s[3 * body], s[3 * body + 1], s[3 * body + 2]]
     }
     /// Centre of mass of the subtree of `body` \[m\] (body 0, the world: the whole model), from the
     /// last forward pass.
-    pub fn subtree_com(&self, body: usize) -> [f64; 3] {
+    pub(crate) fn subtree_com(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().subtree_com, 3 * self.model.nbody());
         [s[3 * body], s[3 * body + 1], s[3 * body + 2]]
     }
     /// Linear velocity of the centre of mass of the subtree of `body` [m/s], computed now
     /// (`mj_subtreeVel`) from the velocities of the last forward pass. It writes only
     /// `subtree_linvel` and `subtree_angmom`, which no later step reads.
-    pub fn subtree_linvel(&mut self, body: usize) -> Result<[f64; 3]> {
+    pub(crate) fn subtree_linvel(&mut self, body: usize) -> Result<[f64; 3]> {
         // SAFETY: valid model/data pair; mj_subtreeVel writes only subtree_linvel/angmom.
         self.checked(|| {
             guard("mj_subtreeVel", unsafe {
@@ -306,7 +306,7 @@ impl<'m> Data<'m> {
     }
     /// `M·vec` with the joint-space inertia matrix of the last forward pass (`mj_mulM`); `vec`
     /// must hold nv values.
-    pub fn mul_m(&self, vec: &[f64]) -> Result<Vec<f64>> {
+    pub(crate) fn mul_m(&self, vec: &[f64]) -> Result<Vec<f64>> {
         let nv = self.model.nv();
         assert_eq!(vec.len(), nv, "vec must hold nv values");
         let mut res = vec![0.0; nv];
@@ -319,13 +319,13 @@ impl<'m> Data<'m> {
         Ok(res)
     }
     /// World position of a body's centre of mass \[m\].
-    pub fn xipos(&self, body: usize) -> [f64; 3] {
+    pub(crate) fn xipos(&self, body: usize) -> [f64; 3] {
         let s = self.slice(self.raw().xipos, 3 * self.model.nbody());
         [s[3 * body], s[3 * body + 1], s[3 * body + 2]]
     }
 
     /// Translational site Jacobian (3 × nv, row-major) into `jacp`, which must hold 3·nv values.
-    pub fn jac_site(&self, site: usize, jacp: &mut [f64]) -> Result<()> {
+    pub(crate) fn jac_site(&self, site: usize, jacp: &mut [f64]) -> Result<()> {
         let nv = self.model.nv();
         assert_eq!(jacp.len(), 3 * nv, "jacp must hold 3*nv values");
         let nsite = self.model.raw().nsite as usize;
@@ -351,12 +351,12 @@ impl<'m> Data<'m> {
     }
 
     /// Number of contacts in the current contact list.
-    pub fn ncon(&self) -> usize {
+    pub(crate) fn ncon(&self) -> usize {
         self.raw().ncon.max(0) as usize
     }
 
     /// Contact `i` of the current contact list.
-    pub fn contact(&self, i: usize) -> Contact {
+    pub(crate) fn contact(&self, i: usize) -> Contact {
         assert!(i < self.ncon(), "contact index out of range");
         // SAFETY: i < ncon, and d->contact holds ncon valid entries.
         let c = unsafe { &*self.raw().contact.add(i) };
@@ -368,7 +368,7 @@ impl<'m> Data<'m> {
     }
 
     /// Contact force of contact `i` in the contact frame: (normal, tangent1, tangent2, torques).
-    pub fn contact_force(&self, i: usize) -> Result<[f64; 6]> {
+    pub(crate) fn contact_force(&self, i: usize) -> Result<[f64; 6]> {
         assert!(i < self.ncon(), "contact index out of range");
         let mut out = [0.0; 6];
         self.checked(|| {

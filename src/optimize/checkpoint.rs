@@ -28,7 +28,7 @@ pub const ELITE_SIZE: usize = 32;
 
 /// Insert `rec` into `elite` (lowest cost first; among equal costs the earlier stays first),
 /// keeping at most [`ELITE_SIZE`].
-pub fn insert_elite(elite: &mut Vec<BestRecord>, rec: BestRecord) {
+pub(crate) fn insert_elite(elite: &mut Vec<BestRecord>, rec: BestRecord) {
     let at = elite.partition_point(|e| e.sample.eval.cost <= rec.sample.eval.cost);
     if at < ELITE_SIZE {
         elite.insert(at, rec);
@@ -125,14 +125,14 @@ pub struct Optimize;
 
 /// Names of the files an optimisation writes besides the run layer's.
 pub mod names {
-    pub const BEST_TOML: &str = "best.toml";
-    pub const BEST_JSON: &str = "best.json";
-    pub const BEST_TRAJECTORY: &str = "best_trajectory.csv";
-    pub const BEST_JUMP_GIF: &str = "best_jump.gif";
+    pub(crate) const BEST_TOML: &str = "best.toml";
+    pub(crate) const BEST_JSON: &str = "best.json";
+    pub(crate) const BEST_TRAJECTORY: &str = "best_trajectory.csv";
+    pub(crate) const BEST_JUMP_GIF: &str = "best_jump.gif";
 }
 
 /// The files an optimisation writes besides the run layer's.
-pub const WRITTEN: &[&str] = &[
+pub(crate) const WRITTEN: &[&str] = &[
     names::BEST_TOML,
     names::BEST_JSON,
     names::BEST_TRAJECTORY,

@@ -211,35 +211,35 @@ const COARSE_SCAN: crate::cmaes::CoarseScan = crate::cmaes::CoarseScan { stride:
 
 /// The defaults of the explore-refine keys (also for configurations written before them).
 mod defaults {
-    pub fn explore_share() -> f64 {
+    pub(crate) fn explore_share() -> f64 {
         0.25
     }
-    pub fn explore_tol() -> f64 {
+    pub(crate) fn explore_tol() -> f64 {
         0.02
     }
-    pub fn refine_starts() -> usize {
+    pub(crate) fn refine_starts() -> usize {
         5
     }
-    pub fn refine_sigma() -> f64 {
+    pub(crate) fn refine_sigma() -> f64 {
         0.03
     }
-    pub fn refine_tol() -> f64 {
+    pub(crate) fn refine_tol() -> f64 {
         1e-3
     }
-    pub fn refine_evals() -> u64 {
+    pub(crate) fn refine_evals() -> u64 {
         2000
     }
-    pub fn front_starts() -> usize {
+    pub(crate) fn front_starts() -> usize {
         5
     }
-    pub fn draw_evals() -> u64 {
+    pub(crate) fn draw_evals() -> u64 {
         160
     }
 }
 
 /// The front phase's share of the budget in a default run: 8000 of 40 000, the default
 /// `fivebar front`'s budget (docs/search.md, "Front starts, halving and the ladder, without the draws").
-pub const DEFAULT_FRONT_SHARE: f64 = 0.2;
+pub(crate) const DEFAULT_FRONT_SHARE: f64 = 0.2;
 
 /// The physics of runs made before the audit existed.
 fn reference_physics() -> Physics {
@@ -249,7 +249,7 @@ fn reference_physics() -> Physics {
 /// The keys a run is configured by, with what they mean, in the order of the command line (the
 /// help text of `fivebar optimize` and docs/reference.md's table of defaults read them, with the
 /// defaults from [`OptimizeConfig::defaults`]).
-pub const KEYS: &[KeyDoc] = &[
+pub(crate) const KEYS: &[KeyDoc] = &[
     ("case", "Which variables are optimised: nominal (controller and z0), A (legs), B (actuators), C (everything)"),
     ("bounds", "Bounds of g and l0: paper (g 4–25, l0 0.2–7) or reference (the published code's: g 4–35, l0 0–10)"),
     ("lambda_distance", "Weight λ1 of distance in the cost (λ2 = 1 − λ1); the published Nominal and A runs behave as if λ1 ≈ 0.99 (docs/paper.md)"),
@@ -482,7 +482,7 @@ impl OptimizeConfig {
     }
 
     /// The co-design part of the configuration (the problem every search shares).
-    pub fn setup(&self) -> Setup {
+    pub(crate) fn setup(&self) -> Setup {
         Setup {
             case: self.case,
             bounds: self.bounds,
@@ -515,7 +515,7 @@ impl OptimizeConfig {
     /// Whether the run begins with a front phase (explore-refine with a front share), and its
     /// evaluation budget: the share of the whole budget, in whole generations of the front's
     /// population (0: none).
-    pub fn front_evaluations(&self) -> u64 {
+    pub(crate) fn front_evaluations(&self) -> u64 {
         if self.restarts != RestartChoice::ExploreRefine || self.front_share <= 0.0 {
             return 0;
         }
@@ -526,7 +526,7 @@ impl OptimizeConfig {
 
     /// The front phase's configuration: the default `fivebar front` of this case, seed,
     /// bounds, discrete handling, Stage-1 table, physics and energy, on the phase's budget.
-    pub fn front_config(&self) -> crate::front::config::FrontConfig {
+    pub(crate) fn front_config(&self) -> crate::front::config::FrontConfig {
         let mut f = crate::front::config::FrontConfig {
             bounds: self.bounds,
             lambda_distance: self.lambda_distance,

@@ -109,7 +109,7 @@ impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
 /// Run the front phase in `record` (its `front_phase`, not yet ended) to its budget, then hand
 /// its starts to `state`. `Ok(false)`: the stop flag ended it first (the checkpoint is the last
 /// generation's; a resume continues the phase).
-pub(crate) fn run(
+pub fn run(
     config: &OptimizeConfig,
     problem: &CodesignProblem,
     record: &Rc<RefCell<RunRecord>>,
@@ -171,7 +171,7 @@ pub(crate) fn run(
 /// The `n` best points of `front` by the weighted cost, each with another label than the ones
 /// before it ([`crate::codesign::search_hooks::actuator_key`]: another motor pair, or another third
 /// of a gear ratio's range on either side). Among equal costs the archive's order decides.
-pub fn distinct_starts(front: &[FrontPoint], n: usize) -> Vec<&FrontPoint> {
+pub(crate) fn distinct_starts(front: &[FrontPoint], n: usize) -> Vec<&FrontPoint> {
     let mut ranked: Vec<&FrontPoint> = front
         .iter()
         .filter(|p| p.feasible && p.start.cost.is_finite())

@@ -6,7 +6,7 @@ use super::checkpoint::BestRecord;
 use crate::cmaes::Termination;
 
 /// A lower-cost sample that was not reported as the best, and why.
-pub type PassedOver = (BestRecord, String);
+pub(crate) type PassedOver = (BestRecord, String);
 
 /// How a run ended.
 #[derive(Debug, Clone)]
@@ -38,7 +38,7 @@ pub struct Outcome {
 impl Outcome {
     /// The run in a few lines, as `fivebar optimize` prints it: how it stopped, the designs
     /// passed over, the best, where the results are.
-    pub fn report(&self) -> String {
+    pub(crate) fn report(&self) -> String {
         use std::fmt::Write as _;
         let mut s = String::new();
         let _ = writeln!(

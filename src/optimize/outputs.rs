@@ -53,7 +53,7 @@ pub struct BestFile {
 }
 
 /// E's symbol in formulas: `E` (mechanical) or `E_el` (electrical).
-pub fn energy_symbol(energy: Energy) -> &'static str {
+pub(crate) fn energy_symbol(energy: Energy) -> &'static str {
     match energy {
         Energy::Mechanical => "E",
         Energy::Electrical => "E_el",
@@ -420,7 +420,7 @@ fn front_starts_section(doc: &mut Document, cfg: &OptimizeConfig, outcome: &Outc
 }
 
 /// The best design in the layout of the paper's Tables I and II.
-pub fn tables(
+pub(crate) fn tables(
     doc: &mut Document,
     d: &ResolvedDesign,
     e: &Evaluation,

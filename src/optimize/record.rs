@@ -24,7 +24,7 @@ pub(crate) struct Generation<'a> {
 
 /// What the observers of one run share: the run (its logs and times), the lowest-cost feasible
 /// samples and the front phase. Observers run one after the other on the executor's thread.
-pub(crate) struct RunRecord {
+pub struct RunRecord {
     pub(crate) run: Run,
     /// The lowest-cost feasible samples, lowest first.
     pub(crate) elite: Vec<BestRecord>,

@@ -48,7 +48,7 @@ impl Run {
 
 /// Read a run directory for the report; anything missing or malformed is
 /// [`RunError::Unreadable`] (the user's: a directory that is not a finished run).
-pub fn read_run(dir: &Path) -> Result<Run, RunError> {
+pub(crate) fn read_run(dir: &Path) -> Result<Run, RunError> {
     let refuse = |why: String| RunError::Unreadable {
         dir: dir.to_path_buf(),
         why,
@@ -91,7 +91,7 @@ pub fn read_run(dir: &Path) -> Result<Run, RunError> {
 }
 
 /// The change from `old` to `new` in percent of `old`, signed, one decimal.
-pub fn pct(new: f64, old: f64) -> String {
+pub(crate) fn pct(new: f64, old: f64) -> String {
     format!("{:+.1}%", 100.0 * (new - old) / old)
 }
 
@@ -106,7 +106,7 @@ pub fn interrupted(runs: &[Run]) -> Vec<(PathBuf, String)> {
 
 /// The comparison table (Markdown) of `runs`, with ΔX and ΔE against the first run of case
 /// `nominal` among them.
-pub fn table(runs: &[Run]) -> String {
+pub(crate) fn table(runs: &[Run]) -> String {
     let nominal = runs.iter().find(|r| r.cfg.case == Case::Nominal);
     let mut s = String::new();
     // The default controller's columns (K, C, T, l0, α0); a run of another controller shows

@@ -37,7 +37,11 @@ const GENERATIONS_HEADER: [&str; 12] = [
 ];
 
 /// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub fn start(cfg: &OptimizeConfig, dir: &Path, opts: &RunOptions) -> Result<Outcome, SearchError> {
+pub(crate) fn start(
+    cfg: &OptimizeConfig,
+    dir: &Path,
+    opts: &RunOptions,
+) -> Result<Outcome, SearchError> {
     let problem = cfg.problem(opts.table.clone());
     let run = Run::start(
         dir,

@@ -209,7 +209,7 @@ fn draw_frame<DB: DrawingBackend>(
 }
 
 /// Render every frame and write the GIF to `path` (atomically), looping forever.
-pub fn write_gif(scene: &Scene, path: &Path) -> Result<(), PlotError> {
+pub(crate) fn write_gif(scene: &Scene, path: &Path) -> Result<(), PlotError> {
     if scene.frames.is_empty() {
         return Err(PlotError::InvalidFigure(format!(
             "animation {:?} has no frames",

@@ -31,7 +31,7 @@ pub struct Series {
 
 impl Series {
     /// A series from a label, a style and points.
-    pub fn new(label: impl Into<String>, style: Style, points: Vec<(f64, f64)>) -> Self {
+    pub(crate) fn new(label: impl Into<String>, style: Style, points: Vec<(f64, f64)>) -> Self {
         Series {
             label: label.into(),
             points,
@@ -84,7 +84,7 @@ pub struct Panel {
 
 impl Panel {
     /// An empty linear panel with the given texts; add series with [`Panel::with`].
-    pub fn new(
+    pub(crate) fn new(
         title: impl Into<String>,
         x_label: impl Into<String>,
         y_label: impl Into<String>,
@@ -100,19 +100,19 @@ impl Panel {
     }
 
     /// This panel with `series` appended.
-    pub fn with(mut self, series: Series) -> Self {
+    pub(crate) fn with(mut self, series: Series) -> Self {
         self.series.push(series);
         self
     }
 
     /// This panel with names on its y axis ([`Panel::y_names`]).
-    pub fn with_y_names(mut self, names: Vec<(f64, String)>) -> Self {
+    pub(crate) fn with_y_names(mut self, names: Vec<(f64, String)>) -> Self {
         self.y_names = names;
         self
     }
 
     /// This panel with the given y scale.
-    pub fn with_y_scale(mut self, scale: Scale) -> Self {
+    pub(crate) fn with_y_scale(mut self, scale: Scale) -> Self {
         self.y_scale = scale;
         self
     }
@@ -136,7 +136,7 @@ pub struct Figure {
 
 impl Figure {
     /// A figure of [`DEFAULT_WIDTH_PX`] with rows of [`DEFAULT_PANEL_HEIGHT_PX`].
-    pub fn new(title: impl Into<String>, columns: usize, panels: Vec<Panel>) -> Self {
+    pub(crate) fn new(title: impl Into<String>, columns: usize, panels: Vec<Panel>) -> Self {
         Figure {
             title: title.into(),
             panels,

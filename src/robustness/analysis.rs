@@ -21,7 +21,7 @@ pub struct Percentiles {
 
 impl Percentiles {
     /// The percentiles of `v` (NumPy's linear interpolation), or `None` if it is empty.
-    pub fn of(v: &[f64]) -> Option<Percentiles> {
+    pub(crate) fn of(v: &[f64]) -> Option<Percentiles> {
         Some(Percentiles {
             p5: quantile(v, 0.05)?,
             p10: quantile(v, 0.10)?,
@@ -64,7 +64,7 @@ pub struct DesignSummary {
 }
 
 /// |X| of a sample: its distance if it is a physical jump, else 0.
-pub fn physical_distance(e: &Evaluation) -> f64 {
+pub(crate) fn physical_distance(e: &Evaluation) -> f64 {
     if e.feasible {
         e.jump.distance_m.abs()
     } else {
@@ -73,7 +73,7 @@ pub fn physical_distance(e: &Evaluation) -> f64 {
 }
 
 /// The summary of `evals` (one per perturbation of `perts`, same order), its energies `energy`.
-pub fn summarize(
+pub(crate) fn summarize(
     name: &str,
     unperturbed: &Evaluation,
     perts: &[Perturbation],
@@ -109,7 +109,7 @@ pub fn summarize(
 /// Standardized regression coefficients of `y` on the perturbation inputs, ranked by magnitude,
 /// and the R² of the fit. Inputs that do not vary are left out; with fewer samples than inputs
 /// or a constant `y` there is no ranking (and R² is 0).
-pub fn src(perts: &[Perturbation], y: &[f64]) -> (Vec<Sensitivity>, f64) {
+pub(crate) fn src(perts: &[Perturbation], y: &[f64]) -> (Vec<Sensitivity>, f64) {
     let n = y.len();
     let cols: Vec<(usize, Vec<f64>)> = (0..inputs().len())
         .map(|j| (j, perts.iter().map(|p| p.inputs()[j]).collect::<Vec<f64>>()))
@@ -164,7 +164,7 @@ pub struct Paired {
 }
 
 /// Compare `b` with `a`, sample by sample.
-pub fn paired(a_name: &str, a: &[Evaluation], b_name: &str, b: &[Evaluation]) -> Paired {
+pub(crate) fn paired(a_name: &str, a: &[Evaluation], b_name: &str, b: &[Evaluation]) -> Paired {
     let d: Vec<f64> = a
         .iter()
         .zip(b)

@@ -171,7 +171,7 @@ impl Uncertainties {
     /// The perturbation of sample `k` for `seed` (independent of everything else): one uniform
     /// draw in [−1, 1] per input, in the order of [`inputs`], from the `k`-th stream of a
     /// ChaCha8 generator seeded with `seed`.
-    pub fn sample(&self, seed: u64, k: u64) -> Perturbation {
+    pub(crate) fn sample(&self, seed: u64, k: u64) -> Perturbation {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(k);
         let mut values = Vec::with_capacity(inputs().len());
@@ -263,7 +263,7 @@ impl Perturbation {
 
     /// The design and the model as the perturbed robot is built. The start height is clipped as
     /// the reference clips it, to the changed legs.
-    pub fn apply(&self, d: &ResolvedDesign) -> (ResolvedDesign, ModelVariation) {
+    pub(crate) fn apply(&self, d: &ResolvedDesign) -> (ResolvedDesign, ModelVariation) {
         let mut p = d.clone();
         let mut model = ModelVariation::REFERENCE;
         for (u, w, v) in self.entries() {
@@ -289,7 +289,7 @@ impl Perturbation {
 
 /// One design evaluated on one perturbed model, scored by `scoring` (a physics that rejects
 /// non-physical jumps: strict, or strict with the ideal source for comparison).
-pub fn evaluate_perturbed(
+pub(crate) fn evaluate_perturbed(
     name: &str,
     d: &ResolvedDesign,
     p: &Perturbation,

@@ -40,7 +40,7 @@ pub struct Study {
 pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// The files a study writes (besides the run layer's `.lock`).
-pub const FILES: &[&str] = &[
+pub(crate) const FILES: &[&str] = &[
     "robustness.csv",
     "summary.md",
     "summary.json",
@@ -64,14 +64,14 @@ pub fn check_samples(samples: usize) -> Result<(), ConfigError> {
 }
 
 /// Whether `dir` holds a whole study (its `summary.json`, written last).
-pub fn holds_study(dir: &Path) -> bool {
+pub(crate) fn holds_study(dir: &Path) -> bool {
     dir.join("summary.json").exists()
 }
 
 /// The directory of a new study, locked ([`crate::run::dir::claim`]): `out`, refused with
 /// [`RunError::Taken`] if it holds a study, or the first free
 /// `results/robustness-<first design>-<seed>`, `-2`, ….
-pub fn claim_dir(out: Option<&Path>, study: &Study) -> Result<(PathBuf, RunLock), RunError> {
+pub(crate) fn claim_dir(out: Option<&Path>, study: &Study) -> Result<(PathBuf, RunLock), RunError> {
     let first = study.designs.first().map_or("design", |(n, _)| n.as_str());
     let name = format!("robustness-{first}-{}", study.seed);
     crate::run::dir::claim(out, &name, &holds_study, FILES)
@@ -115,7 +115,7 @@ pub struct StudyResult {
 
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct SummaryFile {
+pub(crate) struct SummaryFile {
     pub seed: u64,
     pub samples: usize,
     /// The energy of the statistics (absent in studies made before it existed: mechanical).
@@ -252,7 +252,7 @@ pub fn run_in(
 }
 
 /// Write every output of `result` into `dir`.
-pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
+pub(crate) fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), OutputError> {
     let w = |name: &str, text: &str| {
         let p = dir.join(name);
         write_output(&p, text)
@@ -295,7 +295,7 @@ pub fn write(dir: &Path, study: &Study, result: &StudyResult) -> Result<(), Outp
 }
 
 /// `summary.md`: one table over the designs, the paired comparisons, the sensitivity ranking.
-pub fn summary_md(s: &SummaryFile) -> String {
+pub(crate) fn summary_md(s: &SummaryFile) -> String {
     let mut t = format!(
         "# Robustness: {} samples per design (seed {})\n\n\
          Distances are |X| of the physical jumps (strict physics), a sample without one counting \

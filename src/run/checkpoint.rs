@@ -53,7 +53,7 @@ pub fn is_run_dir(dir: &Path) -> bool {
 }
 
 /// Read `checkpoint.json` of a run directory as a `T`.
-pub fn load<T: DeserializeOwned>(dir: &Path) -> Result<T, RunError> {
+pub(crate) fn load<T: DeserializeOwned>(dir: &Path) -> Result<T, RunError> {
     let path = dir.join(files::CHECKPOINT);
     let bytes = fs::read(&path).map_err(|e| RunError::io(&path, "read", e))?;
     serde_json::from_slice(&bytes).map_err(|e| RunError::File {
@@ -63,7 +63,7 @@ pub fn load<T: DeserializeOwned>(dir: &Path) -> Result<T, RunError> {
 }
 
 /// Write `checkpoint.json` atomically.
-pub fn save<T: Serialize>(dir: &Path, cp: &T) -> Result<(), RunError> {
+pub(crate) fn save<T: Serialize>(dir: &Path, cp: &T) -> Result<(), RunError> {
     let path = dir.join(files::CHECKPOINT);
     let bytes = serde_json::to_vec(cp).map_err(|e| RunError::File {
         path: path.clone(),

@@ -29,7 +29,7 @@ pub fn read_config<T: DeserializeOwned>(dir: &Path, what: &str) -> Result<T, Run
 
 /// Write `config.toml` atomically, under a header naming the line that runs it again (none if
 /// `again` is empty).
-pub fn write_config<C: Serialize>(
+pub(crate) fn write_config<C: Serialize>(
     dir: &Path,
     command: &str,
     again: &str,

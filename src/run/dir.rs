@@ -19,7 +19,7 @@ impl<F: Fn(&Path) -> bool> Taken for F {
 }
 
 /// Create `dir` if needed and check that it is a writable directory.
-pub fn ensure_writable(dir: &Path) -> Result<(), RunError> {
+pub(crate) fn ensure_writable(dir: &Path) -> Result<(), RunError> {
     crate::fsutil::ensure_writable_dir(dir).map_err(|source| RunError::NotWritable {
         dir: dir.to_path_buf(),
         source,

@@ -3,23 +3,23 @@
 /// The resolved configuration (enough to rerun), under a header naming the command.
 pub const CONFIG: &str = "config.toml";
 /// The complete state of the search, written atomically after every generation.
-pub const CHECKPOINT: &str = "checkpoint.json";
+pub(crate) const CHECKPOINT: &str = "checkpoint.json";
 /// Locked (`flock`) by the process working on the run.
-pub const LOCK: &str = ".lock";
+pub(crate) const LOCK: &str = ".lock";
 /// Every evaluation, one row each (published when the run ends or is interrupted).
 pub const SAMPLES: &str = "samples.csv";
 /// One row per generation (published when the run ends or is interrupted).
-pub const GENERATIONS: &str = "generations.csv";
+pub(crate) const GENERATIONS: &str = "generations.csv";
 /// The append-only log behind `samples.csv` while the run goes on.
-pub const SAMPLES_PARTIAL: &str = ".samples.partial.csv";
+pub(crate) const SAMPLES_PARTIAL: &str = ".samples.partial.csv";
 /// The append-only log behind `generations.csv` while the run goes on.
-pub const GENERATIONS_PARTIAL: &str = ".generations.partial.csv";
+pub(crate) const GENERATIONS_PARTIAL: &str = ".generations.partial.csv";
 /// The run's summary in words.
-pub const SUMMARY: &str = "summary.md";
+pub(crate) const SUMMARY: &str = "summary.md";
 
 /// The files of the run layer itself (each search adds its own outputs to the list of files
 /// whose stale temporaries a new lock removes).
-pub const RUN_FILES: &[&str] = &[
+pub(crate) const RUN_FILES: &[&str] = &[
     CONFIG,
     CHECKPOINT,
     SAMPLES,

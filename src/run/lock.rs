@@ -17,14 +17,14 @@ pub struct RunLock {
 /// Lock the run directory `dir` (which must exist); another process holding the lock is
 /// [`RunError::Busy`], as two processes on one run would interleave their logs. `written`
 /// names the run's files whose stale temporaries are removed once the lock is held.
-pub fn lock(dir: &Path, written: &[&str]) -> Result<RunLock, RunError> {
+pub(crate) fn lock(dir: &Path, written: &[&str]) -> Result<RunLock, RunError> {
     try_lock(dir, written)?.ok_or_else(|| RunError::Busy {
         dir: dir.to_path_buf(),
     })
 }
 
 /// As [`lock`], with `None` when another process holds the lock.
-pub fn try_lock(dir: &Path, written: &[&str]) -> Result<Option<RunLock>, RunError> {
+pub(crate) fn try_lock(dir: &Path, written: &[&str]) -> Result<Option<RunLock>, RunError> {
     use fs4::fs_std::FileExt;
     let path = dir.join(files::LOCK);
     let file = OpenOptions::new()

@@ -19,7 +19,10 @@ pub struct AppendLog {
 
 impl AppendLog {
     /// A new log at `path` holding the CSV header `header`.
-    pub fn create<S: AsRef<str>>(path: PathBuf, header: &[S]) -> Result<AppendLog, RunError> {
+    pub(crate) fn create<S: AsRef<str>>(
+        path: PathBuf,
+        header: &[S],
+    ) -> Result<AppendLog, RunError> {
         let text = csv_text([header.iter().map(AsRef::as_ref).collect::<Vec<&str>>()]);
         write_atomic_str(&path, &text).map_err(|e| RunError::io(&path, "write", e))?;
         Ok(AppendLog {
@@ -53,7 +56,7 @@ impl AppendLog {
     }
 
     /// Append `text`; returns the log's new length \[bytes\].
-    pub fn append(&mut self, text: &str) -> Result<u64, RunError> {
+    pub(crate) fn append(&mut self, text: &str) -> Result<u64, RunError> {
         let mut f = OpenOptions::new()
             .append(true)
             .open(&self.path)
@@ -68,7 +71,10 @@ impl AppendLog {
     }
 
     /// Append CSV rows; returns the log's new length \[bytes\].
-    pub fn append_rows<R, F>(&mut self, rows: impl IntoIterator<Item = R>) -> Result<u64, RunError>
+    pub(crate) fn append_rows<R, F>(
+        &mut self,
+        rows: impl IntoIterator<Item = R>,
+    ) -> Result<u64, RunError>
     where
         R: IntoIterator<Item = F>,
         F: AsRef<[u8]>,
@@ -77,20 +83,20 @@ impl AppendLog {
     }
 
     /// The log's length \[bytes\] (what a checkpoint records).
-    pub fn bytes(&self) -> u64 {
+    pub(crate) fn bytes(&self) -> u64 {
         self.bytes
     }
 
     /// Copy the log to its published name `to`, atomically (file to file: a default run's
     /// samples are 26 MB, which reading them into memory added to the run's peak).
-    pub fn publish(&self, to: &Path) -> Result<(), RunError> {
+    pub(crate) fn publish(&self, to: &Path) -> Result<(), RunError> {
         // A missing log is named as such, not as a failed write of `to`.
         std::fs::metadata(&self.path).map_err(|e| RunError::io(&self.path, "read", e))?;
         copy_atomic(&self.path, to).map_err(|e| RunError::io(to, "write", e))
     }
 
     /// Remove the partial log (the run is final).
-    pub fn remove(self) {
+    pub(crate) fn remove(self) {
         let _ = std::fs::remove_file(&self.path);
     }
 }

@@ -53,7 +53,7 @@ pub struct Run {
 impl Run {
     /// Start a new run in `dir` (claimed and locked): `config.toml` under a header naming
     /// `again`, the line that runs it again, and the two logs with their headers.
-    pub fn start<C: Serialize, S: AsRef<str>>(
+    pub(crate) fn start<C: Serialize, S: AsRef<str>>(
         dir: &Path,
         command: &str,
         again: &str,
@@ -87,28 +87,28 @@ impl Run {
     }
 
     /// Wall time of this process's part of the run \[s\].
-    pub fn wall_s(&self) -> f64 {
+    pub(crate) fn wall_s(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
     }
 
     /// Wall time over all sessions of the run \[s\].
-    pub fn elapsed_s(&self) -> f64 {
+    pub(crate) fn elapsed_s(&self) -> f64 {
         self.elapsed_before + self.wall_s()
     }
 
     /// The lengths of the two logs \[bytes\], as a checkpoint records them.
-    pub fn log_bytes(&self) -> [u64; 2] {
+    pub(crate) fn log_bytes(&self) -> [u64; 2] {
         [self.samples.bytes(), self.generations.bytes()]
     }
 
     /// Publish `samples.csv` and `generations.csv` from the logs.
-    pub fn publish_logs(&self) -> Result<(), RunError> {
+    pub(crate) fn publish_logs(&self) -> Result<(), RunError> {
         self.samples.publish(&self.dir.join(files::SAMPLES))?;
         self.generations.publish(&self.dir.join(files::GENERATIONS))
     }
 
     /// The run is final (its complete checkpoint written): remove the partial logs.
-    pub fn finish(self) {
+    pub(crate) fn finish(self) {
         self.samples.remove();
         self.generations.remove();
     }
@@ -166,7 +166,7 @@ pub struct Reproduce {
 
 impl Reproduce {
     /// The line that evaluates the design file `design` (a path from the run directory) again.
-    pub fn evaluate(&self, design: &str) -> String {
+    pub(crate) fn evaluate(&self, design: &str) -> String {
         self.evaluate.replace("{design}", design)
     }
 }

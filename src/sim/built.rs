@@ -53,7 +53,7 @@ impl ModelVariation {
     };
 
     /// Apply the model-side variations to an MJCF document of the five-bar.
-    pub fn apply(&self, mjcf: &mut crate::mjcf::Mjcf) {
+    pub(crate) fn apply(&self, mjcf: &mut crate::mjcf::Mjcf) {
         mjcf.option.timestep /= self.substeps.max(1) as f64;
         mjcf.defaults.geom_friction[0] *= self.friction_scale;
         if let Some(tc) = self.contact_timeconst {
@@ -121,7 +121,7 @@ pub struct ModelIds {
 
 impl ModelIds {
     /// Look the ids up by name; refuse RK4 (the step1/controller/step2 split is invalid there).
-    pub fn new(m: &Model) -> Result<ModelIds, SimError> {
+    pub(crate) fn new(m: &Model) -> Result<ModelIds, SimError> {
         if m.is_rk4() {
             return Err(SimError::Model(
                 "the RK4 integrator is not supported".into(),
@@ -171,7 +171,7 @@ impl BuiltModel {
 
     /// As [`BuiltModel::new`], with the model-side changes of `v` applied to the MJCF (the
     /// reference's model when `v` is [`ModelVariation::REFERENCE`], bit for bit).
-    pub fn with_variation(
+    pub(crate) fn with_variation(
         name: &str,
         d: &ResolvedDesign,
         v: &ModelVariation,

@@ -10,7 +10,7 @@ use crate::error::ConfigError;
 /// Cost weight of distance, λ1 (reference value).
 pub const LAMBDA_DISTANCE: f64 = 0.55;
 /// Distance scale K_d of the cost.
-pub const K_DISTANCE: f64 = 20.0;
+pub(crate) const K_DISTANCE: f64 = 20.0;
 /// Cost of an infeasible candidate.
 pub const INFEASIBLE_COST: f64 = 1e6;
 /// Minimum recorded height for a jump to count \[m\].
@@ -30,7 +30,7 @@ pub enum Energy {
 
 impl Energy {
     /// The energy of a jump \[J\] (1e6 if none was completed).
-    pub fn of(self, j: &Jump) -> f64 {
+    pub(crate) fn of(self, j: &Jump) -> f64 {
         match self {
             Energy::Mechanical => j.energy_j,
             Energy::Electrical => j.electrical.electrical_energy_j,
@@ -106,7 +106,7 @@ impl CostWeights {
     /// electrical energy). λ2 is shown rounded to 12 decimals, so that 1 − 0.55 reads 0.45 and
     /// not 0.44999999999999996; the cost itself uses the unrounded 1 − λ1, as the reference
     /// does.
-    pub fn formula(&self) -> String {
+    pub(crate) fn formula(&self) -> String {
         let l2 = (1e12 * (1.0 - self.lambda_distance)).round() / 1e12;
         format!(
             "{}·(−{}·|X|) + {}·{}",
@@ -122,7 +122,7 @@ impl CostWeights {
 
     /// Cost of a jump, or `Err(reason)` if it is infeasible (no completed jump, or apex below
     /// 1 cm; stage2-jump.md §7).
-    pub fn cost(&self, j: &Jump) -> Result<f64, String> {
+    pub(crate) fn cost(&self, j: &Jump) -> Result<f64, String> {
         if !j.completed() {
             return Err(format!("no jump completed within {MAX_STEPS} steps"));
         }

@@ -23,7 +23,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Relative margin under which a voltage counts as at the supply's (rounding of the clip).
-pub const AT_LIMIT: f64 = 1e-9;
+pub(crate) const AT_LIMIT: f64 = 1e-9;
 
 /// Relative margin within which a motor torque counts as within its limit (rounding).
 const CLIP_SLACK: f64 = 1e-12;
@@ -70,7 +70,7 @@ pub struct Clip {
 
 /// What one step asks of a motor.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MotorStep {
+pub(crate) struct MotorStep {
     /// Motor torque τ_m [N·m].
     pub torque_nm: f64,
     /// Current I \[A\].
@@ -97,7 +97,7 @@ impl DcMotor {
 
     /// The motor torque behind the hip torque `tau` at hip speed `omega` (the gearbox's
     /// efficiency in the direction the power flows).
-    pub fn motor_torque(&self, tau: f64, omega: f64) -> f64 {
+    pub(crate) fn motor_torque(&self, tau: f64, omega: f64) -> f64 {
         let (g, eta) = (self.gear_ratio, self.efficiency);
         if tau * omega >= 0.0 {
             tau / (eta * g)
@@ -108,7 +108,7 @@ impl DcMotor {
 
     /// The hip torque of the motor torque `tau_m` at hip speed `omega` (the inverse of
     /// [`DcMotor::motor_torque`]).
-    pub fn hip_torque(&self, tau_m: f64, omega: f64) -> f64 {
+    pub(crate) fn hip_torque(&self, tau_m: f64, omega: f64) -> f64 {
         let (g, eta) = (self.gear_ratio, self.efficiency);
         if tau_m * omega >= 0.0 {
             eta * g * tau_m
@@ -118,7 +118,7 @@ impl DcMotor {
     }
 
     /// What the hip torque `tau` at hip speed `omega` asks of the motor.
-    pub fn step(&self, tau: f64, omega: f64) -> MotorStep {
+    pub(crate) fn step(&self, tau: f64, omega: f64) -> MotorStep {
         let torque_nm = self.motor_torque(tau, omega);
         let current_a = torque_nm / self.kt;
         let voltage_v = self.resistance_ohm * current_a + self.kt * self.gear_ratio * omega;
@@ -131,7 +131,7 @@ impl DcMotor {
     }
 
     /// The motor torques the voltage allows at hip speed `omega` (from −V to +V) [N·m].
-    pub fn voltage_window(&self, omega: f64) -> (f64, f64) {
+    pub(crate) fn voltage_window(&self, omega: f64) -> (f64, f64) {
         let back_emf = self.kt * self.gear_ratio * omega;
         let k = self.kt / self.resistance_ohm;
         (
@@ -142,7 +142,7 @@ impl DcMotor {
 
     /// The motor torques the motor can give at hip speed `omega`: the current limit and the
     /// voltage window, the voltage winning where they do not overlap [N·m].
-    pub fn torque_window(&self, omega: f64) -> (f64, f64) {
+    pub(crate) fn torque_window(&self, omega: f64) -> (f64, f64) {
         let (vlo, vhi) = self.voltage_window(omega);
         let imax = self.kt * self.current_limit_a;
         let (lo, hi) = (vlo.max(-imax), vhi.min(imax));
@@ -193,12 +193,12 @@ impl DcMotor {
     }
 
     /// Motor speed at no load and the supply voltage, at the hip [rad/s].
-    pub fn no_load_speed(&self) -> f64 {
+    pub(crate) fn no_load_speed(&self) -> f64 {
         self.supply_v / (self.kt * self.gear_ratio)
     }
 
     /// Whether the voltage `v` is at (or beyond) the supply's.
-    pub fn at_voltage_limit(&self, v: f64) -> bool {
+    pub(crate) fn at_voltage_limit(&self, v: f64) -> bool {
         v.abs() >= self.supply_v * (1.0 - AT_LIMIT)
     }
 }
@@ -343,7 +343,7 @@ const SIDE_FIGURES: [&str; 9] = [
 
 /// The electrical bookkeeping of one episode, step by step.
 #[derive(Debug, Clone)]
-pub struct Meter {
+pub(crate) struct Meter {
     inertia: [f64; 2],
     no_load_speed: [f64; 2],
     rotor_energy: [f64; 2],
@@ -363,7 +363,7 @@ pub struct Meter {
 impl Meter {
     /// The meter of hips driven by `motors` and carrying the reflected inertias `inertia`
     /// [kg·m²].
-    pub fn new(motors: &[DcMotor; 2], inertia: [f64; 2]) -> Meter {
+    pub(crate) fn new(motors: &[DcMotor; 2], inertia: [f64; 2]) -> Meter {
         Meter {
             inertia,
             no_load_speed: motors.map(|m| m.no_load_speed()),
@@ -384,14 +384,14 @@ impl Meter {
 
     /// The robot takes off with the hips turning at `omega` [rad/s]: the kinetic energy their
     /// reflected inertias keep.
-    pub fn takeoff(&mut self, omega: [f64; 2]) {
+    pub(crate) fn takeoff(&mut self, omega: [f64; 2]) {
         self.rotor_energy = [0, 1].map(|s| 0.5 * self.inertia[s] * omega[s] * omega[s]);
     }
 
     /// Record one control period of length `dt` whose steps asked `steps` of the motors
     /// `motors` at hip speeds `omega`; `push_off` tells whether it belongs to the push-off,
     /// `in_air` whether to the flight.
-    pub fn record(
+    pub(crate) fn record(
         &mut self,
         motors: &[DcMotor; 2],
         steps: &[MotorStep; 2],
@@ -428,13 +428,13 @@ impl Meter {
     }
 
     /// The push-off's positive electrical energy so far \[J\].
-    pub fn push_off_energy(&self) -> f64 {
+    pub(crate) fn push_off_energy(&self) -> f64 {
         self.energy_push_off
     }
 
     /// The figures, with the push-off's energy as recorded at the end of the jump
     /// (`completed`; else the sentinel 1e6 J, as the mechanical energy).
-    pub fn finish(&self, push_off_energy: Option<f64>) -> Electrical {
+    pub(crate) fn finish(&self, push_off_energy: Option<f64>) -> Electrical {
         let n = self.push_off_steps.max(1) as f64;
         let per = |a: [f64; 2], f: &dyn Fn(f64) -> f64| [f(a[0]), f(a[1])];
         Electrical {

@@ -27,13 +27,13 @@ pub struct PdHold {
 
 impl PdHold {
     /// The reference's gains on the ground and in the air (canonical path): 300 / 30.
-    pub const REFERENCE: PdHold = PdHold {
+    pub(crate) const REFERENCE: PdHold = PdHold {
         kp: 300.0,
         kd: 30.0,
     };
 
     /// Torque for one hip.
-    pub fn torque(&self, target: f64, q: f64, qdot: f64) -> f64 {
+    pub(crate) fn torque(&self, target: f64, q: f64, qdot: f64) -> f64 {
         self.kp * (target - q) - self.kd * qdot
     }
 }
@@ -76,7 +76,7 @@ pub struct EpisodeSetup {
 
 impl EpisodeSetup {
     /// The reference set-up for a resolved design (IK start pose, PD 300/30 everywhere).
-    pub fn for_design(d: &ResolvedDesign) -> Result<EpisodeSetup, SimError> {
+    pub(crate) fn for_design(d: &ResolvedDesign) -> Result<EpisodeSetup, SimError> {
         Ok(EpisodeSetup {
             pose: d.start_pose()?,
             limits: HipLimits {
@@ -129,7 +129,7 @@ pub struct Footprint {
 
 impl Footprint {
     /// The sizes of `data`'s model and what `data` used since it was made or reset.
-    pub fn of(data: &Data<'_>) -> Footprint {
+    pub(crate) fn of(data: &Data<'_>) -> Footprint {
         let m = data.model();
         Footprint {
             nstack: m.nstack(),
@@ -143,7 +143,7 @@ impl Footprint {
 }
 
 /// A design ready to jump: its built model, the episode set-up and its stance controller.
-pub struct Episode {
+pub(crate) struct Episode {
     /// The compiled (patched) model and its ids.
     pub built: BuiltModel,
     /// Episode set-up.
@@ -155,7 +155,8 @@ pub struct Episode {
 impl Episode {
     /// The reference model and episode of `d` (stage2-jump.md). Returns the episode and the MJCF
     /// text it was built from.
-    pub fn new(name: &str, d: &ResolvedDesign) -> Result<(Episode, String), SimError> {
+    #[cfg(test)]
+    pub(crate) fn new(name: &str, d: &ResolvedDesign) -> Result<(Episode, String), SimError> {
         Self::with_variation(name, d, &ModelVariation::REFERENCE)
     }
 
@@ -163,7 +164,7 @@ impl Episode {
     /// [`ModelVariation::REFERENCE`], bit for bit): a time step `v.substeps` times finer with the
     /// control held over as many steps, a control delay, and the model-side changes of
     /// [`ModelVariation::apply`].
-    pub fn with_variation(
+    pub(crate) fn with_variation(
         name: &str,
         d: &ResolvedDesign,
         v: &ModelVariation,
@@ -191,7 +192,7 @@ impl Episode {
 
     /// Run one episode on `data` of this episode's model (reset first), which the caller may
     /// reuse or inspect afterwards.
-    pub fn run_on(
+    pub(crate) fn run_on(
         &self,
         data: &mut Data<'_>,
         trace: Option<&mut Vec<StepRecord>>,
@@ -276,7 +277,7 @@ fn frame(d: &Data<'_>, ids: &ModelIds) -> Frame {
 
 /// Run one jump episode on `data` (which is reset first). If `trace` is given, one
 /// [`StepRecord`] per iteration is appended to it.
-pub fn run_episode(
+pub(crate) fn run_episode(
     data: &mut Data<'_>,
     ids: &ModelIds,
     setup: &EpisodeSetup,

@@ -20,7 +20,7 @@ pub enum SimError {
 
 impl SimError {
     /// Whether MuJoCo ran out of the room the model gives it ([`mujoco::Error::is_out_of_room`]).
-    pub fn is_out_of_room(&self) -> bool {
+    pub(crate) fn is_out_of_room(&self) -> bool {
         matches!(self, SimError::Mujoco(e) if e.is_out_of_room())
     }
 }

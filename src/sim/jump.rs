@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::dc_motor::Electrical;
 
 /// Maximum number of control iterations of one episode: 2 s at 1 ms.
-pub const MAX_STEPS: usize = 2000;
+pub(crate) const MAX_STEPS: usize = 2000;
 
 /// Jump phase (stage2-jump.md §6.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -25,7 +25,7 @@ pub enum Phase {
 
 impl Phase {
     /// Name used in trajectory files.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Phase::Ground => "ground",
             Phase::GroundContact => "ground_contact",

@@ -77,14 +77,14 @@ impl Scoring {
     }
 
     /// The same scoring with a search's margin on the flight rise ([`Scoring::rise_margin_m`]).
-    pub fn with_rise_margin(mut self, margin_m: f64) -> Scoring {
+    pub(crate) fn with_rise_margin(mut self, margin_m: f64) -> Scoring {
         self.rise_margin_m = margin_m;
         self
     }
 
     /// Why the jump `jump`, with audit `a`, falls short of the search's margin on the flight
     /// rise (`None`: it does not, or there is no margin, or the physics rejects nothing).
-    pub fn margin_verdict(&self, a: &Audit, jump: &Jump) -> Option<String> {
+    pub(crate) fn margin_verdict(&self, a: &Audit, jump: &Jump) -> Option<String> {
         if !(self.physics.rejects() && self.rise_margin_m > 0.0 && jump.done_step > 0) {
             return None;
         }
@@ -105,7 +105,7 @@ impl Scoring {
     }
 
     /// The same scoring with every jump also re-simulated at a quarter of the time step.
-    pub fn with_timestep_audit(mut self, on: bool) -> Scoring {
+    pub(crate) fn with_timestep_audit(mut self, on: bool) -> Scoring {
         self.timestep_audit = on;
         self
     }
@@ -130,7 +130,7 @@ pub struct Evaluation {
 
 impl Evaluation {
     /// An infeasible evaluation that never reached the episode.
-    pub fn failed(reason: impl Into<String>) -> Evaluation {
+    pub(crate) fn failed(reason: impl Into<String>) -> Evaluation {
         Evaluation {
             jump: Jump::NONE,
             cost: INFEASIBLE_COST,
@@ -321,7 +321,7 @@ pub fn evaluate_varied(
 
 /// Substeps of the timestep audit: the model's step divided by this, the control held over
 /// this many steps.
-pub const TIMESTEP_AUDIT_SUBSTEPS: usize = 4;
+pub(crate) const TIMESTEP_AUDIT_SUBSTEPS: usize = 4;
 
 /// The jump of `design` re-simulated at a quarter of the time step in `physics`, against its
 /// 1 ms figures `jump`.

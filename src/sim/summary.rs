@@ -12,7 +12,7 @@ use crate::markdown::{Document, Table};
 /// The motors' figures of an evaluation as a Markdown section: per hip the supply, current
 /// limit and no-load speed, what the jump asked (peak voltage, peak and RMS current, peak hip
 /// speed, share of the push-off at the supply voltage), and the electrical energy.
-pub fn motors_section(doc: &mut Document, d: &ResolvedDesign, e: &Evaluation) {
+pub(crate) fn motors_section(doc: &mut Document, d: &ResolvedDesign, e: &Evaluation) {
     let el = &e.jump.electrical;
     doc.heading(2, "Motors");
     let mut t = Table::new([

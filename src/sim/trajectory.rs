@@ -170,11 +170,11 @@ fn torque_speed(
 
 /// Simulation steps between two pictures of [`animate`] (20 ms at the 1 ms step: real time at
 /// GIF's 2-centisecond delay).
-pub const ANIMATION_STRIDE: usize = 20;
+pub(crate) const ANIMATION_STRIDE: usize = 20;
 
 /// The side-view scene of a jump from its records (the first record, read before any forward
 /// pass, holds no positions and is left out).
-pub fn scene(records: &[StepRecord], title: &str) -> crate::plot::animation::Scene {
+pub(crate) fn scene(records: &[StepRecord], title: &str) -> crate::plot::animation::Scene {
     use super::jump::Phase;
     use crate::plot::animation::{Scene, SceneFrame};
     let recs: Vec<&StepRecord> = records.iter().filter(|r| r.step > 1).collect();

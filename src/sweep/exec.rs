@@ -137,7 +137,7 @@ impl std::fmt::Display for Ending {
 }
 
 /// How the sweep in `dir` stands after its tasks ran (`interrupted`: Ctrl-C stopped it).
-pub fn ending(dir: &Path, interrupted: bool) -> Result<Ending, SweepError> {
+pub(crate) fn ending(dir: &Path, interrupted: bool) -> Result<Ending, SweepError> {
     let st = status::status(dir)?;
     if interrupted {
         return Ok(Ending::Interrupted {

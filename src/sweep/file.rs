@@ -29,11 +29,11 @@ use crate::error::num;
 
 /// The flags a sweep sets itself for every task (not allowed in the file), and those that would
 /// not run the command at all.
-pub const CONTROLLED_FLAGS: &[&str] = &["out", "resume", "threads", "quiet"];
+pub(crate) const CONTROLLED_FLAGS: &[&str] = &["out", "resume", "threads", "quiet"];
 const NOT_A_RUN: &[&str] = &["help", "version"];
 
 /// The longest task or sweep name (a directory name; most file systems allow 255 bytes).
-pub const MAX_NAME_LEN: usize = 255;
+pub(crate) const MAX_NAME_LEN: usize = 255;
 
 /// The command a sweep runs for each task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -89,7 +89,7 @@ pub enum Scalar {
 
 impl Scalar {
     /// The value as it appears in a task name and on the command line.
-    pub fn text(&self) -> String {
+    pub(crate) fn text(&self) -> String {
         match self {
             Scalar::Str(s) => s.clone(),
             Scalar::Int(i) => i.to_string(),
@@ -204,7 +204,7 @@ struct RawSweep {
 /// Whether `s` can be a directory name on any usual file system and in a shell or `#SBATCH`
 /// line without quoting: ASCII letters, digits and `. _ + -`, not starting with `.` or `-`, at
 /// most [`MAX_NAME_LEN`] bytes.
-pub fn is_safe_name(s: &str) -> bool {
+pub(crate) fn is_safe_name(s: &str) -> bool {
     !s.is_empty()
         && s.len() <= MAX_NAME_LEN
         && !s.starts_with(['.', '-'])
@@ -450,7 +450,7 @@ pub fn shell_line<S: AsRef<str>>(args: &[S]) -> String {
 }
 
 /// `s` quoted for a POSIX shell (single quotes) unless it needs none.
-pub fn shell_quote(s: &str) -> String {
+pub(crate) fn shell_quote(s: &str) -> String {
     let plain = !s.is_empty()
         && s.chars().all(|c| {
             c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '+' | '-' | '/' | ':' | '=' | ',')

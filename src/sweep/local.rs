@@ -36,7 +36,7 @@ pub enum Event<'a> {
 /// leaves alone those another process works on), `jobs` at a time. `stop` raised: no further
 /// task is started; those running finish (or stop on their own Ctrl-C). Returns the outcome of
 /// each task that was dealt with, in index order.
-pub fn run_all(
+pub(crate) fn run_all(
     env: &TaskEnv,
     manifest: &Manifest,
     jobs: usize,

@@ -40,21 +40,21 @@ use crate::fsutil::write_atomic;
 /// Names of the files of a sweep directory and of its task directories.
 pub mod files {
     /// The manifest (its presence makes a sweep directory).
-    pub const MANIFEST: &str = "sweep.json";
+    pub(crate) const MANIFEST: &str = "sweep.json";
     /// The copy of the sweep file.
-    pub const SWEEP_FILE: &str = "sweep.toml";
+    pub(crate) const SWEEP_FILE: &str = "sweep.toml";
     /// The Slurm job-array script.
-    pub const SCRIPT: &str = "sweep.sbatch";
+    pub(crate) const SCRIPT: &str = "sweep.sbatch";
     /// The submitted Slurm jobs.
-    pub const SLURM_JOBS: &str = "slurm.json";
+    pub(crate) const SLURM_JOBS: &str = "slurm.json";
     /// The Slurm array tasks' output (`%A_%a.out`).
-    pub const SLURM_LOGS: &str = "slurm";
+    pub(crate) const SLURM_LOGS: &str = "slurm";
     /// In a task directory: the command's output over every attempt.
-    pub const TASK_LOG: &str = "task.log";
+    pub(crate) const TASK_LOG: &str = "task.log";
     /// In a task directory: the record of the last attempt.
-    pub const TASK_RECORD: &str = "task.json";
+    pub(crate) const TASK_RECORD: &str = "task.json";
     /// In a task directory: held by the sweep process working on the task.
-    pub const TASK_LOCK: &str = ".sweep.lock";
+    pub(crate) const TASK_LOCK: &str = ".sweep.lock";
 }
 
 /// The sweep's manifest (`sweep.json`): what the sweep file resolved to.
@@ -76,7 +76,7 @@ pub struct Manifest {
 
 impl Manifest {
     /// The manifest of a sweep.
-    pub fn of(sweep: &Sweep) -> Manifest {
+    pub(crate) fn of(sweep: &Sweep) -> Manifest {
         Manifest {
             version: env!("CARGO_PKG_VERSION").to_string(),
             name: sweep.name.clone(),
@@ -97,7 +97,7 @@ impl Manifest {
     }
 
     /// The task with index `index`.
-    pub fn task(&self, index: usize) -> Result<&Task, SweepError> {
+    pub(crate) fn task(&self, index: usize) -> Result<&Task, SweepError> {
         self.tasks.get(index).ok_or_else(|| SweepError::NoTask {
             sweep: self.name.clone(),
             index,
@@ -107,18 +107,18 @@ impl Manifest {
 }
 
 /// The default sweep directory: `results/sweeps/<name>` under the working directory.
-pub fn default_dir(name: &str) -> PathBuf {
+pub(crate) fn default_dir(name: &str) -> PathBuf {
     Path::new("results/sweeps").join(name)
 }
 
 /// Whether `dir` is a sweep directory (it holds a manifest).
-pub fn is_sweep_dir(dir: &Path) -> bool {
+pub(crate) fn is_sweep_dir(dir: &Path) -> bool {
     dir.join(files::MANIFEST).is_file()
 }
 
 /// Read the manifest of a sweep directory ([`SweepError::NotASweep`] if there is none or it is
 /// not valid).
-pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
+pub(crate) fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
     let path = dir.join(files::MANIFEST);
     let text = fs::read_to_string(&path).map_err(|_| SweepError::NotASweep {
         dir: dir.to_path_buf(),
@@ -134,7 +134,7 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
 /// (`text`) and the manifest, or, if it already is one, check that it is this sweep's (same
 /// name, command and tasks). A directory that holds other files and no manifest is refused, as
 /// is another sweep's. Returns the manifest.
-pub fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> Result<Manifest, SweepError> {
+pub(crate) fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> Result<Manifest, SweepError> {
     let manifest = Manifest::of(sweep);
     let refuse = |why: String| SweepError::Dir {
         dir: dir.to_path_buf(),
@@ -178,7 +178,7 @@ pub fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> Result<Manifest, SweepE
 }
 
 /// `n word` or `n words`: `1 task`, `4 tasks`.
-pub fn plural(n: usize, word: &str) -> String {
+pub(crate) fn plural(n: usize, word: &str) -> String {
     if n == 1 {
         format!("1 {word}")
     } else {
@@ -187,7 +187,7 @@ pub fn plural(n: usize, word: &str) -> String {
 }
 
 /// Seconds since the Unix epoch, now.
-pub fn unix_now() -> f64 {
+pub(crate) fn unix_now() -> f64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs_f64())
@@ -195,7 +195,7 @@ pub fn unix_now() -> f64 {
 }
 
 /// A Unix time as `YYYY-MM-DDTHH:MM:SSZ` (UTC).
-pub fn utc(unix_s: f64) -> String {
+pub(crate) fn utc(unix_s: f64) -> String {
     let s = unix_s.max(0.0) as i64;
     let (days, rem) = (s.div_euclid(86_400), s.rem_euclid(86_400));
     // Civil date from days since 1970-01-01 (H. Hinnant, "chrono-compatible low-level date
@@ -218,7 +218,7 @@ pub fn utc(unix_s: f64) -> String {
 }
 
 /// This machine's host name (from the kernel), or `?`.
-pub fn hostname() -> String {
+pub(crate) fn hostname() -> String {
     fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
         .unwrap_or_else(|_| "?".into())

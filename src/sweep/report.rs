@@ -16,11 +16,11 @@ use crate::optimize::report::{read_run, Run};
 use crate::stats::median;
 
 /// The axis whose values are a configuration's repetitions.
-pub const SEED_AXIS: &str = "seed";
+pub(crate) const SEED_AXIS: &str = "seed";
 
 /// A configuration: the axis values other than `seed`, and its tasks.
 #[derive(Debug, Clone)]
-pub struct Group {
+pub(crate) struct Group {
     /// `(flag, value)` pairs, in axis order (empty: the sweep's only axis is `seed`).
     pub config: Vec<(String, String)>,
     /// Its tasks that are done, with their runs.
@@ -31,7 +31,7 @@ pub struct Group {
 
 impl Group {
     /// `lambda-distance=0.55, case=C`, or `all` for no axis but the seed.
-    pub fn label(&self) -> String {
+    pub(crate) fn label(&self) -> String {
         if self.config.is_empty() {
             "all".into()
         } else {
@@ -45,7 +45,7 @@ impl Group {
 }
 
 /// Best, median and worst of `v` where lower is better (`lower_better`) or higher is.
-pub fn best_median_worst(v: &[f64], lower_better: bool) -> Option<(f64, f64, f64)> {
+pub(crate) fn best_median_worst(v: &[f64], lower_better: bool) -> Option<(f64, f64, f64)> {
     let med = median(v)?;
     let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -58,7 +58,7 @@ pub fn best_median_worst(v: &[f64], lower_better: bool) -> Option<(f64, f64, f64
 
 /// The report's inputs: the manifest, the groups, and the tasks left out (name, why).
 #[derive(Debug, Clone)]
-pub struct SweepReport {
+pub(crate) struct SweepReport {
     /// The sweep.
     pub manifest: Manifest,
     /// The configurations in the order their first task comes.
@@ -68,7 +68,7 @@ pub struct SweepReport {
 }
 
 /// Read the sweep in `dir` for the report; only `optimize` sweeps can be reported.
-pub fn read(dir: &Path) -> Result<SweepReport, SweepError> {
+pub(crate) fn read(dir: &Path) -> Result<SweepReport, SweepError> {
     let manifest = read_manifest(dir)?;
     if manifest.command != SweepCommand::Optimize {
         return Err(SweepError::NotASweep {
@@ -129,7 +129,7 @@ fn triple(v: Option<(f64, f64, f64)>, decimals: usize) -> String {
 }
 
 /// The report as Markdown.
-pub fn table(r: &SweepReport) -> String {
+pub(crate) fn table(r: &SweepReport) -> String {
     let m = &r.manifest;
     let mut s = String::new();
     let fixed = if m.fixed.is_empty() {

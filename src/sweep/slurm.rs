@@ -37,13 +37,13 @@ pub struct SlurmOptions {
 
 /// The job name of a sweep's arrays, by which its records are told from other jobs' (a cluster
 /// started afresh numbers its jobs from 1 again).
-pub fn job_name(sweep: &str) -> String {
+pub(crate) fn job_name(sweep: &str) -> String {
     format!("fivebar-{sweep}")
 }
 
 /// `indices` (sorted, distinct) as a Slurm array range list with a throttle: `0-3%2`,
 /// `1,3-5%4`.
-pub fn array_spec(indices: &[usize], limit: usize) -> String {
+pub(crate) fn array_spec(indices: &[usize], limit: usize) -> String {
     let set: BTreeSet<usize> = indices.iter().copied().collect();
     let mut parts = Vec::new();
     let mut it = set.into_iter().peekable();
@@ -127,7 +127,7 @@ pub fn script(
 
 /// Write the script into the sweep directory (and create the directory of the array tasks'
 /// output, without which Slurm cannot launch them). Returns its path.
-pub fn write_script(sweep_dir: &Path, text: &str) -> Result<PathBuf, SweepError> {
+pub(crate) fn write_script(sweep_dir: &Path, text: &str) -> Result<PathBuf, SweepError> {
     let logs = sweep_dir.join(files::SLURM_LOGS);
     fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, "create", e))?;
     let path = sweep_dir.join(files::SCRIPT);
@@ -154,7 +154,7 @@ fn last_line(bytes: &[u8]) -> String {
 }
 
 /// Submit the script with `sbatch --parsable`; returns the job id.
-pub fn submit(script: &Path) -> Result<String, SweepError> {
+pub(crate) fn submit(script: &Path) -> Result<String, SweepError> {
     let out = run(
         Command::new("sbatch").arg("--parsable").arg(script),
         "sbatch",
@@ -180,7 +180,7 @@ pub fn submit(script: &Path) -> Result<String, SweepError> {
 
 /// One submission of a sweep's array.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct JobRecord {
+pub(crate) struct JobRecord {
     /// The array's job id.
     pub job_id: String,
     /// When it was submitted (UTC).
@@ -193,25 +193,25 @@ pub struct JobRecord {
 
 /// `slurm.json`: every submission of the sweep, oldest first.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SlurmJobs {
+pub(crate) struct SlurmJobs {
     /// The submissions.
     pub jobs: Vec<JobRecord>,
 }
 
 impl SlurmJobs {
     /// The latest submission that runs task `index`.
-    pub fn latest_for(&self, index: usize) -> Option<&JobRecord> {
+    pub(crate) fn latest_for(&self, index: usize) -> Option<&JobRecord> {
         self.jobs.iter().rev().find(|j| j.tasks.contains(&index))
     }
 
     /// Every job id.
-    pub fn ids(&self) -> Vec<String> {
+    pub(crate) fn ids(&self) -> Vec<String> {
         self.jobs.iter().map(|j| j.job_id.clone()).collect()
     }
 }
 
 /// Read `slurm.json` (none: no submission).
-pub fn read_jobs(sweep_dir: &Path) -> Result<SlurmJobs, SweepError> {
+pub(crate) fn read_jobs(sweep_dir: &Path) -> Result<SlurmJobs, SweepError> {
     let path = sweep_dir.join(files::SLURM_JOBS);
     match fs::read_to_string(&path) {
         Ok(t) => serde_json::from_str(&t).map_err(|e| SweepError::io(&path, "read", e)),
@@ -220,7 +220,7 @@ pub fn read_jobs(sweep_dir: &Path) -> Result<SlurmJobs, SweepError> {
 }
 
 /// Add a submission to `slurm.json`.
-pub fn record_job(
+pub(crate) fn record_job(
     sweep_dir: &Path,
     job_id: &str,
     array: &str,
@@ -242,7 +242,7 @@ pub fn record_job(
 
 /// A queued or running array task, as `squeue` shows it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct QueueRow {
+pub(crate) struct QueueRow {
     /// The array's job id.
     pub array_job: String,
     /// The task index (none for a job that is not an array).
@@ -259,7 +259,7 @@ pub struct QueueRow {
 const QUEUE_FORMAT: &str = "%F|%K|%T|%r|%j";
 
 /// Parse `squeue -h -r -o "%F|%K|%T|%r|%j"` output.
-pub fn parse_queue(text: &str) -> Vec<QueueRow> {
+pub(crate) fn parse_queue(text: &str) -> Vec<QueueRow> {
     text.lines()
         .filter_map(|l| {
             let f: Vec<&str> = l.trim().splitn(5, '|').collect();
@@ -277,7 +277,7 @@ pub fn parse_queue(text: &str) -> Vec<QueueRow> {
 /// The tasks of job `job_id` named `name` that are still queued, running or completing
 /// (squeue's default states). A job Slurm no longer knows (its record purged after `MinJobAge`)
 /// has none, and neither has another job that got the same id.
-pub fn active(job_id: &str, name: &str) -> Result<Vec<QueueRow>, SweepError> {
+pub(crate) fn active(job_id: &str, name: &str) -> Result<Vec<QueueRow>, SweepError> {
     let out = run(
         Command::new("squeue").args(["-h", "-r", "-j", job_id, "-o", QUEUE_FORMAT]),
         "squeue",
@@ -298,7 +298,7 @@ pub fn active(job_id: &str, name: &str) -> Result<Vec<QueueRow>, SweepError> {
 }
 
 /// The active tasks of every job in `ids` named `name`.
-pub fn active_all(ids: &[String], name: &str) -> Result<Vec<QueueRow>, SweepError> {
+pub(crate) fn active_all(ids: &[String], name: &str) -> Result<Vec<QueueRow>, SweepError> {
     let mut v = Vec::new();
     for id in ids {
         v.extend(active(id, name)?);
@@ -308,7 +308,7 @@ pub fn active_all(ids: &[String], name: &str) -> Result<Vec<QueueRow>, SweepErro
 
 /// Wait until job `job_id` (named `name`) has no task queued, running or completing, polling
 /// `squeue` every `poll`. Failed polls are tolerated for a minute (a controller restarting).
-pub fn wait(job_id: &str, name: &str, poll: Duration) -> Result<(), SweepError> {
+pub(crate) fn wait(job_id: &str, name: &str, poll: Duration) -> Result<(), SweepError> {
     let mut failing_since: Option<Instant> = None;
     loop {
         match active(job_id, name) {
@@ -329,7 +329,7 @@ pub fn wait(job_id: &str, name: &str, poll: Duration) -> Result<(), SweepError> 
 
 /// A finished job or array task from the job-completion log.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct CompRecord {
+pub(crate) struct CompRecord {
     /// The task's own job id.
     pub job_id: String,
     /// The array's job id (the job's own id if it is not an array task).
@@ -347,7 +347,7 @@ pub struct CompRecord {
 
 /// Parse one line of a `jobcomp/filetxt` log (`JobId=4 … JobState=COMPLETED … ArrayJobId=2
 /// ArrayTaskId=1 … ExitCode=0:0`).
-pub fn parse_jobcomp_line(line: &str) -> Option<CompRecord> {
+pub(crate) fn parse_jobcomp_line(line: &str) -> Option<CompRecord> {
     let field = |k: &str| {
         line.split_whitespace()
             .find_map(|t| t.strip_prefix(k).and_then(|r| r.strip_prefix('=')))
@@ -368,7 +368,7 @@ pub fn parse_jobcomp_line(line: &str) -> Option<CompRecord> {
 
 /// The job-completion log of the cluster, if it keeps one (`scontrol show config`:
 /// `JobCompType = jobcomp/filetxt`, `JobCompLoc`).
-pub fn jobcomp_path() -> Option<PathBuf> {
+pub(crate) fn jobcomp_path() -> Option<PathBuf> {
     let out = Command::new("scontrol")
         .args(["show", "config"])
         .output()
@@ -391,7 +391,7 @@ pub fn jobcomp_path() -> Option<PathBuf> {
 
 /// The records of the jobs `ids` named `name` in the job-completion log at `path`, in the
 /// log's order.
-pub fn read_jobcomp(path: &Path, ids: &[String], name: &str) -> Vec<CompRecord> {
+pub(crate) fn read_jobcomp(path: &Path, ids: &[String], name: &str) -> Vec<CompRecord> {
     let Ok(text) = fs::read_to_string(path) else {
         return Vec::new();
     };
@@ -403,7 +403,7 @@ pub fn read_jobcomp(path: &Path, ids: &[String], name: &str) -> Vec<CompRecord> 
 
 /// The Slurm job of this process, `<array job>_<task>` for an array task, from the
 /// environment Slurm sets.
-pub fn own_job() -> Option<String> {
+pub(crate) fn own_job() -> Option<String> {
     let var = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
     match (var("SLURM_ARRAY_JOB_ID"), var("SLURM_ARRAY_TASK_ID")) {
         (Some(a), Some(t)) => Some(format!("{a}_{t}")),

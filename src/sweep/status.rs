@@ -40,7 +40,7 @@ pub enum State {
 
 impl State {
     /// The state's name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             State::Pending => "pending",
             State::Running => "running",
@@ -130,7 +130,7 @@ impl Counts {
 
 /// The generation and evaluation counts of the last row of a run's generation log (published
 /// if the run ended, partial while it goes on), if it has one with those columns.
-pub fn progress(dir: &Path) -> (Option<u64>, Option<u64>) {
+pub(crate) fn progress(dir: &Path) -> (Option<u64>, Option<u64>) {
     let text = [run_files::GENERATIONS, run_files::GENERATIONS_PARTIAL]
         .iter()
         .find_map(|f| fs::read_to_string(dir.join(f)).ok());
@@ -154,7 +154,7 @@ pub fn progress(dir: &Path) -> (Option<u64>, Option<u64>) {
 }
 
 /// The state of one task from its run directory alone.
-pub fn local_status(sweep_dir: &Path, task: &Task) -> TaskStatus {
+pub(crate) fn local_status(sweep_dir: &Path, task: &Task) -> TaskStatus {
     let dir = sweep_dir.join(&task.name);
     let rec = read_record(&dir);
     let held = lock_held(&dir.join(files::TASK_LOCK)) || lock_held(&dir.join(run_files::LOCK));
@@ -236,7 +236,7 @@ fn resumable(dir: &Path) -> &'static str {
 /// Combine a task's local state with what Slurm says of its latest array task: a queued task
 /// is pending, one Slurm runs is running (its process may not hold its lock yet), and a
 /// failure gets Slurm's final state appended.
-pub fn with_slurm(
+pub(crate) fn with_slurm(
     mut t: TaskStatus,
     queued: Option<&QueueRow>,
     comp: Option<&CompRecord>,

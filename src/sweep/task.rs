@@ -32,7 +32,7 @@ use crate::run::files as run_files;
 
 /// What the run directory of a task holds, as far as the sweep needs to know.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum RunState {
+pub(crate) enum RunState {
     /// No checkpoint: nothing to continue; a task starts afresh.
     NoRun,
     /// A checkpoint whose run is not finished: a task resumes it.
@@ -50,7 +50,7 @@ struct CheckpointStatus {
 }
 
 /// The state of the run in `dir`.
-pub fn run_state(dir: &Path) -> RunState {
+pub(crate) fn run_state(dir: &Path) -> RunState {
     let path = dir.join(run_files::CHECKPOINT);
     if !path.is_file() {
         // A robustness study has no checkpoint (it is not resumable; a task re-runs it): its
@@ -162,7 +162,7 @@ pub struct TaskRecord {
 }
 
 /// Read `task.json` of a task directory, if there is a readable one.
-pub fn read_record(dir: &Path) -> Option<TaskRecord> {
+pub(crate) fn read_record(dir: &Path) -> Option<TaskRecord> {
     let text = fs::read_to_string(dir.join(files::TASK_RECORD)).ok()?;
     serde_json::from_str(&text).ok()
 }
@@ -219,7 +219,7 @@ pub struct Attempt {
 
 impl Attempt {
     /// Whether the command succeeded and left a complete run.
-    pub fn succeeded(&self) -> bool {
+    pub(crate) fn succeeded(&self) -> bool {
         self.exit_code == Some(0) && self.complete
     }
 }

@@ -7,7 +7,7 @@ use crate::sim::built::ModelVariation;
 /// Actuator masses: × U[1 − a, 1 + a] per side (default a = 0.05): motor data sheets and the
 /// gearbox model, ±5 %.
 #[derive(Debug)]
-pub struct Mass;
+pub(crate) struct Mass;
 
 impl Uncertainty for Mass {
     fn key(&self) -> &'static str {
@@ -34,7 +34,7 @@ impl Uncertainty for Mass {
 /// Gearbox efficiency: + U[−a, a] per side, absolute, at most 1 (default 0.02): the Stage-1
 /// efficiency model against a measured gearbox, ±2 points.
 #[derive(Debug)]
-pub struct Efficiency;
+pub(crate) struct Efficiency;
 
 impl Uncertainty for Efficiency {
     fn key(&self) -> &'static str {
@@ -62,7 +62,7 @@ impl Uncertainty for Efficiency {
 /// tolerances of hobby motors are ±10 %; the torque limit scales with it, and so does the
 /// back-EMF constant (Ke = Kt), which moves the voltage envelope.
 #[derive(Debug)]
-pub struct TorqueConstant;
+pub(crate) struct TorqueConstant;
 
 impl Uncertainty for TorqueConstant {
     fn key(&self) -> &'static str {
@@ -93,7 +93,7 @@ impl Uncertainty for TorqueConstant {
 /// rotors of the same class spreads over about a factor of two (docs/motors.md); the printed
 /// gears' infill is not known either. The width is the largest factor.
 #[derive(Debug)]
-pub struct RotorInertia;
+pub(crate) struct RotorInertia;
 
 impl Uncertainty for RotorInertia {
     fn key(&self) -> &'static str {

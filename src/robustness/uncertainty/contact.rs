@@ -10,7 +10,7 @@ pub const MUJOCO_CONTACT_TIMECONST: f64 = 0.02;
 /// Ground friction: sliding μ × U[1 − a, 1 + a] (default a = 0.3). Floors and feet vary; the
 /// model's μ = 2.0 is a modelling choice, ±30 % covers rubber on concrete to wood.
 #[derive(Debug)]
-pub struct Friction;
+pub(crate) struct Friction;
 
 impl Uncertainty for Friction {
     fn key(&self) -> &'static str {
@@ -37,7 +37,7 @@ impl Uncertainty for Friction {
 /// (default a = 1: a factor of two). It stands for foot and floor compliance, known to a factor
 /// of two at best. With a = 0 the model keeps MuJoCo's default (no `solref` is written).
 #[derive(Debug)]
-pub struct Softness;
+pub(crate) struct Softness;
 
 impl Uncertainty for Softness {
     fn key(&self) -> &'static str {

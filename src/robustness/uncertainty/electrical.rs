@@ -7,13 +7,13 @@ use crate::design::ResolvedDesign;
 use crate::sim::built::ModelVariation;
 
 /// Temperature coefficient of copper's resistance near room temperature [1/K].
-pub const COPPER_ALPHA: f64 = 0.00393;
+pub(crate) const COPPER_ALPHA: f64 = 0.00393;
 
 /// Supply sag: the supply voltage of both motors × U[1 − a, 1] (default a = 0.15). A lithium
 /// pack delivering the tens of amperes of a push-off sits 10–20 % below its rated voltage,
 /// more as it discharges; both hips share it, so one draw serves both.
 #[derive(Debug)]
-pub struct SupplySag;
+pub(crate) struct SupplySag;
 
 impl Uncertainty for SupplySag {
     fn key(&self) -> &'static str {
@@ -42,7 +42,7 @@ impl Uncertainty for SupplySag {
 /// (1 + 0.00393·ΔT), up to +24 % at the default. Windings reach 60–90 °C after a series of
 /// jumps; the magnets' loss of Kt with temperature (about −0.1 %/K) is left out.
 #[derive(Debug)]
-pub struct CoilTemperature;
+pub(crate) struct CoilTemperature;
 
 impl Uncertainty for CoilTemperature {
     fn key(&self) -> &'static str {

@@ -7,7 +7,7 @@ use crate::sim::built::ModelVariation;
 /// Link masses: × U[1 − a, 1 + a], thighs and shanks apart (default a = 0.1). The link-mass fit
 /// (`models/link_mass_table.csv`) against a built link: fasteners, wiring, ±10 %.
 #[derive(Debug)]
-pub struct LinkMass;
+pub(crate) struct LinkMass;
 
 impl Uncertainty for LinkMass {
     fn key(&self) -> &'static str {
@@ -33,7 +33,7 @@ impl Uncertainty for LinkMass {
 /// Start height: + U[−a, a] \[m\] (default 5 mm): how precisely a robot is dropped or placed. The
 /// changed height is clipped to the built legs as the reference clips it.
 #[derive(Debug)]
-pub struct StartHeight;
+pub(crate) struct StartHeight;
 
 impl Uncertainty for StartHeight {
     fn key(&self) -> &'static str {
@@ -59,7 +59,7 @@ impl Uncertainty for StartHeight {
 /// Link lengths: + U[−a, a] \[m\], l1, l2 and l3 apart (default 0.5 mm): machining and assembly
 /// tolerances. A changed length moves its link mass with it (through the link-mass table).
 #[derive(Debug)]
-pub struct LinkLength;
+pub(crate) struct LinkLength;
 
 impl Uncertainty for LinkLength {
     fn key(&self) -> &'static str {

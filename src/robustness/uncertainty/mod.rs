@@ -41,11 +41,11 @@ pub trait Uncertainty: Sync + std::fmt::Debug {
 }
 
 /// A factor 1 + a·x for a relative half-width a and a draw x ∈ [−1, 1].
-pub fn relative(a: f64, x: f64) -> f64 {
+pub(crate) fn relative(a: f64, x: f64) -> f64 {
     1.0 + a * x
 }
 
 /// Whether an event of probability p happens for a draw x ∈ [−1, 1].
-pub fn happens(p: f64, x: f64) -> bool {
+pub(crate) fn happens(p: f64, x: f64) -> bool {
     (x + 1.0) / 2.0 < p
 }

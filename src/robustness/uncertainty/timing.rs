@@ -7,7 +7,7 @@ use crate::sim::built::ModelVariation;
 /// Control delay: one 1 ms period with probability p (default 0.5). A real control loop reads,
 /// computes and writes over a bus: one period late is common.
 #[derive(Debug)]
-pub struct ControlDelay;
+pub(crate) struct ControlDelay;
 
 impl Uncertainty for ControlDelay {
     fn key(&self) -> &'static str {
@@ -33,7 +33,7 @@ impl Uncertainty for ControlDelay {
 /// Time step: 0.5 ms (the control held over two steps) with probability p (default 0.5): the
 /// model's own integration error, measured the same way as the other differences.
 #[derive(Debug)]
-pub struct FineTimestep;
+pub(crate) struct FineTimestep;
 
 impl Uncertainty for FineTimestep {
     fn key(&self) -> &'static str {

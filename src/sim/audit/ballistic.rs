@@ -8,13 +8,13 @@ use crate::sim::jump::Jump;
 /// Ballistic landing error of the COM: this much \[m\] plus [`MAX_BALLISTIC_ERROR_PER_M`] of the
 /// jump's distance (the slides' drag over long flights; the largest error of a quarter-step
 /// flight is 0.17 m, in a flight of over a second). From the study of docs/audit.md.
-pub const MAX_BALLISTIC_ERROR: f64 = 0.02;
+pub(crate) const MAX_BALLISTIC_ERROR: f64 = 0.02;
 /// The distance-proportional part of the ballistic tolerance [m per m of jump].
-pub const MAX_BALLISTIC_ERROR_PER_M: f64 = 0.05;
+pub(crate) const MAX_BALLISTIC_ERROR_PER_M: f64 = 0.05;
 
 /// The ballistic landing check.
 #[derive(Debug)]
-pub struct Ballistic;
+pub(crate) struct Ballistic;
 
 struct Flight {
     runs: FlightRuns,

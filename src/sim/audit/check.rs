@@ -44,7 +44,7 @@ pub struct AuditStep<'a> {
 impl AuditStep<'_> {
     /// Whether this step is a sample of a contact-free flight: in the air phase, and no geom
     /// touches the floor.
-    pub fn free_flight(&self) -> bool {
+    pub(crate) fn free_flight(&self) -> bool {
         self.in_air && !self.floor_contact
     }
 }
@@ -107,7 +107,7 @@ pub struct FlightRuns {
 
 /// One contact-free run.
 #[derive(Debug, Clone, Default)]
-pub struct FlightRun {
+pub(crate) struct FlightRun {
     /// (time \[s\], COM x \[m\], COM z \[m\]) per step.
     pub samples: Vec<(f64, f64, f64)>,
     /// The COM velocity at the first sample [m/s].
@@ -116,7 +116,7 @@ pub struct FlightRun {
 
 impl FlightRuns {
     /// Record one iteration: a free-flight step extends the current run, any other step ends it.
-    pub fn step(&mut self, s: &AuditStep<'_>) {
+    pub(crate) fn step(&mut self, s: &AuditStep<'_>) {
         if s.free_flight() {
             if self.current.samples.is_empty() {
                 self.current.v0 = s.com_velocity;
@@ -138,7 +138,7 @@ impl FlightRuns {
     }
 
     /// The longest run of the episode.
-    pub fn finish(&mut self) -> &FlightRun {
+    pub(crate) fn finish(&mut self) -> &FlightRun {
         self.close();
         &self.longest
     }
@@ -171,7 +171,7 @@ struct Run {
 
 impl Flight {
     /// Record one iteration.
-    pub fn step(&mut self, s: &AuditStep<'_>) {
+    pub(crate) fn step(&mut self, s: &AuditStep<'_>) {
         self.took_off |= matches!(s.event, Some(AuditEvent::Takeoff { .. }));
         let flying = s.in_air && !s.floor_force;
         match (&mut self.current, flying) {
@@ -212,13 +212,13 @@ impl Flight {
 
     /// How high the COM rose in the flight above its height at the flight's start \[m\]: 0 after
     /// a takeoff with no flight, `None` without a takeoff.
-    pub fn rise(&mut self) -> Option<f64> {
+    pub(crate) fn rise(&mut self) -> Option<f64> {
         self.finish().map(|r| r.map_or(0.0, |r| r.z.1 - r.z.0))
     }
 
     /// How long the flight lasted, from its first step to the step that ends it \[s\]: 0 after a
     /// takeoff with no flight, `None` without a takeoff.
-    pub fn duration(&mut self) -> Option<f64> {
+    pub(crate) fn duration(&mut self) -> Option<f64> {
         self.finish().map(|r| r.map_or(0.0, |r| r.t.1 - r.t.0))
     }
 }

@@ -21,21 +21,21 @@ pub const GRAVITY_Z: f64 = -9.81;
 /// Largest accepted |COM x''| in flight [m/s²]. A free flight has none but the slides' joint
 /// damping (0.1 N·s/m, ≤ 0.1 m/s² here): 99 % of the flights without hold chatter are within
 /// 0.07, and 99 % of the quarter-step flights within 0.07.
-pub const MAX_COM_ACCEL_X: f64 = 0.3;
+pub(crate) const MAX_COM_ACCEL_X: f64 = 0.3;
 /// Largest accepted |COM z'' − g_z| in flight [m/s²]: 3 % of g. 99 % of the flights without hold
 /// chatter are within 0.063; the chattering in-air hold spreads it from 0.1 to 9 m/s².
-pub const MAX_COM_ACCEL_Z_ERROR: f64 = 0.3;
+pub(crate) const MAX_COM_ACCEL_Z_ERROR: f64 = 0.3;
 
 /// The COM's flight acceleration along one axis.
 #[derive(Debug)]
-pub struct ComAccel {
+pub(crate) struct ComAccel {
     vertical: bool,
 }
 
 /// Horizontal: x'' against 0.
-pub const X: ComAccel = ComAccel { vertical: false };
+pub(crate) const X: ComAccel = ComAccel { vertical: false };
 /// Vertical: z'' against g.
-pub const Z: ComAccel = ComAccel { vertical: true };
+pub(crate) const Z: ComAccel = ComAccel { vertical: true };
 
 struct Fit {
     runs: FlightRuns,
@@ -120,7 +120,7 @@ impl Check for ComAccel {
 
 /// Least-squares parabola y ≈ a + b·t + c·t² through `pts`; returns the second derivative 2c.
 /// `t` is centred first, so that the normal equations stay well conditioned.
-pub fn fitted_acceleration(pts: &[(f64, f64)]) -> Option<f64> {
+pub(crate) fn fitted_acceleration(pts: &[(f64, f64)]) -> Option<f64> {
     let n = pts.len();
     if n < 3 {
         return None;

@@ -15,13 +15,13 @@ use crate::sim::jump::Jump;
 /// 3 cm overlap with the floor) gain at most 0.53 J and 7.7 % beyond their work; more is energy
 /// drawn from that overlap. Standing on the floor (strict physics), 2 617 random jumps gain at
 /// most 0.026 J (docs/audit.md).
-pub const MAX_ENERGY_BALANCE: f64 = 0.1;
+pub(crate) const MAX_ENERGY_BALANCE: f64 = 0.1;
 /// The share of the counted energy (`energy_j`) the push-off may gain beyond its work.
-pub const MAX_ENERGY_BALANCE_SHARE: f64 = 0.1;
+pub(crate) const MAX_ENERGY_BALANCE_SHARE: f64 = 0.1;
 
 /// The push-off's energy balance.
 #[derive(Debug)]
-pub struct EnergyBalance;
+pub(crate) struct EnergyBalance;
 
 #[derive(Default)]
 struct Balance {

@@ -14,7 +14,7 @@ use crate::sim::jump::Jump;
 
 /// The flight's rise.
 #[derive(Debug)]
-pub struct FlightRise;
+pub(crate) struct FlightRise;
 
 struct Rise(Flight);
 

@@ -11,7 +11,7 @@ use crate::sim::jump::Jump;
 
 /// The flight time.
 #[derive(Debug)]
-pub struct FlightTime;
+pub(crate) struct FlightTime;
 
 struct Airborne(Flight);
 

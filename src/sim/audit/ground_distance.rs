@@ -6,7 +6,7 @@ use crate::sim::jump::Jump;
 
 /// The push-off's ground distance.
 #[derive(Debug)]
-pub struct GroundDistance;
+pub(crate) struct GroundDistance;
 
 #[derive(Default)]
 struct Push {

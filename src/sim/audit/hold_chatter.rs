@@ -28,7 +28,7 @@ pub const MAX_HOLD_FLIP_SHARE: f64 = 0.5;
 
 /// The in-air hold's chatter.
 #[derive(Debug)]
-pub struct HoldChatter;
+pub(crate) struct HoldChatter;
 
 #[derive(Default)]
 struct Flips {

@@ -7,11 +7,11 @@ use crate::sim::jump::Jump;
 /// Largest accepted tip-to-tip gap of the loop closure \[m\]. The `connect` constraint is soft
 /// (solref 0.01 s) and opens under 100-J push-offs: 4.6 cm is the largest gap of a ballistic,
 /// chatter-free flight (docs/audit.md).
-pub const MAX_LOOP_GAP: f64 = 0.05;
+pub(crate) const MAX_LOOP_GAP: f64 = 0.05;
 
 /// The five-bar loop's largest opening.
 #[derive(Debug)]
-pub struct LoopGap;
+pub(crate) struct LoopGap;
 
 #[derive(Default)]
 struct Gap(f64);

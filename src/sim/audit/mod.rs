@@ -75,7 +75,7 @@ impl Physics {
     }
 
     /// Whether a jump the audit finds non-physical is infeasible.
-    pub fn rejects(self) -> bool {
+    pub(crate) fn rejects(self) -> bool {
         self != Physics::Reference
     }
 
@@ -102,7 +102,7 @@ impl Physics {
 
     /// `v` (a robustness sample's variation, a finer time step) in this physics: its drive,
     /// reflected inertia and start set as [`Physics::variation`] sets them, the rest kept.
-    pub fn vary(self, v: ModelVariation) -> ModelVariation {
+    pub(crate) fn vary(self, v: ModelVariation) -> ModelVariation {
         ModelVariation {
             drive: self.drive(),
             reflected_inertia: self.reflected_inertia(),
@@ -131,7 +131,7 @@ pub struct Audit {
 
 impl Audit {
     /// The audit of a candidate that was never simulated.
-    pub fn unmeasured() -> Audit {
+    pub(crate) fn unmeasured() -> Audit {
         Audit {
             figures: CHECKS
                 .iter()
@@ -145,7 +145,7 @@ impl Audit {
     }
 
     /// The value of the figure `key` (`None` if it does not exist, or no check has that key).
-    pub fn get(&self, key: &str) -> Option<f64> {
+    pub(crate) fn get(&self, key: &str) -> Option<f64> {
         self.figures
             .iter()
             .find(|f| f.check.key() == key)

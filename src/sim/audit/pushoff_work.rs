@@ -22,7 +22,7 @@ pub const MAX_UNCOUNTED_SHARE: f64 = 0.1;
 
 /// The push-off's work.
 #[derive(Debug)]
-pub struct PushoffWork;
+pub(crate) struct PushoffWork;
 
 #[derive(Default)]
 struct Sum {

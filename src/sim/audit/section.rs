@@ -10,7 +10,7 @@ use crate::markdown::{Document, Table};
 use crate::sim::jump::Jump;
 
 /// A figure's value with its check's digits, or `–` when it does not exist.
-pub fn value(f: &Figure) -> String {
+pub(crate) fn value(f: &Figure) -> String {
     match f.value {
         Some(v) => format!("{v:.*}", f.check.digits()),
         None => "–".into(),
@@ -31,7 +31,7 @@ fn timestep_sentence(c: &TimestepCheck) -> String {
 
 /// The audit of a jump as terminal lines: the figures, the re-simulation if there is one, and
 /// the verdict of strict physics.
-pub fn text(a: &Audit, jump: &Jump) -> String {
+pub(crate) fn text(a: &Audit, jump: &Jump) -> String {
     let figures: Vec<String> = a
         .figures
         .iter()
@@ -52,7 +52,7 @@ pub fn text(a: &Audit, jump: &Jump) -> String {
 
 /// The physics audit of a run's best design as a Markdown section: a table of its figures, the
 /// re-simulation at a quarter of the time step, and the verdict under `physics`.
-pub fn audit_section(doc: &mut Document, a: &Audit, jump: &Jump, physics: Physics) {
+pub(crate) fn audit_section(doc: &mut Document, a: &Audit, jump: &Jump, physics: Physics) {
     doc.heading(2, "Physics audit");
     let mut t = Table::new(
         a.figures

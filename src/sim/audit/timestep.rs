@@ -11,12 +11,12 @@ use super::registry::{check_named, CHECKS};
 
 /// Largest accepted change of distance in the quarter-step re-simulation: this absolute part
 /// \[m\] or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the distance, whichever is larger.
-pub const MAX_TIMESTEP_DISTANCE_CHANGE: f64 = 0.02;
+pub(crate) const MAX_TIMESTEP_DISTANCE_CHANGE: f64 = 0.02;
 /// Largest accepted change of energy in the quarter-step re-simulation: this absolute part \[J\]
 /// or [`MAX_TIMESTEP_RELATIVE_CHANGE`] of the energy, whichever is larger.
-pub const MAX_TIMESTEP_ENERGY_CHANGE: f64 = 0.5;
+pub(crate) const MAX_TIMESTEP_ENERGY_CHANGE: f64 = 0.5;
 /// Relative part of the time-step tolerances.
-pub const MAX_TIMESTEP_RELATIVE_CHANGE: f64 = 0.05;
+pub(crate) const MAX_TIMESTEP_RELATIVE_CHANGE: f64 = 0.05;
 
 /// The jump re-simulated at a quarter of the time step.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,7 +7,7 @@ use crate::sim::jump::Jump;
 
 /// The whole episode's positive actuator work.
 #[derive(Debug)]
-pub struct TotalWork;
+pub(crate) struct TotalWork;
 
 #[derive(Default)]
 struct Sum(f64);
