@@ -830,3 +830,50 @@ fn the_command_line_is_the_binarys_own() {
         assert!(!declares("lib.rs", module), "lib.rs declares {module}");
     }
 }
+
+/// The library's public modules are a decision, written here and in `src/lib.rs`: a module
+/// that only serves the others is the crate's own (`pub(crate) mod`), so that it is not part
+/// of what users build on.
+#[test]
+fn the_public_modules_are_the_chosen_ones() {
+    let files = sources();
+    let code = strip(&files["lib.rs"]);
+    let declared = |prefix: &str| -> Vec<String> {
+        code.lines()
+            .filter_map(|l| l.trim().strip_prefix(prefix))
+            .filter_map(|rest| rest.strip_suffix(';'))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(
+        declared("pub mod "),
+        [
+            "actuators",
+            "batch",
+            "cmaes",
+            "codesign",
+            "controller",
+            "design",
+            "error",
+            "front",
+            "fsutil",
+            "moo",
+            "motors",
+            "mujoco",
+            "optimize",
+            "parallel",
+            "plot",
+            "report",
+            "robustness",
+            "run",
+            "search_space",
+            "sim",
+            "sweep",
+            "throughput",
+        ]
+    );
+    assert_eq!(
+        declared("pub(crate) mod "),
+        ["config_keys", "linkmass", "markdown", "mjcf", "stats"]
+    );
+}
