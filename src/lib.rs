@@ -17,7 +17,8 @@
 //! 5. [`sim`]: model, episode, audit (a registry of checks) and cost; the one per-candidate
 //!    path design → evaluation. [`batch`] and [`throughput`]: many evaluations, and their speed.
 //! 6. The solvers, independent of the robot: [`search_space`] (the one search-space type),
-//!    [`cmaes`] (single objective) and [`moo`] (MO-CMA-ES, NSGA-II, hypervolume).
+//!    [`observer`] (the one shape of their executors' observers and checkpoints), [`cmaes`]
+//!    (single objective) and [`moo`] (MO-CMA-ES, NSGA-II, hypervolume).
 //! 7. [`run`]: the run layer every search shares (directory, lock, configuration, checkpoint,
 //!    logs, progress, Ctrl-C). [`robustness`]: the model-to-robot uncertainties (a registry)
 //!    and the Monte Carlo study.
@@ -100,7 +101,7 @@
 
 // The public API is what a user of the library needs: designs, their evaluation and audit, the
 // Stage-1 table, the searches and their run directories, sweeps, reports, and the generic
-// solvers (`cmaes`, `moo`, `search_space`). The modules below that serve only these are the
+// solvers (`cmaes`, `moo`, `search_space`, `observer`). The modules below that serve only these are the
 // crate's own: `config_keys`, `linkmass`, `markdown`, `mjcf`, `stats`.
 
 pub mod actuators;
@@ -120,6 +121,7 @@ pub mod moo;
 pub mod motors;
 #[allow(unsafe_code)]
 pub mod mujoco;
+pub mod observer;
 pub mod optimize;
 pub mod parallel;
 pub mod plot;

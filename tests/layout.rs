@@ -860,6 +860,7 @@ fn the_public_modules_are_the_chosen_ones() {
             "moo",
             "motors",
             "mujoco",
+            "observer",
             "optimize",
             "parallel",
             "plot",

@@ -4,7 +4,8 @@
 //! after each instance (`strategy/`: none, IPOP, BIPOP, explore-refine, each a file behind one
 //! trait), an executor that owns the loop ([`Executor`]: parallel evaluation in population
 //! order, observers, termination reasons, stop flag) and serialisable checkpoints
-//! ([`ExecutorState`], [`CheckpointWriter`]). A problem may tell the search more than its costs
+//! ([`ExecutorState`], [`CheckpointWriter`]); the observers and the checkpoint writer have the
+//! shape the multi-objective executor's have too ([`crate::observer`]). A problem may tell the search more than its costs
 //! through two optional hooks given to the executor: a [`Confirmation`] of the candidates that
 //! would steer it, and [`Labels`] of regions for the strategies that refine several starts.
 //!
@@ -43,10 +44,9 @@ mod strategy;
 mod test_runs;
 pub mod testfns;
 
+pub use crate::observer::{CheckpointWriter, Observer};
 pub use bounds::BoundTransform;
-pub use executor::{
-    load_checkpoint, CheckpointWriter, Executor, ExecutorConfig, ExecutorState, Observer, Report,
-};
+pub use executor::{load_checkpoint, Executor, ExecutorConfig, ExecutorState, Report};
 pub use instances::{Role, RunResult, RunSummary, Step};
 pub use margin::{Discrete, DiscreteMode};
 pub use params::{StepSizeDamping, StrategyParams};

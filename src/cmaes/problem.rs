@@ -1,8 +1,7 @@
 //! The CMA-ES module's shared types: the problem it minimises, what a problem may tell the
 //! search beyond its costs ([`Confirmation`], [`Labels`]), its errors and its limits.
 
-/// Error type returned by observers.
-pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+pub use crate::observer::ObserverError;
 
 /// The largest population size a configuration may ask for: far above useful values (IPOP from
 /// λ = 8 reaches 8·2⁹ = 4096), low enough that a population always fits in memory.

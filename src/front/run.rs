@@ -17,7 +17,7 @@ use crate::codesign::objectives::{hypervolume_of, point, reference_point};
 use crate::codesign::problem::CodesignProblem;
 use crate::codesign::sample::{sample_row, samples_header, Sample};
 use crate::moo::{
-    MoExecutor, MoObserver, MoReport, MoSolver, MoStop, MoTermination, ObserverError, Optimizer,
+    MoExecutor, MoReport, MoSolver, MoStop, MoTermination, Observer, ObserverError, Optimizer,
 };
 use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
 use crate::sim::cost::Energy;
@@ -94,7 +94,7 @@ pub(crate) type Rep<'a> = MoReport<'a, Optimizer, Sample>;
 /// Brings the front in line with the solver's archive after every generation.
 struct FrontTracker(Shared);
 
-impl MoObserver<Optimizer, Sample> for FrontTracker {
+impl Observer<Rep<'_>> for FrontTracker {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         track_front(
             &mut self.0.borrow_mut().front,
@@ -138,7 +138,7 @@ pub(crate) fn track_front<M>(
 /// Appends one `samples.csv` row per candidate.
 struct SampleLog(Shared);
 
-impl MoObserver<Optimizer, Sample> for SampleLog {
+impl Observer<Rep<'_>> for SampleLog {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         let rows = r
             .infos
@@ -153,7 +153,7 @@ impl MoObserver<Optimizer, Sample> for SampleLog {
 /// Appends one `generations.csv` row per generation.
 struct GenerationLog(Shared);
 
-impl MoObserver<Optimizer, Sample> for GenerationLog {
+impl Observer<Rep<'_>> for GenerationLog {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
         let elapsed = rec.run.elapsed_s();
@@ -183,7 +183,7 @@ struct CheckpointSaver<'a> {
     record: Shared,
 }
 
-impl MoObserver<Optimizer, Sample> for CheckpointSaver<'_> {
+impl Observer<Rep<'_>> for CheckpointSaver<'_> {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
         let [samples_bytes, generations_bytes] = rec.run.log_bytes();
@@ -207,7 +207,7 @@ struct Progress {
     record: Shared,
 }
 
-impl MoObserver<Optimizer, Sample> for Progress {
+impl Observer<Rep<'_>> for Progress {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
         let (hv, best_distance) = rec.figures();

@@ -20,5 +20,4 @@ pub enum MooError {
     Observer(ObserverError),
 }
 
-/// Error type returned by observers.
-pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+pub use crate::observer::ObserverError;

@@ -11,8 +11,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::api::{MoProblem, MoSolver};
-use super::error::{MooError, ObserverError};
+use super::error::MooError;
 use super::fitness::Fitness;
+use crate::observer::{FnObserver, Observer, ObserverError, StateReport};
 
 /// When a run ends: generations run while the next one fits into the evaluation budget
 /// (pymoo's `("n_eval", N)`, without overshooting it).
@@ -57,31 +58,32 @@ pub struct MoReport<'a, S, I> {
     pub infos: &'a [I],
     /// The solver after `tell`: checkpoint this.
     pub solver: &'a S,
+    /// Whether the run ends with this generation (the next would not fit into the budget).
+    pub last: bool,
 }
 
-/// Called after every generation; an error aborts the run with [`MooError::Observer`].
-pub trait MoObserver<S, I> {
-    /// Look at the report of the generation that just finished.
-    fn observe(&mut self, report: &MoReport<'_, S, I>) -> Result<(), ObserverError>;
-}
-
-struct FnObserver<F>(F);
-
-impl<S, I, F> MoObserver<S, I> for FnObserver<F>
-where
-    F: FnMut(&MoReport<'_, S, I>) -> Result<(), ObserverError>,
-{
-    fn observe(&mut self, report: &MoReport<'_, S, I>) -> Result<(), ObserverError> {
-        (self.0)(report)
+impl<S: Serialize, I> StateReport for MoReport<'_, S, I> {
+    type State = S;
+    fn generation(&self) -> u64 {
+        self.generation
+    }
+    fn state(&self) -> &S {
+        self.solver
+    }
+    fn is_last(&self) -> bool {
+        self.last
     }
 }
+
+/// The observers of an executor, each for the reports of every generation.
+type Observers<'p, S, I> = Vec<Box<dyn for<'r> Observer<MoReport<'r, S, I>> + 'p>>;
 
 /// Drives a solver on a problem until its termination.
 pub struct MoExecutor<'p, S, P: MoProblem> {
     solver: S,
     problem: &'p P,
     termination: MoTermination,
-    observers: Vec<Box<dyn MoObserver<S, P::Info> + 'p>>,
+    observers: Observers<'p, S, P::Info>,
     stop: Option<Arc<AtomicBool>>,
 }
 
@@ -98,7 +100,7 @@ impl<'p, S: MoSolver, P: MoProblem> MoExecutor<'p, S, P> {
     }
 
     /// Add an observer (called in the order added).
-    pub fn observer(mut self, o: impl MoObserver<S, P::Info> + 'p) -> Self {
+    pub fn observer(mut self, o: impl for<'r> Observer<MoReport<'r, S, P::Info>> + 'p) -> Self {
         self.observers.push(Box::new(o));
         self
     }
@@ -154,6 +156,7 @@ impl<'p, S: MoSolver, P: MoProblem> MoExecutor<'p, S, P> {
                 fitness: &fitness,
                 infos: &infos,
                 solver: &self.solver,
+                last: !self.termination.allows(&self.solver),
             };
             for o in &mut self.observers {
                 o.observe(&report).map_err(MooError::Observer)?;
@@ -188,4 +191,52 @@ pub fn run<S: MoSolver, P: MoProblem>(
     });
     ex.run()?;
     Ok(ex.solver().evaluations())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::moo::{MoCmaConfig, MoCmaEs, SearchSpace};
+    use crate::observer::{load_checkpoint, CheckpointWriter};
+
+    struct Line;
+    impl MoProblem for Line {
+        type Info = ();
+        fn evaluate(&self, x: &[f64], _generation: u64) -> (Fitness, ()) {
+            (Fitness::Feasible(vec![x[0], 1.0 - x[0] + x[1] * x[1]]), ())
+        }
+    }
+
+    fn points(es: &MoCmaEs) -> Vec<Vec<u64>> {
+        es.archive()
+            .entries()
+            .iter()
+            .map(|e| e.x.iter().map(|v| v.to_bits()).collect())
+            .collect()
+    }
+
+    #[test]
+    fn the_checkpoint_writer_continues_a_front_search_exactly() {
+        let fresh = || MoCmaEs::new(&MoCmaConfig::new(SearchSpace::unit(2), 3)).unwrap();
+        let mut whole = MoExecutor::new(fresh(), &Line, MoTermination::evaluations(400));
+        assert_eq!(whole.run().unwrap(), MoStop::Budget);
+        let whole = whole.into_solver();
+
+        // Half the budget with a checkpoint every 3rd generation: the last generation (10, not
+        // a multiple of 3) is written too, so the checkpoint is the solver where it stopped.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.json");
+        let mut half = MoExecutor::new(fresh(), &Line, MoTermination::evaluations(200))
+            .observer(CheckpointWriter::new(&path).every(3));
+        half.run().unwrap();
+        let stopped = half.into_solver();
+        assert_eq!(stopped.generation(), 10);
+        let restored: MoCmaEs = load_checkpoint(&path).unwrap();
+        assert_eq!(points(&restored), points(&stopped));
+
+        let mut rest = MoExecutor::new(restored, &Line, MoTermination::evaluations(400));
+        rest.run().unwrap();
+        assert_eq!(points(&rest.into_solver()), points(&whole));
+        assert!(load_checkpoint::<MoCmaEs>(&dir.path().join("none.json")).is_err());
+    }
 }

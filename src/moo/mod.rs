@@ -1,8 +1,9 @@
 //! Multi-objective optimisation written on nalgebra: Pareto tools ([`pareto`]), a fitness type
 //! for infeasible candidates ([`Fitness`]), the MO-CMA-ES ([`MoCmaEs`]) and NSGA-II
 //! ([`Nsga2`]) with the same ask/tell shape ([`MoSolver`]), an executor that drives either on a
-//! problem until a termination, with observers and a stop flag ([`MoExecutor`], the analogue of
-//! pymoo's `minimize`), and test problems ([`testfns`]).
+//! problem until a termination, with observers, a checkpoint writer and a stop flag
+//! ([`MoExecutor`], the analogue of pymoo's `minimize`; its observers have the CMA-ES executor's
+//! shape, [`crate::observer`]), and test problems ([`testfns`]).
 //!
 //! Both solvers own their whole state, seeded RNG included, and serialise it (serde JSON) so a
 //! run can checkpoint after every generation and resume bit for bit. A driver loop:
@@ -71,10 +72,11 @@ pub mod pareto;
 mod study;
 pub mod testfns;
 
+pub use crate::observer::{CheckpointWriter, Observer};
 pub use crate::search_space::SearchSpace;
 pub use api::{MoProblem, MoSolver};
 pub use error::{MooError, ObserverError};
-pub use executor::{evaluate_all, run, MoExecutor, MoObserver, MoReport, MoStop, MoTermination};
+pub use executor::{evaluate_all, run, MoExecutor, MoReport, MoStop, MoTermination};
 pub use fitness::{constrained_dominates, constrained_levels, Fitness, NON_FINITE_VIOLATION};
 pub use mocma::{DiscreteFloor, MoCmaConfig, MoCmaEs, DEFAULT_MU, DEFAULT_SIGMA0};
 pub use nsga2::{Nsga2, Nsga2Config};

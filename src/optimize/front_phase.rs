@@ -18,9 +18,8 @@ use super::config::OptimizeConfig;
 use super::record::{Generation, RunRecord};
 use crate::cmaes::{Best, ExecutorState};
 use crate::codesign::problem::CodesignProblem;
-use crate::codesign::sample::Sample;
 use crate::front::run::{track_front, Rep};
-use crate::moo::{MoExecutor, MoObserver, MoSolver, MoStop, MoTermination, ObserverError};
+use crate::moo::{MoExecutor, MoSolver, MoStop, MoTermination, Observer, ObserverError};
 use crate::run::{checkpoint, SearchError};
 
 /// The one observer of the front phase: the front, the elite, both logs, the checkpoint and
@@ -33,7 +32,7 @@ struct PhaseLog<'a> {
     bar: ProgressBar,
 }
 
-impl MoObserver<crate::moo::Optimizer, Sample> for PhaseLog<'_> {
+impl Observer<Rep<'_>> for PhaseLog<'_> {
     fn observe(&mut self, r: &Rep<'_>) -> Result<(), ObserverError> {
         let mut rec = self.record.borrow_mut();
         let rec = &mut *rec;

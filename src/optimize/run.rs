@@ -103,7 +103,7 @@ fn generation<'a>(r: &'a Report<'_, Sample>, o: Offset) -> Generation<'a> {
 /// Keeps the lowest-cost feasible samples (the first of equal costs first).
 struct BestTracker(Shared);
 
-impl Observer<Sample> for BestTracker {
+impl Observer<Report<'_, Sample>> for BestTracker {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
         let g = generation(r, rec.offset);
@@ -115,7 +115,7 @@ impl Observer<Sample> for BestTracker {
 /// Appends one `samples.csv` row per candidate.
 struct SampleLog(Shared);
 
-impl Observer<Sample> for SampleLog {
+impl Observer<Report<'_, Sample>> for SampleLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
         let g = generation(r, rec.offset);
@@ -127,7 +127,7 @@ impl Observer<Sample> for SampleLog {
 /// Appends one `generations.csv` row per generation.
 struct GenerationLog(Shared);
 
-impl Observer<Sample> for GenerationLog {
+impl Observer<Report<'_, Sample>> for GenerationLog {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let mut rec = self.0.borrow_mut();
         let g = generation(r, rec.offset);
@@ -142,7 +142,7 @@ struct CheckpointSaver<'a> {
     record: Shared,
 }
 
-impl Observer<Sample> for CheckpointSaver<'_> {
+impl Observer<Report<'_, Sample>> for CheckpointSaver<'_> {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
         let cp = rec.checkpoint(self.config, r.state, rec.front_phase.clone());
@@ -157,7 +157,7 @@ struct Progress {
     record: Shared,
 }
 
-impl Observer<Sample> for Progress {
+impl Observer<Report<'_, Sample>> for Progress {
     fn observe(&mut self, r: &Report<'_, Sample>) -> Result<(), ObserverError> {
         let rec = self.record.borrow();
         let (bc, bd, be) = rec.best_figures();

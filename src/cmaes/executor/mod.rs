@@ -16,20 +16,23 @@ use std::sync::Arc;
 use nalgebra::DVector;
 use rayon::prelude::*;
 
-pub use observers::{load_checkpoint, CheckpointWriter, Observer, Report};
+pub use observers::{load_checkpoint, Report};
 pub use state::{ExecutorConfig, ExecutorState};
 
 use crate::cmaes::instances::RunResult;
-use crate::cmaes::problem::{CmaesError, Confirmation, Labels, ObserverError, Problem};
+use crate::cmaes::problem::{CmaesError, Confirmation, Labels, Problem};
 use crate::cmaes::solver::Termination;
-use observers::FnObserver;
+use crate::observer::{FnObserver, Observer, ObserverError};
+
+/// The observers of an executor, each for the reports of every generation.
+type Observers<'p, I> = Vec<Box<dyn for<'r> Observer<Report<'r, I>> + 'p>>;
 
 /// Owns the loop: ask, evaluate the population in parallel (rayon, population order kept),
 /// tell, observe, check termination, restart.
 pub struct Executor<'p, P: Problem> {
     problem: &'p P,
     state: ExecutorState,
-    observers: Vec<Box<dyn Observer<P::Info> + 'p>>,
+    observers: Observers<'p, P::Info>,
     confirmation: Option<Box<dyn Confirmation<P::Info> + 'p>>,
     labels: Option<Box<dyn Labels + 'p>>,
     stop_flag: Option<Arc<AtomicBool>>,
@@ -54,7 +57,7 @@ impl<'p, P: Problem> Executor<'p, P> {
     }
 
     /// Add an observer.
-    pub fn observer(mut self, observer: impl Observer<P::Info> + 'p) -> Self {
+    pub fn observer(mut self, observer: impl for<'r> Observer<Report<'r, P::Info>> + 'p) -> Self {
         self.observers.push(Box::new(observer));
         self
     }

@@ -1,14 +1,15 @@
-//! What the executor tells the world after every generation: the report ([`Report`]), the
-//! observers that receive it ([`Observer`]), and the one that checkpoints the state
-//! ([`CheckpointWriter`], read back with [`load_checkpoint`]).
+//! What the executor tells the world after every generation: the report ([`Report`]), in the
+//! shape both solvers share ([`crate::observer`]: its observers, and the one that checkpoints the
+//! state it carries, read back with [`load_checkpoint`]).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::DVector;
 
 use super::state::ExecutorState;
-use crate::cmaes::problem::{CmaesError, ObserverError};
+use crate::cmaes::problem::CmaesError;
 use crate::cmaes::solver::{Best, Termination};
+use crate::observer::StateReport;
 
 /// What the observers see after every generation.
 #[derive(Debug)]
@@ -41,65 +42,23 @@ pub struct Report<'a, I> {
     pub state: &'a ExecutorState,
 }
 
-/// Called after every generation. An error aborts the run with [`CmaesError::Observer`].
-pub trait Observer<I> {
-    /// Look at the report of the generation that just finished.
-    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError>;
-}
-
-/// A closure as an observer.
-pub(super) struct FnObserver<F>(pub(super) F);
-
-impl<I, F> Observer<I> for FnObserver<F>
-where
-    F: FnMut(&Report<'_, I>) -> Result<(), ObserverError>,
-{
-    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError> {
-        (self.0)(report)
+impl<I> StateReport for Report<'_, I> {
+    type State = ExecutorState;
+    fn generation(&self) -> u64 {
+        self.generation
+    }
+    fn state(&self) -> &ExecutorState {
+        self.state
+    }
+    fn is_last(&self) -> bool {
+        self.finished.is_some()
     }
 }
 
-/// An observer that writes the state as JSON after every `every`-th generation (and at the
-/// end), atomically (temporary file + rename).
-#[derive(Debug, Clone)]
-pub struct CheckpointWriter {
-    path: PathBuf,
-    every: u64,
-}
-
-impl CheckpointWriter {
-    /// Write to `path` after every generation.
-    pub fn new(path: impl Into<PathBuf>) -> Self {
-        CheckpointWriter {
-            path: path.into(),
-            every: 1,
-        }
-    }
-
-    /// Write only every `k`-th generation (k ≥ 1) and when the optimisation ends.
-    pub fn every(mut self, k: u64) -> Self {
-        self.every = k.max(1);
-        self
-    }
-}
-
-impl<I> Observer<I> for CheckpointWriter {
-    fn observe(&mut self, report: &Report<'_, I>) -> Result<(), ObserverError> {
-        if report.generation % self.every == 0 || report.finished.is_some() {
-            let json = serde_json::to_vec(report.state)?;
-            crate::fsutil::write_atomic(&self.path, &json)
-                .map_err(|e| format!("{}: {e}", self.path.display()))?;
-        }
-        Ok(())
-    }
-}
-
-/// Read a checkpoint written by [`CheckpointWriter`].
+/// Read a checkpoint written by [`crate::observer::CheckpointWriter`] from a CMA-ES run.
 pub fn load_checkpoint(path: &Path) -> Result<ExecutorState, CmaesError> {
-    let err = |message: String| CmaesError::Checkpoint {
+    crate::observer::load_checkpoint(path).map_err(|message| CmaesError::Checkpoint {
         path: path.display().to_string(),
         message,
-    };
-    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
-    serde_json::from_slice(&bytes).map_err(|e| err(e.to_string()))
+    })
 }
