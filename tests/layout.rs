@@ -762,8 +762,7 @@ const SHARED_STEMS: &[(&str, &str)] = &[
     ),
     ("outputs", "the files a run kind writes"),
     ("outcome", "how a search run ended"),
-    ("run", "a search's driver on the run layer"),
-    ("search", "a search's place on the run layer"),
+    ("run", "a search's steps on the run layer's one driver"),
     (
         "report",
         "the comparison of several runs of one kind (and the dispatch over kinds)",

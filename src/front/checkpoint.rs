@@ -104,6 +104,9 @@ impl RunKind for Front {
     fn log_bytes(cp: &Checkpoint) -> [u64; 2] {
         [cp.samples_bytes, cp.generations_bytes]
     }
+    fn elapsed_s(cp: &Checkpoint) -> f64 {
+        cp.elapsed_s
+    }
     fn check(cp: &Checkpoint, _config: &FrontConfig) -> Result<(), String> {
         if cp.solver.archive().len() != cp.front.len() {
             return Err("its front does not match the solver's archive".into());

@@ -16,4 +16,3 @@ pub mod outcome;
 pub mod outputs;
 pub mod report;
 pub mod run;
-pub mod search;

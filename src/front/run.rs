@@ -1,7 +1,8 @@
-//! Running a front search on the run layer ([`crate::run`]): the multi-objective executor
-//! ([`crate::moo::MoExecutor`]) in the run directory, with one observer per record it keeps
-//! (the current front, the samples log, the generations log, the checkpoint, the progress bar),
-//! start and resume, and the hand-over to the outputs.
+//! A front search's steps on the run layer's one driver ([`crate::run::Search`],
+//! [`crate::run::Claimed::run`]): its state (new or from the checkpoint), the multi-objective
+//! executor ([`crate::moo::MoExecutor`]) with one observer per record it keeps (the current
+//! front, the samples log, the generations log, the checkpoint, the progress bar), and the
+//! hand-over to the outputs.
 
 use std::cell::RefCell;
 use std::collections::HashSet;
@@ -10,7 +11,7 @@ use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{Checkpoint, CheckpointRef, Member};
+use super::checkpoint::{Checkpoint, CheckpointRef, Front, Member};
 use super::config::FrontConfig;
 use super::outcome::Outcome;
 use crate::codesign::objectives::{hypervolume_of, point, reference_point};
@@ -33,35 +34,38 @@ pub(crate) const GENERATIONS_HEADER: [&str; 7] = [
     "elapsed_s",
 ];
 
-/// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub(crate) fn start(
-    cfg: &FrontConfig,
-    dir: &Path,
-    opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
-    let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
-    let problem = cfg.setup().problem(opts.table.clone());
-    let run = Run::start(
-        dir,
-        "front",
-        &opts.reproduce.run,
-        cfg,
-        &samples_header(&problem.space.names()),
-        &GENERATIONS_HEADER,
-    )?;
-    drive(cfg, run, &problem, solver, Vec::new(), opts)
+/// What a front search carries into its search: the solver and the current front.
+pub struct Started {
+    solver: Optimizer,
+    front: Vec<Member>,
 }
 
-/// Continue the run in `dir` (locked by the caller, checked resumable) from its checkpoint.
-pub fn resume(
-    cfg: &FrontConfig,
-    cp: Checkpoint,
-    dir: &Path,
-    opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
-    let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
-    let problem = cfg.setup().problem(opts.table.clone());
-    drive(cfg, run, &problem, cp.solver, cp.front, opts)
+/// The state of a new run of `cfg`: its solver at its start.
+pub(crate) fn fresh(cfg: &FrontConfig) -> Result<Started, SearchError> {
+    let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
+    Ok(Started {
+        solver,
+        front: Vec::new(),
+    })
+}
+
+/// The state a checkpoint holds.
+pub(crate) fn restored(cp: Checkpoint) -> Started {
+    Started {
+        solver: cp.solver,
+        front: cp.front,
+    }
+}
+
+/// The progress bar: evaluations.
+pub(crate) fn progress(cfg: &FrontConfig, s: &Started, quiet: bool) -> ProgressBar {
+    progress::bar(
+        format!("front, case {}", cfg.case),
+        "evals",
+        cfg.max_evaluations,
+        s.solver.evaluations(),
+        quiet,
+    )
 }
 
 /// What the observers of one run share: the run (its logs and times) and the current front.
@@ -224,63 +228,85 @@ impl Observer<Rep<'_>> for Progress {
     }
 }
 
-fn drive(
+/// What the search hands to the outputs: the solver where it stopped, the front, and why.
+pub struct Searched {
+    stop: MoStop,
+    solver: Optimizer,
+    front: Vec<Member>,
+    /// Wall time over all sessions at the end of the last generation [s].
+    elapsed_s: f64,
+}
+
+/// Run the solver with the run's observers, on the run's thread pool (the observers and what
+/// they share live on the thread that runs the loop).
+pub(crate) fn search(
     cfg: &FrontConfig,
     run: Run,
     problem: &CodesignProblem,
-    solver: Optimizer,
-    front: Vec<Member>,
+    started: Started,
+    bar: &ProgressBar,
     opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
+) -> Result<(Run, Searched), SearchError> {
+    let Started { solver, front } = started;
     let elapsed_before = run.elapsed_before;
-    let bar = progress::bar(
-        format!("front, case {}", cfg.case),
-        "evals",
-        cfg.max_evaluations,
-        solver.evaluations(),
-        opts.quiet,
-    );
-    let pool = crate::parallel::thread_pool(opts.threads)?;
-    let (stop, solver, record) = pool.install(|| -> Result<_, SearchError> {
-        let record: Shared = Rc::new(RefCell::new(FrontRecord {
-            run,
-            front,
-            energy: cfg.energy,
-            elapsed_s: elapsed_before,
-        }));
-        let mut ex = MoExecutor::new(
-            solver,
-            problem,
-            MoTermination::evaluations(cfg.max_evaluations),
-        )
-        // In this order: the logs and the checkpoint see this generation's front.
-        .observer(FrontTracker(record.clone()))
-        .observer(SampleLog(record.clone()))
-        .observer(GenerationLog(record.clone()))
-        .observer(CheckpointSaver {
-            config: cfg,
-            record: record.clone(),
-        })
-        .observer(Progress {
-            bar: bar.clone(),
-            record: record.clone(),
-        })
-        .stop_flag(opts.stop.clone());
-        let stop = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
-        let solver = ex.into_solver();
-        let record = Rc::try_unwrap(record)
-            .ok()
-            .expect("the observers are dropped with the executor")
-            .into_inner();
-        Ok((stop, solver, record))
-    })?;
-    bar.finish_and_clear();
+    let record: Shared = Rc::new(RefCell::new(FrontRecord {
+        run,
+        front,
+        energy: cfg.energy,
+        elapsed_s: elapsed_before,
+    }));
+    let mut ex = MoExecutor::new(
+        solver,
+        problem,
+        MoTermination::evaluations(cfg.max_evaluations),
+    )
+    // In this order: the logs and the checkpoint see this generation's front.
+    .observer(FrontTracker(record.clone()))
+    .observer(SampleLog(record.clone()))
+    .observer(GenerationLog(record.clone()))
+    .observer(CheckpointSaver {
+        config: cfg,
+        record: record.clone(),
+    })
+    .observer(Progress {
+        bar: bar.clone(),
+        record: record.clone(),
+    })
+    .stop_flag(opts.stop.clone());
+    let stop = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
+    let solver = ex.into_solver();
     let FrontRecord {
         run,
         front,
         elapsed_s,
         ..
-    } = record;
+    } = Rc::try_unwrap(record)
+        .ok()
+        .expect("the observers are dropped with the executor")
+        .into_inner();
+    let searched = Searched {
+        stop,
+        solver,
+        front,
+        elapsed_s,
+    };
+    Ok((run, searched))
+}
+
+/// The outcome, its outputs and, unless interrupted, the final checkpoint.
+pub(crate) fn conclude(
+    cfg: &FrontConfig,
+    run: &Run,
+    problem: &CodesignProblem,
+    searched: Searched,
+    opts: &RunOptions,
+) -> Result<(Outcome, bool), SearchError> {
+    let Searched {
+        stop,
+        solver,
+        front,
+        elapsed_s,
+    } = searched;
     let interrupted = stop == MoStop::Interrupted;
     let wall = run.wall_s();
     let mut outcome = Outcome {
@@ -290,15 +316,14 @@ fn drive(
         generations: solver.generation(),
         archive: front.clone(),
         wall_s: wall,
-        total_s: elapsed_before + wall,
+        total_s: run.elapsed_before + wall,
         front_size: 0,
         hypervolume: 0.0,
         dropped: 0,
         energy: cfg.energy,
     };
-    run.publish_logs()?;
-    let (size, hv, dropped) = pool
-        .install(|| super::outputs::write_all(cfg, &run.dir, problem, &opts.reproduce, &outcome))?;
+    let (size, hv, dropped) =
+        super::outputs::write_all(cfg, &run.dir, problem, &opts.reproduce, &outcome)?;
     outcome.front_size = size;
     outcome.hypervolume = hv;
     outcome.dropped = dropped;
@@ -316,7 +341,72 @@ fn drive(
                 complete: true,
             },
         )?;
-        run.finish();
     }
-    Ok(outcome)
+    Ok((outcome, !interrupted))
+}
+
+impl crate::run::Search for Front {
+    type Outcome = Outcome;
+    type Problem = CodesignProblem;
+    type State = Started;
+    type Searched = Searched;
+    const GENERATIONS_HEADER: &'static [&'static str] = &GENERATIONS_HEADER;
+    fn default_name(config: &FrontConfig) -> String {
+        format!("front-{}-{}", config.case, config.seed)
+    }
+    fn rules(config: &FrontConfig) -> (crate::actuators::Selection, crate::actuators::Variant) {
+        (config.selection, config.variant)
+    }
+    fn banner(cfg: &FrontConfig, dir: &Path) -> String {
+        format!(
+            "fivebar front: case {} ({}), seed {}, {:?} with population {}, at most {} evaluations → {}",
+            cfg.case,
+            cfg.case.description(),
+            cfg.seed,
+            cfg.algorithm,
+            cfg.popsize,
+            cfg.max_evaluations,
+            dir.display()
+        )
+    }
+    fn problem(config: &FrontConfig, opts: &RunOptions) -> CodesignProblem {
+        config.setup().problem(opts.table.clone())
+    }
+    fn samples_header(problem: &CodesignProblem) -> Vec<String> {
+        samples_header(&problem.space.names())
+    }
+    fn fresh(config: &FrontConfig, _problem: &CodesignProblem) -> Result<Started, SearchError> {
+        fresh(config)
+    }
+    fn restored(checkpoint: Checkpoint) -> Started {
+        restored(checkpoint)
+    }
+    fn progress(config: &FrontConfig, state: &Started, quiet: bool) -> ProgressBar {
+        progress(config, state, quiet)
+    }
+    fn search(
+        config: &FrontConfig,
+        run: Run,
+        problem: &CodesignProblem,
+        state: Started,
+        bar: &ProgressBar,
+        opts: &RunOptions,
+    ) -> Result<(Run, Searched), SearchError> {
+        search(config, run, problem, state, bar, opts)
+    }
+    fn conclude(
+        config: &FrontConfig,
+        run: &Run,
+        problem: &CodesignProblem,
+        searched: Searched,
+        opts: &RunOptions,
+    ) -> Result<(Outcome, bool), SearchError> {
+        conclude(config, run, problem, searched, opts)
+    }
+    fn report(o: &Self::Outcome) -> String {
+        o.report()
+    }
+    fn interrupted(o: &Self::Outcome) -> Option<u64> {
+        o.interrupted.then_some(o.generations)
+    }
 }

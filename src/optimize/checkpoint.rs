@@ -164,6 +164,9 @@ impl RunKind for Optimize {
     fn log_bytes(cp: &Checkpoint) -> [u64; 2] {
         [cp.samples_bytes, cp.generations_bytes]
     }
+    fn elapsed_s(cp: &Checkpoint) -> f64 {
+        cp.elapsed_s
+    }
     fn check(cp: &Checkpoint, config: &OptimizeConfig) -> Result<(), String> {
         if cp.state.config() != &config.executor_config() {
             return Err(format!(

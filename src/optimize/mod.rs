@@ -12,4 +12,3 @@ pub mod outputs;
 mod record;
 pub mod report;
 pub mod run;
-pub mod search;

@@ -1,15 +1,15 @@
-//! Running a co-design optimisation on the run layer ([`crate::run`]): the CMA-ES executor in
-//! the run directory, with one observer per record it keeps (the elite, the samples log, the
-//! generations log, the checkpoint, the progress bar), start and resume, the choice of the
-//! reported best, and the final outputs.
+//! A co-design optimisation's steps on the run layer's one driver ([`crate::run::Search`],
+//! [`crate::run::Claimed::run`]): its state (new or from the checkpoint), the front phase and
+//! the CMA-ES executor with one observer per record it keeps (the elite, the samples log, the
+//! generations log, the checkpoint, the progress bar), the choice of the reported best, and the
+//! final outputs.
 
 use std::cell::RefCell;
-use std::path::Path;
 use std::rc::Rc;
 
 use indicatif::ProgressBar;
 
-use super::checkpoint::{BestRecord, Checkpoint, FrontPhase};
+use super::checkpoint::{BestRecord, Checkpoint, FrontPhase, Optimize};
 use super::config::OptimizeConfig;
 use super::outcome::{Outcome, PassedOver};
 use super::record::{Generation, Offset, RunRecord};
@@ -21,7 +21,7 @@ use crate::error::OutputError;
 use crate::run::{checkpoint, progress, Run, RunOptions, SearchError};
 
 /// Columns of `generations.csv`.
-const GENERATIONS_HEADER: [&str; 12] = [
+pub(crate) const GENERATIONS_HEADER: [&str; 12] = [
     "generation",
     "run",
     "popsize",
@@ -36,22 +36,21 @@ const GENERATIONS_HEADER: [&str; 12] = [
     "elapsed_s",
 ];
 
-/// Start a new run in `dir` (claimed and locked by the caller; it holds no run).
-pub(crate) fn start(
+/// What an optimisation carries into its search: the executor's state, the front phase (if
+/// the run has one) and the elite so far.
+pub struct Started {
+    state: ExecutorState,
+    front_phase: Option<FrontPhase>,
+    elite: Vec<BestRecord>,
+}
+
+/// The state of a new run of `cfg`: the executor at its start and, with a front share, the
+/// front phase's solver.
+pub(crate) fn fresh(
     cfg: &OptimizeConfig,
-    dir: &Path,
-    opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
-    let problem = cfg.problem(opts.table.clone());
-    let run = Run::start(
-        dir,
-        "optimize",
-        &opts.reproduce.run,
-        cfg,
-        &samples_header(&problem.space.names()),
-        &GENERATIONS_HEADER,
-    )?;
-    let state = Executor::new(&problem, cfg.executor_config())
+    problem: &CodesignProblem,
+) -> Result<Started, SearchError> {
+    let state = Executor::new(problem, cfg.executor_config())
         .map_err(|e| SearchError::Solver(Box::new(e)))?
         .into_state();
     let front_phase = if cfg.front_evaluations() > 0 {
@@ -70,19 +69,32 @@ pub(crate) fn start(
     } else {
         None
     };
-    drive(cfg, run, &problem, state, front_phase, Vec::new(), opts)
+    Ok(Started {
+        state,
+        front_phase,
+        elite: Vec::new(),
+    })
 }
 
-/// Continue the run in `dir` (locked by the caller, checked resumable) from its checkpoint.
-pub fn resume(
-    cfg: &OptimizeConfig,
-    cp: Checkpoint,
-    dir: &Path,
-    opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
-    let run = Run::resume(dir, [cp.samples_bytes, cp.generations_bytes], cp.elapsed_s)?;
-    let problem = cfg.problem(opts.table.clone());
-    drive(cfg, run, &problem, cp.state, cp.front_phase, cp.elite, opts)
+/// The state a checkpoint holds.
+pub(crate) fn restored(cp: Checkpoint) -> Started {
+    Started {
+        state: cp.state,
+        front_phase: cp.front_phase,
+        elite: cp.elite,
+    }
+}
+
+/// The progress bar: generations, the front phase's first.
+pub(crate) fn progress(cfg: &OptimizeConfig, s: &Started, quiet: bool) -> ProgressBar {
+    let done = s.state.generations() + Offset::of(s.front_phase.as_ref()).generations;
+    progress::bar(
+        format!("case {}", cfg.case),
+        "gen",
+        cfg.max_generations,
+        done,
+        quiet,
+    )
 }
 
 type Shared = Rc<RefCell<RunRecord>>;
@@ -260,84 +272,105 @@ fn front_phase_summary(cfg: &OptimizeConfig, p: &FrontPhase, o: Offset) -> RunSu
     }
 }
 
-fn drive(
+/// What the search hands to the outputs: the executor's result and the front phase.
+pub struct Searched {
+    result: crate::cmaes::RunResult,
+    front_phase: Option<FrontPhase>,
+}
+
+/// Run the front phase (if the run has one and it has not ended), then the executor, with the
+/// run's observers; on the run's thread pool, where the executors evaluate in parallel and the
+/// observers and what they share live on the thread that runs the loop.
+pub(crate) fn search(
     cfg: &OptimizeConfig,
     run: Run,
     problem: &CodesignProblem,
-    state: ExecutorState,
-    front_phase: Option<FrontPhase>,
-    elite: Vec<BestRecord>,
+    started: Started,
+    bar: &ProgressBar,
     opts: &RunOptions,
-) -> Result<Outcome, SearchError> {
-    let done = state.generations() + Offset::of(front_phase.as_ref()).generations;
-    let bar = progress::bar(
-        format!("case {}", cfg.case),
-        "gen",
-        cfg.max_generations,
-        done,
-        opts.quiet,
-    );
-    let pool = crate::parallel::thread_pool(opts.threads)?;
+) -> Result<(Run, Searched), SearchError> {
+    let Started {
+        mut state,
+        front_phase,
+        elite,
+    } = started;
     let elapsed_before = run.elapsed_before;
-    // The executors are built inside the pool so that their parallel evaluation uses these
-    // threads; the observers and what they share live on the pool thread that runs the loop.
-    let (result, run, front_phase) = pool.install(|| -> Result<_, SearchError> {
-        let record: Rc<RefCell<RunRecord>> = Rc::new(RefCell::new(RunRecord {
-            run,
-            elite,
-            elapsed_s: elapsed_before,
-            front_phase,
-            offset: Offset::default(),
-        }));
-        let mut state = state;
-        let in_front = record
-            .borrow()
-            .front_phase
-            .as_ref()
-            .is_some_and(|p| p.starts.is_none());
-        if in_front && !front_phase_first(cfg, &record, &mut state, &bar, opts)? {
-            let rec = Rc::try_unwrap(record)
-                .ok()
-                .expect("the phase's observer is dropped with its executor")
-                .into_inner();
-            let result = crate::cmaes::RunResult {
-                termination: Termination::Interrupted,
-                best: None,
-                evaluations: 0,
-                generations: 0,
-                runs: Vec::new(),
-            };
-            return Ok((result, rec.run, rec.front_phase));
-        }
-        {
-            let mut rec = record.borrow_mut();
-            rec.offset = Offset::of(rec.front_phase.as_ref());
-        }
-        let mut executor = crate::codesign::search_hooks::executor(problem, state)
-            // In this order: the logs and the checkpoint see this generation's best.
-            .observer(BestTracker(record.clone()))
-            .observer(SampleLog(record.clone()))
-            .observer(GenerationLog(record.clone()))
-            .observer(CheckpointSaver {
-                config: cfg,
-                record: record.clone(),
-            })
-            .observer(Progress {
-                bar: bar.clone(),
-                record: record.clone(),
-            })
-            .stop_flag(opts.stop.clone());
-        let result = executor
-            .run()
-            .map_err(|e| SearchError::Solver(Box::new(e)))?;
-        drop(executor);
+    let record: Rc<RefCell<RunRecord>> = Rc::new(RefCell::new(RunRecord {
+        run,
+        elite,
+        elapsed_s: elapsed_before,
+        front_phase,
+        offset: Offset::default(),
+    }));
+    let in_front = record
+        .borrow()
+        .front_phase
+        .as_ref()
+        .is_some_and(|p| p.starts.is_none());
+    if in_front && !front_phase_first(cfg, &record, &mut state, bar, opts)? {
         let rec = Rc::try_unwrap(record)
             .ok()
-            .expect("the observers are dropped with the executor")
+            .expect("the phase's observer is dropped with its executor")
             .into_inner();
-        Ok((result, rec.run, rec.front_phase))
-    })?;
-    bar.finish_and_clear();
+        let result = crate::cmaes::RunResult {
+            termination: Termination::Interrupted,
+            best: None,
+            evaluations: 0,
+            generations: 0,
+            runs: Vec::new(),
+        };
+        let searched = Searched {
+            result,
+            front_phase: rec.front_phase,
+        };
+        return Ok((rec.run, searched));
+    }
+    {
+        let mut rec = record.borrow_mut();
+        rec.offset = Offset::of(rec.front_phase.as_ref());
+    }
+    let mut executor = crate::codesign::search_hooks::executor(problem, state)
+        // In this order: the logs and the checkpoint see this generation's best.
+        .observer(BestTracker(record.clone()))
+        .observer(SampleLog(record.clone()))
+        .observer(GenerationLog(record.clone()))
+        .observer(CheckpointSaver {
+            config: cfg,
+            record: record.clone(),
+        })
+        .observer(Progress {
+            bar: bar.clone(),
+            record: record.clone(),
+        })
+        .stop_flag(opts.stop.clone());
+    let result = executor
+        .run()
+        .map_err(|e| SearchError::Solver(Box::new(e)))?;
+    drop(executor);
+    let rec = Rc::try_unwrap(record)
+        .ok()
+        .expect("the observers are dropped with the executor")
+        .into_inner();
+    let searched = Searched {
+        result,
+        front_phase: rec.front_phase,
+    };
+    Ok((rec.run, searched))
+}
+
+/// The outcome, its outputs and, unless interrupted, the final checkpoint; the reported best
+/// checked at a quarter of the time step ([`checked_best`]).
+pub(crate) fn conclude(
+    cfg: &OptimizeConfig,
+    run: &Run,
+    problem: &CodesignProblem,
+    searched: Searched,
+    opts: &RunOptions,
+) -> Result<(Outcome, bool), SearchError> {
+    let Searched {
+        result,
+        front_phase,
+    } = searched;
     let cp: Checkpoint = checkpoint::load(&run.dir)?;
     let (best, passed_over) = checked_best(cfg, &cp)?;
     let wall = run.wall_s();
@@ -358,11 +391,11 @@ fn drive(
         best,
         passed_over,
         wall_s: wall,
-        total_s: elapsed_before + wall,
+        total_s: run.elapsed_before + wall,
     };
-    run.publish_logs()?;
     super::outputs::write_all(cfg, &run.dir, problem, opts, &outcome)?;
-    if result.termination != Termination::Interrupted {
+    let complete = result.termination != Termination::Interrupted;
+    if complete {
         checkpoint::save(
             &run.dir,
             &Checkpoint {
@@ -370,7 +403,74 @@ fn drive(
                 ..cp
             },
         )?;
-        run.finish();
     }
-    Ok(outcome)
+    Ok((outcome, complete))
+}
+
+impl crate::run::Search for Optimize {
+    type Outcome = Outcome;
+    type Problem = CodesignProblem;
+    type State = Started;
+    type Searched = Searched;
+    const GENERATIONS_HEADER: &'static [&'static str] = &GENERATIONS_HEADER;
+    fn default_name(config: &OptimizeConfig) -> String {
+        format!("{}-{}", config.case, config.seed)
+    }
+    fn rules(config: &OptimizeConfig) -> (crate::actuators::Selection, crate::actuators::Variant) {
+        (config.selection, config.variant)
+    }
+    fn banner(cfg: &OptimizeConfig, dir: &std::path::Path) -> String {
+        format!(
+            "fivebar optimize: case {} ({}), seed {}, λ = {}, σ0 = {}, at most {} generations, discrete: {:?}, restarts: {:?} → {}",
+            cfg.case,
+            cfg.case.description(),
+            cfg.seed,
+            cfg.popsize,
+            cfg.sigma0,
+            cfg.max_generations,
+            cfg.discrete,
+            cfg.restarts,
+            dir.display()
+        )
+    }
+    fn problem(config: &OptimizeConfig, opts: &RunOptions) -> CodesignProblem {
+        config.problem(opts.table.clone())
+    }
+    fn samples_header(problem: &CodesignProblem) -> Vec<String> {
+        samples_header(&problem.space.names())
+    }
+    fn fresh(config: &OptimizeConfig, problem: &CodesignProblem) -> Result<Started, SearchError> {
+        fresh(config, problem)
+    }
+    fn restored(checkpoint: Checkpoint) -> Started {
+        restored(checkpoint)
+    }
+    fn progress(config: &OptimizeConfig, state: &Started, quiet: bool) -> ProgressBar {
+        progress(config, state, quiet)
+    }
+    fn search(
+        config: &OptimizeConfig,
+        run: Run,
+        problem: &CodesignProblem,
+        state: Started,
+        bar: &ProgressBar,
+        opts: &RunOptions,
+    ) -> Result<(Run, Searched), SearchError> {
+        search(config, run, problem, state, bar, opts)
+    }
+    fn conclude(
+        config: &OptimizeConfig,
+        run: &Run,
+        problem: &CodesignProblem,
+        searched: Searched,
+        opts: &RunOptions,
+    ) -> Result<(Outcome, bool), SearchError> {
+        conclude(config, run, problem, searched, opts)
+    }
+    fn report(o: &Self::Outcome) -> String {
+        o.report()
+    }
+    fn interrupted(o: &Self::Outcome) -> Option<u64> {
+        (o.termination == crate::cmaes::Termination::Interrupted).then_some(o.generations)
+    }
 }

@@ -15,7 +15,7 @@ use super::files;
 /// What the run layer needs to know about a kind of run (`optimize`, `front`).
 pub trait RunKind {
     /// The run's configuration (`config.toml`).
-    type Config: Serialize + DeserializeOwned + PartialEq;
+    type Config: Serialize + DeserializeOwned + PartialEq + Sync;
     /// The run's checkpoint (`checkpoint.json`).
     type Checkpoint: Serialize + DeserializeOwned;
     /// The command's name (`optimize`).
@@ -38,6 +38,8 @@ pub trait RunKind {
     fn complete(cp: &Self::Checkpoint) -> bool;
     /// The lengths of `.samples.partial.csv` and `.generations.partial.csv` it records \[bytes\].
     fn log_bytes(cp: &Self::Checkpoint) -> [u64; 2];
+    /// The run's wall time over its sessions when it was written \[s\].
+    fn elapsed_s(cp: &Self::Checkpoint) -> f64;
     /// The search's own checks of a checkpoint against its configuration.
     fn check(cp: &Self::Checkpoint, config: &Self::Config) -> Result<(), String> {
         let _ = (cp, config);

@@ -29,6 +29,7 @@ pub mod progress;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use indicatif::ProgressBar;
 use serde::Serialize;
 
 pub use checkpoint::{check_resumable, is_run_dir, RunKind};
@@ -172,28 +173,58 @@ impl Reproduce {
 }
 
 /// A search on the run layer: a kind of run with its solver and outputs (`optimize`, `front`).
+/// The run layer drives every search the same way ([`Claimed::run`]): the state of a new run
+/// ([`Search::fresh`], before anything is written) or of the checkpoint ([`Search::restored`]),
+/// the run directory's `config.toml` and logs, the progress bar, the solvers on the run's
+/// thread pool with the search's observers ([`Search::search`]), the published logs, then the
+/// search's outputs and its final checkpoint ([`Search::conclude`]); what differs between the
+/// searches is these steps' data.
 pub trait Search: RunKind {
     /// How a run ended.
-    type Outcome;
+    type Outcome: Send;
+    /// The problem the run's solvers search.
+    type Problem: Sync;
+    /// What a run carries into its search: its solvers' state and its records so far.
+    type State: Send;
+    /// What the search hands to the outputs when its solvers stop.
+    type Searched: Send;
+    /// The columns of the run's `generations.csv`.
+    const GENERATIONS_HEADER: &'static [&'static str];
     /// The name of a new run's default directory (`results/<name>`).
     fn default_name(config: &Self::Config) -> String;
     /// The Stage-1 rules of the run's actuator table.
     fn rules(config: &Self::Config) -> (crate::actuators::Selection, crate::actuators::Variant);
     /// One line on what the run is about to do (the command prints it on stderr).
     fn banner(config: &Self::Config, dir: &Path) -> String;
-    /// Start a new run in `dir` (claimed and locked; it holds no run).
-    fn start(
+    /// The problem of `config` on the run's Stage-1 table.
+    fn problem(config: &Self::Config, opts: &RunOptions) -> Self::Problem;
+    /// The columns of the run's `samples.csv`.
+    fn samples_header(problem: &Self::Problem) -> Vec<String>;
+    /// The state of a new run.
+    fn fresh(config: &Self::Config, problem: &Self::Problem) -> Result<Self::State, SearchError>;
+    /// The state a checkpoint holds.
+    fn restored(checkpoint: Self::Checkpoint) -> Self::State;
+    /// The run's progress bar, at the state's position.
+    fn progress(config: &Self::Config, state: &Self::State, quiet: bool) -> ProgressBar;
+    /// Run the solvers from `state` until they stop (the budget, or the stop flag), logging and
+    /// checkpointing every generation; on the run's thread pool.
+    fn search(
         config: &Self::Config,
-        dir: &Path,
+        run: Run,
+        problem: &Self::Problem,
+        state: Self::State,
+        bar: &ProgressBar,
         opts: &RunOptions,
-    ) -> Result<Self::Outcome, SearchError>;
-    /// Continue the run in `dir` (locked, checked resumable) from its checkpoint.
-    fn resume(
+    ) -> Result<(Run, Self::Searched), SearchError>;
+    /// After the logs are published: write the outputs and, unless the run was interrupted,
+    /// the final checkpoint. Returns the outcome and whether the run is complete.
+    fn conclude(
         config: &Self::Config,
-        checkpoint: Self::Checkpoint,
-        dir: &Path,
+        run: &Run,
+        problem: &Self::Problem,
+        searched: Self::Searched,
         opts: &RunOptions,
-    ) -> Result<Self::Outcome, SearchError>;
+    ) -> Result<(Self::Outcome, bool), SearchError>;
     /// The outcome in a few lines (the command prints them).
     fn report(outcome: &Self::Outcome) -> String;
     /// The generations done, if Ctrl-C stopped the run.
@@ -253,11 +284,41 @@ impl<S: Search> Claimed<S> {
         })
     }
 
-    /// Run the search to its end (or to Ctrl-C) and write its outputs.
+    /// Run the search to its end (or to Ctrl-C) and write its outputs: the one driver of every
+    /// search ([`Search`]).
     pub fn run(self, opts: &RunOptions) -> Result<S::Outcome, SearchError> {
-        match self.checkpoint {
-            Some(cp) => S::resume(&self.config, cp, &self.dir, opts),
-            None => S::start(&self.config, &self.dir, opts),
+        let config = &self.config;
+        let problem = S::problem(config, opts);
+        let (run, state) = match self.checkpoint {
+            Some(cp) => {
+                let run = Run::resume(&self.dir, S::log_bytes(&cp), S::elapsed_s(&cp))?;
+                (run, S::restored(cp))
+            }
+            None => {
+                // The state first: a configuration its solver refuses leaves nothing written.
+                let state = S::fresh(config, &problem)?;
+                let run = Run::start(
+                    &self.dir,
+                    S::COMMAND,
+                    &opts.reproduce.run,
+                    config,
+                    &S::samples_header(&problem),
+                    S::GENERATIONS_HEADER,
+                )?;
+                (run, state)
+            }
+        };
+        let bar = S::progress(config, &state, opts.quiet);
+        let pool = crate::parallel::thread_pool(opts.threads)?;
+        let (run, searched) =
+            pool.install(|| S::search(config, run, &problem, state, &bar, opts))?;
+        bar.finish_and_clear();
+        run.publish_logs()?;
+        let (outcome, complete) =
+            pool.install(|| S::conclude(config, &run, &problem, searched, opts))?;
+        if complete {
+            run.finish();
         }
+        Ok(outcome)
     }
 }
