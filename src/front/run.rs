@@ -40,34 +40,6 @@ pub struct Started {
     front: Vec<Member>,
 }
 
-/// The state of a new run of `cfg`: its solver at its start.
-pub(crate) fn fresh(cfg: &FrontConfig) -> Result<Started, SearchError> {
-    let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
-    Ok(Started {
-        solver,
-        front: Vec::new(),
-    })
-}
-
-/// The state a checkpoint holds.
-pub(crate) fn restored(cp: Checkpoint) -> Started {
-    Started {
-        solver: cp.solver,
-        front: cp.front,
-    }
-}
-
-/// The progress bar: evaluations.
-pub(crate) fn progress(cfg: &FrontConfig, s: &Started, quiet: bool) -> ProgressBar {
-    progress::bar(
-        format!("front, case {}", cfg.case),
-        "evals",
-        cfg.max_evaluations,
-        s.solver.evaluations(),
-        quiet,
-    )
-}
-
 /// What the observers of one run share: the run (its logs and times) and the current front.
 struct FrontRecord {
     run: Run,
@@ -237,114 +209,6 @@ pub struct Searched {
     elapsed_s: f64,
 }
 
-/// Run the solver with the run's observers, on the run's thread pool (the observers and what
-/// they share live on the thread that runs the loop).
-pub(crate) fn search(
-    cfg: &FrontConfig,
-    run: Run,
-    problem: &CodesignProblem,
-    started: Started,
-    bar: &ProgressBar,
-    opts: &RunOptions,
-) -> Result<(Run, Searched), SearchError> {
-    let Started { solver, front } = started;
-    let elapsed_before = run.elapsed_before;
-    let record: Shared = Rc::new(RefCell::new(FrontRecord {
-        run,
-        front,
-        energy: cfg.energy,
-        elapsed_s: elapsed_before,
-    }));
-    let mut ex = MoExecutor::new(
-        solver,
-        problem,
-        MoTermination::evaluations(cfg.max_evaluations),
-    )
-    // In this order: the logs and the checkpoint see this generation's front.
-    .observer(FrontTracker(record.clone()))
-    .observer(SampleLog(record.clone()))
-    .observer(GenerationLog(record.clone()))
-    .observer(CheckpointSaver {
-        config: cfg,
-        record: record.clone(),
-    })
-    .observer(Progress {
-        bar: bar.clone(),
-        record: record.clone(),
-    })
-    .stop_flag(opts.stop.clone());
-    let stop = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
-    let solver = ex.into_solver();
-    let FrontRecord {
-        run,
-        front,
-        elapsed_s,
-        ..
-    } = Rc::try_unwrap(record)
-        .ok()
-        .expect("the observers are dropped with the executor")
-        .into_inner();
-    let searched = Searched {
-        stop,
-        solver,
-        front,
-        elapsed_s,
-    };
-    Ok((run, searched))
-}
-
-/// The outcome, its outputs and, unless interrupted, the final checkpoint.
-pub(crate) fn conclude(
-    cfg: &FrontConfig,
-    run: &Run,
-    problem: &CodesignProblem,
-    searched: Searched,
-    opts: &RunOptions,
-) -> Result<(Outcome, bool), SearchError> {
-    let Searched {
-        stop,
-        solver,
-        front,
-        elapsed_s,
-    } = searched;
-    let interrupted = stop == MoStop::Interrupted;
-    let wall = run.wall_s();
-    let mut outcome = Outcome {
-        dir: run.dir.clone(),
-        interrupted,
-        evaluations: solver.evaluations(),
-        generations: solver.generation(),
-        archive: front.clone(),
-        wall_s: wall,
-        total_s: run.elapsed_before + wall,
-        front_size: 0,
-        hypervolume: 0.0,
-        dropped: 0,
-        energy: cfg.energy,
-    };
-    let (size, hv, dropped) =
-        super::outputs::write_all(cfg, &run.dir, problem, &opts.reproduce, &outcome)?;
-    outcome.front_size = size;
-    outcome.hypervolume = hv;
-    outcome.dropped = dropped;
-    if !interrupted {
-        let [samples_bytes, generations_bytes] = run.log_bytes();
-        checkpoint::save(
-            &run.dir,
-            &CheckpointRef {
-                config: cfg,
-                solver: &solver,
-                front: &front,
-                samples_bytes,
-                generations_bytes,
-                elapsed_s,
-                complete: true,
-            },
-        )?;
-    }
-    Ok((outcome, !interrupted))
-}
-
 impl crate::run::Search for Front {
     type Outcome = Outcome;
     type Problem = CodesignProblem;
@@ -375,33 +239,136 @@ impl crate::run::Search for Front {
     fn samples_header(problem: &CodesignProblem) -> Vec<String> {
         samples_header(&problem.space.names())
     }
-    fn fresh(config: &FrontConfig, _problem: &CodesignProblem) -> Result<Started, SearchError> {
-        fresh(config)
+    /// The state of a new run of `cfg`: its solver at its start.
+    fn fresh(cfg: &FrontConfig, _problem: &CodesignProblem) -> Result<Started, SearchError> {
+        let solver = cfg.solver().map_err(|e| SearchError::Solver(Box::new(e)))?;
+        Ok(Started {
+            solver,
+            front: Vec::new(),
+        })
     }
-    fn restored(checkpoint: Checkpoint) -> Started {
-        restored(checkpoint)
+    /// The state a checkpoint holds.
+    fn restored(cp: Checkpoint) -> Started {
+        Started {
+            solver: cp.solver,
+            front: cp.front,
+        }
     }
-    fn progress(config: &FrontConfig, state: &Started, quiet: bool) -> ProgressBar {
-        progress(config, state, quiet)
+    /// The progress bar: evaluations.
+    fn progress(cfg: &FrontConfig, s: &Started, quiet: bool) -> ProgressBar {
+        progress::bar(
+            format!("front, case {}", cfg.case),
+            "evals",
+            cfg.max_evaluations,
+            s.solver.evaluations(),
+            quiet,
+        )
     }
+    /// Run the solver with the run's observers, on the run's thread pool (the observers and what
+    /// they share live on the thread that runs the loop).
     fn search(
-        config: &FrontConfig,
+        cfg: &FrontConfig,
         run: Run,
         problem: &CodesignProblem,
-        state: Started,
+        started: Started,
         bar: &ProgressBar,
         opts: &RunOptions,
     ) -> Result<(Run, Searched), SearchError> {
-        search(config, run, problem, state, bar, opts)
+        let Started { solver, front } = started;
+        let elapsed_before = run.elapsed_before;
+        let record: Shared = Rc::new(RefCell::new(FrontRecord {
+            run,
+            front,
+            energy: cfg.energy,
+            elapsed_s: elapsed_before,
+        }));
+        let mut ex = MoExecutor::new(
+            solver,
+            problem,
+            MoTermination::evaluations(cfg.max_evaluations),
+        )
+        // In this order: the logs and the checkpoint see this generation's front.
+        .observer(FrontTracker(record.clone()))
+        .observer(SampleLog(record.clone()))
+        .observer(GenerationLog(record.clone()))
+        .observer(CheckpointSaver {
+            config: cfg,
+            record: record.clone(),
+        })
+        .observer(Progress {
+            bar: bar.clone(),
+            record: record.clone(),
+        })
+        .stop_flag(opts.stop.clone());
+        let stop = ex.run().map_err(|e| SearchError::Solver(Box::new(e)))?;
+        let solver = ex.into_solver();
+        let FrontRecord {
+            run,
+            front,
+            elapsed_s,
+            ..
+        } = Rc::try_unwrap(record)
+            .ok()
+            .expect("the observers are dropped with the executor")
+            .into_inner();
+        let searched = Searched {
+            stop,
+            solver,
+            front,
+            elapsed_s,
+        };
+        Ok((run, searched))
     }
+    /// The outcome, its outputs and, unless interrupted, the final checkpoint.
     fn conclude(
-        config: &FrontConfig,
+        cfg: &FrontConfig,
         run: &Run,
         problem: &CodesignProblem,
         searched: Searched,
         opts: &RunOptions,
     ) -> Result<(Outcome, bool), SearchError> {
-        conclude(config, run, problem, searched, opts)
+        let Searched {
+            stop,
+            solver,
+            front,
+            elapsed_s,
+        } = searched;
+        let interrupted = stop == MoStop::Interrupted;
+        let wall = run.wall_s();
+        let mut outcome = Outcome {
+            dir: run.dir.clone(),
+            interrupted,
+            evaluations: solver.evaluations(),
+            generations: solver.generation(),
+            archive: front.clone(),
+            wall_s: wall,
+            total_s: run.elapsed_before + wall,
+            front_size: 0,
+            hypervolume: 0.0,
+            dropped: 0,
+            energy: cfg.energy,
+        };
+        let (size, hv, dropped) =
+            super::outputs::write_all(cfg, &run.dir, problem, &opts.reproduce, &outcome)?;
+        outcome.front_size = size;
+        outcome.hypervolume = hv;
+        outcome.dropped = dropped;
+        if !interrupted {
+            let [samples_bytes, generations_bytes] = run.log_bytes();
+            checkpoint::save(
+                &run.dir,
+                &CheckpointRef {
+                    config: cfg,
+                    solver: &solver,
+                    front: &front,
+                    samples_bytes,
+                    generations_bytes,
+                    elapsed_s,
+                    complete: true,
+                },
+            )?;
+        }
+        Ok((outcome, !interrupted))
     }
     fn report(o: &Self::Outcome) -> String {
         o.report()

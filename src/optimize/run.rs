@@ -44,59 +44,6 @@ pub struct Started {
     elite: Vec<BestRecord>,
 }
 
-/// The state of a new run of `cfg`: the executor at its start and, with a front share, the
-/// front phase's solver.
-pub(crate) fn fresh(
-    cfg: &OptimizeConfig,
-    problem: &CodesignProblem,
-) -> Result<Started, SearchError> {
-    let state = Executor::new(problem, cfg.executor_config())
-        .map_err(|e| SearchError::Solver(Box::new(e)))?
-        .into_state();
-    let front_phase = if cfg.front_evaluations() > 0 {
-        Some(FrontPhase {
-            solver: Some(
-                cfg.front_config()
-                    .solver()
-                    .map_err(|e| SearchError::Solver(Box::new(e)))?,
-            ),
-            generations: 0,
-            evaluations: 0,
-            front: Vec::new(),
-            starts: None,
-            best_cost: None,
-        })
-    } else {
-        None
-    };
-    Ok(Started {
-        state,
-        front_phase,
-        elite: Vec::new(),
-    })
-}
-
-/// The state a checkpoint holds.
-pub(crate) fn restored(cp: Checkpoint) -> Started {
-    Started {
-        state: cp.state,
-        front_phase: cp.front_phase,
-        elite: cp.elite,
-    }
-}
-
-/// The progress bar: generations, the front phase's first.
-pub(crate) fn progress(cfg: &OptimizeConfig, s: &Started, quiet: bool) -> ProgressBar {
-    let done = s.state.generations() + Offset::of(s.front_phase.as_ref()).generations;
-    progress::bar(
-        format!("case {}", cfg.case),
-        "gen",
-        cfg.max_generations,
-        done,
-        quiet,
-    )
-}
-
 type Shared = Rc<RefCell<RunRecord>>;
 
 /// The generation of `r` numbered as the run counts (after the front phase's).
@@ -278,135 +225,6 @@ pub struct Searched {
     front_phase: Option<FrontPhase>,
 }
 
-/// Run the front phase (if the run has one and it has not ended), then the executor, with the
-/// run's observers; on the run's thread pool, where the executors evaluate in parallel and the
-/// observers and what they share live on the thread that runs the loop.
-pub(crate) fn search(
-    cfg: &OptimizeConfig,
-    run: Run,
-    problem: &CodesignProblem,
-    started: Started,
-    bar: &ProgressBar,
-    opts: &RunOptions,
-) -> Result<(Run, Searched), SearchError> {
-    let Started {
-        mut state,
-        front_phase,
-        elite,
-    } = started;
-    let elapsed_before = run.elapsed_before;
-    let record: Rc<RefCell<RunRecord>> = Rc::new(RefCell::new(RunRecord {
-        run,
-        elite,
-        elapsed_s: elapsed_before,
-        front_phase,
-        offset: Offset::default(),
-    }));
-    let in_front = record
-        .borrow()
-        .front_phase
-        .as_ref()
-        .is_some_and(|p| p.starts.is_none());
-    if in_front && !front_phase_first(cfg, &record, &mut state, bar, opts)? {
-        let rec = Rc::try_unwrap(record)
-            .ok()
-            .expect("the phase's observer is dropped with its executor")
-            .into_inner();
-        let result = crate::cmaes::RunResult {
-            termination: Termination::Interrupted,
-            best: None,
-            evaluations: 0,
-            generations: 0,
-            runs: Vec::new(),
-        };
-        let searched = Searched {
-            result,
-            front_phase: rec.front_phase,
-        };
-        return Ok((rec.run, searched));
-    }
-    {
-        let mut rec = record.borrow_mut();
-        rec.offset = Offset::of(rec.front_phase.as_ref());
-    }
-    let mut executor = crate::codesign::search_hooks::executor(problem, state)
-        // In this order: the logs and the checkpoint see this generation's best.
-        .observer(BestTracker(record.clone()))
-        .observer(SampleLog(record.clone()))
-        .observer(GenerationLog(record.clone()))
-        .observer(CheckpointSaver {
-            config: cfg,
-            record: record.clone(),
-        })
-        .observer(Progress {
-            bar: bar.clone(),
-            record: record.clone(),
-        })
-        .stop_flag(opts.stop.clone());
-    let result = executor
-        .run()
-        .map_err(|e| SearchError::Solver(Box::new(e)))?;
-    drop(executor);
-    let rec = Rc::try_unwrap(record)
-        .ok()
-        .expect("the observers are dropped with the executor")
-        .into_inner();
-    let searched = Searched {
-        result,
-        front_phase: rec.front_phase,
-    };
-    Ok((rec.run, searched))
-}
-
-/// The outcome, its outputs and, unless interrupted, the final checkpoint; the reported best
-/// checked at a quarter of the time step ([`checked_best`]).
-pub(crate) fn conclude(
-    cfg: &OptimizeConfig,
-    run: &Run,
-    problem: &CodesignProblem,
-    searched: Searched,
-    opts: &RunOptions,
-) -> Result<(Outcome, bool), SearchError> {
-    let Searched {
-        result,
-        front_phase,
-    } = searched;
-    let cp: Checkpoint = checkpoint::load(&run.dir)?;
-    let (best, passed_over) = checked_best(cfg, &cp)?;
-    let wall = run.wall_s();
-    let o = Offset::of(front_phase.as_ref());
-    // The front phase is the run's first step, before the optimiser's instances.
-    let mut instances: Vec<RunSummary> = front_phase
-        .iter()
-        .map(|p| front_phase_summary(cfg, p, o))
-        .collect();
-    instances.extend(result.runs);
-    let outcome = Outcome {
-        dir: run.dir.clone(),
-        termination: result.termination,
-        evaluations: result.evaluations + o.evaluations,
-        generations: result.generations + o.generations,
-        instances,
-        front_starts: front_phase.and_then(|p| p.starts).unwrap_or_default(),
-        best,
-        passed_over,
-        wall_s: wall,
-        total_s: run.elapsed_before + wall,
-    };
-    super::outputs::write_all(cfg, &run.dir, problem, opts, &outcome)?;
-    let complete = result.termination != Termination::Interrupted;
-    if complete {
-        checkpoint::save(
-            &run.dir,
-            &Checkpoint {
-                complete: true,
-                ..cp
-            },
-        )?;
-    }
-    Ok((outcome, complete))
-}
-
 impl crate::run::Search for Optimize {
     type Outcome = Outcome;
     type Problem = CodesignProblem;
@@ -439,33 +257,179 @@ impl crate::run::Search for Optimize {
     fn samples_header(problem: &CodesignProblem) -> Vec<String> {
         samples_header(&problem.space.names())
     }
-    fn fresh(config: &OptimizeConfig, problem: &CodesignProblem) -> Result<Started, SearchError> {
-        fresh(config, problem)
+    /// The state of a new run of `cfg`: the executor at its start and, with a front share, the
+    /// front phase's solver.
+    fn fresh(cfg: &OptimizeConfig, problem: &CodesignProblem) -> Result<Started, SearchError> {
+        let state = Executor::new(problem, cfg.executor_config())
+            .map_err(|e| SearchError::Solver(Box::new(e)))?
+            .into_state();
+        let front_phase = if cfg.front_evaluations() > 0 {
+            Some(FrontPhase {
+                solver: Some(
+                    cfg.front_config()
+                        .solver()
+                        .map_err(|e| SearchError::Solver(Box::new(e)))?,
+                ),
+                generations: 0,
+                evaluations: 0,
+                front: Vec::new(),
+                starts: None,
+                best_cost: None,
+            })
+        } else {
+            None
+        };
+        Ok(Started {
+            state,
+            front_phase,
+            elite: Vec::new(),
+        })
     }
-    fn restored(checkpoint: Checkpoint) -> Started {
-        restored(checkpoint)
+    /// The state a checkpoint holds.
+    fn restored(cp: Checkpoint) -> Started {
+        Started {
+            state: cp.state,
+            front_phase: cp.front_phase,
+            elite: cp.elite,
+        }
     }
-    fn progress(config: &OptimizeConfig, state: &Started, quiet: bool) -> ProgressBar {
-        progress(config, state, quiet)
+    /// The progress bar: generations, the front phase's first.
+    fn progress(cfg: &OptimizeConfig, s: &Started, quiet: bool) -> ProgressBar {
+        let done = s.state.generations() + Offset::of(s.front_phase.as_ref()).generations;
+        progress::bar(
+            format!("case {}", cfg.case),
+            "gen",
+            cfg.max_generations,
+            done,
+            quiet,
+        )
     }
+    /// Run the front phase (if the run has one and it has not ended), then the executor, with the
+    /// run's observers; on the run's thread pool, where the executors evaluate in parallel and the
+    /// observers and what they share live on the thread that runs the loop.
     fn search(
-        config: &OptimizeConfig,
+        cfg: &OptimizeConfig,
         run: Run,
         problem: &CodesignProblem,
-        state: Started,
+        started: Started,
         bar: &ProgressBar,
         opts: &RunOptions,
     ) -> Result<(Run, Searched), SearchError> {
-        search(config, run, problem, state, bar, opts)
+        let Started {
+            mut state,
+            front_phase,
+            elite,
+        } = started;
+        let elapsed_before = run.elapsed_before;
+        let record: Rc<RefCell<RunRecord>> = Rc::new(RefCell::new(RunRecord {
+            run,
+            elite,
+            elapsed_s: elapsed_before,
+            front_phase,
+            offset: Offset::default(),
+        }));
+        let in_front = record
+            .borrow()
+            .front_phase
+            .as_ref()
+            .is_some_and(|p| p.starts.is_none());
+        if in_front && !front_phase_first(cfg, &record, &mut state, bar, opts)? {
+            let rec = Rc::try_unwrap(record)
+                .ok()
+                .expect("the phase's observer is dropped with its executor")
+                .into_inner();
+            let result = crate::cmaes::RunResult {
+                termination: Termination::Interrupted,
+                best: None,
+                evaluations: 0,
+                generations: 0,
+                runs: Vec::new(),
+            };
+            let searched = Searched {
+                result,
+                front_phase: rec.front_phase,
+            };
+            return Ok((rec.run, searched));
+        }
+        {
+            let mut rec = record.borrow_mut();
+            rec.offset = Offset::of(rec.front_phase.as_ref());
+        }
+        let mut executor = crate::codesign::search_hooks::executor(problem, state)
+            // In this order: the logs and the checkpoint see this generation's best.
+            .observer(BestTracker(record.clone()))
+            .observer(SampleLog(record.clone()))
+            .observer(GenerationLog(record.clone()))
+            .observer(CheckpointSaver {
+                config: cfg,
+                record: record.clone(),
+            })
+            .observer(Progress {
+                bar: bar.clone(),
+                record: record.clone(),
+            })
+            .stop_flag(opts.stop.clone());
+        let result = executor
+            .run()
+            .map_err(|e| SearchError::Solver(Box::new(e)))?;
+        drop(executor);
+        let rec = Rc::try_unwrap(record)
+            .ok()
+            .expect("the observers are dropped with the executor")
+            .into_inner();
+        let searched = Searched {
+            result,
+            front_phase: rec.front_phase,
+        };
+        Ok((rec.run, searched))
     }
+    /// The outcome, its outputs and, unless interrupted, the final checkpoint; the reported best
+    /// checked at a quarter of the time step (`checked_best`).
     fn conclude(
-        config: &OptimizeConfig,
+        cfg: &OptimizeConfig,
         run: &Run,
         problem: &CodesignProblem,
         searched: Searched,
         opts: &RunOptions,
     ) -> Result<(Outcome, bool), SearchError> {
-        conclude(config, run, problem, searched, opts)
+        let Searched {
+            result,
+            front_phase,
+        } = searched;
+        let cp: Checkpoint = checkpoint::load(&run.dir)?;
+        let (best, passed_over) = checked_best(cfg, &cp)?;
+        let wall = run.wall_s();
+        let o = Offset::of(front_phase.as_ref());
+        // The front phase is the run's first step, before the optimiser's instances.
+        let mut instances: Vec<RunSummary> = front_phase
+            .iter()
+            .map(|p| front_phase_summary(cfg, p, o))
+            .collect();
+        instances.extend(result.runs);
+        let outcome = Outcome {
+            dir: run.dir.clone(),
+            termination: result.termination,
+            evaluations: result.evaluations + o.evaluations,
+            generations: result.generations + o.generations,
+            instances,
+            front_starts: front_phase.and_then(|p| p.starts).unwrap_or_default(),
+            best,
+            passed_over,
+            wall_s: wall,
+            total_s: run.elapsed_before + wall,
+        };
+        super::outputs::write_all(cfg, &run.dir, problem, opts, &outcome)?;
+        let complete = result.termination != Termination::Interrupted;
+        if complete {
+            checkpoint::save(
+                &run.dir,
+                &Checkpoint {
+                    complete: true,
+                    ..cp
+                },
+            )?;
+        }
+        Ok((outcome, complete))
     }
     fn report(o: &Self::Outcome) -> String {
         o.report()
