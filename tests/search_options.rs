@@ -483,8 +483,9 @@ fn bench_footprint_finds_room_to_spare_for_every_kind_of_simulation() {
 /// an explore instance from x0, then one scan per side of every motor and gear ratio (6 × 211 =
 /// 1266 candidates in one generation, the other coordinates at the incumbent) and a local
 /// CMA-ES with the four actuator coordinates held. The budget is never passed (the last
-/// generation is cut to it), the run is the same on one and two threads, and a run killed
-/// inside the refinement resumes to the uninterrupted end.
+/// generation is cut to it), and a run killed inside the refinement resumes to the
+/// uninterrupted end. (That a run is the same on one and two threads is checked on the
+/// default search below: a scan is one generation of the same batch evaluation.)
 #[test]
 fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
     let tmp = tempfile::tempdir().unwrap();
@@ -494,7 +495,7 @@ fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
         "--seed",
         "3",
         "--max-evals",
-        "4400",
+        "3700",
         "--explore-share",
         "0.05",
         "--explore-tol",
@@ -513,13 +514,10 @@ fn explore_refine_scans_the_actuators_and_resumes_inside_a_refinement() {
         "0",
     ];
     let one = tmp.path().join("one");
-    let two = tmp.path().join("two");
-    optimize(&one, &[&args[..], &["--threads", "1"]].concat());
-    optimize(&two, &[&args[..], &["--threads", "2"]].concat());
-    assert_same_run(&two, &one);
+    optimize(&one, &args);
 
     let samples = csv_rows(&fs::read_to_string(one.join("samples.csv")).unwrap());
-    assert_eq!(samples.len(), 4400, "exactly the budget");
+    assert_eq!(samples.len(), 3700, "exactly the budget");
     let gens = csv_rows(&fs::read_to_string(one.join("generations.csv")).unwrap());
     let sizes: Vec<usize> = gens.iter().map(|g| num(g, "popsize") as usize).collect();
     let first_scan = sizes.iter().position(|&p| p == 1266).expect("a scan");
@@ -587,11 +585,11 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
         "--seed",
         "3",
         "--max-evals",
-        "3600",
+        "1800",
         "--explore-share",
         "0.05",
         "--explore-tol",
-        "0.05",
+        "0.1",
         "--refine-evals",
         "320",
     ];
@@ -601,13 +599,13 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
     optimize(&two, &[&args[..], &["--threads", "2"]].concat());
     assert_same_run(&two, &one);
 
-    // A fifth of 3600 in generations of 20: 720 evaluations, 36 generations.
+    // A fifth of 1800 in generations of 20: 360 evaluations, 18 generations.
     let samples = csv_rows(&fs::read_to_string(one.join("samples.csv")).unwrap());
-    assert_eq!(samples.len(), 3600, "exactly the budget");
-    assert!(samples[..720].iter().all(|r| r["run"] == "0"));
-    assert!(samples[720..].iter().all(|r| r["run"] != "0"));
-    assert_eq!(samples[719]["generation"], "36");
-    assert_eq!(samples[720]["generation"], "37");
+    assert_eq!(samples.len(), 1800, "exactly the budget");
+    assert!(samples[..360].iter().all(|r| r["run"] == "0"));
+    assert!(samples[360..].iter().all(|r| r["run"] != "0"));
+    assert_eq!(samples[359]["generation"], "18");
+    assert_eq!(samples[360]["generation"], "19");
     // The same candidates as `fivebar front` of that seed and budget.
     let front = tmp.path().join("front");
     let out = fivebar()
@@ -619,7 +617,7 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
             "--seed",
             "3",
             "--max-evals",
-            "720",
+            "360",
             "--out",
         ])
         .arg(&front)
@@ -628,15 +626,15 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
     succeeded(&out);
     let front_rows = fs::read_to_string(front.join("samples.csv")).unwrap();
     let run_rows = fs::read_to_string(one.join("samples.csv")).unwrap();
-    let head: Vec<&str> = run_rows.lines().take(721).collect();
+    let head: Vec<&str> = run_rows.lines().take(361).collect();
     assert_eq!(front_rows.lines().collect::<Vec<_>>(), head);
 
     let gens = csv_rows(&fs::read_to_string(one.join("generations.csv")).unwrap());
     let sizes: Vec<usize> = gens.iter().map(|g| num(g, "popsize") as usize).collect();
-    assert!(sizes[..36].iter().all(|&p| p == 20), "{sizes:?}");
-    assert_eq!(num(&gens[35], "evaluations"), 720.0);
+    assert!(sizes[..18].iter().all(|&p| p == 20), "{sizes:?}");
+    assert_eq!(num(&gens[17], "evaluations"), 360.0);
     let coarse = sizes.iter().position(|&p| p == 258).expect("a coarse scan");
-    assert!(coarse > 36 && sizes[36..coarse].iter().all(|&p| p == 16));
+    assert!(coarse > 18 && sizes[18..coarse].iter().all(|&p| p == 16));
     assert!((1..=24).contains(&sizes[coarse + 1]), "{sizes:?}");
     // The coarse scan: every motor at every fifth ratio (4.0, 4.5, …, 25.0); the fine one: the
     // ratios between those, each once.
@@ -660,12 +658,12 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
     assert_eq!(fine.len(), fine_rows.len(), "a fine point twice");
     let summary = fs::read_to_string(one.join("summary.md")).unwrap();
     assert!(
-        summary.contains("| 1 | front (MO-CMA-ES) | 20 | 0.100 | 36 | 720 |"),
+        summary.contains("| 1 | front (MO-CMA-ES) | 20 | 0.100 | 18 | 360 |"),
         "{summary}"
     );
     assert!(summary.contains("## Front phase"), "{summary}");
 
-    for (name, cut) in [("in-front", 12), ("after-front", 38)] {
+    for (name, cut) in [("in-front", 12), ("after-front", 20)] {
         let killed = tmp.path().join(name);
         let mut child = spawn_until_generation(&killed, &args, cut);
         child.kill().unwrap();

@@ -222,12 +222,14 @@ pub(crate) fn write_gif(scene: &Scene, path: &Path) -> Result<(), PlotError> {
         TextMode::Hidden
     };
     let r = ranges(scene);
+    let encode = |e: gif::EncodingError| PlotError::Encode(e.to_string());
     let mut bytes = Vec::new();
     {
-        let mut enc = image::codecs::gif::GifEncoder::new_with_speed(&mut bytes, 10);
-        enc.set_repeat(image::codecs::gif::Repeat::Infinite)
-            .map_err(|e| PlotError::Encode(e.to_string()))?;
-        let delay = image::Delay::from_numer_denom_ms(scene.delay_ms.max(20), 1);
+        let (w, h) = (WIDTH as u16, HEIGHT as u16);
+        let mut enc = gif::Encoder::new(&mut bytes, w, h, &[]).map_err(encode)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(encode)?;
+        // GIF delays are in hundredths of a second.
+        let delay = (f64::from(scene.delay_ms.max(20)) / 10.0).round() as u16;
         for f in &scene.frames {
             let mut rgb = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
             {
@@ -240,18 +242,121 @@ pub(crate) fn write_gif(scene: &Scene, path: &Path) -> Result<(), PlotError> {
                     message: e.to_string(),
                 })?;
             }
-            let rgba: Vec<u8> = rgb
-                .chunks_exact(3)
-                .flat_map(|p| [p[0], p[1], p[2], 255])
-                .collect();
-            let img = image::RgbaImage::from_raw(WIDTH, HEIGHT, rgba)
-                .expect("the buffer has WIDTH·HEIGHT pixels");
-            enc.encode_frame(image::Frame::from_parts(img, 0, 0, delay))
-                .map_err(|e| PlotError::Encode(e.to_string()))?;
+            let (palette, pixels) = palette_of(&rgb);
+            let mut frame = gif::Frame::from_palette_pixels(w, h, pixels, palette, None);
+            frame.delay = delay;
+            enc.write_frame(&frame).map_err(encode)?;
         }
     }
     crate::fsutil::write_atomic(path, &bytes).map_err(|source| PlotError::Write {
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// A frame's palette (RGB triples, at most 256) and its pixels as indices into it. A drawing of
+/// flat colours has few colours but for the anti-aliased edges of its text and lines: the 256
+/// most frequent colours are kept exactly (every colour, if there are no more), and each rarer
+/// one, a blend at an edge, takes the nearest of them. A general quantiser (NeuQuant) would
+/// shift the flat colours too, at fifty times the cost.
+fn palette_of(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
+    let key = |p: &[u8]| u32::from(p[0]) << 16 | u32::from(p[1]) << 8 | u32::from(p[2]);
+    // Counted by runs: a drawing's pixels come in long runs of one colour, and a hash per run
+    // rather than per pixel is most of the speed.
+    let mut counts: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    let mut run: Option<(u32, usize)> = None;
+    for c in rgb.chunks_exact(3).map(key) {
+        match &mut run {
+            Some((k, n)) if *k == c => *n += 1,
+            _ => {
+                if let Some((k, n)) = run.replace((c, 1)) {
+                    *counts.entry(k).or_default() += n;
+                }
+            }
+        }
+    }
+    if let Some((k, n)) = run {
+        *counts.entry(k).or_default() += n;
+    }
+    let mut colours: Vec<(usize, u32)> = counts.iter().map(|(&c, &n)| (n, c)).collect();
+    // The most frequent first; ties in colour order, so that the palette is deterministic.
+    colours.sort_unstable_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    let kept: Vec<u32> = colours.iter().take(256).map(|&(_, c)| c).collect();
+    let channels = |c: u32| {
+        [
+            (c >> 16) as i32,
+            ((c >> 8) & 0xff) as i32,
+            (c & 0xff) as i32,
+        ]
+    };
+    let nearest = |c: u32| -> u8 {
+        let x = channels(c);
+        let mut best = (i32::MAX, 0u8);
+        for (k, &p) in kept.iter().enumerate() {
+            let y = channels(p);
+            let d = (0..3).map(|i| (x[i] - y[i]).pow(2)).sum::<i32>();
+            if d < best.0 {
+                best = (d, k as u8);
+            }
+        }
+        best.1
+    };
+    let index: std::collections::HashMap<u32, u8> = colours
+        .iter()
+        .enumerate()
+        .map(|(k, &(_, c))| (c, if k < 256 { k as u8 } else { nearest(c) }))
+        .collect();
+    let mut last = (u32::MAX, 0u8);
+    let pixels = rgb
+        .chunks_exact(3)
+        .map(|p| {
+            let c = key(p);
+            if c != last.0 {
+                last = (c, index[&c]);
+            }
+            last.1
+        })
+        .collect();
+    let palette = kept
+        .iter()
+        .flat_map(|&c| channels(c).map(|v| v as u8))
+        .collect();
+    (palette, pixels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Up to 256 colours, a frame is stored exactly; beyond, the 256 most frequent colours
+    /// stay exact and each rarer one takes the nearest of them.
+    #[test]
+    fn a_frames_palette_keeps_its_frequent_colours_exactly() {
+        let rgb_of = |palette: &[u8], pixels: &[u8]| -> Vec<u8> {
+            pixels
+                .iter()
+                .flat_map(|&k| palette[3 * k as usize..3 * k as usize + 3].to_vec())
+                .collect()
+        };
+        let few: Vec<u8> = (0..1000)
+            .flat_map(|k| [[255u8, 255, 255], [200, 30, 40], [0, 0, 0]][k % 3])
+            .collect();
+        let (palette, pixels) = palette_of(&few);
+        assert_eq!(palette.len(), 9);
+        assert!(rgb_of(&palette, &pixels) == few);
+
+        // 300 colours: grey g (g < 256) twice each, and 44 once each with a blue of 1.
+        let mut many: Vec<u8> = (0..256u32)
+            .flat_map(|g| [g as u8, g as u8, g as u8, g as u8, g as u8, g as u8])
+            .collect();
+        many.extend((0..44u8).flat_map(|g| [g, g, 1 + g]));
+        let (palette, pixels) = palette_of(&many);
+        assert_eq!(palette.len(), 768);
+        let back = rgb_of(&palette, &pixels);
+        assert!(back[..1536] == many[..1536], "a frequent colour changed");
+        for (a, b) in back[1536..].chunks(3).zip(many[1536..].chunks(3)) {
+            // (g, g, g + 1) is nearest to (g, g, g): one unit of blue off.
+            assert_eq!([a[0], a[1], a[2] + 1], [b[0], b[1], b[2]]);
+        }
+    }
 }
