@@ -14,7 +14,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyFloat, PyInt, PyList, PyString};
 
-use fivebar::actuators::{ActuatorTable, CacheStatus, Selection, Variant, DEFAULT_CACHE_DIR};
+use fivebar::actuators::{ActuatorTable, Selection, Variant};
 use fivebar::batch::{csv_items, evaluate_all, results_columns, Item, Values};
 use fivebar::codesign::variables::{BoundsKind, Case, Space};
 use fivebar::design::Design;
@@ -24,7 +24,7 @@ use fivebar::front::config::FrontConfig;
 use fivebar::motors::Motor;
 use fivebar::optimize::checkpoint::Optimize;
 use fivebar::optimize::config::OptimizeConfig;
-use fivebar::run::{Claimed, Reproduce, RunError, RunOptions, Search, Start};
+use fivebar::run::{LaunchError, Reproduce, RunError, Search, Start};
 use fivebar::sim::audit::Physics;
 use fivebar::sim::cost::Energy;
 use fivebar::sim::Scoring;
@@ -110,13 +110,7 @@ fn call_error(e: &anyhow::Error) -> PyErr {
 /// The Stage-1 table of `selection` and `variant`, read from the command line's cache
 /// (`results/cache` under the working directory) or built and cached there.
 fn stage1_table(selection: Selection, variant: Variant) -> anyhow::Result<Arc<ActuatorTable>> {
-    let (table, status) =
-        ActuatorTable::load_or_build(Path::new(DEFAULT_CACHE_DIR), selection, variant)
-            .context("cannot build the Stage-1 actuator table")?;
-    if let CacheStatus::NotWritten(e) = status {
-        eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
-    }
-    Ok(Arc::new(table))
+    ActuatorTable::cached(selection, variant).context("cannot build the Stage-1 actuator table")
 }
 
 /// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
@@ -501,24 +495,20 @@ fn search<S: Search>(
 ) -> anyhow::Result<String> {
     fivebar::parallel::check_threads(threads).map_err(|e| bad_input(format!("threads: {e}")))?;
     fivebar::mujoco::init().map_err(|e| bad_input(e.to_string()))?;
-    let run = Claimed::<S>::claim(start).map_err(run_dir_error)?;
-    let (selection, variant) = S::rules(&run.config);
-    let opts = RunOptions {
-        threads,
-        quiet,
-        stop: fivebar::run::interrupt::process_flag(),
-        table: stage1_table(selection, variant)?,
-        reproduce: Reproduce {
-            run: again,
-            evaluate: evaluate(&run.config),
-        },
+    let stop = fivebar::run::interrupt::process_flag();
+    let reproduce = |config: &S::Config| Reproduce {
+        run: again,
+        evaluate: evaluate(config),
     };
-    if !quiet {
-        eprintln!("{}", S::banner(&run.config, &run.dir));
-    }
-    let dir = run.dir.display().to_string();
-    let outcome = run.run(&opts)?;
-    print!("{}", S::report(&outcome));
+    let (dir, outcome) = fivebar::run::launch::<S>(start, threads, quiet, stop, reproduce)
+        .map_err(|e| match e {
+            LaunchError::Claim(e) => run_dir_error(e),
+            LaunchError::Table(e) => {
+                anyhow::Error::new(e).context("cannot build the Stage-1 actuator table")
+            }
+            LaunchError::Search(e) => anyhow::Error::new(e),
+        })?;
+    let dir = dir.display().to_string();
     if let Some(generations) = S::interrupted(&outcome) {
         return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
             "interrupted after {generations} generations; continue with resume={dir}"

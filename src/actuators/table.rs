@@ -374,6 +374,21 @@ impl ActuatorTable {
         Ok((table, status))
     }
 
+    /// [`load_or_build`](Self::load_or_build) under [`super::DEFAULT_CACHE_DIR`] (relative to
+    /// the working directory), the cache the command line and the Python module share. A cache
+    /// that could not be written is a warning on stderr (`fivebar: warning: …`), not an error.
+    pub fn cached(
+        selection: Selection,
+        variant: Variant,
+    ) -> Result<std::sync::Arc<ActuatorTable>, Stage1Error> {
+        let dir = Path::new(super::DEFAULT_CACHE_DIR);
+        let (table, status) = Self::load_or_build(dir, selection, variant)?;
+        if let CacheStatus::NotWritten(e) = status {
+            eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
+        }
+        Ok(std::sync::Arc::new(table))
+    }
+
     /// All rows, in file order (motor by motor, targets ascending).
     pub fn rows(&self) -> &[TableRow] {
         &self.rows

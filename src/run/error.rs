@@ -84,3 +84,18 @@ pub enum SearchError {
     #[error(transparent)]
     Output(#[from] crate::error::OutputError),
 }
+
+/// Why [`launch`](super::launch) failed: each step's own error, for the front end to word (a
+/// run directory's error names the front end's argument).
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    /// Claiming the run directory, or taking over the run to resume.
+    #[error(transparent)]
+    Claim(RunError),
+    /// The run's Stage-1 table.
+    #[error(transparent)]
+    Table(crate::actuators::Stage1Error),
+    /// The search itself.
+    #[error(transparent)]
+    Search(SearchError),
+}

@@ -33,7 +33,7 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 pub use checkpoint::{check_resumable, is_run_dir, RunKind};
-pub use error::{RunError, SearchError};
+pub use error::{LaunchError, RunError, SearchError};
 pub use lock::RunLock;
 pub use log::AppendLog;
 
@@ -135,6 +135,39 @@ pub fn claim_new<K: RunKind>(
     default_name: &str,
 ) -> Result<(PathBuf, RunLock), RunError> {
     dir::claim(out, default_name, &is_run_dir, K::WRITTEN)
+}
+
+/// Run a search of kind `S` to its end in this process, as a front end does: claim the run
+/// (`start`: a new one, or the one to resume), build or load its Stage-1 table
+/// ([`ActuatorTable::cached`](crate::actuators::ActuatorTable::cached)), print the banner on
+/// stderr unless `quiet`, run it, print its report on stdout. `reproduce` writes, from the
+/// run's configuration (a resumed run's own), the lines its outputs name to run it again.
+/// Returns the run directory and the outcome; [`Search::interrupted`] tells whether `stop`
+/// ended it early.
+pub fn launch<S: Search>(
+    start: Start<S::Config>,
+    threads: Option<usize>,
+    quiet: bool,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    reproduce: impl FnOnce(&S::Config) -> Reproduce,
+) -> Result<(PathBuf, S::Outcome), LaunchError> {
+    let run = Claimed::<S>::claim(start).map_err(LaunchError::Claim)?;
+    let (selection, variant) = S::rules(&run.config);
+    let opts = RunOptions {
+        threads,
+        quiet,
+        stop,
+        table: crate::actuators::ActuatorTable::cached(selection, variant)
+            .map_err(LaunchError::Table)?,
+        reproduce: reproduce(&run.config),
+    };
+    if !quiet {
+        eprintln!("{}", S::banner(&run.config, &run.dir));
+    }
+    let dir = run.dir.clone();
+    let outcome = run.run(&opts).map_err(LaunchError::Search)?;
+    print!("{}", S::report(&outcome));
+    Ok((dir, outcome))
 }
 
 /// Options of a run that do not change its results.
