@@ -52,8 +52,5 @@ pub mod wpg;
 pub use error::Stage1Error;
 pub use gearbox::{Gearbox, GearboxType};
 pub use registry::{UnknownGearbox, GEARBOXES};
-pub use table::{ActuatorTable, BuildConfig, CacheStatus, TableRow, TargetGrid};
+pub use table::{ActuatorTable, BuildConfig, CacheStatus, TableRow, TargetGrid, DEFAULT_CACHE_DIR};
 pub use variant::{Selection, Variant};
-
-/// Default cache directory of the Stage-1 table used by Stage 2 ([`ActuatorTable::load_or_build`]).
-pub const DEFAULT_CACHE_DIR: &str = "results/cache";

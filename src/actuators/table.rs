@@ -374,14 +374,14 @@ impl ActuatorTable {
         Ok((table, status))
     }
 
-    /// [`load_or_build`](Self::load_or_build) under [`super::DEFAULT_CACHE_DIR`] (relative to
+    /// [`load_or_build`](Self::load_or_build) under [`DEFAULT_CACHE_DIR`] (relative to
     /// the working directory), the cache the command line and the Python module share. A cache
     /// that could not be written is a warning on stderr (`fivebar: warning: …`), not an error.
     pub fn cached(
         selection: Selection,
         variant: Variant,
     ) -> Result<std::sync::Arc<ActuatorTable>, Stage1Error> {
-        let dir = Path::new(super::DEFAULT_CACHE_DIR);
+        let dir = Path::new(DEFAULT_CACHE_DIR);
         let (table, status) = Self::load_or_build(dir, selection, variant)?;
         if let CacheStatus::NotWritten(e) = status {
             eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
@@ -420,6 +420,9 @@ impl ActuatorTable {
         best.map(|(row, _)| row)
     }
 }
+
+/// Default cache directory of the Stage-1 table used by Stage 2 ([`ActuatorTable::load_or_build`]).
+pub const DEFAULT_CACHE_DIR: &str = "results/cache";
 
 /// What [`ActuatorTable::load_or_build`] did with the cache.
 #[derive(Debug)]
