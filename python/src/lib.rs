@@ -24,7 +24,7 @@ use fivebar::front::config::FrontConfig;
 use fivebar::motors::Motor;
 use fivebar::optimize::checkpoint::Optimize;
 use fivebar::optimize::config::OptimizeConfig;
-use fivebar::run::{LaunchError, Reproduce, RunError, Search, Start};
+use fivebar::run::{Reproduce, RunError, Search, Start};
 use fivebar::sim::audit::Physics;
 use fivebar::sim::cost::Energy;
 use fivebar::sim::Scoring;
@@ -107,12 +107,6 @@ fn call_error(e: &anyhow::Error) -> PyErr {
     }
 }
 
-/// The Stage-1 table of `selection` and `variant`, read from the command line's cache
-/// (`results/cache` under the working directory) or built and cached there.
-fn stage1_table(selection: Selection, variant: Variant) -> anyhow::Result<Arc<ActuatorTable>> {
-    ActuatorTable::cached(selection, variant).context("cannot build the Stage-1 actuator table")
-}
-
 /// The reference Stage-1 table, built (or read from the CLI's cache) once per process.
 fn table() -> anyhow::Result<Arc<ActuatorTable>> {
     // The library check and MuJoCo's error capture, before any MuJoCo call (as `Cli::run`).
@@ -121,7 +115,7 @@ fn table() -> anyhow::Result<Arc<ActuatorTable>> {
     if let Some(t) = TABLE.get() {
         return Ok(t.clone());
     }
-    let t = stage1_table(Selection::Reference, Variant::Reference)?;
+    let t = ActuatorTable::cached(Selection::Reference, Variant::Reference)?;
     Ok(TABLE.get_or_init(|| t).clone())
 }
 
@@ -501,13 +495,7 @@ fn search<S: Search>(
         evaluate: evaluate(config),
     };
     let (dir, outcome) = fivebar::run::launch::<S>(start, threads, quiet, stop, reproduce)
-        .map_err(|e| match e {
-            LaunchError::Claim(e) => run_dir_error(e),
-            LaunchError::Table(e) => {
-                anyhow::Error::new(e).context("cannot build the Stage-1 actuator table")
-            }
-            LaunchError::Search(e) => anyhow::Error::new(e),
-        })?;
+        .map_err(|e| e.worded(run_dir_error))?;
     let dir = dir.display().to_string();
     if let Some(generations) = S::interrupted(&outcome) {
         return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(

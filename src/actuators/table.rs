@@ -376,13 +376,16 @@ impl ActuatorTable {
 
     /// [`load_or_build`](Self::load_or_build) under [`DEFAULT_CACHE_DIR`] (relative to
     /// the working directory), the cache the command line and the Python module share. A cache
-    /// that could not be written is a warning on stderr (`fivebar: warning: …`), not an error.
+    /// that could not be written is a warning on stderr (`fivebar: warning: …`), not an error;
+    /// a table that cannot be built is one, worded for the user.
     pub fn cached(
         selection: Selection,
         variant: Variant,
-    ) -> Result<std::sync::Arc<ActuatorTable>, Stage1Error> {
+    ) -> anyhow::Result<std::sync::Arc<ActuatorTable>> {
+        use anyhow::Context;
         let dir = Path::new(DEFAULT_CACHE_DIR);
-        let (table, status) = Self::load_or_build(dir, selection, variant)?;
+        let (table, status) = Self::load_or_build(dir, selection, variant)
+            .context("cannot build the Stage-1 actuator table")?;
         if let CacheStatus::NotWritten(e) = status {
             eprintln!("fivebar: warning: the Stage-1 table was built but not cached: {e}");
         }

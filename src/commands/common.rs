@@ -4,25 +4,22 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use anyhow::Context;
-
 use fivebar::actuators::{ActuatorTable, Selection, Variant};
 pub use fivebar::design::design_name;
 use fivebar::design::{ActuatorSource, ResolvedDesign};
 use fivebar::error::{bad_input, ConfigError};
-use fivebar::run::{LaunchError, Reproduce, RunError, Search, Start};
+use fivebar::run::{Reproduce, RunError, Search, Start};
 use fivebar::sim::audit::Physics;
 use fivebar::sim::cost::Energy;
 use fivebar::sim::Scoring;
 
-/// The Stage-1 actuator table with the given rules: loaded from the cache under
-/// [`fivebar::actuators::DEFAULT_CACHE_DIR`] (relative to the working directory), or built (a fraction of a second)
-/// and cached on first use. A cache that cannot be written is a warning on stderr, not an error.
+/// The Stage-1 actuator table with the given rules, from the shared cache
+/// ([`ActuatorTable::cached`]).
 pub fn actuator_table(
     selection: Selection,
     variant: Variant,
 ) -> anyhow::Result<Arc<ActuatorTable>> {
-    ActuatorTable::cached(selection, variant).context("cannot build the Stage-1 actuator table")
+    ActuatorTable::cached(selection, variant)
 }
 
 /// The Stage-1 table a design without mass/efficiency overrides is resolved against (the
@@ -142,17 +139,6 @@ pub fn run_error(e: RunError) -> anyhow::Error {
     }
 }
 
-/// A [`fivebar::run::launch`] error as the command line words it.
-pub fn launch_error(e: LaunchError) -> anyhow::Error {
-    match e {
-        LaunchError::Claim(e) => run_error(e),
-        LaunchError::Table(e) => {
-            anyhow::Error::new(e).context("cannot build the Stage-1 actuator table")
-        }
-        LaunchError::Search(e) => anyhow::Error::new(e),
-    }
-}
-
 /// A run-directory error met while running a sweep task (its directory is the sweep's).
 pub fn run_error_of_task(e: &RunError) -> anyhow::Error {
     if e.is_bad_input() {
@@ -226,7 +212,7 @@ pub fn run_search<S: Search>(
     let stop = fivebar::run::interrupt::stop_flag(INTERRUPT_MESSAGE);
     let (dir, outcome) =
         fivebar::run::launch::<S>(start, flags.threads, flags.quiet, stop, reproduce)
-            .map_err(launch_error)?;
+            .map_err(|e| e.worded(run_error))?;
     if let Some(generations) = S::interrupted(&outcome) {
         return Err(anyhow::Error::new(fivebar::error::Interrupted(format!(
             "interrupted after {generations} generations; the outputs so far are in {}; continue \

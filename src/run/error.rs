@@ -85,17 +85,30 @@ pub enum SearchError {
     Output(#[from] crate::error::OutputError),
 }
 
-/// Why [`launch`](super::launch) failed: each step's own error, for the front end to word (a
-/// run directory's error names the front end's argument).
+/// Why [`launch`](super::launch) failed: each step's own error. A run directory's error names
+/// the front end's argument (`--out DIR`, `out=DIR`), so the front end words it
+/// ([`LaunchError::worded`]).
 #[derive(Debug, thiserror::Error)]
 pub enum LaunchError {
     /// Claiming the run directory, or taking over the run to resume.
     #[error(transparent)]
     Claim(RunError),
-    /// The run's Stage-1 table.
-    #[error(transparent)]
-    Table(crate::actuators::Stage1Error),
+    /// The run's Stage-1 table ([`crate::actuators::ActuatorTable::cached`], already worded).
+    #[error("{0:#}")]
+    Table(anyhow::Error),
     /// The search itself.
     #[error(transparent)]
     Search(SearchError),
+}
+
+impl LaunchError {
+    /// The error a front end reports: a run directory's as `run_error` words it, the others
+    /// as they are (their causes kept, for the exit code).
+    pub fn worded(self, run_error: impl FnOnce(RunError) -> anyhow::Error) -> anyhow::Error {
+        match self {
+            LaunchError::Claim(e) => run_error(e),
+            LaunchError::Table(e) => e,
+            LaunchError::Search(e) => anyhow::Error::new(e),
+        }
+    }
 }
