@@ -210,10 +210,10 @@ fn a_short_front_is_physical_reproducible_and_thread_independent() {
         assert!(fs::metadata(a.join(f)).unwrap().len() > 1000, "{f}");
     }
     // The published nominal design passes the audit and is compared with the front (in strict
-    // physics: 0.657 m, short of the published 0.726 m for its rotors' inertia and its feet
-    // standing on the floor; 74.08 J electrical, tests/motors.rs' working).
+    // physics: 0.654 m, short of the published 0.726 m for its rotors' inertia and its feet
+    // standing on the floor; 74.09 J electrical, tests/motors.rs' working).
     assert!(
-        summary.contains("| nominal | 0.657 | 25.43 | 74.08 | passes |"),
+        summary.contains("| nominal | 0.654 | 25.44 | 74.09 | passes |"),
         "{summary}"
     );
 }
@@ -569,7 +569,7 @@ fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
         )),
         "{hv}: {summary}"
     );
-    // The published nominal design (0.657 m, 74.08 J electrical in strict physics by
+    // The published nominal design (0.654 m, 74.09 J electrical in strict physics by
     // tests/motors.rs' working) is compared in the electrical energy: the front design named
     // does as well in both.
     let line = summary
@@ -583,7 +583,7 @@ fn an_electrical_front_is_non_dominated_in_the_electrical_energy() {
         .unwrap_or_else(|| panic!("{line}"));
     let k: usize = rest.split(' ').next().unwrap().parse().unwrap();
     let (d, e) = pts[k - 1];
-    assert!(d >= 0.6571 && e <= 74.09, "{line}: row {k} is {d} m, {e} J");
+    assert!(d >= 0.6540 && e <= 74.09, "{line}: row {k} is {d} m, {e} J");
     assert!(rest.contains("J electrical)"), "{line}");
     // An electrical and a mechanical front are not drawn together.
     let mech = tmp.path().join("mech");

@@ -166,7 +166,7 @@ fn the_overrides_set_the_rotor_or_the_whole_armature() {
         num(&rows[0], "distance_m"),
         file["distance_m"].as_f64().unwrap()
     );
-    // Twice the rotors on both hips shorten the nominal jump (0.657 → 0.636 m; the left hip
+    // Twice the rotors on both hips shorten the nominal jump (0.654 → 0.634 m; the left hip
     // alone, which hardly turns, changes it by 2 mm).
     let both = write(
         tmp.path(),

@@ -308,8 +308,8 @@ fn designs_within_their_motors_keep_their_jump_and_the_others_change() {
     }
     // B and the former default optimum need 1.3 and 1.9 times their supply (with the rotors'
     // inertia, standing on the floor): with the motors they jump at least 10 % less far
-    // (0.652 → 0.552 m and 0.782 → 0.351 m), on the voltage limit for a fifth of the push-off
-    // or more (the ideal source: 22 % and 58 % of the push-off steps beyond the supply).
+    // (0.648 → 0.548 m and 0.757 → 0.347 m), on the voltage limit for a fifth of the push-off
+    // or more (the ideal source: 22 % and 57 % of the push-off steps beyond the supply).
     for d in [
         "models/designs/published_B.toml",
         "tests/data/ideal_default_optimum.toml",

@@ -148,7 +148,7 @@ fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() 
         );
         // Standing on the floor (strict-ideal without the rotors' inertia), nothing but the
         // hips powers the push-off and the three jump shorter than on the reference's overlap:
-        // 0.726 → 0.683, −0.970 → −0.791 and 1.030 → 0.844 m.
+        // 0.726 → 0.680, −0.970 → −0.787 and 1.030 → 0.836 m.
         let standing = eval(
             &bare(dir.path(), design),
             &["--physics", "strict-ideal", "--audit", "timestep"],
@@ -157,8 +157,8 @@ fn published_nominal_b_and_c_pass_strict_physics_with_their_published_figures() 
         let s = f(&standing, "distance_m");
         assert!(s.abs() < x.abs() && s * x > 0.0, "{design}: {s}");
         // With their rotors' and gears' inertia the three still jump, physically, and nominal
-        // and C (low ratios) lose less than 10 % of that distance: 0.683 → 0.657 m (3.8 %) and
-        // 0.844 → 0.796 m (5.8 %). B's U8 at 21.4:1 loses 17.6 %: −0.791 → −0.652 m.
+        // and C (low ratios) lose less than 10 % of that distance: 0.680 → 0.654 m (3.8 %) and
+        // 0.836 → 0.792 m (5.2 %). B's U8 at 21.4:1 loses 17.7 %: −0.787 → −0.648 m.
         let inert = eval(
             design,
             &["--physics", "strict-ideal", "--audit", "timestep"],
@@ -235,7 +235,7 @@ const ARTEFACTS: [(&str, &str, f64, &str); 5] = [
         "tests/data/artefact_float.toml",
         "non-physical: COM z'' -1.11",
         3.0,
-        "not a jump: the COM rises 0.0092 m",
+        "not a jump: the COM rises 0.0091 m",
     ),
     (
         "tests/data/artefact_ballistic.toml",
@@ -253,7 +253,7 @@ const ARTEFACTS: [(&str, &str, f64, &str); 5] = [
         "tests/data/ground_shuffle.toml",
         "not a jump: the COM rises 0.0000 m",
         0.35,
-        "jump height 0.0061 m is below 0.01 m",
+        "jump height 0.0063 m is below 0.01 m",
     ),
     (
         "tests/data/uncounted_pushoff.toml",

@@ -114,7 +114,7 @@ fn without_uncertainty_every_sample_is_the_unperturbed_jump() {
         }
         let x: f64 = rec[col("distance_m")].parse().unwrap();
         // Shorter than the published 0.726 m (its rotors' inertia, its feet on the floor), by
-        // less than 10 % (0.657 m).
+        // less than 10 % (0.654 m).
         assert!(x < 0.726028061498637 && x > 0.9 * 0.726028061498637, "{x}");
         assert_eq!(&rec[col("friction_scale")], "1");
         n += 1;
@@ -141,10 +141,10 @@ fn default_uncertainties_spread_the_jump_and_rank_the_inputs() {
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let d = &s["designs"][0];
     let p = |k: &str| d["distance_m"][k].as_f64().unwrap();
-    // The unperturbed C jumps 0.796 m in strict physics (tests/physics_audit.rs: the published
+    // The unperturbed C jumps 0.792 m in strict physics (tests/physics_audit.rs: the published
     // 1.030 m, standing on the floor and with its rotors' inertia); the perturbed ones spread
     // around it.
-    assert!(p("p5") < 0.796 && p("p95") > 0.796, "{d}");
+    assert!(p("p5") < 0.792 && p("p95") > 0.792, "{d}");
     assert!(p("p5") <= p("p50") && p("p50") <= p("p95"));
     let ranked = d["sensitivity"].as_array().unwrap();
     assert_eq!(ranked.len(), 21, "every input varies");
@@ -154,7 +154,7 @@ fn default_uncertainties_spread_the_jump_and_rank_the_inputs() {
         .collect();
     assert!(mags.windows(2).all(|w| w[0] >= w[1]), "{mags:?}");
     let md = fs::read_to_string(out.join("summary.md")).unwrap();
-    assert!(md.contains("| published_C | 0.796 |"), "{md}");
+    assert!(md.contains("| published_C | 0.792 |"), "{md}");
 }
 
 #[test]

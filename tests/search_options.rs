@@ -589,7 +589,7 @@ fn the_default_search_begins_with_the_front_and_resumes_inside_it() {
         "--explore-share",
         "0.05",
         "--explore-tol",
-        "0.1",
+        "0.15",
         "--refine-evals",
         "320",
     ];

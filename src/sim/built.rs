@@ -11,6 +11,16 @@ use crate::error::OutputError;
 use crate::mjcf::names;
 use crate::mujoco::{self, Model, ObjType};
 
+/// How far the feet of a robot standing on the floor start inside it \[m\]. Placed exactly at
+/// the floor's height, a foot's contact is found at the first step or not by the rounding of
+/// the start pose's kinematics, so the push-off starts at step 2 or step 3 and the whole jump
+/// shifts by a step (0.03–0.04 J of push-off work) as a design's legs change by a fraction of
+/// a millimetre (docs/search.md, "The cost's resolution"). A micrometre is far above that
+/// rounding (about 1e-16 m) and far below the millimetres the floor yields under the robot's
+/// weight, so every design's contact starts at the first step and the floor pushes nothing
+/// out of the overlap.
+pub(crate) const STANDING_OVERLAP_M: f64 = 1e-6;
+
 /// How a simulated model departs from the reference's (robustness samples, the time-step
 /// audit). [`ModelVariation::REFERENCE`] changes nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -32,10 +42,12 @@ pub struct ModelVariation {
     /// physics); without it the hips have none, as in the reference's model.
     pub reflected_inertia: bool,
     /// Whether the robot starts standing on the floor (strict physics): the root raised by the
-    /// foot radius, so that the foot spheres touch the floor plane instead of starting 3 cm
-    /// inside it as in the reference's model (stage2-jump.md §5.4), and the jump started at the
-    /// first step the feet touch it ([`crate::sim::episode::EpisodeSetup::start_on_contact`]):
-    /// standing still, nothing pushes the body up to start it as the overlap does.
+    /// foot radius less [`STANDING_OVERLAP_M`], so that the foot spheres rest on the floor plane
+    /// instead of starting 3 cm inside it as in the reference's model (stage2-jump.md §5.4),
+    /// the jump started at the first step the feet touch it
+    /// ([`crate::sim::episode::EpisodeSetup::start_on_contact`]: standing still, nothing
+    /// pushes the body up to start it as the overlap does), and its distance taken at the
+    /// touch-down ([`crate::sim::episode::EpisodeSetup::timed_touchdown`]).
     pub feet_on_floor: bool,
 }
 
@@ -71,7 +83,7 @@ impl ModelVariation {
         }
         if self.feet_on_floor {
             if let Some(root) = mjcf.bodies.iter_mut().find(|b| b.name == names::ROOT) {
-                root.pos[2] += crate::mjcf::five_bar::FOOT_RADIUS;
+                root.pos[2] += crate::mjcf::five_bar::FOOT_RADIUS - STANDING_OVERLAP_M;
             }
         }
         if !self.reflected_inertia {

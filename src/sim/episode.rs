@@ -14,6 +14,7 @@ use super::jump::{Frame, Jump, StepRecord, MAX_STEPS};
 use super::phases::{PhaseMachine, Reading, Switch};
 use crate::controller::{StanceController, StanceInput};
 use crate::design::ResolvedDesign;
+use crate::mjcf::five_bar::FOOT_RADIUS;
 use crate::mujoco::{self, Data};
 
 /// PD hold of a hip angle: τ = kp·(q* − q) − kd·q̇ (stage2-jump.md §6.5).
@@ -72,6 +73,11 @@ pub struct EpisodeSetup {
     /// the floor, [`ModelVariation::feet_on_floor`]) rather than when the floor first pushes
     /// the body up (the reference, whose feet start inside the floor).
     pub start_on_contact: bool,
+    /// Whether the jump's distance is taken at the touch-down, interpolated inside its step
+    /// (strict physics, with the robot on the floor), rather than at the iteration after it
+    /// (the reference; [`super::phases::PhaseMachine::timed`]).
+    #[serde(default)]
+    pub timed_touchdown: bool,
 }
 
 impl EpisodeSetup {
@@ -90,6 +96,7 @@ impl EpisodeSetup {
             substeps: 1,
             control_delay: 0,
             start_on_contact: false,
+            timed_touchdown: false,
         })
     }
 }
@@ -174,6 +181,7 @@ impl Episode {
         setup.control_delay = v.control_delay;
         setup.limits.drive = v.drive;
         setup.start_on_contact = v.feet_on_floor;
+        setup.timed_touchdown = v.feet_on_floor;
         let (built, xml) = BuiltModel::with_variation(name, d, v)?;
         Ok((
             Episode {
@@ -386,7 +394,11 @@ impl<'a, 'm> EpisodeState<'a, 'm> {
             hip_v,
             jac: [vec![0.0; 3 * nv], vec![0.0; 3 * nv]],
             iteration: 0,
-            phases: PhaseMachine::new(),
+            phases: if setup.timed_touchdown {
+                PhaseMachine::timed()
+            } else {
+                PhaseMachine::new()
+            },
             delayed,
             meter: Meter::new(&setup.limits.motors, armature),
             push_off_electrical: None,
@@ -440,6 +452,12 @@ impl<'a, 'm> EpisodeState<'a, 'm> {
             vz: d.qvel()[ids.slide_z_dof],
             x: d.qpos()[ids.slide_x],
             z: d.qpos()[ids.slide_z],
+            clearance: ids
+                .tips
+                .map(|t| d.site_xpos(t)[2])
+                .into_iter()
+                .fold(f64::INFINITY, f64::min)
+                - FOOT_RADIUS,
         })
     }
 
