@@ -75,7 +75,7 @@ pub struct EpisodeSetup {
     pub start_on_contact: bool,
     /// Whether the jump's distance is taken at the touch-down, interpolated inside its step
     /// (strict physics, with the robot on the floor), rather than at the iteration after it
-    /// (the reference; [`super::phases::PhaseMachine::timed`]).
+    /// (the reference; `PhaseMachine::timed` in `src/sim/phases.rs`).
     #[serde(default)]
     pub timed_touchdown: bool,
 }

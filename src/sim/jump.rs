@@ -90,7 +90,9 @@ pub struct Frame {
 /// `samples.csv`, `best.json`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Jump {
-    /// Signed distance x_end − x_start \[m\] (0 if no jump).
+    /// Signed distance x_end − x_start \[m\] (0 if no jump): x_end is the base x at the
+    /// iteration after the touch-down in the reference, at the touch-down itself in strict
+    /// physics (`PhaseMachine::timed` in `src/sim/phases.rs`).
     pub distance_m: f64,
     /// Positive mechanical energy \[J\] (1e6 if no jump).
     pub energy_j: f64,

@@ -99,7 +99,7 @@ impl PhaseMachine {
     /// boundary; a search's local CMA-ES then ranks its candidates partly by which step their
     /// landing fell on (docs/search.md, "The cost's resolution"). Timed inside the step, the
     /// distance is a continuous function of the design. It is shorter than the reference's
-    /// by the one to two steps the base moves after the touch-down.
+    /// by what the base moves in the two to three steps after the touch-down.
     pub(super) fn timed() -> PhaseMachine {
         PhaseMachine {
             timed_touchdown: true,
