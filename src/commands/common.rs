@@ -13,19 +13,10 @@ use fivebar::sim::audit::Physics;
 use fivebar::sim::cost::Energy;
 use fivebar::sim::Scoring;
 
-/// The Stage-1 actuator table with the given rules, from the shared cache
-/// ([`ActuatorTable::cached`]).
-pub fn actuator_table(
-    selection: Selection,
-    variant: Variant,
-) -> anyhow::Result<Arc<ActuatorTable>> {
-    ActuatorTable::cached(selection, variant)
-}
-
 /// The Stage-1 table a design without mass/efficiency overrides is resolved against (the
-/// reference rules).
+/// reference rules, from the shared cache: [`ActuatorTable::cached`]).
 pub fn actuator_table_reference() -> anyhow::Result<Arc<ActuatorTable>> {
-    actuator_table(Selection::Reference, Variant::Reference)
+    ActuatorTable::cached(Selection::Reference, Variant::Reference)
 }
 
 /// Read, validate and resolve a design file; every problem is bad input (exit code 2).

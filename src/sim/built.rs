@@ -47,7 +47,7 @@ pub struct ModelVariation {
     /// the jump started at the first step the feet touch it
     /// ([`crate::sim::episode::EpisodeSetup::start_on_contact`]: standing still, nothing
     /// pushes the body up to start it as the overlap does), and its distance taken at the
-    /// touch-down ([`crate::sim::episode::EpisodeSetup::timed_touchdown`]).
+    /// touch-down.
     pub feet_on_floor: bool,
 }
 

@@ -72,12 +72,10 @@ pub struct EpisodeSetup {
     /// Whether the jump starts at the first step the feet touch the floor (the robot placed on
     /// the floor, [`ModelVariation::feet_on_floor`]) rather than when the floor first pushes
     /// the body up (the reference, whose feet start inside the floor).
+    /// Standing on the floor, the jump's distance is also taken at the touch-down,
+    /// interpolated inside its step, rather than at the iteration after it
+    /// (`PhaseMachine::timed` in `src/sim/phases.rs`).
     pub start_on_contact: bool,
-    /// Whether the jump's distance is taken at the touch-down, interpolated inside its step
-    /// (strict physics, with the robot on the floor), rather than at the iteration after it
-    /// (the reference; `PhaseMachine::timed` in `src/sim/phases.rs`).
-    #[serde(default)]
-    pub timed_touchdown: bool,
 }
 
 impl EpisodeSetup {
@@ -96,7 +94,6 @@ impl EpisodeSetup {
             substeps: 1,
             control_delay: 0,
             start_on_contact: false,
-            timed_touchdown: false,
         })
     }
 }
@@ -181,7 +178,6 @@ impl Episode {
         setup.control_delay = v.control_delay;
         setup.limits.drive = v.drive;
         setup.start_on_contact = v.feet_on_floor;
-        setup.timed_touchdown = v.feet_on_floor;
         let (built, xml) = BuiltModel::with_variation(name, d, v)?;
         Ok((
             Episode {
@@ -394,7 +390,7 @@ impl<'a, 'm> EpisodeState<'a, 'm> {
             hip_v,
             jac: [vec![0.0; 3 * nv], vec![0.0; 3 * nv]],
             iteration: 0,
-            phases: if setup.timed_touchdown {
+            phases: if setup.start_on_contact {
                 PhaseMachine::timed()
             } else {
                 PhaseMachine::new()
@@ -447,17 +443,23 @@ impl<'a, 'm> EpisodeState<'a, 'm> {
     /// a. The contact flag and the base's slide joints.
     fn read(&self) -> Result<Reading, SimError> {
         let (d, ids) = (&*self.data, self.ids);
-        Ok(Reading {
-            ground: on_ground(d, ids)?,
-            vz: d.qvel()[ids.slide_z_dof],
-            x: d.qpos()[ids.slide_x],
-            z: d.qpos()[ids.slide_z],
-            clearance: ids
-                .tips
+        let ground = on_ground(d, ids)?;
+        // The feet's clearance only where a timed touch-down reads it (NaN elsewhere).
+        let clearance = if self.phases.reads_clearance(ground) {
+            ids.tips
                 .map(|t| d.site_xpos(t)[2])
                 .into_iter()
                 .fold(f64::INFINITY, f64::min)
-                - FOOT_RADIUS,
+                - FOOT_RADIUS
+        } else {
+            f64::NAN
+        };
+        Ok(Reading {
+            ground,
+            vz: d.qvel()[ids.slide_z_dof],
+            x: d.qpos()[ids.slide_x],
+            z: d.qpos()[ids.slide_z],
+            clearance,
         })
     }
 

@@ -174,6 +174,15 @@ impl PhaseMachine {
         self.jump.start_step = iteration;
     }
 
+    /// Whether an iteration whose contact flag is `ground` needs its reading's clearance: in a
+    /// timed jump, from the takeoff iteration (on the push-off, off the ground) through the
+    /// air to the touch-down's. Elsewhere it is not read, so the episode does not compute it.
+    pub(super) fn reads_clearance(&self, ground: bool) -> bool {
+        self.timed_touchdown
+            && self.started
+            && (self.phase == Phase::Air || (self.phase == Phase::GroundContact && !ground))
+    }
+
     /// The base x at the touch-down found by reading `now` (timed physics only): between the
     /// last state in the air (clearance c0 > 0 at x0) and the state now in contact (c1 at the
     /// previous iteration's x), at the fraction c0 / (c0 − c1) of the step, clamped to the
